@@ -1,0 +1,75 @@
+# pericrack: a LAMMPS plugin for dynamic fracture with pre-existing cracks (PERI package).
+cmake_minimum_required(VERSION 3.16)
+project(pericrack LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 11)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# ---- host LAMMPS -------------------------------------------------------------------------------
+# The plugin is compiled against the host's full source tree. Either name it (and its build) or let
+# tools/bootstrap-lammps.sh build/reuse the cached host. See README.md, "Using your own LAMMPS".
+set(PERICRACK_LAMMPS_SRC "$ENV{PERICRACK_LAMMPS_SRC}" CACHE PATH "LAMMPS source tree (holds src/)")
+set(PERICRACK_LAMMPS_ENV "" CACHE FILEPATH "env.sh written by tools/bootstrap-lammps.sh")
+if(NOT PERICRACK_LAMMPS_ENV AND NOT PERICRACK_LAMMPS_SRC)
+  message(STATUS "pericrack: bootstrapping the host LAMMPS (tools/bootstrap-lammps.sh)")
+  execute_process(COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/bootstrap-lammps.sh
+                  OUTPUT_VARIABLE _boot_out RESULT_VARIABLE _boot_rc OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(NOT _boot_rc EQUAL 0)
+    message(FATAL_ERROR "pericrack: tools/bootstrap-lammps.sh failed (see its messages above)")
+  endif()
+  string(REGEX REPLACE ".*\n" "" _boot_out "${_boot_out}")
+  set(PERICRACK_LAMMPS_ENV "${_boot_out}" CACHE FILEPATH "env.sh written by tools/bootstrap-lammps.sh" FORCE)
+endif()
+if(PERICRACK_LAMMPS_ENV)
+  file(STRINGS "${PERICRACK_LAMMPS_ENV}" _env REGEX "^export PERICRACK_LAMMPS_SRC=")
+  string(REGEX REPLACE "^export PERICRACK_LAMMPS_SRC=\"(.*)\"$" "\\1" _src "${_env}")
+  set(PERICRACK_LAMMPS_SRC "${_src}" CACHE PATH "LAMMPS source tree (holds src/)" FORCE)
+endif()
+set(LMP_SRC "${PERICRACK_LAMMPS_SRC}/src")
+foreach(_f lammpsplugin.h version.h PERI/fix_peri_neigh.h PERI/pair_peri_pmb.h)
+  if(NOT EXISTS "${LMP_SRC}/${_f}")
+    message(FATAL_ERROR "pericrack: ${LMP_SRC}/${_f} not found; PERICRACK_LAMMPS_SRC must be a LAMMPS "
+                        "source tree with the PERI and PLUGIN packages")
+  endif()
+endforeach()
+
+find_package(MPI REQUIRED COMPONENTS CXX)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# ---- pure geometry/math library (no LAMMPS headers) --------------------------------------------
+add_library(pericrack_core STATIC
+  src-plugin/geometry/crack_rect.cpp
+  src-plugin/geometry/crack_grid.cpp
+  src-plugin/geometry/crack_population.cpp
+  src-plugin/geometry/crack_file.cpp)
+target_include_directories(pericrack_core PUBLIC src-plugin)
+set_target_properties(pericrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(pericrack_core PRIVATE -Wall -Wextra)
+
+# ---- the plugin ------------------------------------------------------------------------------
+add_library(pericrackplugin MODULE
+  src-plugin/pericrack_plugin.cpp
+  src-plugin/peri_bonds.cpp
+  src-plugin/fix_peri_precut.cpp)
+target_include_directories(pericrackplugin PRIVATE src-plugin ${LMP_SRC} ${LMP_SRC}/PERI ${LMP_SRC}/OPENMP)
+# ABI-relevant defines of the host build (tools/bootstrap-lammps.sh): they change class layouts.
+target_compile_definitions(pericrackplugin PRIVATE LAMMPS_SMALLBIG LAMMPS_EXCEPTIONS LMP_OPENMP
+  LAMMPS_OMP_COMPAT=4 LAMMPS_MEMALIGN=64 OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+target_link_libraries(pericrackplugin PRIVATE pericrack_core MPI::MPI_CXX OpenMP::OpenMP_CXX)
+set_target_properties(pericrackplugin PROPERTIES PREFIX "" SUFFIX ".so")
+target_compile_options(pericrackplugin PRIVATE -Wall)
+
+# ---- unit tests of the pure code --------------------------------------------------------------
+enable_testing()
+find_package(GTest REQUIRED)
+add_executable(unit_tests
+  tests/unit/test_crack_rect.cpp
+  tests/unit/test_crack_grid.cpp
+  tests/unit/test_crack_population.cpp
+  tests/unit/test_crack_file.cpp)
+target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(unit_tests)

@@ -1,0 +1,533 @@
+/* fix peri/precut: cut every peridynamic bond whose reference segment crosses a crack rectangle.
+   Geometry lives in geometry/ (pure, unit-tested); PERI internals are reached via PeriBonds. */
+#include "fix_peri_precut.h"
+
+#include "geometry/crack_file.h"
+#include "geometry/crack_grid.h"
+#include "geometry/crack_population.h"
+#include "peri_bonds.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "lattice.h"
+#include "memory.h"
+#include "pair.h"
+#include "region.h"
+#include "update.h"
+#include "utils.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+using pericrack::CrackRect;
+using pericrack::Vec3;
+
+static const char *const TOP_KEYWORDS[] = {"plane", "segment", "file", "random", "write",
+                                           "damage", "units", "every"};
+
+static bool is_top_keyword(const char *w)
+{
+  for (const char *k : TOP_KEYWORDS)
+    if (strcmp(w, k) == 0) return true;
+  return false;
+}
+
+FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+{
+  if (!atom->peri_flag || !atom->vfrac_flag)
+    error->all(FLERR, "Fix peri/precut requires atom_style peri");
+  if (narg < 4) error->all(FLERR, "Illegal fix peri/precut command: no crack given");
+
+  vector_flag = 1;
+  size_vector = 3;
+  global_freq = 1;
+  extvector = 0;
+  peratom_flag = 1;
+  size_peratom_cols = 2;
+  nevery = 1;
+  peratom_freq = 1;
+  restart_global = 1;
+  restart_peratom = 1;
+
+  // units first: it applies to every geometric value of the command, wherever it stands
+  bool lattice_units = true;
+  for (int i = 3; i < narg - 1; i++)
+    if (strcmp(arg[i], "units") == 0) {
+      if (strcmp(arg[i + 1], "box") == 0) lattice_units = false;
+      else if (strcmp(arg[i + 1], "lattice") == 0) lattice_units = true;
+      else error->all(FLERR, "Fix peri/precut units must be box or lattice, not '{}'", arg[i + 1]);
+    }
+  double scale = 1.0;
+  if (lattice_units) {
+    if (domain->lattice == nullptr || domain->lattice->xlattice <= 0.0)
+      error->all(FLERR, "Fix peri/precut with units lattice needs a lattice command");
+    scale = domain->lattice->xlattice;
+  }
+
+  auto need = [&](int iarg, int n) {
+    if (iarg + n >= narg)
+      error->all(FLERR, "Illegal fix peri/precut command: keyword {} needs {} value(s)", arg[iarg], n);
+  };
+  auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
+  std::vector<std::string> writes;
+
+  int iarg = 3;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key == "plane") {
+      need(iarg, 11);
+      double v[11];
+      for (int k = 0; k < 11; k++) v[k] = num(iarg + 1 + k);
+      CrackRect c;
+      const std::string err = pericrack::make_plane(Vec3(scale * v[0], scale * v[1], scale * v[2]),
+          Vec3(v[3], v[4], v[5]), Vec3(v[6], v[7], v[8]), scale * v[9], scale * v[10], c);
+      if (!err.empty()) error->all(FLERR, "Fix peri/precut plane #{}: {}", cracks_.size() + 1, err);
+      cracks_.push_back(c);
+      iarg += 12;
+    } else if (key == "segment") {
+      need(iarg, 6);
+      double v[6];
+      for (int k = 0; k < 6; k++) v[k] = scale * num(iarg + 1 + k);
+      CrackRect c;
+      const std::string err = pericrack::make_segment(v[0], v[1], v[2], v[3], v[4], v[5], c);
+      if (!err.empty()) error->all(FLERR, "Fix peri/precut segment #{}: {}", cracks_.size() + 1, err);
+      cracks_.push_back(c);
+      iarg += 7;
+    } else if (key == "file") {
+      need(iarg, 1);
+      read_file(arg[iarg + 1]);
+      iarg += 2;
+    } else if (key == "random") {
+      iarg = parse_random(iarg, narg, arg, scale);
+    } else if (key == "write") {
+      need(iarg, 1);
+      writes.emplace_back(arg[iarg + 1]);
+      iarg += 2;
+    } else if (key == "damage") {
+      need(iarg, 1);
+      if (strcmp(arg[iarg + 1], "count") == 0) ignore_damage = false;
+      else if (strcmp(arg[iarg + 1], "ignore") == 0) ignore_damage = true;
+      else error->all(FLERR, "Fix peri/precut damage must be count or ignore, not '{}'", arg[iarg + 1]);
+      iarg += 2;
+    } else if (key == "units") {
+      need(iarg, 1);
+      iarg += 2;    // handled above
+    } else if (key == "every") {
+      need(iarg, 1);
+      nevery = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (nevery <= 0) error->all(FLERR, "Fix peri/precut every must be a positive integer");
+      peratom_freq = nevery;
+      iarg += 2;
+    } else {
+      error->all(FLERR, "Unknown fix peri/precut keyword '{}'", key);
+    }
+  }
+  if (cracks_.empty()) error->all(FLERR, "Fix peri/precut defines no crack");
+  for (const auto &name : writes) write_file(name);
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nlocal; i++) damage[i][0] = damage[i][1] = 0.0;
+}
+
+FixPeriPrecut::~FixPeriPrecut()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(damage);
+}
+
+int FixPeriPrecut::setmask()
+{
+  return PRE_FORCE | MIN_PRE_FORCE | END_OF_STEP;
+}
+
+/* random count N|density RHO region RID length L [Lmax] z zlo zhi seed S
+          [angle amin amax] [spacing D] [exclude RID] [attempts N] [crossing yes|no] */
+int FixPeriPrecut::parse_random(int iarg, int narg, char **arg, double scale)
+{
+  pericrack::PopulationSpec spec;
+  const int first = iarg;
+  if (iarg + 2 >= narg) error->all(FLERR, "Fix peri/precut random needs count N or density RHO");
+  double density = -1.0;
+  if (strcmp(arg[iarg + 1], "count") == 0) {
+    spec.count = utils::bnumeric(FLERR, arg[iarg + 2], false, lmp);
+    if (spec.count <= 0) error->all(FLERR, "Fix peri/precut random count must be positive");
+  } else if (strcmp(arg[iarg + 1], "density") == 0) {
+    density = utils::numeric(FLERR, arg[iarg + 2], false, lmp) / (scale * scale);
+    if (!(density > 0.0)) error->all(FLERR, "Fix peri/precut random density must be positive");
+  } else {
+    error->all(FLERR, "Fix peri/precut random expects count or density, not '{}'", arg[iarg + 1]);
+  }
+  iarg += 3;
+
+  Region *region = nullptr;
+  std::vector<Region *> excluded;
+  bool have_len = false, have_z = false, have_seed = false;
+  auto need = [&](int n) {
+    if (iarg + n >= narg)
+      error->all(FLERR, "Fix peri/precut random: keyword {} needs {} value(s)", arg[iarg], n);
+  };
+  auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
+  auto find_region = [&](const char *name) {
+    const int ir = domain->find_region(name);
+    if (ir < 0) error->all(FLERR, "Fix peri/precut random: region {} does not exist", name);
+    return domain->regions[ir];
+  };
+  while (iarg < narg && !is_top_keyword(arg[iarg])) {
+    const std::string key = arg[iarg];
+    if (key == "region") {
+      need(1);
+      region = find_region(arg[iarg + 1]);
+      iarg += 2;
+    } else if (key == "length") {
+      need(1);
+      spec.len_lo = spec.len_hi = scale * num(iarg + 1);
+      iarg += 2;
+      if (iarg < narg && utils::is_double(arg[iarg])) spec.len_hi = scale * num(iarg++);
+      if (!(spec.len_lo > 0.0) || spec.len_hi < spec.len_lo)
+        error->all(FLERR, "Fix peri/precut random length must be positive (and Lmin <= Lmax)");
+      have_len = true;
+    } else if (key == "angle") {
+      need(2);
+      spec.ang_lo = num(iarg + 1);
+      spec.ang_hi = num(iarg + 2);
+      if (spec.ang_hi < spec.ang_lo) error->all(FLERR, "Fix peri/precut random angle needs amin <= amax");
+      iarg += 3;
+    } else if (key == "z") {
+      need(2);
+      spec.zlo = scale * num(iarg + 1);
+      spec.zhi = scale * num(iarg + 2);
+      if (spec.zhi <= spec.zlo) error->all(FLERR, "Fix peri/precut random z needs zlo < zhi");
+      have_z = true;
+      iarg += 3;
+    } else if (key == "seed") {
+      need(1);
+      const bigint s = utils::bnumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (s <= 0) error->all(FLERR, "Fix peri/precut random seed must be a positive integer");
+      spec.seed = static_cast<uint64_t>(s);
+      have_seed = true;
+      iarg += 2;
+    } else if (key == "spacing") {
+      need(1);
+      spec.spacing = scale * num(iarg + 1);
+      if (spec.spacing < 0.0) error->all(FLERR, "Fix peri/precut random spacing must be >= 0");
+      iarg += 2;
+    } else if (key == "exclude") {
+      need(1);
+      excluded.push_back(find_region(arg[iarg + 1]));
+      iarg += 2;
+    } else if (key == "attempts") {
+      need(1);
+      spec.max_attempts = utils::bnumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (spec.max_attempts <= 0) error->all(FLERR, "Fix peri/precut random attempts must be positive");
+      iarg += 2;
+    } else if (key == "crossing") {
+      need(1);
+      if (strcmp(arg[iarg + 1], "yes") == 0) spec.allow_crossing = true;
+      else if (strcmp(arg[iarg + 1], "no") == 0) spec.allow_crossing = false;
+      else error->all(FLERR, "Fix peri/precut random crossing must be yes or no, not '{}'", arg[iarg + 1]);
+      iarg += 2;
+    } else {
+      error->all(FLERR, "Unknown fix peri/precut random keyword '{}'", key);
+    }
+  }
+  if (!region) error->all(FLERR, "Fix peri/precut random needs a region");
+  if (!have_len || !have_z || !have_seed)
+    error->all(FLERR, "Fix peri/precut random needs length, z and seed keywords");
+  if (!region->bboxflag)
+    error->all(FLERR, "Fix peri/precut random: region {} has no bounding box", region->id);
+  region->prematch();
+  for (Region *r : excluded) r->prematch();
+  spec.box_lo[0] = region->extent_xlo;
+  spec.box_hi[0] = region->extent_xhi;
+  spec.box_lo[1] = region->extent_ylo;
+  spec.box_hi[1] = region->extent_yhi;
+
+  auto inside = [&](double x, double y, double z) { return region->match(x, y, z) != 0; };
+  auto in_excluded = [&](double x, double y, double z) {
+    for (Region *r : excluded)
+      if (r->match(x, y, z)) return true;
+    return false;
+  };
+  if (density > 0.0) {
+    const double area = pericrack::region_area_2d(spec, inside, 0.5 * (spec.zlo + spec.zhi));
+    spec.count = std::lround(density * area);
+    if (comm->me == 0)
+      utils::logmesg(lmp, "fix peri/precut: region {} xy area {:.6g}, density {:.6g} -> {} micro-cracks\n",
+                     region->id, area, density, spec.count);
+    if (spec.count == 0) {
+      error->warning(FLERR, "Fix peri/precut random: density gives no micro-crack in region {}", region->id);
+      return iarg;
+    }
+  }
+  pericrack::PopulationResult res = pericrack::place_population(spec, cracks_, inside, in_excluded);
+  if (!res.error.empty())
+    error->all(FLERR, "Fix peri/precut random (argument {}): {}", first - 2, res.error);
+  cracks_.insert(cracks_.end(), res.cracks.begin(), res.cracks.end());
+  return iarg;
+}
+
+void FixPeriPrecut::read_file(const std::string &name)
+{
+  std::string text;
+  int ok = 1;
+  if (comm->me == 0) {
+    std::ifstream in(name);
+    if (!in) ok = 0;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  MPI_Bcast(&ok, 1, MPI_INT, 0, world);
+  if (!ok) error->all(FLERR, "Fix peri/precut cannot open crack file {}", name);
+  int len = static_cast<int>(text.size());
+  MPI_Bcast(&len, 1, MPI_INT, 0, world);
+  text.resize(len);
+  MPI_Bcast(&text[0], len, MPI_CHAR, 0, world);
+  std::vector<CrackRect> got;
+  const std::string err = pericrack::parse_crack_text(text, got);
+  if (!err.empty()) error->all(FLERR, "Fix peri/precut crack file {} {}", name, err);
+  if (got.empty()) error->warning(FLERR, "Fix peri/precut crack file {} defines no crack", name);
+  cracks_.insert(cracks_.end(), got.begin(), got.end());
+}
+
+void FixPeriPrecut::write_file(const std::string &name) const
+{
+  int ok = 1;
+  if (comm->me == 0) {
+    FILE *fp = fopen(name.c_str(), "w");
+    if (!fp) ok = 0;
+    else {
+      fprintf(fp, "# fix %s peri/precut: %zu cracks, box units\n", id, cracks_.size());
+      for (const auto &c : cracks_) fprintf(fp, "%s\n", pericrack::format_crack(c).c_str());
+      if (fclose(fp) != 0) ok = 0;
+    }
+  }
+  MPI_Bcast(&ok, 1, MPI_INT, 0, world);
+  if (!ok) error->all(FLERR, "Fix peri/precut cannot write crack file {}", name);
+}
+
+void FixPeriPrecut::init()
+{
+  if (force->pair == nullptr || force->pair_match("^peri", 0) == nullptr)
+    error->all(FLERR, "Fix peri/precut requires a peri pair style (pair_style peri/pmb)");
+  if (force->pair_match("^peri/pmb", 0) == nullptr)
+    error->all(FLERR, "Fix peri/precut supports pair_style peri/pmb and peri/pmb/omp only: the "
+                      "weighted volume of LPS/VES/EPS would be stale after cutting");
+  if (!pericrack::PeriBonds::find(lmp).valid())
+    error->all(FLERR, "Fix peri/precut found no PERI_NEIGH fix (the peri pair style adds it)");
+}
+
+// Before the setup force evaluation: on the first run the bond families do not exist yet
+// (FixPeriNeigh builds them in its setup(), after every other fix's), so build them here.
+void FixPeriPrecut::setup_pre_force(int vflag)
+{
+  if (!applied) apply_cuts(vflag);
+}
+
+void FixPeriPrecut::setup(int)
+{
+  update_run_damage();
+}
+
+void FixPeriPrecut::end_of_step()
+{
+  update_run_damage();
+}
+
+void FixPeriPrecut::apply_cuts(int vflag)
+{
+  pericrack::PeriBonds bonds = pericrack::PeriBonds::find(lmp);
+  if (!bonds.built()) bonds.build(vflag);
+
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  double **x0 = atom->x0;
+  double *vfrac = atom->vfrac;
+  tagint *tag = atom->tag;
+  int *mask = atom->mask;
+  int *npartner = bonds.npartner();
+  tagint **partner = bonds.partner();
+  double *vinter = bonds.vinter();
+  const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+
+  // index the cracks over the reference positions this rank can see
+  Vec3 lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
+  for (int i = 0; i < nall; i++) {
+    lo = Vec3(std::min(lo.x, x0[i][0]), std::min(lo.y, x0[i][1]), std::min(lo.z, x0[i][2]));
+    hi = Vec3(std::max(hi.x, x0[i][0]), std::max(hi.y, x0[i][1]), std::max(hi.z, x0[i][2]));
+  }
+  const double reach = force->pair->cutforce * (1.0 + 1e-9);
+  const long cells_cap = std::max<long>(1024, 8L * std::max(nall, 1));
+  pericrack::CrackGrid grid(cracks_, lo, hi, reach, cells_cap);
+
+  std::vector<int> used(cracks_.size(), 0);
+  double ncut_local = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    double cutvol = 0.0;
+    for (int jj = 0; jj < npartner[i]; jj++) {
+      if (partner[i][jj] == 0) continue;
+      const int j = atom->map(partner[i][jj]);
+      if (j < 0) continue;
+      if (!(mask[i] & groupbit) && !(mask[j] & groupbit)) continue;
+      // the lower ID end is the bond's origin on both ranks, so both halves agree exactly
+      const int a = tag[i] < tag[j] ? i : j, b = tag[i] < tag[j] ? j : i;
+      double d[3] = {x0[b][0] - x0[a][0], x0[b][1] - x0[a][1], x0[b][2] - x0[a][2]};
+      if (periodic) domain->minimum_image(d[0], d[1], d[2]);
+      const Vec3 p(x0[a][0], x0[a][1], x0[a][2]), q(p.x + d[0], p.y + d[1], p.z + d[2]);
+      const int *cand;
+      int ncand;
+      grid.candidates(p, cand, ncand);
+      bool cut = false;
+      for (int k = 0; k < ncand; k++)
+        if (pericrack::cuts(cracks_[cand[k]], p, q)) {
+          used[cand[k]] = 1;
+          cut = true;
+        }
+      if (!cut) continue;
+      partner[i][jj] = 0;
+      cutvol += vfrac[j];
+      if (tag[i] < tag[j]) ncut_local += 1.0;
+    }
+    damage[i][0] = vinter[i] > 0.0 ? cutvol / vinter[i] : 0.0;
+    damage[i][1] = 0.0;
+    if (ignore_damage) vinter[i] = std::max(0.0, vinter[i] - cutvol);
+  }
+
+  MPI_Allreduce(&ncut_local, &bonds_cut, 1, MPI_DOUBLE, MPI_SUM, world);
+  std::vector<int> used_all(used.size(), 0);
+  if (!used.empty())
+    MPI_Allreduce(used.data(), used_all.data(), static_cast<int>(used.size()), MPI_INT, MPI_MAX, world);
+  applied = true;
+
+  // warnings: cracks away from the body, cracks that cut nothing
+  double blo[3] = {lo.x, lo.y, lo.z}, bhi[3] = {hi.x, hi.y, hi.z}, glo[3], ghi[3];
+  MPI_Allreduce(blo, glo, 3, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(bhi, ghi, 3, MPI_DOUBLE, MPI_MAX, world);
+  long outside = 0, unused = 0;
+  std::string first_unused;
+  for (size_t c = 0; c < cracks_.size(); c++) {
+    const Vec3 a = cracks_[c].lo(), b = cracks_[c].hi();
+    if (a.x > ghi[0] || a.y > ghi[1] || a.z > ghi[2] || b.x < glo[0] || b.y < glo[1] || b.z < glo[2])
+      outside++;
+    if (!used_all[c]) {
+      if (unused < 5) first_unused += " " + std::to_string(c + 1);
+      unused++;
+    }
+  }
+  unused_cracks = static_cast<double>(unused);
+  if (comm->me == 0) {
+    utils::logmesg(lmp, "fix peri/precut: {} cracks cut {} bonds\n", cracks_.size(),
+                   static_cast<bigint>(bonds_cut));
+    if (outside) error->warning(FLERR, "Fix peri/precut: {} crack(s) lie outside the body", outside);
+    if (unused)
+      error->warning(FLERR, "Fix peri/precut: {} crack(s) cut no bond (first:{})", unused, first_unused);
+  }
+}
+
+void FixPeriPrecut::update_run_damage()
+{
+  if (!applied) return;
+  pericrack::PeriBonds bonds = pericrack::PeriBonds::find(lmp);
+  if (!bonds.valid()) return;
+  int *npartner = bonds.npartner();
+  tagint **partner = bonds.partner();
+  double *vinter = bonds.vinter();
+  double *vfrac = atom->vfrac;
+  for (int i = 0; i < atom->nlocal; i++) {
+    double intact = 0.0;
+    for (int jj = 0; jj < npartner[i]; jj++) {
+      if (partner[i][jj] == 0) continue;
+      const int j = atom->map(partner[i][jj]);
+      if (j >= 0) intact += vfrac[j];
+    }
+    // reference after cutting: vinter already excludes cut bonds when they are ignored
+    const double ref = ignore_damage ? vinter[i] : vinter[i] * (1.0 - damage[i][0]);
+    damage[i][1] = ref > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - intact / ref)) : 0.0;
+  }
+}
+
+double FixPeriPrecut::compute_vector(int n)
+{
+  if (n == 0) return bonds_cut;
+  if (n == 1) return static_cast<double>(cracks_.size());
+  return unused_cracks;
+}
+
+void FixPeriPrecut::write_restart(FILE *fp)
+{
+  if (comm->me != 0) return;
+  double list[4] = {applied ? 1.0 : 0.0, bonds_cut, unused_cracks, static_cast<double>(cracks_.size())};
+  int size = sizeof(list);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), 4, fp);
+}
+
+void FixPeriPrecut::restart(char *buf)
+{
+  auto *list = reinterpret_cast<double *>(buf);
+  applied = list[0] != 0.0;
+  bonds_cut = list[1];
+  unused_cracks = list[2];
+  if (static_cast<size_t>(list[3]) != cracks_.size() && comm->me == 0)
+    error->warning(FLERR, "Fix peri/precut: the restart file was cut with {} cracks, this command "
+                          "defines {}; the cuts of the restart file are kept", static_cast<long>(list[3]),
+                   cracks_.size());
+}
+
+double FixPeriPrecut::memory_usage()
+{
+  return 2.0 * atom->nmax * sizeof(double);
+}
+
+void FixPeriPrecut::grow_arrays(int nmax)
+{
+  memory->grow(damage, nmax, 2, "peri/precut:damage");
+  array_atom = damage;
+}
+
+void FixPeriPrecut::copy_arrays(int i, int j, int)
+{
+  damage[j][0] = damage[i][0];
+  damage[j][1] = damage[i][1];
+}
+
+int FixPeriPrecut::pack_exchange(int i, double *buf)
+{
+  buf[0] = damage[i][0];
+  buf[1] = damage[i][1];
+  return 2;
+}
+
+int FixPeriPrecut::unpack_exchange(int nlocal, double *buf)
+{
+  damage[nlocal][0] = buf[0];
+  damage[nlocal][1] = buf[1];
+  return 2;
+}
+
+int FixPeriPrecut::pack_restart(int i, double *buf)
+{
+  buf[0] = 3;    // LAMMPS convention: count of values including this one
+  buf[1] = damage[i][0];
+  buf[2] = damage[i][1];
+  return 3;
+}
+
+void FixPeriPrecut::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  damage[nlocal][0] = extra[nlocal][m + 1];
+  damage[nlocal][1] = extra[nlocal][m + 2];
+}

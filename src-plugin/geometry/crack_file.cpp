@@ -1,0 +1,71 @@
+#include "geometry/crack_file.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+namespace pericrack {
+
+namespace {
+
+bool to_number(const std::string &s, double &v)
+{
+  const char *b = s.c_str();
+  char *e = nullptr;
+  errno = 0;
+  v = std::strtod(b, &e);
+  return e != b && *e == '\0' && errno != ERANGE && std::isfinite(v);
+}
+
+}    // namespace
+
+std::string parse_crack(const std::vector<std::string> &w, CrackRect &out)
+{
+  if (w.empty()) return "empty crack description";
+  const size_t want = w[0] == "plane" ? 12 : (w[0] == "segment" ? 7 : 0);
+  if (want == 0) return "unknown crack kind '" + w[0] + "' (expected plane or segment)";
+  if (w.size() != want)
+    return w[0] + " needs " + std::to_string(want - 1) + " numbers, got " + std::to_string(w.size() - 1);
+  double v[11];
+  for (size_t k = 1; k < want; k++)
+    if (!to_number(w[k], v[k - 1])) return "'" + w[k] + "' is not a finite number";
+  if (w[0] == "plane")
+    return make_plane(Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5]), Vec3(v[6], v[7], v[8]), v[9],
+                      v[10], out);
+  return make_segment(v[0], v[1], v[2], v[3], v[4], v[5], out);
+}
+
+std::string parse_crack_text(const std::string &text, std::vector<CrackRect> &out)
+{
+  std::istringstream in(text);
+  std::string line;
+  for (int lineno = 1; std::getline(in, line); lineno++) {
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    std::istringstream ws(line);
+    std::vector<std::string> words;
+    for (std::string w; ws >> w;) words.push_back(w);
+    if (words.empty()) continue;
+    CrackRect k;
+    const std::string err = parse_crack(words, k);
+    if (!err.empty()) return "line " + std::to_string(lineno) + ": " + err;
+    out.push_back(k);
+  }
+  return "";
+}
+
+std::string format_crack(const CrackRect &k)
+{
+  char buf[512];
+  if (k.is_segment)
+    std::snprintf(buf, sizeof(buf), "segment %.17g %.17g %.17g %.17g %.17g %.17g", k.seg[0], k.seg[1],
+                  k.seg[2], k.seg[3], k.seg[4], k.seg[5]);
+  else
+    std::snprintf(buf, sizeof(buf), "plane %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g",
+                  k.c.x, k.c.y, k.c.z, k.n.x, k.n.y, k.n.z, k.u.x, k.u.y, k.u.z, 2 * k.hu, 2 * k.hv);
+  return buf;
+}
+
+}    // namespace pericrack

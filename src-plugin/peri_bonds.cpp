@@ -1,0 +1,41 @@
+#include "peri_bonds.h"
+
+#include "fix_peri_neigh.h"
+#include "lammps.h"
+#include "modify.h"
+
+using namespace LAMMPS_NS;
+
+namespace pericrack {
+
+namespace {
+
+// A derived class may name protected members of its base; the pointers-to-member it hands out
+// then apply to any FixPeriNeigh object.
+struct Access : FixPeriNeigh {
+  static int FixPeriNeigh::*ptr_first() { return &Access::first; }
+  static int FixPeriNeigh::*ptr_maxpartner() { return &Access::maxpartner; }
+  static int *FixPeriNeigh::*ptr_npartner() { return &Access::npartner; }
+  static tagint **FixPeriNeigh::*ptr_partner() { return &Access::partner; }
+  static double **FixPeriNeigh::*ptr_r0() { return &Access::r0; }
+  static double *FixPeriNeigh::*ptr_vinter() { return &Access::vinter; }
+};
+
+}    // namespace
+
+PeriBonds PeriBonds::find(LAMMPS *lmp)
+{
+  const int ifix = lmp->modify->find_fix_by_style("^PERI_NEIGH");
+  if (ifix < 0) return PeriBonds(nullptr);
+  return PeriBonds(dynamic_cast<FixPeriNeigh *>(lmp->modify->fix[ifix]));
+}
+
+bool PeriBonds::built() const { return fix_->*Access::ptr_first() == 0; }
+void PeriBonds::build(int vflag) { fix_->setup(vflag); }
+int *PeriBonds::npartner() const { return fix_->*Access::ptr_npartner(); }
+tagint **PeriBonds::partner() const { return fix_->*Access::ptr_partner(); }
+double **PeriBonds::r0() const { return fix_->*Access::ptr_r0(); }
+double *PeriBonds::vinter() const { return fix_->*Access::ptr_vinter(); }
+int PeriBonds::maxpartner() const { return fix_->*Access::ptr_maxpartner(); }
+
+}    // namespace pericrack

@@ -1,0 +1,39 @@
+// The one place that touches the internals of LAMMPS' PERI package.
+//
+// FixPeriNeigh keeps the bond families in protected members and grants access only to a fixed
+// list of friend classes. PeriBonds reaches them through pointers-to-member taken in a derived
+// class (legal C++, no copy of PERI code, no layout assumptions beyond the header).
+#ifndef PERICRACK_PERI_BONDS_H
+#define PERICRACK_PERI_BONDS_H
+
+#include "lmptype.h"
+
+namespace LAMMPS_NS {
+class LAMMPS;
+class FixPeriNeigh;
+}    // namespace LAMMPS_NS
+
+namespace pericrack {
+
+class PeriBonds {
+ public:
+  // Finds the PERI_NEIGH fix that the peri pair styles add during init(); nullptr when absent.
+  static PeriBonds find(LAMMPS_NS::LAMMPS *lmp);
+
+  bool valid() const { return fix_ != nullptr; }
+  bool built() const;                     // bond families exist (first run set up, or restart)
+  void build(int vflag);                  // build them now, as FixPeriNeigh::setup() would
+  int *npartner() const;                  // per local atom
+  LAMMPS_NS::tagint **partner() const;    // global IDs, 0 = broken
+  double **r0() const;                    // reference bond lengths
+  double *vinter() const;                 // sum of partner volumes (denominator of damage/atom)
+  int maxpartner() const;
+
+ private:
+  explicit PeriBonds(LAMMPS_NS::FixPeriNeigh *fix) : fix_(fix) {}
+  LAMMPS_NS::FixPeriNeigh *fix_;
+};
+
+}    // namespace pericrack
+
+#endif

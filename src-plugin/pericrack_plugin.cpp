@@ -1,0 +1,36 @@
+// Entry point of pericrackplugin.so: registers the pericrack styles with the host LAMMPS.
+#include "lammpsplugin.h"
+#include "version.h"
+
+#include "fix_peri_precut.h"
+
+using namespace LAMMPS_NS;
+
+namespace {
+
+template <class T> void *create(void *lmp, int argc, char **argv)
+{
+  return new T(static_cast<LAMMPS *>(lmp), argc, argv);
+}
+
+void add(void *lmp, void *handle, void *regfunc, const char *style, const char *name,
+         const char *info, lammpsplugin_factory2 *creator)
+{
+  lammpsplugin_t plugin;
+  plugin.version = LAMMPS_VERSION;
+  plugin.style = style;
+  plugin.name = name;
+  plugin.info = info;
+  plugin.author = "pericrack developers";
+  plugin.creator.v2 = creator;
+  plugin.handle = handle;
+  (*reinterpret_cast<lammpsplugin_regfunc>(regfunc))(&plugin, lmp);
+}
+
+}    // namespace
+
+extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  add(lmp, handle, regfunc, "fix", "peri/precut", "pre-cut cracks in peridynamic bond families",
+      &create<FixPeriPrecut>);
+}

@@ -1,0 +1,40 @@
+"""Input-script pieces shared by the tests: a PMB steel block on a simple-cubic lattice."""
+import math
+
+E = 191.0e9          # Pa, maraging steel (the paper's material)
+RHO = 8000.0         # kg/m^3
+S0 = 0.01            # critical stretch
+HORIZON_RATIO = 3.015
+
+
+def micromodulus(delta, e=E):
+    """Bond-based 3-D PMB micromodulus at nu = 1/4: c = 12 E / (pi delta^4)."""
+    return 12.0 * e / (math.pi * delta ** 4)
+
+
+def block(nx, ny, nz, dx=0.002, plugin=None, boundary="s s s", alpha=0.0, s0=S0, ratio=HORIZON_RATIO,
+          origin=(0, 0, 0), extra_box=0):
+    """Commands that make an nx x ny x nz block of PMB particles with spacing dx (SI units).
+
+    The block spans lattice units [origin, origin + n - 1] in each direction (points on integers)."""
+    delta = ratio * dx
+    ox, oy, oz = origin
+    lines = [
+        "units si",
+        f"boundary {boundary}",
+        "atom_style peri",
+        "atom_modify map array",
+        f"lattice sc {dx}",
+        f"region box block {ox - 0.5 - extra_box} {ox + nx - 0.5 + extra_box} {oy - 0.5} {oy + ny - 0.5} "
+        f"{oz - 0.5} {oz + nz - 0.5} units lattice",
+        "create_box 1 box",
+        "create_atoms 1 box",
+        f"set group all density {RHO}",
+        f"set group all volume {dx ** 3}",
+        "pair_style peri/pmb",
+        f"pair_coeff * * {micromodulus(delta):.10e} {delta:.10e} {s0} {alpha}",
+        "neighbor 0.0001 bin",
+    ]
+    if plugin:
+        lines.append(f"plugin load {plugin}")
+    return "\n".join(lines) + "\n"
