@@ -434,25 +434,20 @@ void FixPeriPrecut::apply_cuts(int vflag)
   }
 }
 
+double FixPeriPrecut::reference_volume(int i) const
+{
+  const double vinter = pericrack::PeriBonds::find(lmp).vinter()[i];
+  // vinter already excludes the cut bonds when they are ignored
+  return ignore_damage ? vinter : vinter * (1.0 - damage[i][0]);
+}
+
 void FixPeriPrecut::update_run_damage()
 {
-  if (!applied) return;
   pericrack::PeriBonds bonds = pericrack::PeriBonds::find(lmp);
-  if (!bonds.valid()) return;
-  int *npartner = bonds.npartner();
-  tagint **partner = bonds.partner();
-  double *vinter = bonds.vinter();
-  double *vfrac = atom->vfrac;
+  if (!applied || !bonds.valid()) return;
   for (int i = 0; i < atom->nlocal; i++) {
-    double intact = 0.0;
-    for (int jj = 0; jj < npartner[i]; jj++) {
-      if (partner[i][jj] == 0) continue;
-      const int j = atom->map(partner[i][jj]);
-      if (j >= 0) intact += vfrac[j];
-    }
-    // reference after cutting: vinter already excludes cut bonds when they are ignored
-    const double ref = ignore_damage ? vinter[i] : vinter[i] * (1.0 - damage[i][0]);
-    damage[i][1] = ref > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - intact / ref)) : 0.0;
+    const double ref = reference_volume(i);
+    damage[i][1] = ref > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - bonds.intact_volume(i) / ref)) : 0.0;
   }
 }
 

@@ -35,7 +35,8 @@ class FixPeriPrecut : public Fix {
   int size_restart(int) override { return 3; }
   int maxsize_restart() override { return 3; }
 
-  const std::vector<pericrack::CrackRect> &cracks() const { return cracks_; }
+  // Partner volume of local atom i left after cutting: the reference of the run-only damage.
+  double reference_volume(int i) const;
 
  private:
   std::vector<pericrack::CrackRect> cracks_;    // box units, given and generated

@@ -1,5 +1,6 @@
 #include "peri_bonds.h"
 
+#include "atom.h"
 #include "fix_peri_neigh.h"
 #include "lammps.h"
 #include "modify.h"
@@ -26,8 +27,8 @@ struct Access : FixPeriNeigh {
 PeriBonds PeriBonds::find(LAMMPS *lmp)
 {
   const int ifix = lmp->modify->find_fix_by_style("^PERI_NEIGH");
-  if (ifix < 0) return PeriBonds(nullptr);
-  return PeriBonds(dynamic_cast<FixPeriNeigh *>(lmp->modify->fix[ifix]));
+  if (ifix < 0) return PeriBonds(lmp, nullptr);
+  return PeriBonds(lmp, dynamic_cast<FixPeriNeigh *>(lmp->modify->fix[ifix]));
 }
 
 bool PeriBonds::built() const { return fix_->*Access::ptr_first() == 0; }
@@ -37,5 +38,19 @@ tagint **PeriBonds::partner() const { return fix_->*Access::ptr_partner(); }
 double **PeriBonds::r0() const { return fix_->*Access::ptr_r0(); }
 double *PeriBonds::vinter() const { return fix_->*Access::ptr_vinter(); }
 int PeriBonds::maxpartner() const { return fix_->*Access::ptr_maxpartner(); }
+
+double PeriBonds::intact_volume(int i) const
+{
+  const int n = npartner()[i];
+  const tagint *p = partner()[i];
+  const double *vfrac = lmp_->atom->vfrac;
+  double sum = 0.0;
+  for (int jj = 0; jj < n; jj++) {
+    if (p[jj] == 0) continue;
+    const int j = lmp_->atom->map(p[jj]);
+    if (j >= 0) sum += vfrac[j];
+  }
+  return sum;
+}
 
 }    // namespace pericrack

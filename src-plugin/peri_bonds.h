@@ -28,9 +28,12 @@ class PeriBonds {
   double **r0() const;                    // reference bond lengths
   double *vinter() const;                 // sum of partner volumes (denominator of damage/atom)
   int maxpartner() const;
+  // Sum of the volumes of atom i's intact partners (the numerator of damage/atom).
+  double intact_volume(int i) const;
 
  private:
-  explicit PeriBonds(LAMMPS_NS::FixPeriNeigh *fix) : fix_(fix) {}
+  PeriBonds(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::FixPeriNeigh *fix) : lmp_(lmp), fix_(fix) {}
+  LAMMPS_NS::LAMMPS *lmp_;
   LAMMPS_NS::FixPeriNeigh *fix_;
 };
 
