@@ -324,7 +324,8 @@ void FixPeriPrecut::init()
   if (force->pair_match("^peri/pmb", 0) == nullptr)
     error->all(FLERR, "Fix peri/precut supports pair_style peri/pmb and peri/pmb/omp only: the "
                       "weighted volume of LPS/VES/EPS would be stale after cutting");
-  if (!pericrack::PeriBonds::find(lmp).valid())
+  bonds = pericrack::PeriBonds::find(lmp);
+  if (!bonds.valid())
     error->all(FLERR, "Fix peri/precut found no PERI_NEIGH fix (the peri pair style adds it)");
 }
 
@@ -347,7 +348,6 @@ void FixPeriPrecut::end_of_step()
 
 void FixPeriPrecut::apply_cuts(int vflag)
 {
-  pericrack::PeriBonds bonds = pericrack::PeriBonds::find(lmp);
   if (!bonds.built()) bonds.build(vflag);
 
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
@@ -436,15 +436,14 @@ void FixPeriPrecut::apply_cuts(int vflag)
 
 double FixPeriPrecut::reference_volume(int i) const
 {
-  const double vinter = pericrack::PeriBonds::find(lmp).vinter()[i];
+  const double vinter = bonds.vinter()[i];
   // vinter already excludes the cut bonds when they are ignored
   return ignore_damage ? vinter : vinter * (1.0 - damage[i][0]);
 }
 
 void FixPeriPrecut::update_run_damage()
 {
-  pericrack::PeriBonds bonds = pericrack::PeriBonds::find(lmp);
-  if (!applied || !bonds.valid()) return;
+  if (!applied) return;
   for (int i = 0; i < atom->nlocal; i++) {
     const double ref = reference_volume(i);
     damage[i][1] = ref > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - bonds.intact_volume(i) / ref)) : 0.0;

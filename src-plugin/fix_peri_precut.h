@@ -5,6 +5,7 @@
 
 #include "fix.h"
 #include "geometry/crack_rect.h"
+#include "peri_bonds.h"
 
 #include <string>
 #include <vector>
@@ -43,6 +44,7 @@ class FixPeriPrecut : public Fix {
   bool ignore_damage = false;                   // cut bonds left out of compute damage/atom
   bool applied = false;                         // cut done (also restored from restart)
   double bonds_cut = 0.0, unused_cracks = 0.0;
+  pericrack::PeriBonds bonds;                   // found again in every init()
   double **damage = nullptr;                    // per atom: [0] initial, [1] from the run only
 
   int parse_random(int iarg, int narg, char **arg, double scale);

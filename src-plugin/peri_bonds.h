@@ -20,6 +20,7 @@ class PeriBonds {
   // Finds the PERI_NEIGH fix that the peri pair styles add during init(); nullptr when absent.
   static PeriBonds find(LAMMPS_NS::LAMMPS *lmp);
 
+  PeriBonds() : lmp_(nullptr), fix_(nullptr) {}
   bool valid() const { return fix_ != nullptr; }
   bool built() const;                     // bond families exist (first run set up, or restart)
   void build(int vflag);                  // build them now, as FixPeriNeigh::setup() would
