@@ -58,14 +58,13 @@ std::string parse_crack_text(const std::string &text, std::vector<CrackRect> &ou
 
 std::string format_crack(const CrackRect &k)
 {
-  char buf[512];
-  if (k.is_segment)
-    std::snprintf(buf, sizeof(buf), "segment %.17g %.17g %.17g %.17g %.17g %.17g", k.seg[0], k.seg[1],
-                  k.seg[2], k.seg[3], k.seg[4], k.seg[5]);
-  else
-    std::snprintf(buf, sizeof(buf), "plane %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g",
-                  k.c.x, k.c.y, k.c.z, k.n.x, k.n.y, k.n.z, k.u.x, k.u.y, k.u.z, 2 * k.hu, 2 * k.hv);
-  return buf;
+  std::string line = k.is_segment ? "segment" : "plane";
+  char buf[32];
+  for (int i = 0; i < (k.is_segment ? 6 : 11); i++) {
+    std::snprintf(buf, sizeof(buf), " %.17g", k.args[i]);
+    line += buf;
+  }
+  return line;
 }
 
 }    // namespace pericrack

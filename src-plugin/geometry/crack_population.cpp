@@ -25,7 +25,7 @@ bool z_overlap(const CrackRect &a, const CrackRect &b)
 bool compatible(const PopulationSpec &spec, const CrackRect &cand, const CrackRect &other)
 {
   if (other.is_segment && z_overlap(cand, other)) {
-    const double d = segment_distance_2d(cand.seg, other.seg);
+    const double d = segment_distance_2d(cand.seg(), other.seg());
     if (d < spec.spacing) return false;
     if (!spec.allow_crossing && d == 0.0) return false;
     return true;

@@ -37,6 +37,8 @@ std::string make_plane(const Vec3 &c, const Vec3 &n, const Vec3 &u, double lu, d
   out.hu = 0.5 * lu;
   out.hv = 0.5 * lv;
   out.is_segment = false;
+  const double a[11] = {c.x, c.y, c.z, n.x, n.y, n.z, u.x, u.y, u.z, lu, lv};
+  std::copy(a, a + 11, out.args);
   return "";
 }
 
@@ -54,8 +56,8 @@ std::string make_segment(double x1, double y1, double x2, double y2, double zlo,
   std::string err = make_plane(Vec3(0.5 * (x1 + x2), 0.5 * (y1 + y2), 0.5 * (zlo + zhi)), n, u,
                                len, zhi - zlo, out);
   out.is_segment = true;
-  const double s[6] = {x1, y1, x2, y2, zlo, zhi};
-  std::copy(s, s + 6, out.seg);
+  const double s[11] = {x1, y1, x2, y2, zlo, zhi, 0, 0, 0, 0, 0};
+  std::copy(s, s + 11, out.args);
   return err;
 }
 

@@ -12,8 +12,11 @@ struct CrackRect {
   Vec3 c;          // centre
   Vec3 n, u, v;    // unit normal, unit in-plane axes, v = n x u
   double hu = 0.0, hv = 0.0;    // half lengths along u and v
-  bool is_segment = false;      // made from a through-thickness xy segment (kept for file output)
-  double seg[6] = {0, 0, 0, 0, 0, 0};    // x1 y1 x2 y2 zlo zhi when is_segment
+  bool is_segment = false;      // made from a through-thickness xy segment
+  // The numbers it was made from, so a written crack file rebuilds it bit for bit:
+  // segment: x1 y1 x2 y2 zlo zhi; plane: cx cy cz nx ny nz ux uy uz lu lv.
+  double args[11] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const double *seg() const { return args; }    // x1 y1 x2 y2 zlo zhi of a segment
 
   Vec3 lo() const;    // axis-aligned bounding box
   Vec3 hi() const;

@@ -1,1 +1,112 @@
+// Random micro-crack populations: reproducible, inside the region, honouring spacing/exclusion.
+#include "geometry/crack_population.h"
+
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace pericrack;
+
+namespace {
+PopulationSpec box_spec(long count, uint64_t seed)
+{
+  PopulationSpec s;
+  s.count = count;
+  s.len_lo = 0.5;
+  s.len_hi = 1.0;
+  s.ang_lo = 30;
+  s.ang_hi = 60;
+  s.zlo = 0;
+  s.zhi = 1;
+  s.seed = seed;
+  s.box_lo[0] = 0;
+  s.box_hi[0] = 20;
+  s.box_lo[1] = 0;
+  s.box_hi[1] = 10;
+  return s;
+}
+auto in_box = [](double x, double y, double) { return x >= 0 && x <= 20 && y >= 0 && y <= 10; };
+auto nothing = [](double, double, double) { return false; };
+}    // namespace
+
+TEST(Population, SameSeedSameCracksOtherSeedOther)
+{
+  auto a = place_population(box_spec(40, 5), {}, in_box, nothing);
+  auto b = place_population(box_spec(40, 5), {}, in_box, nothing);
+  auto c = place_population(box_spec(40, 6), {}, in_box, nothing);
+  ASSERT_EQ(a.error, "");
+  ASSERT_EQ(a.cracks.size(), 40u);
+  for (size_t i = 0; i < a.cracks.size(); i++)
+    for (int k = 0; k < 6; k++) EXPECT_EQ(a.cracks[i].seg()[k], b.cracks[i].seg()[k]);
+  EXPECT_NE(a.cracks[0].seg()[0], c.cracks[0].seg()[0]);
+}
+
+TEST(Population, LengthAngleCentreAndNoCrossing)
+{
+  auto r = place_population(box_spec(60, 9), {}, in_box, nothing);
+  ASSERT_EQ(r.error, "");
+  const double deg = std::acos(-1.0) / 180;
+  for (size_t i = 0; i < r.cracks.size(); i++) {
+    const double *s = r.cracks[i].seg();
+    const double len = std::hypot(s[2] - s[0], s[3] - s[1]);
+    EXPECT_GE(len, 0.5 - 1e-12);
+    EXPECT_LE(len, 1.0 + 1e-12);
+    const double ang = std::atan2(s[3] - s[1], s[2] - s[0]);
+    EXPECT_GE(ang, 30 * deg - 1e-9);
+    EXPECT_LE(ang, 60 * deg + 1e-9);
+    EXPECT_TRUE(in_box(0.5 * (s[0] + s[2]), 0.5 * (s[1] + s[3]), 0.5));
+    for (size_t j = 0; j < i; j++) EXPECT_GT(segment_distance_2d(s, r.cracks[j].seg()), 0.0);
+  }
+}
+
+TEST(Population, SpacingAndExclusionAndExisting)
+{
+  PopulationSpec s = box_spec(30, 2);
+  s.spacing = 0.8;
+  std::vector<CrackRect> notch(1);
+  ASSERT_EQ(make_segment(10, 0, 10, 6, 0, 1, notch[0]), "");
+  auto excl = [](double x, double y, double) { return std::hypot(x - 5, y - 5) < 2.0; };
+  auto r = place_population(s, notch, in_box, excl);
+  ASSERT_EQ(r.error, "");
+  for (size_t i = 0; i < r.cracks.size(); i++) {
+    const double *a = r.cracks[i].seg();
+    EXPECT_GE(segment_distance_2d(a, notch[0].seg()), 0.8);
+    for (int t = 0; t <= 100; t++) {    // independent dense probe of the exclusion disc
+      const double f = t / 100.0;
+      EXPECT_GE(std::hypot(a[0] + f * (a[2] - a[0]) - 5, a[1] + f * (a[3] - a[1]) - 5), 2.0 - 0.02);
+    }
+    for (size_t j = 0; j < i; j++) EXPECT_GE(segment_distance_2d(a, r.cracks[j].seg()), 0.8);
+  }
+}
+
+TEST(Population, ImpossibleRequestReportsError)
+{
+  PopulationSpec s = box_spec(10000, 1);
+  s.spacing = 2.0;
+  s.max_attempts = 20000;
+  auto r = place_population(s, {}, in_box, nothing);
+  EXPECT_NE(r.error.find("placed"), std::string::npos);
+  EXPECT_LT(r.cracks.size(), 10000u);
+  EXPECT_EQ(r.attempts, 20000);
+}
+
+TEST(Population, RegionArea)
+{
+  PopulationSpec s = box_spec(1, 1);
+  s.box_lo[0] = -1; s.box_hi[0] = 1; s.box_lo[1] = -1; s.box_hi[1] = 1;
+  auto disc = [](double x, double y, double) { return x * x + y * y <= 1.0; };
+  EXPECT_NEAR(region_area_2d(s, disc, 0.0), std::acos(-1.0), 1e-3);
+}
+
+TEST(Population, SplitMixIsUniformish)
+{
+  SplitMix64 g(42);
+  double sum = 0;
+  for (int i = 0; i < 100000; i++) {
+    const double u = g.uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    sum += u;
+  }
+  EXPECT_NEAR(sum / 100000, 0.5, 0.005);
+}
