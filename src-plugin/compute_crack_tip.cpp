@@ -1,0 +1,310 @@
+/* compute crack/tip: the cracked particles (damage above a threshold) connected to a seed point,
+   their farthest member (the tip), the crack length, path and speed.
+
+   Connectivity across MPI ranks: every rank sends the reference positions x0 (and IDs) of its few
+   cracked local particles to all ranks (MPI_Allgatherv); every rank sorts them by atom ID and runs
+   the same cell-grid flood fill (geometry/crack_cluster), so the answer is bitwise identical on any
+   number of ranks. Per-atom work is one pass over the local atoms. */
+#include "compute_crack_tip.h"
+
+#include "fix_peri_precut.h"
+#include "geometry/crack_cluster.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "lattice.h"
+#include "modify.h"
+#include "pair.h"
+#include "region.h"
+#include "update.h"
+#include "utils.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <vector>
+
+using namespace LAMMPS_NS;
+using pericrack::Vec3;
+
+ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lmp, narg, arg)
+{
+  if (!atom->peri_flag || !atom->vfrac_flag)
+    error->all(FLERR, "Compute crack/tip requires atom_style peri");
+  if (narg < 4 || strcmp(arg[3], "seed") != 0)
+    error->all(FLERR, "Compute crack/tip: missing seed x y z (the first keyword must be seed)");
+  if (narg < 7) error->all(FLERR, "Compute crack/tip: keyword seed needs 3 values (x y z)");
+
+  vector_flag = 1;
+  size_vector = NVALUES;
+  extvector = 0;
+  vector = new double[NVALUES];
+
+  // units first: it applies to every length of the command, wherever it stands
+  bool lattice_units = true;
+  for (int i = 7; i < narg - 1; i++)
+    if (strcmp(arg[i], "units") == 0) {
+      if (strcmp(arg[i + 1], "box") == 0) lattice_units = false;
+      else if (strcmp(arg[i + 1], "lattice") == 0) lattice_units = true;
+      else error->all(FLERR, "Compute crack/tip units must be box or lattice, not '{}'", arg[i + 1]);
+    }
+  double sx = 1.0, sy = 1.0, sz = 1.0;
+  if (lattice_units) {
+    // the default lattice "none" has scale 1, which would silently mean box units
+    if (domain->lattice == nullptr || domain->lattice->style == 0 || domain->lattice->xlattice <= 0.0)
+      error->all(FLERR, "Compute crack/tip with units lattice needs a lattice command (or use units box)");
+    sx = domain->lattice->xlattice;
+    sy = domain->lattice->ylattice;
+    sz = domain->lattice->zlattice;
+  }
+  const double slen = sx;    // scalar lengths in lattice units use the x spacing
+
+  seed_ = Vec3(sx * number(4, narg, arg, "seed"), sy * number(5, narg, arg, "seed"),
+               sz * number(6, narg, arg, "seed"));
+
+  auto need = [&](int iarg, int n) {
+    if (iarg + n >= narg)
+      error->all(FLERR, "Compute crack/tip: keyword {} needs {} value(s)", arg[iarg], n);
+  };
+  int iarg = 7;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key == "threshold") {
+      need(iarg, 1);
+      threshold_ = number(iarg + 1, narg, arg, "threshold");
+      if (threshold_ < 0.0 || threshold_ >= 1.0)
+        error->all(FLERR, "Compute crack/tip threshold must be in [0,1), not {}", threshold_);
+      iarg += 2;
+    } else if (key == "damage") {
+      need(iarg, 1);
+      if (strcmp(arg[iarg + 1], "run") == 0) run_damage_ = true;
+      else if (strcmp(arg[iarg + 1], "total") == 0) run_damage_ = false;
+      else error->all(FLERR, "Compute crack/tip damage must be run or total, not '{}'", arg[iarg + 1]);
+      iarg += 2;
+    } else if (key == "link" || key == "capture" || key == "initiation" || key == "edge") {
+      need(iarg, 1);
+      const double v = slen * number(iarg + 1, narg, arg, key.c_str());
+      const bool zero_ok = key == "edge" || key == "initiation";
+      if (!(zero_ok ? v >= 0.0 : v > 0.0))
+        error->all(FLERR, "Compute crack/tip {} must be {}, not {}", key,
+                   zero_ok ? "non-negative" : "positive", arg[iarg + 1]);
+      if (key == "link") link_ = v, link_set_ = true;
+      else if (key == "capture") capture_ = v, capture_set_ = true;
+      else if (key == "initiation") init_len_ = v, init_set_ = true;
+      else edge_ = v, edge_set_ = true;
+      iarg += 2;
+    } else if (key == "region") {
+      need(iarg, 1);
+      region_id_ = arg[iarg + 1];
+      if (domain->find_region(region_id_) < 0)
+        error->all(FLERR, "Compute crack/tip region {} does not exist", region_id_);
+      iarg += 2;
+    } else if (key == "direction") {
+      need(iarg, 3);
+      // a direction, not a length: lattice scaling of each component would bend it
+      const Vec3 d(number(iarg + 1, narg, arg, "direction"), number(iarg + 2, narg, arg, "direction"),
+                   number(iarg + 3, narg, arg, "direction"));
+      const double n = pericrack::norm(d);
+      if (!(n > 0.0)) error->all(FLERR, "Compute crack/tip direction must be a non-zero vector");
+      dir_ = (1.0 / n) * d;
+      have_dir_ = true;
+      iarg += 4;
+    } else if (key == "faces") {
+      need(iarg, 1);
+      const std::string f = arg[iarg + 1];
+      bool ok = !f.empty() && f != "none";
+      faces_[0] = faces_[1] = faces_[2] = false;
+      for (char c : f) {
+        if (c >= 'x' && c <= 'z') faces_[c - 'x'] = true;
+        else ok = false;
+      }
+      if (f == "none") ok = true;
+      if (!ok)
+        error->all(FLERR, "Compute crack/tip faces must be a combination of x, y, z or none, not '{}'", f);
+      iarg += 2;
+    } else if (key == "units") {
+      need(iarg, 1);
+      iarg += 2;    // handled above
+    } else if (key == "seed") {
+      error->all(FLERR, "Compute crack/tip: keyword seed given twice");
+    } else {
+      error->all(FLERR, "Unknown compute crack/tip keyword '{}'", key);
+    }
+  }
+
+  cur_tip_ = base_tip_ = seed_;
+  for (int k = 0; k < NVALUES; k++) vector[k] = 0.0;
+}
+
+ComputeCrackTip::~ComputeCrackTip()
+{
+  delete[] vector;
+}
+
+// A number for keyword `key`; the error names the keyword (utils::numeric alone would not).
+double ComputeCrackTip::number(int iarg, int narg, char **arg, const char *key)
+{
+  if (iarg >= narg) error->all(FLERR, "Compute crack/tip: keyword {} is missing a value", key);
+  if (!utils::is_double(arg[iarg]))
+    error->all(FLERR, "Compute crack/tip: keyword {} expects a number, not '{}'", key, arg[iarg]);
+  const double v = utils::numeric(FLERR, arg[iarg], false, lmp);
+  if (!std::isfinite(v)) error->all(FLERR, "Compute crack/tip: keyword {} value is not finite", key);
+  return v;
+}
+
+void ComputeCrackTip::init()
+{
+  bonds_ = pericrack::PeriBonds::find(lmp);
+  if (!bonds_.valid())
+    error->all(FLERR, "Compute crack/tip found no PERI_NEIGH fix: it needs a peri pair style "
+                      "(pair_style peri/pmb, peri/lps, ...)");
+  precut_ = nullptr;
+  const int ipre = modify->find_fix_by_style("^peri/precut");
+  if (ipre >= 0) precut_ = dynamic_cast<FixPeriPrecut *>(modify->fix[ipre]);
+
+  region_ = nullptr;
+  if (!region_id_.empty()) {
+    const int ir = domain->find_region(region_id_);
+    if (ir < 0) error->all(FLERR, "Compute crack/tip region {} does not exist", region_id_);
+    region_ = domain->regions[ir];
+  }
+
+  // body box (reference positions) and particle size: both fixed for the whole simulation
+  double **x0 = atom->x0;
+  const int *mask = atom->mask;
+  double lo[4] = {1e300, 1e300, 1e300, 0.0}, hi[4] = {-1e300, -1e300, -1e300, 0.0};
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    for (int k = 0; k < 3; k++) {
+      lo[k] = std::min(lo[k], x0[i][k]);
+      hi[k] = std::max(hi[k], x0[i][k]);
+    }
+    hi[3] = std::max(hi[3], atom->vfrac[i]);
+  }
+  double glo[4], ghi[4];
+  MPI_Allreduce(lo, glo, 4, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(hi, ghi, 4, MPI_DOUBLE, MPI_MAX, world);
+  for (int k = 0; k < 3; k++) {
+    body_lo_[k] = glo[k];
+    body_hi_[k] = ghi[k];
+  }
+  if (group->count(igroup) == 0) error->all(FLERR, "Compute crack/tip group {} is empty", group->names[igroup]);
+
+  const double spacing = std::cbrt(ghi[3]);    // particle spacing of a simple-cubic discretisation
+  if (!link_set_) link_ = 1.5 * spacing;
+  if (!capture_set_) capture_ = link_;
+  if (!edge_set_) edge_ = link_;
+  if (!init_set_) init_len_ = force->pair ? force->pair->cutforce : link_;    // the horizon
+
+  if (!warned_seed_) {
+    bool outside = false;
+    for (int k = 0; k < 3; k++)
+      if (seed_[k] < body_lo_[k] - capture_ || seed_[k] > body_hi_[k] + capture_) outside = true;
+    if (outside && comm->me == 0)
+      error->warning(FLERR, "Compute crack/tip {}: seed ({}, {}, {}) is outside the body of group {}",
+                     id, seed_.x, seed_.y, seed_.z, group->names[igroup]);
+    warned_seed_ = true;
+  }
+}
+
+// Damage of local atom i: 1 - intact partner volume / reference partner volume.
+double ComputeCrackTip::damage_of(int i) const
+{
+  const double vinter = bonds_.vinter()[i];
+  const double ref = (run_damage_ && precut_) ? precut_->reference_volume(i) : vinter;
+  if (!(ref > 0.0)) return 0.0;
+  return std::min(1.0, std::max(0.0, 1.0 - bonds_.intact_volume(i) / ref));
+}
+
+void ComputeCrackTip::compute_vector()
+{
+  invoked_vector = update->ntimestep;
+  const double now = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+
+  // History advances once per timestep: a second call on the same step recomputes against the
+  // same base (the result of the last earlier step), so it neither double counts the path nor
+  // returns a stale answer after bonds were cut between two runs at the same step.
+  if (update->ntimestep != step_) {
+    base_tip_ = cur_tip_;
+    base_path_ = cur_path_;
+    base_time_ = cur_time_;
+    base_timed_ = cur_timed_;
+    step_ = update->ntimestep;
+  }
+
+  // 1. local cracked particles: ID and reference position
+  std::vector<double> mine;
+  if (bonds_.built()) {
+    double **x0 = atom->x0;
+    const int *mask = atom->mask;
+    const tagint *tag = atom->tag;
+    if (region_) region_->prematch();
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      if (region_ && !region_->match(x0[i][0], x0[i][1], x0[i][2])) continue;
+      if (damage_of(i) <= threshold_) continue;
+      mine.insert(mine.end(), {static_cast<double>(tag[i]), x0[i][0], x0[i][1], x0[i][2]});
+    }
+  }
+
+  // 2. all cracked particles on every rank (IDs travel as doubles: exact below 2^53)
+  const int nprocs = comm->nprocs;
+  std::vector<int> counts(nprocs), displs(nprocs, 0);
+  int nmine = static_cast<int>(mine.size());
+  MPI_Allgather(&nmine, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  for (int p = 1; p < nprocs; p++) displs[p] = displs[p - 1] + counts[p - 1];
+  const int nall = displs[nprocs - 1] + counts[nprocs - 1];
+  std::vector<double> all(std::max(nall, 1));
+  MPI_Allgatherv(mine.data(), nmine, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE,
+                 world);
+
+  // 3. the same order on every rank: by atom ID
+  const int npts = nall / 4;
+  std::vector<int> order(npts);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return all[4 * a] < all[4 * b]; });
+  std::vector<Vec3> pts(npts);
+  for (int k = 0; k < npts; k++) {
+    const double *p = &all[4 * order[k]];
+    pts[k] = Vec3(p[1], p[2], p[3]);
+  }
+
+  const pericrack::ClusterResult cl =
+      pericrack::seed_cluster(pts, seed_, link_, capture_, have_dir_ ? &dir_ : nullptr);
+
+  // 4. tip, lengths, speed, events
+  const Vec3 tip = cl.tip >= 0 ? pts[cl.tip] : seed_;
+  const double length = pericrack::norm(tip - seed_);
+  const double step_len = pericrack::norm(tip - base_tip_);
+  cur_tip_ = tip;
+  cur_path_ = base_path_ + step_len;
+  cur_time_ = now;
+  cur_timed_ = true;
+  const double speed = (base_timed_ && now > base_time_) ? step_len / (now - base_time_) : 0.0;
+
+  if (t_init_ < 0.0 && length > init_len_) t_init_ = now;
+  if (t_edge_ < 0.0 && cl.tip >= 0) {
+    for (int k = 0; k < 3; k++)
+      if (faces_[k] && (tip[k] - body_lo_[k] <= edge_ || body_hi_[k] - tip[k] <= edge_)) t_edge_ = now;
+  }
+
+  vector[TIPX] = tip.x;
+  vector[TIPY] = tip.y;
+  vector[TIPZ] = tip.z;
+  vector[LENGTH] = length;
+  vector[PATH] = cur_path_;
+  vector[SPEED] = speed;
+  vector[NCRACK] = static_cast<double>(cl.members.size());
+  vector[TINIT] = t_init_;
+  vector[TEDGE] = t_edge_;
+}
+
+double ComputeCrackTip::memory_usage()
+{
+  return NVALUES * sizeof(double);
+}

@@ -1,0 +1,32 @@
+// Connectivity of cracked particles: the cluster of a point set that is connected to a seed point
+// through links no longer than a connection distance, and its member farthest from the seed.
+// Pure code (no LAMMPS); compute crack/tip runs it on the gathered cracked particles.
+#ifndef PERICRACK_CRACK_CLUSTER_H
+#define PERICRACK_CRACK_CLUSTER_H
+
+#include "geometry/vec3.h"
+
+#include <vector>
+
+namespace pericrack {
+
+struct ClusterResult {
+  std::vector<int> members;    // indices into the point set, ascending
+  int tip = -1;                // member farthest from the seed (or along the direction); -1: none
+};
+
+// Members: points within `capture` of the seed, and every point reachable from them through
+// steps of length <= `link` between points. Tip: the member with the largest |p - seed| or, when
+// `dir` is non-null, the largest (p - seed).dir, ties broken by the lower index so the answer
+// depends only on the order of the input. Uses a uniform cell grid (cell edge >= link): expected
+// cost O(n log n) for n points.
+ClusterResult seed_cluster(const std::vector<Vec3> &points, const Vec3 &seed, double link,
+                           double capture, const Vec3 *dir = nullptr);
+
+// The same answer by the O(n^2) definition; for tests.
+ClusterResult seed_cluster_brute(const std::vector<Vec3> &points, const Vec3 &seed, double link,
+                                 double capture, const Vec3 *dir = nullptr);
+
+}    // namespace pericrack
+
+#endif
