@@ -45,6 +45,7 @@ add_library(pericrack_core STATIC
   src-plugin/geometry/crack_grid.cpp
   src-plugin/geometry/crack_population.cpp
   src-plugin/geometry/crack_file.cpp
+  src-plugin/geometry/cylinder.cpp
   src-plugin/geometry/crack_cluster.cpp)
 target_include_directories(pericrack_core PUBLIC src-plugin)
 set_target_properties(pericrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -55,6 +56,7 @@ add_library(pericrackplugin MODULE
   src-plugin/pericrack_plugin.cpp
   src-plugin/peri_bonds.cpp
   src-plugin/fix_peri_precut.cpp
+  src-plugin/fix_peri_impactor.cpp
   src-plugin/compute_crack_tip.cpp)
 target_include_directories(pericrackplugin PRIVATE src-plugin ${LMP_SRC} ${LMP_SRC}/PERI ${LMP_SRC}/OPENMP)
 # ABI-relevant defines of the host build (tools/bootstrap-lammps.sh): they change class layouts.
@@ -72,6 +74,7 @@ add_executable(unit_tests
   tests/unit/test_crack_grid.cpp
   tests/unit/test_crack_population.cpp
   tests/unit/test_crack_file.cpp
+  tests/unit/test_cylinder.cpp
   tests/unit/test_crack_cluster.cpp)
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
 include(GoogleTest)

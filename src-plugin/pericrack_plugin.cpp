@@ -3,6 +3,7 @@
 #include "version.h"
 
 #include "compute_crack_tip.h"
+#include "fix_peri_impactor.h"
 #include "fix_peri_precut.h"
 
 using namespace LAMMPS_NS;
@@ -34,6 +35,8 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   add(lmp, handle, regfunc, "fix", "peri/precut", "pre-cut cracks in peridynamic bond families",
       &create<FixPeriPrecut>);
+  add(lmp, handle, regfunc, "fix", "peri/impactor", "rigid cylindrical impactor with two-way contact",
+      &create<FixPeriImpactor>);
   add(lmp, handle, regfunc, "compute", "crack/tip", "macro-crack tip, length and speed from a seed",
       &create<ComputeCrackTip>);
 }

@@ -1,0 +1,423 @@
+/* fix peri/impactor: a rigid cylinder with its own position and velocity, pushed back by the
+   peridynamic particles it touches (Newton's third law). Geometry lives in geometry/cylinder.
+
+   Time stepping next to fix nve (velocity Verlet of the particles):
+   - kinematic: the impactor drifts in initial_integrate; in post_integrate (positions at n+1,
+     particle velocities at n+1/2) particles inside are put on the surface and their approaching
+     normal velocity is replaced by the impactor's. The impactor's new velocity and the particle
+     velocities are solved together (a perfectly inelastic, frictionless impulse), so the impulse
+     given to the particles is exactly the impulse taken from the impactor.
+   - penalty: post_force adds the contact force density to f; the impactor gets the opposite
+     total force in its own half kicks (initial_integrate / final_integrate), i.e. the same
+     velocity Verlet as the particles with the same forces at the same instants. */
+#include "fix_peri_impactor.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "lattice.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+using pericrack::Vec3;
+
+namespace {
+const int RESTART_VERSION = 1;
+const int RESTART_SIZE = 17;
+const double DT_SAFETY = 0.5;    // fraction of the penalty's own stability limit that dt may use
+}    // namespace
+
+FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+{
+  if (!atom->rmass_flag || !atom->vfrac_flag)
+    error->all(FLERR, "Fix peri/impactor requires an atom style with rmass and vfrac (atom_style peri)");
+  if (narg < 4) error->all(FLERR, "Illegal fix peri/impactor command: geometry keyword missing");
+  if (strcmp(arg[3], "cylinder") != 0)
+    error->all(FLERR, "Fix peri/impactor supports the geometry cylinder only, not '{}'", arg[3]);
+
+  vector_flag = 1;
+  size_vector = 15;
+  global_freq = 1;
+  extvector = 0;
+  restart_global = 1;
+  time_integrate = 0;    // it integrates its own body only; the particles need fix nve
+
+  // units first: it applies to every length and velocity of the command, wherever it stands
+  bool lattice_units = true;
+  for (int i = 4; i < narg - 1; i++)
+    if (strcmp(arg[i], "units") == 0) {
+      if (strcmp(arg[i + 1], "box") == 0) lattice_units = false;
+      else if (strcmp(arg[i + 1], "lattice") == 0) lattice_units = true;
+      else error->all(FLERR, "Fix peri/impactor units must be box or lattice, not '{}'", arg[i + 1]);
+    }
+  double scale[3] = {1.0, 1.0, 1.0};
+  if (lattice_units) {
+    if (domain->lattice == nullptr || domain->lattice->xlattice <= 0.0)
+      error->all(FLERR, "Fix peri/impactor with units lattice needs a lattice command");
+    scale[0] = domain->lattice->xlattice;
+    scale[1] = domain->lattice->ylattice;
+    scale[2] = domain->lattice->zlattice;
+  }
+
+  auto need = [&](int iarg, int n) {
+    if (iarg + n >= narg)
+      error->all(FLERR, "Illegal fix peri/impactor command: keyword {} needs {} value(s)", arg[iarg], n);
+  };
+  auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
+
+  int axis = -1;
+  double center[3] = {0, 0, 0}, radius = 0.0, length = 0.0;
+  bool have_axis = false, have_center = false, have_radius = false, have_length = false;
+  bool have_mass = false, have_velocity = false;
+  mass = 0.0;
+  vel[0] = vel[1] = vel[2] = 0.0;
+
+  int iarg = 4;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key == "axis") {
+      need(iarg, 1);
+      const std::string a = arg[iarg + 1];
+      if (a == "x") axis = 0;
+      else if (a == "y") axis = 1;
+      else if (a == "z") axis = 2;
+      else error->all(FLERR, "Fix peri/impactor axis must be x, y or z, not '{}'", a);
+      have_axis = true;
+      iarg += 2;
+    } else if (key == "center") {
+      need(iarg, 3);
+      for (int k = 0; k < 3; k++) center[k] = num(iarg + 1 + k);
+      have_center = true;
+      iarg += 4;
+    } else if (key == "radius") {
+      need(iarg, 1);
+      radius = num(iarg + 1);
+      if (!(radius > 0.0)) error->all(FLERR, "Fix peri/impactor radius must be positive, not {}", radius);
+      have_radius = true;
+      iarg += 2;
+    } else if (key == "length") {
+      need(iarg, 1);
+      length = num(iarg + 1);
+      if (!(length > 0.0)) error->all(FLERR, "Fix peri/impactor length must be positive, not {}", length);
+      have_length = true;
+      iarg += 2;
+    } else if (key == "mass") {
+      need(iarg, 1);
+      mass = num(iarg + 1);
+      if (!(mass > 0.0)) error->all(FLERR, "Fix peri/impactor mass must be positive, not {}", mass);
+      have_mass = true;
+      iarg += 2;
+    } else if (key == "velocity") {
+      need(iarg, 3);
+      for (int k = 0; k < 3; k++) vel[k] = num(iarg + 1 + k);
+      have_velocity = true;
+      iarg += 4;
+    } else if (key == "contact") {
+      need(iarg, 1);
+      const std::string mode = arg[iarg + 1];
+      if (mode == "kinematic") {
+        penalty = false;
+        iarg += 2;
+      } else if (mode == "penalty") {
+        need(iarg, 2);
+        kpenalty = num(iarg + 2);
+        if (!(kpenalty > 0.0))
+          error->all(FLERR, "Fix peri/impactor contact penalty K must be positive, not {}", kpenalty);
+        penalty = true;
+        iarg += 3;
+      } else {
+        error->all(FLERR, "Fix peri/impactor contact must be kinematic or penalty, not '{}'", mode);
+      }
+    } else if (key == "units") {
+      need(iarg, 1);
+      iarg += 2;    // handled above
+    } else {
+      error->all(FLERR, "Unknown fix peri/impactor keyword '{}'", key);
+    }
+  }
+  std::string missing;
+  if (!have_axis) missing += " axis";
+  if (!have_center) missing += " center";
+  if (!have_radius) missing += " radius";
+  if (!have_length) missing += " length";
+  if (!have_mass) missing += " mass";
+  if (!have_velocity) missing += " velocity";
+  if (!missing.empty()) error->all(FLERR, "Fix peri/impactor cylinder is missing keyword(s):{}", missing);
+
+  // lengths and velocities follow the lattice of their direction; the radius that of the first
+  // transverse direction (equal on the cubic lattices of peridynamic bodies)
+  for (int k = 0; k < 3; k++) {
+    center[k] *= scale[k];
+    vel[k] *= scale[k];
+  }
+  const std::string err = pericrack::make_cylinder(axis, Vec3(center[0], center[1], center[2]),
+      radius * scale[(axis + 1) % 3], length * scale[axis], cyl);
+  if (!err.empty()) error->all(FLERR, "Fix peri/impactor cylinder: {}", err);
+}
+
+int FixPeriImpactor::setmask()
+{
+  int mask = INITIAL_INTEGRATE;
+  if (penalty) mask |= POST_FORCE | FINAL_INTEGRATE;
+  else mask |= POST_INTEGRATE;
+  return mask;
+}
+
+void FixPeriImpactor::init()
+{
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "Fix peri/impactor does not support run_style respa");
+  if (group->count(igroup) == 0)
+    error->all(FLERR, "Fix peri/impactor group {} has no atoms", group->names[igroup]);
+  reset_dt();
+
+  if (penalty) {
+    // A particle pressed into the surface is a spring K*vfrac on a mass rmass*vfrac, coupled to
+    // the impactor: omega^2 = K (1/rmass + vfrac/M). Leapfrog is stable for dt < 2/omega.
+    double loc[2] = {-1e300, 0.0}, all[2];    // -min density, max volume
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) {
+        loc[0] = std::max(loc[0], -atom->rmass[i]);
+        loc[1] = std::max(loc[1], atom->vfrac[i]);
+      }
+    MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_MAX, world);
+    const double rho_min = -all[0], vmax = all[1];
+    if (!(rho_min > 0.0))
+      error->all(FLERR, "Fix peri/impactor needs a positive density (set density) in group {}",
+                 group->names[igroup]);
+    const double omega2 = kpenalty * force->ftm2v * (1.0 / rho_min + vmax / mass);
+    const double dt_stable = 2.0 / std::sqrt(omega2);
+    if (update->dt > DT_SAFETY * dt_stable)
+      error->all(FLERR, "Fix peri/impactor: timestep {:.6g} too large for contact penalty K = {:.6g}: "
+                 "the contact alone is stable below {:.6g}, allowed is {} of that, i.e. {:.6g}",
+                 update->dt, kpenalty, dt_stable, DT_SAFETY, DT_SAFETY * dt_stable);
+  }
+}
+
+void FixPeriImpactor::reset_dt()
+{
+  dtv = update->dt;
+  dtf = 0.5 * update->dt * force->ftm2v;
+}
+
+void FixPeriImpactor::setup(int)
+{
+  if (!overlap_checked) check_overlap();
+  // penalty: the force of the setup's positions feeds the first half kick, as fix nve's does
+  if (penalty) contact_penalty();
+  check_finite("setup");
+}
+
+void FixPeriImpactor::initial_integrate(int)
+{
+  if (penalty)
+    for (int k = 0; k < 3; k++) {
+      vel[k] += dtf * fcontact[k] / mass;
+      impulse[k] += 0.5 * dtv * fcontact[k];
+    }
+  cyl.c = cyl.c + dtv * Vec3(vel[0], vel[1], vel[2]);
+}
+
+void FixPeriImpactor::post_integrate()
+{
+  contact_kinematic();
+  check_finite("kinematic contact");
+}
+
+void FixPeriImpactor::post_force(int)
+{
+  contact_penalty();
+}
+
+void FixPeriImpactor::final_integrate()
+{
+  for (int k = 0; k < 3; k++) {
+    vel[k] += dtf * fcontact[k] / mass;
+    impulse[k] += 0.5 * dtv * fcontact[k];
+  }
+  check_finite("penalty contact");
+}
+
+// Nearest surface point of a particle relative to the impactor. The cheap per-axis rejection
+// (outside the bounding box) comes first: far from the impactor this is all the fix costs.
+pericrack::SurfaceHit FixPeriImpactor::hit(const double *x) const
+{
+  double d[3] = {x[0] - cyl.c.x, x[1] - cyl.c.y, x[2] - cyl.c.z};
+  if (domain->xperiodic || domain->yperiodic || domain->zperiodic) domain->minimum_image(d[0], d[1], d[2]);
+  const int a = cyl.axis;
+  pericrack::SurfaceHit none;
+  if (!(std::fabs(d[a]) < cyl.h) || !(std::fabs(d[(a + 1) % 3]) < cyl.r) ||
+      !(std::fabs(d[(a + 2) % 3]) < cyl.r))
+    return none;
+  return pericrack::nearest_surface_rel(cyl, Vec3(d[0], d[1], d[2]));
+}
+
+void FixPeriImpactor::contact_kinematic()
+{
+  double **x = atom->x, **v = atom->v;
+  double *rmass = atom->rmass, *vfrac = atom->vfrac;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+
+  touched.clear();
+  normals.clear();
+  // sums over approaching particles: A = sum m n n^T (xx yy zz xy xz yz), b = sum m n (n.v), count
+  double loc[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, all[10];
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const pericrack::SurfaceHit s = hit(x[i]);
+    if (!(s.depth > 0.0)) continue;
+    loc[9] += 1.0;
+    const double n[3] = {s.normal.x, s.normal.y, s.normal.z};
+    // back onto the surface along the normal (no image flags or wrapping involved)
+    for (int k = 0; k < 3; k++) x[i][k] += s.depth * n[k];
+    const double un = (v[i][0] - vel[0]) * n[0] + (v[i][1] - vel[1]) * n[1] + (v[i][2] - vel[2]) * n[2];
+    if (!(un < 0.0)) continue;    // already separating: only its position is corrected
+    const double m = rmass[i] * vfrac[i];
+    const double vn = v[i][0] * n[0] + v[i][1] * n[1] + v[i][2] * n[2];
+    loc[0] += m * n[0] * n[0];
+    loc[1] += m * n[1] * n[1];
+    loc[2] += m * n[2] * n[2];
+    loc[3] += m * n[0] * n[1];
+    loc[4] += m * n[0] * n[2];
+    loc[5] += m * n[1] * n[2];
+    for (int k = 0; k < 3; k++) loc[6 + k] += m * n[k] * vn;
+    touched.push_back(i);
+    normals.insert(normals.end(), n, n + 3);
+  }
+  MPI_Allreduce(loc, all, 10, MPI_DOUBLE, MPI_SUM, world);
+  ncontact = all[9];
+  epenalty = 0.0;
+
+  // (M I + A) V' = M V + b: the impactor's velocity after the inelastic normal impulse
+  const double a00 = mass + all[0], a11 = mass + all[1], a22 = mass + all[2];
+  const double a01 = all[3], a02 = all[4], a12 = all[5];
+  const double r[3] = {mass * vel[0] + all[6], mass * vel[1] + all[7], mass * vel[2] + all[8]};
+  const double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22, c02 = a01 * a12 - a02 * a11;
+  const double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
+  const double det = a00 * c00 + a01 * c01 + a02 * c02;    // > 0: M I + (positive semi-definite)
+  double vnew[3] = {vel[0], vel[1], vel[2]};
+  if (all[0] + all[1] + all[2] > 0.0) {
+    vnew[0] = (c00 * r[0] + c01 * r[1] + c02 * r[2]) / det;
+    vnew[1] = (c01 * r[0] + c11 * r[1] + c12 * r[2]) / det;
+    vnew[2] = (c02 * r[0] + c12 * r[1] + c22 * r[2]) / det;
+  }
+  for (int k = 0; k < 3; k++) {
+    const double j = mass * (vnew[k] - vel[k]) / force->ftm2v;    // impulse on the impactor
+    impulse[k] += j;
+    fcontact[k] = j / dtv;
+    vel[k] = vnew[k];
+  }
+  for (size_t t = 0; t < touched.size(); t++) {
+    const int i = touched[t];
+    const double *n = &normals[3 * t];
+    const double un = (v[i][0] - vel[0]) * n[0] + (v[i][1] - vel[1]) * n[1] + (v[i][2] - vel[2]) * n[2];
+    for (int k = 0; k < 3; k++) v[i][k] -= un * n[k];
+  }
+}
+
+void FixPeriImpactor::contact_penalty()
+{
+  double **x = atom->x, **f = atom->f;
+  double *vfrac = atom->vfrac;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+
+  // force density K*depth along the outward normal; energy 1/2 K depth^2 per unit volume
+  double loc[5] = {0, 0, 0, 0, 0}, all[5];
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const pericrack::SurfaceHit s = hit(x[i]);
+    if (!(s.depth > 0.0)) continue;
+    const double fd = kpenalty * s.depth;
+    const double n[3] = {s.normal.x, s.normal.y, s.normal.z};
+    for (int k = 0; k < 3; k++) {
+      f[i][k] += fd * n[k];
+      loc[k] -= fd * n[k] * vfrac[i];
+    }
+    loc[3] += 0.5 * fd * s.depth * vfrac[i];
+    loc[4] += 1.0;
+  }
+  MPI_Allreduce(loc, all, 5, MPI_DOUBLE, MPI_SUM, world);
+  for (int k = 0; k < 3; k++) fcontact[k] = all[k];
+  epenalty = all[3];
+  ncontact = all[4];
+}
+
+void FixPeriImpactor::check_finite(const char *where) const
+{
+  const Vec3 v(vel[0], vel[1], vel[2]), f(fcontact[0], fcontact[1], fcontact[2]);
+  if (!pericrack::finite(cyl.c) || !pericrack::finite(v) || !pericrack::finite(f) ||
+      !std::isfinite(epenalty))
+    error->all(FLERR, "Fix peri/impactor: non-finite impactor position, velocity or contact force "
+               "at step {} ({})", update->ntimestep, where);
+}
+
+void FixPeriImpactor::check_overlap()
+{
+  double loc = 0.0, all = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) loc = std::max(loc, hit(atom->x[i]).depth);
+  MPI_Allreduce(&loc, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+  const double spacing = domain->lattice ? domain->lattice->xlattice : 0.0;
+  if (comm->me == 0 && spacing > 0.0 && all > spacing)
+    error->warning(FLERR, "Fix peri/impactor: the impactor starts overlapping the body by {:.6g}, more "
+                   "than one lattice spacing ({:.6g})", all, spacing);
+  overlap_checked = true;
+}
+
+double FixPeriImpactor::compute_vector(int n)
+{
+  if (n < 3) return cyl.c[n];
+  if (n < 6) return vel[n - 3];
+  if (n < 9) return fcontact[n - 6];
+  if (n == 9) return ncontact;
+  if (n == 10)
+    return 0.5 * force->mvv2e * mass * (vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]);
+  if (n < 14) return impulse[n - 11];
+  return epenalty;
+}
+
+void FixPeriImpactor::write_restart(FILE *fp)
+{
+  if (comm->me != 0) return;
+  double list[RESTART_SIZE] = {static_cast<double>(RESTART_VERSION),
+                               cyl.c.x, cyl.c.y, cyl.c.z, vel[0], vel[1], vel[2],
+                               fcontact[0], fcontact[1], fcontact[2],
+                               impulse[0], impulse[1], impulse[2],
+                               ncontact, epenalty, mass, penalty ? 1.0 : 0.0};
+  int size = sizeof(list);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), RESTART_SIZE, fp);
+}
+
+// The restart's position and velocity replace those of the command: the impactor continues.
+void FixPeriImpactor::restart(char *buf)
+{
+  auto *list = reinterpret_cast<double *>(buf);
+  if (static_cast<int>(list[0]) != RESTART_VERSION)
+    error->all(FLERR, "Fix peri/impactor: unknown restart data version {}", list[0]);
+  cyl.c = Vec3(list[1], list[2], list[3]);
+  for (int k = 0; k < 3; k++) {
+    vel[k] = list[4 + k];
+    fcontact[k] = list[7 + k];
+    impulse[k] = list[10 + k];
+  }
+  ncontact = list[13];
+  epenalty = list[14];
+  if (list[15] != mass && comm->me == 0)
+    error->warning(FLERR, "Fix peri/impactor: restart file has mass {}, the command's {} is used",
+                   list[15], mass);
+  if ((list[16] != 0.0) != penalty && comm->me == 0)
+    error->warning(FLERR, "Fix peri/impactor: the restart file used another contact model");
+  overlap_checked = true;
+}

@@ -1,0 +1,51 @@
+/* fix peri/impactor: a rigid cylinder of finite mass in free translation that exchanges momentum
+   with peridynamic particles (kinematic or penalty contact). See doc/fix_peri_impactor.md. */
+#ifndef PERICRACK_FIX_PERI_IMPACTOR_H
+#define PERICRACK_FIX_PERI_IMPACTOR_H
+
+#include "fix.h"
+#include "geometry/cylinder.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class FixPeriImpactor : public Fix {
+ public:
+  FixPeriImpactor(class LAMMPS *, int, char **);
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void initial_integrate(int) override;
+  void post_integrate() override;
+  void post_force(int) override;
+  void final_integrate() override;
+  void reset_dt() override;
+  double compute_vector(int) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+
+ private:
+  pericrack::Cylinder cyl;     // box units; cyl.c is the impactor's position
+  double mass;
+  double vel[3];
+  double fcontact[3] = {0, 0, 0};    // contact force on the impactor (last evaluation)
+  double impulse[3] = {0, 0, 0};     // integral of the contact force over the run(s)
+  double ncontact = 0.0, epenalty = 0.0;
+  bool penalty = false;
+  double kpenalty = 0.0;        // force density per penetration depth (force/length^4 in 3-D)
+  double dtv = 0.0, dtf = 0.0;
+  bool overlap_checked = false;
+  std::vector<int> touched;     // kinematic: local atoms with an approaching normal velocity
+  std::vector<double> normals;  // their outward normals, 3 per atom
+
+  pericrack::SurfaceHit hit(const double *x) const;
+  void contact_kinematic();
+  void contact_penalty();
+  void check_finite(const char *where) const;
+  void check_overlap();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
