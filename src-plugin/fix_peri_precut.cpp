@@ -56,6 +56,7 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   peratom_freq = 1;
   restart_global = 1;
   restart_peratom = 1;
+  maxexchange = 3;
 
   // units first: it applies to every geometric value of the command, wherever it stands
   bool lattice_units = true;
@@ -136,7 +137,7 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
-  for (int i = 0; i < atom->nlocal; i++) damage[i][0] = damage[i][1] = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) damage[i][0] = damage[i][1] = refvol[i] = 0.0;
 }
 
 FixPeriPrecut::~FixPeriPrecut()
@@ -144,6 +145,7 @@ FixPeriPrecut::~FixPeriPrecut()
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(damage);
+  memory->destroy(refvol);
 }
 
 int FixPeriPrecut::setmask()
@@ -400,7 +402,9 @@ void FixPeriPrecut::apply_cuts(int vflag)
     }
     damage[i][0] = vinter[i] > 0.0 ? cutvol / vinter[i] : 0.0;
     damage[i][1] = 0.0;
-    if (ignore_damage) vinter[i] = std::max(0.0, vinter[i] - cutvol);
+    // summed like the run damage will be, so it is exactly 0 until a bond breaks
+    refvol[i] = bonds.intact_volume(i);
+    if (ignore_damage) vinter[i] = refvol[i];
   }
 
   MPI_Allreduce(&ncut_local, &bonds_cut, 1, MPI_DOUBLE, MPI_SUM, world);
@@ -436,9 +440,7 @@ void FixPeriPrecut::apply_cuts(int vflag)
 
 double FixPeriPrecut::reference_volume(int i) const
 {
-  const double vinter = bonds.vinter()[i];
-  // vinter already excludes the cut bonds when they are ignored
-  return ignore_damage ? vinter : vinter * (1.0 - damage[i][0]);
+  return refvol[i];
 }
 
 void FixPeriPrecut::update_run_damage()
@@ -480,12 +482,13 @@ void FixPeriPrecut::restart(char *buf)
 
 double FixPeriPrecut::memory_usage()
 {
-  return 2.0 * atom->nmax * sizeof(double);
+  return 3.0 * atom->nmax * sizeof(double);
 }
 
 void FixPeriPrecut::grow_arrays(int nmax)
 {
   memory->grow(damage, nmax, 2, "peri/precut:damage");
+  memory->grow(refvol, nmax, "peri/precut:refvol");
   array_atom = damage;
 }
 
@@ -493,28 +496,32 @@ void FixPeriPrecut::copy_arrays(int i, int j, int)
 {
   damage[j][0] = damage[i][0];
   damage[j][1] = damage[i][1];
+  refvol[j] = refvol[i];
 }
 
 int FixPeriPrecut::pack_exchange(int i, double *buf)
 {
   buf[0] = damage[i][0];
   buf[1] = damage[i][1];
-  return 2;
+  buf[2] = refvol[i];
+  return 3;
 }
 
 int FixPeriPrecut::unpack_exchange(int nlocal, double *buf)
 {
   damage[nlocal][0] = buf[0];
   damage[nlocal][1] = buf[1];
-  return 2;
+  refvol[nlocal] = buf[2];
+  return 3;
 }
 
 int FixPeriPrecut::pack_restart(int i, double *buf)
 {
-  buf[0] = 3;    // LAMMPS convention: count of values including this one
+  buf[0] = 4;    // LAMMPS convention: count of values including this one
   buf[1] = damage[i][0];
   buf[2] = damage[i][1];
-  return 3;
+  buf[3] = refvol[i];
+  return 4;
 }
 
 void FixPeriPrecut::unpack_restart(int nlocal, int nth)
@@ -524,4 +531,5 @@ void FixPeriPrecut::unpack_restart(int nlocal, int nth)
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   damage[nlocal][0] = extra[nlocal][m + 1];
   damage[nlocal][1] = extra[nlocal][m + 2];
+  refvol[nlocal] = extra[nlocal][m + 3];
 }

@@ -33,8 +33,8 @@ class FixPeriPrecut : public Fix {
   int unpack_exchange(int, double *) override;
   int pack_restart(int, double *) override;
   void unpack_restart(int, int) override;
-  int size_restart(int) override { return 3; }
-  int maxsize_restart() override { return 3; }
+  int size_restart(int) override { return 4; }
+  int maxsize_restart() override { return 4; }
 
   // Partner volume of local atom i left after cutting: the reference of the run-only damage.
   double reference_volume(int i) const;
@@ -45,7 +45,8 @@ class FixPeriPrecut : public Fix {
   bool applied = false;                         // cut done (also restored from restart)
   double bonds_cut = 0.0, unused_cracks = 0.0;
   pericrack::PeriBonds bonds;                   // found again in every init()
-  double **damage = nullptr;                    // per atom: [0] initial, [1] from the run only
+  double **damage = nullptr;    // per atom: [0] initial damage, [1] damage from the run only
+  double *refvol = nullptr;     // per atom: partner volume left after cutting
 
   int parse_random(int iarg, int narg, char **arg, double scale);
   void add_crack(const std::vector<std::string> &words, const std::string &where, double scale);

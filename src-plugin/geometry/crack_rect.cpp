@@ -68,7 +68,10 @@ bool cuts(const CrackRect &k, const Vec3 &p, const Vec3 &q)
   const double t = dp / (dp - dq);    // dp != dq since their signs differ
   const Vec3 x = p + t * (q - p);
   const Vec3 r = x - k.c;
-  return std::fabs(dot(k.u, r)) <= k.hu && std::fabs(dot(k.v, r)) <= k.hv;
+  if (std::fabs(dot(k.u, r)) > k.hu) return false;
+  // a segment's extrusion is tested on z itself, so points exactly at zlo or zhi are inside
+  if (k.is_segment) return x.z >= k.args[4] && x.z <= k.args[5];
+  return std::fabs(dot(k.v, r)) <= k.hv;
 }
 
 namespace {

@@ -33,6 +33,7 @@ std::string make_segment(double x1, double y1, double x2, double y2, double zlo,
 // the + side, so the test is exact and symmetric on lattices with points on the plane: the bond is
 // cut when its ends lie on different sides and the crossing point lies in the closed rectangle.
 // A bond lying in the plane of the crack (both ends on the + side) is not cut.
+// For a segment the extrusion test is zlo <= z <= zhi on the crossing point itself.
 bool cuts(const CrackRect &crack, const Vec3 &p, const Vec3 &q);
 
 // True when the two (closed) rectangles share a point: used to refuse crossing micro-cracks.
