@@ -2,7 +2,7 @@
    their farthest member (the tip), the crack length, path and speed.
 
    Connectivity across MPI ranks: every rank sends the reference positions x0 (and IDs) of its few
-   cracked local particles to all ranks (MPI_Allgatherv); every rank sorts them by atom ID and runs
+   cracked local particles to all ranks (MPI_Allgatherv); every rank sorts them by position and runs
    the same cell-grid flood fill (geometry/crack_cluster), so the answer is bitwise identical on any
    number of ranks. Per-atom work is one pass over the local atoms. */
 #include "compute_crack_tip.h"
@@ -163,9 +163,10 @@ void ComputeCrackTip::init()
   if (!bonds_.valid())
     error->all(FLERR, "Compute crack/tip found no PERI_NEIGH fix: it needs a peri pair style "
                       "(pair_style peri/pmb, peri/lps, ...)");
-  precut_ = nullptr;
-  const int ipre = modify->find_fix_by_style("^peri/precut");
-  if (ipre >= 0) precut_ = dynamic_cast<FixPeriPrecut *>(modify->fix[ipre]);
+  precut_.clear();
+  for (int ifix = 0; ifix < modify->nfix; ifix++)
+    if (utils::strmatch(modify->fix[ifix]->style, "^peri/precut"))
+      if (auto *f = dynamic_cast<FixPeriPrecut *>(modify->fix[ifix])) precut_.push_back(f);
 
   region_ = nullptr;
   if (!region_id_.empty()) {
@@ -216,7 +217,11 @@ void ComputeCrackTip::init()
 double ComputeCrackTip::damage_of(int i) const
 {
   const double vinter = bonds_.vinter()[i];
-  const double ref = (run_damage_ && precut_) ? precut_->reference_volume(i) : vinter;
+  double ref = vinter;
+  // each peri/precut fix removed vinter - reference_volume(i) from the partner volume (exact when
+  // the fixes' cuts were counted in vinter, or all excluded from it; see the doc page)
+  if (run_damage_)
+    for (const FixPeriPrecut *f : precut_) ref -= vinter - f->reference_volume(i);
   if (!(ref > 0.0)) return 0.0;
   return std::min(1.0, std::max(0.0, 1.0 - bonds_.intact_volume(i) / ref));
 }
@@ -263,11 +268,18 @@ void ComputeCrackTip::compute_vector()
   MPI_Allgatherv(mine.data(), nmine, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE,
                  world);
 
-  // 3. the same order on every rank: by atom ID
+  // 3. the same order on every rank, and one that does not depend on how IDs were assigned
+  //    (create_atoms numbers sites differently on different rank counts): by x0, then ID; the
+  //    cluster's tie rule (lowest index) then means the lexicographically smallest x0
   const int npts = nall / 4;
   std::vector<int> order(npts);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return all[4 * a] < all[4 * b]; });
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const double *p = &all[4 * a], *q = &all[4 * b];
+    for (int k : {1, 2, 3, 0})
+      if (p[k] != q[k]) return p[k] < q[k];
+    return false;
+  });
   std::vector<Vec3> pts(npts);
   for (int k = 0; k < npts; k++) {
     const double *p = &all[4 * order[k]];
