@@ -141,8 +141,9 @@ def test_energy_conserved_penalty(run, plugin):
     assert min(row["f_imp[11]"] for row in rows) < 0.8 * e0
     assert max(row["f_imp[15]"] for row in rows) > 1e-3 * e0
     drift = max(abs(row["v_etot"] - e0) for row in rows) / e0
-    # velocity Verlet: bounded O((omega dt)^2) error; dt = 5e-8 s is ~1/7 of the PD limit here
-    assert drift < 5e-3, drift
+    # velocity Verlet: bounded O((omega dt)^2) error; dt = 5e-8 s is ~1/7 of the PD limit here.
+    # Measured: 1.8e-4 (5.4e-4 at dt = 1e-7, i.e. about dt^2).
+    assert drift < 1e-3, drift
 
 
 def lattice_c11_ratio(ratio=HORIZON_RATIO):
