@@ -350,3 +350,27 @@ def test_no_peri_pair_style(fails, plugin):
 def test_lattice_units_need_lattice(fails, plugin):
     s = block(6, 6, 3, dx=DX, plugin=plugin) + "lattice none 1.0\ncompute t all crack/tip seed 1 2 1\n"
     assert "units lattice needs a lattice command" in fails(s)
+
+
+def test_restart_keeps_crack_restarts_history(run, plugin):
+    """Broken bonds come back from the restart file, the compute's history does not (documented):
+    the tip is right at once, the path starts again from the seed, initiation is re-detected."""
+    stages = [open_stage(k, b, OPEN_B[k - 1] if k else None) for k, b in enumerate(OPEN_B[:4])]
+    first = script(plugin, stages) + "write_restart crack.restart\n"
+    _, wd = run(first)
+    before = rows(wd)[-1]
+    second = (f"plugin load {plugin}\nread_restart {wd / 'crack.restart'}\n"
+              f"lattice sc {DX}\n"
+              f"compute tip all crack/tip seed {SEED[0]} {SEED[1]} {SEED[2]} threshold {THR}\n"
+              f"variable a equal c_tip[1]\nvariable l equal c_tip[4]\nvariable p equal c_tip[5]\n"
+              f"variable n equal c_tip[7]\nvariable ti equal c_tip[8]\n"
+              f'fix pr all print {NSTEP} "$(time:%.15g) ${{a}} ${{l}} ${{p}} ${{n}} ${{ti}}" file after.txt screen no\n'
+              f"run {NSTEP}\n")
+    _, wd2 = run(second)
+    t, a, length, path, n, ti = map(float, (wd2 / "after.txt").read_text().splitlines()[1].split())
+    assert a == pytest.approx(before["tx"], abs=1e-12) and n == before["n"]
+    assert length == pytest.approx(before["len"]) and path == pytest.approx(length)
+    assert before["path"] > before["len"] or before["path"] == pytest.approx(before["len"])
+    # initiation is re-detected at the first invocation (this host's read_restart does not restore
+    # the elapsed time, so thermo `time` and this time start again from 0)
+    assert ti == pytest.approx(t) and ti >= 0
