@@ -19,7 +19,7 @@ def test_host_has_the_packages_pericrack_needs():
         assert pkg in lmp.installed_packages, pkg
     assert lmp.has_exceptions
     assert lmp.has_style("pair", "peri/pmb") and lmp.has_style("pair", "peri/pmb/omp")
-    assert lmp.version == 20210929
+    assert lmp.version() == 20210929
     lmp.close()
 
 
