@@ -1,0 +1,693 @@
+#!/usr/bin/env python3
+"""Kalthoff-Winkler cases of the paper through LAMMPS' Python module (examples/kalthoff-winkler/kw.in).
+
+Commands (see --help of each):
+  run CASE...      run the named cases (e.g. reference, density_1.00_s3, area_A2_s1, crescent)
+  sweep NAME       run a sweep: reference | densities | areas | crescent | all, then tabulate
+  report NAME      tables and figures of a sweep from the finished results only
+  list NAME        the cases of a sweep and their state
+  gen-crescent     rewrite examples/kalthoff-winkler/microcracks_crescent.in
+
+Each case runs in its own process (`mpirun -np N` when N > 1; the worker uses mpi4py), several cases
+side by side when the cores allow (--jobs). A case folder holding a finished result.json is never
+run again (resume); if its parameters differ from the requested ones the driver stops, unless
+--force, which moves the old folder aside (never deletes it). The worker reads the crack tips and
+the impactor through the LAMMPS library interface every sample (50 paper steps), not from logs.
+
+Importable: CASES/sweep_cases(), run_cases(), case_metrics(), write_tables(), make_figures()."""
+import argparse
+import csv
+import hashlib
+import json
+import math
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+KWDIR = ROOT / "examples" / "kalthoff-winkler"
+DECK = KWDIR / "kw.in"
+PAPER_CSV = KWDIR / "paper_results.csv"
+PLUGIN = pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "pericrackplugin.so"))
+sys.path.insert(0, str(ROOT / "tools"))
+import crack_metrics  # noqa: E402
+
+SAMPLE_US = 50 * 8.7e-8 * 1e6      # the paper's output interval, 4.35 us
+MAP_SAMPLE = 21                    # 21 x 4.35 = 91.35 us: the paper's damage-map time
+WINDOW = (52.2e-6, 91.4e-6)
+DENSITIES = (0.75, 1.00, 1.25)
+AREAS = ("A1", "A0", "A2")
+TIP_FIELDS = ["tx", "ty", "tz", "length", "path", "speed", "n", "tinit", "tedge"]
+METRICS = ["initiation_us", "edge_us", "avg_speed", "t_max_speed_us", "max_speed", "angle_deg",
+           "impactor_vy_end"]
+PAPER_COLS = {"initiation_us": "initiation_us", "edge_us": "edge_us",
+              "avg_speed": "avg_velocity_mps", "t_max_speed_us": "t_max_velocity_us"}
+
+
+# ---------------------------------------------------------------------------------------- cases --
+def case_spec(name):
+    """Deck variables of a case name: reference, crescent, density_<m>_s<k>, area_<A>_s<k>.
+    area_A0_s<k> is the same simulation as density_1.00_s<k> (the paper says so too)."""
+    if name == "reference":
+        return {"mc": "none", "area": "A0", "mult": 1.0, "seed": 1, "paper": "reference"}
+    if name == "crescent":
+        return {"mc": "crescent", "area": "A0", "mult": 1.0, "seed": 1, "paper": "crescent"}
+    parts = name.split("_")
+    if len(parts) == 3 and parts[2].startswith("s") and parts[2][1:].isdigit():
+        seed = int(parts[2][1:])
+        if parts[0] == "density":
+            m = float(parts[1])
+            return {"mc": "random", "area": "A0", "mult": m, "seed": seed, "paper": f"density_{m:.2f}"}
+        if parts[0] == "area" and parts[1] in AREAS:
+            return {"mc": "random", "area": parts[1], "mult": 1.0, "seed": seed, "paper": f"area_{parts[1]}"}
+    raise ValueError(f"unknown case '{name}' (reference, crescent, density_<m>_s<k>, area_<A1|A0|A2>_s<k>)")
+
+
+def canonical(name):
+    """The folder a case runs in: area_A0_s<k> shares density_1.00_s<k>."""
+    s = case_spec(name)
+    if s["mc"] == "random" and s["area"] == "A0":
+        return f"density_{s['mult']:.2f}_s{s['seed']}"
+    return name
+
+
+def group_of(name):
+    """Name without the seed: the row of the tables."""
+    s = case_spec(name)
+    return s["paper"]
+
+
+def sweep_cases(sweep, seeds=5):
+    """Case names of a sweep, reference first."""
+    ks = range(1, seeds + 1)
+    dens = [f"density_{m:.2f}_s{k}" for m in DENSITIES for k in ks]
+    areas = [f"area_{a}_s{k}" for a in AREAS for k in ks]
+    table = {"reference": ["reference"], "crescent": ["reference", "crescent"],
+             "densities": ["reference"] + dens, "areas": ["reference"] + areas,
+             "all": ["reference", "crescent"] + dens + [c for c in areas if not c.startswith("area_A0")]}
+    if sweep not in table:
+        raise ValueError(f"unknown sweep '{sweep}' ({', '.join(table)})")
+    return table[sweep]
+
+
+def deck_hash():
+    h = hashlib.sha256()
+    for p in sorted(KWDIR.glob("*.in")) + [ROOT / "potentials" / "maraging_steel.in"]:
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def case_params(name, dx, nsample=27, s0_rule="energy"):
+    """What a finished result must match to be reused."""
+    s = case_spec(canonical(name))
+    return {"case": canonical(name), "dx": float(dx), "nsample": int(nsample), "s0_rule": s0_rule,
+            "mc": s["mc"], "area": s["area"], "mult": s["mult"], "seed": s["seed"], "deck": deck_hash()}
+
+
+# ---------------------------------------------------------------------------------- crescent --
+def crescent_segments(theta_c=-20.0):
+    """Tangential 3 mm micro-cracks on three arcs (8, 16, 24 mm) about the right notch tip,
+    centred on the expected crack direction theta_c (deg from +x; -20 = 70 deg from the notch axis).
+    Returns (x1, y1, x2, y2) offsets from the tip in metres."""
+    segs = []
+    for radius, offsets in ((0.008, (-30, 0, 30)), (0.016, (-40, -20, 0, 20, 40)),
+                            (0.024, (-40, -20, 0, 20, 40))):
+        for o in offsets:
+            a = math.radians(theta_c + o)
+            cx, cy = radius * math.cos(a), radius * math.sin(a)
+            tx, ty = -math.sin(a), math.cos(a)          # tangent of the arc
+            h = 0.0015
+            segs.append((cx - h * tx, cy - h * ty, cx + h * tx, cy + h * ty))
+    return segs
+
+
+def crescent_include():
+    lines = ["# Crescent benchmark (paper Sec. 3.1): generated by `tools/pericrack_driver.py gen-crescent`.",
+             "# Tangential 3 mm through-thickness micro-cracks on arcs of radius 8, 16, 24 mm about each",
+             "# notch tip, spanning +-30/40 deg about the expected crack direction (70 deg from the notch",
+             "# axis, outward). Left notch = mirror image. Offsets are from the tip (v_xnotch, v_ytip).",
+             "fix             mc all peri/precut units box write ${out}/microcracks.txt &"]
+    segs = crescent_segments()
+    body = []
+    for side in (1, -1):
+        for x1, y1, x2, y2 in segs:
+            xs = "v_xnotch" if side > 0 else "-v_xnotch"
+            body.append(f"                segment $({xs}{side * x1:+.6e}) $(v_ytip{y1:+.6e}) "
+                        f"$({xs}{side * x2:+.6e}) $(v_ytip{y2:+.6e}) ${{zlo}} ${{zhi}}")
+    lines += [b + " &" for b in body[:-1]] + [body[-1]]
+    return "\n".join(lines) + "\n"
+
+
+# ------------------------------------------------------------------------------------ worker --
+def _lmp_vars(params, outdir):
+    v = {"dx": params["dx"], "mc": params["mc"], "area": params["area"], "mult": params["mult"],
+         "seed": params["seed"], "out": str(outdir), "kwdir": str(KWDIR), "norun": 1,
+         "nsample": params["nsample"], "plugin": str(PLUGIN), "s0_rule": params["s0_rule"]}
+    args = []
+    for k, val in v.items():
+        args += ["-var", k, str(val)]
+    return args
+
+
+def _peak_rss_mb():
+    import resource
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def worker(params, outdir):
+    """Run one case in this process (all MPI ranks of COMM_WORLD); rank 0 writes the result."""
+    import numpy as np
+    comm = None
+    try:
+        from mpi4py import MPI
+        comm = MPI.COMM_WORLD if MPI.COMM_WORLD.Get_size() > 1 else None
+    except ImportError:
+        pass
+    from lammps import lammps, LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+    rank = comm.Get_rank() if comm else 0
+    nranks = comm.Get_size() if comm else 1
+    outdir = pathlib.Path(outdir)
+    t0 = time.time()
+    args = ["-log", str(outdir / "log.lammps"), "-screen", "none", "-nocite"] + _lmp_vars(params, outdir)
+    lmp = lammps(cmdargs=args, comm=comm) if comm else lammps(cmdargs=args)
+    lmp.file(str(DECK))
+    ne = int(lmp.extract_variable("ne"))
+    natoms = int(lmp.get_natoms())
+    dt = float(lmp.extract_variable("dtpd"))
+    seeds = {}
+    series = {"time": [], "imp_y": [], "imp_vy": [], "imp_fy": [], "contacts": []}
+    for s in "LR":
+        for f in TIP_FIELDS:
+            series[f"{s}_{f}"] = []
+    mc_info = None
+
+    def sample():
+        series["time"].append(float(lmp.get_thermo("time")))
+        for s in "LR":
+            vec = lmp.extract_compute(f"tip{s}", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
+            for k, f in enumerate(TIP_FIELDS):
+                series[f"{s}_{f}"].append(float(vec[k]))
+        imp = [lmp.extract_fix("imp", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, k) for k in range(15)]
+        series["imp_y"].append(imp[1])
+        series["imp_vy"].append(imp[4])
+        series["imp_fy"].append(imp[7])
+        series["contacts"].append(imp[9])
+
+    def progress(k):
+        if rank == 0:
+            tmp = outdir / "progress.json.tmp"
+            tmp.write_text(json.dumps({"sample": k, "of": params["nsample"], "time_us": series["time"][-1] * 1e6,
+                                       "L_mm": series["L_length"][-1] * 1e3, "R_mm": series["R_length"][-1] * 1e3,
+                                       "wall_s": time.time() - t0}))
+            os.replace(tmp, outdir / "progress.json")
+
+    lmp.command("run 0 post no")     # set up: bonds, cuts, first sample at t = 0
+    for s in "LR":
+        vec = lmp.extract_compute(f"tip{s}", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
+        seeds[s] = [float(vec[0]), float(vec[1])]
+    sample()
+    if params["mc"] != "none":
+        mc_info = {"bonds_cut": lmp.extract_fix("mc", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0),
+                   "cracks": lmp.extract_fix("mc", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 1),
+                   "cracks_cutting_nothing": lmp.extract_fix("mc", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 2)}
+    progress(0)
+    damage_map = None
+    for k in range(1, params["nsample"] + 1):
+        lmp.command(f"run {ne} pre no post no")
+        sample()
+        progress(k)
+        if k == MAP_SAMPLE:
+            x0 = lmp.gather_atoms("x0", 1, 3)
+            dmg = lmp.gather("c_dmg", 1, 1)
+            run = lmp.gather("v_rundmg", 1, 1)
+            if rank == 0:
+                damage_map = (np.ctypeslib.as_array(x0).reshape(-1, 3).copy(),
+                              np.ctypeslib.as_array(dmg).copy(), np.ctypeslib.as_array(run).copy())
+    wall = time.time() - t0
+    rss = _peak_rss_mb()
+    rss_all = comm.allgather(rss) if comm else [rss]
+    lmp.close()
+    if rank != 0:
+        return None
+    if damage_map is not None:
+        np.savez_compressed(outdir / "damage_91.4us.npz", x0=damage_map[0], damage=damage_map[1],
+                            run_damage=damage_map[2], time_us=MAP_SAMPLE * SAMPLE_US)
+    result = {"status": "ok", "params": params, "natoms": natoms, "dt": dt, "steps_per_sample": ne,
+              "nranks": nranks, "wall_s": wall, "peak_rss_mb_per_rank": max(rss_all),
+              "peak_rss_mb_total": sum(rss_all), "seeds": seeds, "microcracks": mc_info,
+              "series": series}
+    result["metrics"] = case_metrics(result)
+    _write_json(outdir / "result.json", result)
+    return result
+
+
+def _write_json(path, obj):
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(obj, indent=1))
+    os.replace(tmp, path)     # a reader never sees half a result
+
+
+# ----------------------------------------------------------------------------------- metrics --
+def crack_metrics_of(series, side, seed_xy, window=WINDOW):
+    """The paper's numbers for one crack from the sampled series (SI in, us and m/s out)."""
+    import numpy as np
+    t = np.array(series["time"])
+    L = np.array(series[f"{side}_length"])
+    sp = np.array(series[f"{side}_speed"])
+    m = crack_metrics.metrics(t, L, speed=sp, window=window)
+    ti = [v for v in series[f"{side}_tinit"] if v >= 0]
+    te = [v for v in series[f"{side}_tedge"] if v >= 0]
+    out = {"initiation_us": ti[0] * 1e6 if ti else None, "edge_us": te[0] * 1e6 if te else None,
+           "avg_speed": m["average_speed"], "max_speed": m["max_speed"],
+           "t_max_speed_us": m["max_speed_time"] * 1e6 if m["max_speed"] > 0 else None}
+    # angle of the seed-to-tip line from the notch axis (-y), at the edge time or 91.4 us
+    t_ang = min(te[0] if te else window[1], window[1])
+    k = int(np.searchsorted(t, t_ang - 1e-12))
+    k = min(k, len(t) - 1)
+    dxp = series[f"{side}_tx"][k] - seed_xy[0]
+    dyp = series[f"{side}_ty"][k] - seed_xy[1]
+    out["angle_deg"] = math.degrees(math.atan2(abs(dxp), -dyp)) if L[k] > 0 else None
+    out["outward"] = (dxp * (1 if side == "R" else -1)) > 0 if L[k] > 0 else None
+    out["impactor_vy_end"] = series["imp_vy"][-1]
+    return out
+
+
+def case_metrics(result):
+    return {s: crack_metrics_of(result["series"], s, result["seeds"][s]) for s in "LR"}
+
+
+# ------------------------------------------------------------------------------------ running --
+def case_dir(results, name):
+    return pathlib.Path(results) / canonical(name)
+
+
+def state_of(results, name, params):
+    """'done', 'failed', 'running?', 'new' or 'mismatch' for a case folder."""
+    d = case_dir(results, name)
+    r = d / "result.json"
+    if r.exists():
+        res = json.loads(r.read_text())
+        if res.get("status") == "ok":
+            return "done" if res.get("params") == params else "mismatch"
+        return "failed"
+    return "partial" if d.exists() else "new"
+
+
+def _move_aside(d):
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    dest = d.with_name(f"{d.name}.old-{stamp}")
+    n = 1
+    while dest.exists():
+        dest = d.with_name(f"{d.name}.old-{stamp}-{n}")
+        n += 1
+    d.rename(dest)
+    return dest
+
+
+def _worker_cmd(np_, params, outdir):
+    py = [sys.executable, str(pathlib.Path(__file__).resolve()), "_worker", json.dumps(params), str(outdir)]
+    if np_ <= 1:
+        return py
+    return [shutil.which("mpirun") or "mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(np_)] + py
+
+
+def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_rule="energy",
+              force=False, echo=print, poll=2.0):
+    """Run the cases not finished yet; returns {canonical name: state} ('done', 'ran', 'failed').
+    A finished result with other parameters raises RuntimeError unless force (moved aside)."""
+    results = pathlib.Path(results or default_results(dx))
+    results.mkdir(parents=True, exist_ok=True)
+    names = list(dict.fromkeys(canonical(n) for n in names))
+    todo, states = [], {}
+    for n in names:
+        p = case_params(n, dx, nsample, s0_rule)
+        st = state_of(results, n, p)
+        if st == "done":
+            states[n] = "done"
+            continue
+        if st == "mismatch":
+            if not force:
+                raise RuntimeError(f"{case_dir(results, n)} holds a finished result with other parameters "
+                                   f"(dx, steps, deck or case differ): not overwritten; use --force to move "
+                                   f"it aside, or another --results folder")
+            echo(f"[driver] {n}: finished result with other parameters moved to {_move_aside(case_dir(results, n))}")
+        elif st in ("failed", "partial"):
+            echo(f"[driver] {n}: earlier attempt ({st}) moved to {_move_aside(case_dir(results, n))}")
+        todo.append((n, p))
+    ncores = os.cpu_count() or 1
+    jobs = jobs or max(1, ncores // max(1, np_))
+    echo(f"[driver] {len(names)} case(s) in {results}: {len(names) - len(todo)} finished, {len(todo)} to run, "
+         f"{np_} rank(s) each, {jobs} side by side")
+    running = {}
+    env = dict(os.environ, OMP_NUM_THREADS="1", PERICRACK_PLUGIN=str(PLUGIN))
+    t_start = time.time()
+    last = {}
+    while todo or running:
+        while todo and len(running) < jobs:
+            n, p = todo.pop(0)
+            d = case_dir(results, n)
+            d.mkdir(parents=True)
+            (d / "params.json").write_text(json.dumps(p, indent=1))
+            fh = open(d / "worker.out", "w")
+            proc = subprocess.Popen(_worker_cmd(np_, p, d), stdout=fh, stderr=subprocess.STDOUT, env=env, cwd=d)
+            running[n] = (proc, fh, time.time())
+            echo(f"[driver] start {n}")
+        time.sleep(poll)
+        for n in list(running):
+            proc, fh, ts = running[n]
+            d = case_dir(results, n)
+            pj = d / "progress.json"
+            if pj.exists():
+                try:
+                    pr = json.loads(pj.read_text())
+                    key = pr["sample"]
+                    if last.get(n) != key:
+                        last[n] = key
+                        echo(f"[driver] {n}: {pr['time_us']:6.1f} us ({pr['sample']}/{pr['of']}) "
+                             f"L {pr['L_mm']:5.1f} mm R {pr['R_mm']:5.1f} mm  {pr['wall_s']:6.0f} s")
+                except (ValueError, KeyError):
+                    pass
+            if proc.poll() is None:
+                continue
+            fh.close()
+            del running[n]
+            ok = proc.returncode == 0 and (d / "result.json").exists()
+            if ok:
+                states[n] = "ran"
+                echo(f"[driver] done  {n} in {time.time() - ts:.0f} s")
+            else:
+                tail = (d / "worker.out").read_text()[-1500:]
+                _write_json(d / "result.json", {"status": "failed", "params": case_params(n, dx, nsample, s0_rule),
+                                                "returncode": proc.returncode, "output_tail": tail})
+                states[n] = "failed"
+                echo(f"[driver] FAILED {n} (exit {proc.returncode}); see {d / 'worker.out'}")
+    echo(f"[driver] finished in {time.time() - t_start:.0f} s")
+    return states
+
+
+def default_results(dx):
+    return ROOT / "results" / f"kw-dx{dx * 1e3:g}mm"
+
+
+# ------------------------------------------------------------------------------------ tables --
+def load_paper(path=PAPER_CSV):
+    rows = {}
+    with open(path) as fh:
+        for r in csv.DictReader(l for l in fh if not l.startswith("#")):
+            rows[r["case"]] = r
+    return rows
+
+
+def load_results(names, results):
+    out = {}
+    for n in dict.fromkeys(canonical(n) for n in names):
+        r = case_dir(results, n) / "result.json"
+        out[n] = json.loads(r.read_text()) if r.exists() else {"status": "missing"}
+    return out
+
+
+def _stats(vals):
+    v = [x for x in vals if x is not None]
+    if not v:
+        return None, None, 0
+    m = sum(v) / len(v)
+    s = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else 0.0
+    return m, s, len(v)
+
+
+def table_rows(names, results):
+    """One row per (paper case, crack L/R, and both), mean/std over seeds, with the paper's values."""
+    paper = load_paper()
+    res = load_results(names, results)
+    groups = {}
+    for n in dict.fromkeys(names):
+        groups.setdefault(group_of(n), []).append(canonical(n))
+    rows = []
+    for g, members in groups.items():
+        ok = [res[m] for m in members if res[m].get("status") == "ok"]
+        failed = [m for m in members if res[m].get("status") == "failed"]
+        missing = [m for m in members if res[m].get("status") == "missing"]
+        for crack in ("L", "R", "both"):
+            sides = "LR" if crack == "both" else crack
+            row = {"case": g, "crack": crack, "runs": len(ok), "failed": " ".join(failed),
+                   "missing": " ".join(missing)}
+            for k in METRICS:
+                vals = [r["metrics"][s][k] for r in ok for s in sides]
+                if k == "impactor_vy_end":
+                    vals = [r["metrics"]["L"][k] for r in ok]
+                m, s, cnt = _stats(vals)
+                row[k] = m
+                row[k + "_std"] = s
+                row[k + "_n"] = cnt
+            p = paper.get(g, {})
+            for k, pk in PAPER_COLS.items():
+                row["paper_" + k] = p.get(pk, "")
+            rows.append(row)
+    return rows
+
+
+def _fmt(v, s=None, n=None, nd=1):
+    if v is None:
+        return "-"
+    txt = f"{v:.{nd}f}"
+    if s is not None and n and n > 1:
+        txt += f" ± {s:.{nd}f}"
+    return txt
+
+
+def write_tables(sweep, names, results, out=None):
+    """CSV (every number) and markdown (mean ± std, paper beside) of a sweep; returns their paths."""
+    results = pathlib.Path(results)
+    out = pathlib.Path(out or results)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = table_rows(names, results)
+    csv_path, md_path = out / f"{sweep}.csv", out / f"{sweep}.md"
+    keys = ["case", "crack", "runs", "failed", "missing"]
+    for k in METRICS:
+        keys += [k, k + "_std", k + "_n"]
+    keys += ["paper_" + k for k in PAPER_COLS]
+    with open(csv_path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if r[k] is None else r[k]) for k in keys})
+    lines = [f"| case | crack | runs | initiation [us] (paper) | edge [us] (paper) | avg speed 52.2-91.4 us [m/s] (paper) "
+             f"| t of max speed [us] (paper) | max speed [m/s] | angle [deg] | impactor v_y end [m/s] |",
+             "|" + "---|" * 10]
+    for r in rows:
+        def cell(k, nd=1, paper=True):
+            txt = _fmt(r[k], r[k + "_std"], r[k + "_n"], nd)
+            if paper:
+                txt += f" ({r['paper_' + k] or '-'})"
+            return txt
+        runs = str(r["runs"]) + (f", FAILED: {r['failed']}" if r["failed"] else "") + \
+            (f", missing: {r['missing']}" if r["missing"] else "")
+        lines.append(f"| {r['case']} | {r['crack']} | {runs} | {cell('initiation_us')} | {cell('edge_us')} | "
+                     f"{cell('avg_speed', 0)} | {cell('t_max_speed_us')} | {cell('max_speed', 0, False)} | "
+                     f"{cell('angle_deg', 1, False)} | {cell('impactor_vy_end', 2, False)} |")
+    lines.append("")
+    lines.append("Mean ± sample std over seeds (and over both cracks in the 'both' rows); '-' = not reached "
+                 "in the run or not reported; paper values in parentheses. Edge = tip within 1.5 dx of the "
+                 "plate boundary; angle = seed-to-tip line vs the notch axis at min(edge, 91.4 us).")
+    md_path.write_text("\n".join(lines) + "\n")
+    return csv_path, md_path
+
+
+# ----------------------------------------------------------------------------------- figures --
+def make_figures(sweep, names, results, out=None):
+    """Damage maps at 91.4 us, speed vs time, tip trajectories, impactor velocity; returns paths."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    results = pathlib.Path(results)
+    out = pathlib.Path(out or results)
+    out.mkdir(parents=True, exist_ok=True)
+    res = load_results(names, results)
+    groups = {}
+    for n in dict.fromkeys(names):
+        if res[canonical(n)].get("status") == "ok":
+            groups.setdefault(group_of(n), []).append(canonical(n))
+    paths = []
+    if not groups:
+        return paths
+    # damage maps: first seed of each group, mid-thickness layer, reference positions
+    ng = len(groups)
+    ncol = min(ng, 4)
+    nrow = (ng + ncol - 1) // ncol
+    fig, axs = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 2.5 * nrow), squeeze=False)
+    for ax in axs.flat:
+        ax.axis("off")
+    for ax, (g, members) in zip(axs.flat, groups.items()):
+        f = case_dir(results, members[0]) / "damage_91.4us.npz"
+        if not f.exists():
+            continue
+        d = np.load(f)
+        x0, dmg = d["x0"], d["damage"]
+        # the lattice as an image: one pixel per particle of the mid-thickness layer
+        zs = np.unique(np.round(x0[:, 2], 9))
+        layer = np.isclose(x0[:, 2], zs[len(zs) // 2])
+        xs, ys = x0[layer, 0], x0[layer, 1]
+        h = np.min(np.diff(np.unique(np.round(xs, 9))))
+        ix = np.rint((xs - xs.min()) / h).astype(int)
+        iy = np.rint((ys - ys.min()) / h).astype(int)
+        img = np.full((iy.max() + 1, ix.max() + 1), np.nan)
+        img[iy, ix] = dmg[layer]
+        ax.imshow(img, origin="lower", cmap="jet", vmin=0, vmax=0.6, interpolation="nearest",
+                  extent=[(xs.min() - h / 2) * 1e3, (xs.max() + h / 2) * 1e3, (ys.min() - h / 2) * 1e3,
+                          (ys.max() + h / 2) * 1e3])
+        ax.set_aspect("equal")
+        ax.set_title(f"{g} ({members[0]}) 91.4 us", fontsize=8)
+    fig.tight_layout()
+    p = out / f"{sweep}_damage_91.4us.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    paths.append(p)
+
+    def per_group(key_fn):
+        data = {}
+        for g, members in groups.items():
+            ts, ys = None, []
+            for m in members:
+                s = res[m]["series"]
+                ts = np.array(s["time"]) * 1e6
+                ys += key_fn(s)
+            data[g] = (ts, np.array(ys))
+        return data
+
+    # speed against time: mean over seeds and both cracks, band = std
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for g, (t, y) in per_group(lambda s: [s["L_speed"], s["R_speed"]]).items():
+        m = y.mean(axis=0)
+        ax.plot(t, m, marker="o", ms=3, label=f"{g} (n={len(y) // 2})")
+        if len(y) > 2:
+            ax.fill_between(t, m - y.std(axis=0, ddof=1), m + y.std(axis=0, ddof=1), alpha=0.15)
+    ax.axvspan(WINDOW[0] * 1e6, WINDOW[1] * 1e6, color="grey", alpha=0.1)
+    ax.set_xlabel("time [us]")
+    ax.set_ylabel("tip speed [m/s]")
+    ax.set_ylim(0, 3000)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    p = out / f"{sweep}_speed.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    paths.append(p)
+
+    # tip trajectories (reference positions of the tips), every run
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, (g, members) in enumerate(groups.items()):
+        for j, m in enumerate(members):
+            s = res[m]["series"]
+            for side in "LR":
+                ax.plot(np.array(s[f"{side}_tx"]) * 1e3, np.array(s[f"{side}_ty"]) * 1e3, ".-", ms=2, lw=0.7,
+                        color=colors[i % len(colors)], label=g if (j == 0 and side == "L") else None)
+    ax.plot([-100, 100, 100, -100, -100], [0, 0, 100, 100, 0], "k-", lw=0.8)
+    for xn in (25, -25):
+        ax.plot([xn, xn], [50, 100], "k-", lw=2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    p = out / f"{sweep}_tips.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    paths.append(p)
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for g, (t, y) in per_group(lambda s: [s["imp_vy"]]).items():
+        ax.plot(t, y.mean(axis=0), label=g)
+    ax.set_xlabel("time [us]")
+    ax.set_ylabel("impactor v_y [m/s]")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    p = out / f"{sweep}_impactor.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    paths.append(p)
+    return paths
+
+
+def comparison_row(results, name="reference"):
+    """One printable line per crack: this run next to the paper."""
+    rows = [r for r in table_rows([name], results) if r["crack"] != "both"]
+    out = [f"{'case':10s} {'crack':5s} {'init us':>14s} {'edge us':>14s} {'avg m/s':>14s} {'t_vmax us':>14s} "
+           f"{'angle':>6s} {'v_imp end':>9s}   (paper in parentheses)"]
+    for r in rows:
+        def c(k, nd=1):
+            return f"{_fmt(r[k], nd=nd)} ({r['paper_' + k] or '-'})"
+        out.append(f"{r['case']:10s} {r['crack']:5s} {c('initiation_us'):>14s} {c('edge_us'):>14s} "
+                   f"{c('avg_speed', 0):>14s} {c('t_max_speed_us'):>14s} {_fmt(r['angle_deg']):>6s} "
+                   f"{_fmt(r['impactor_vy_end'], nd=2):>9s}")
+    return "\n".join(out)
+
+
+# ----------------------------------------------------------------------------------------- CLI --
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "_worker":
+        res = worker(json.loads(argv[1]), argv[2])
+        return 0 if res is None or res.get("status") == "ok" else 1
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--dx", type=float, default=0.002, help="lattice spacing [m] (0.001 = the paper's)")
+    common.add_argument("--results", help="results folder (default results/kw-dx<mm>mm)")
+    common.add_argument("--seeds", type=int, default=5, help="seeds per random case (sweeps)")
+    common.add_argument("--np", dest="np_", type=int, default=1, help="MPI ranks per case")
+    common.add_argument("--jobs", type=int, help="cases side by side (default cores // np)")
+    common.add_argument("--nsample", type=int, default=27, help="4.35 us samples to run (27 = 117.45 us)")
+    common.add_argument("--s0-rule", default="energy", choices=["energy", "fixed"])
+    common.add_argument("--force", action="store_true", help="move aside finished results with other parameters")
+    common.add_argument("--out", help="folder for tables and figures (default: the results folder)")
+    p = sub.add_parser("run", parents=[common])
+    p.add_argument("cases", nargs="+")
+    p = sub.add_parser("sweep", parents=[common])
+    p.add_argument("sweep")
+    p = sub.add_parser("report", parents=[common])
+    p.add_argument("sweep")
+    p = sub.add_parser("list", parents=[common])
+    p.add_argument("sweep")
+    sub.add_parser("gen-crescent")
+    a = ap.parse_args(argv)
+    if a.cmd == "gen-crescent":
+        (KWDIR / "microcracks_crescent.in").write_text(crescent_include())
+        return 0
+    results = pathlib.Path(a.results or default_results(a.dx))
+    try:
+        if a.cmd == "run":
+            names, label = a.cases, "run-" + "-".join(canonical(c) for c in a.cases)[:60]
+            for n in names:
+                case_spec(n)
+        else:
+            names, label = sweep_cases(a.sweep, a.seeds), a.sweep
+        if a.cmd == "list":
+            for n in names:
+                print(f"{n:22s} {canonical(n):22s} "
+                      f"{state_of(results, n, case_params(n, a.dx, a.nsample, a.s0_rule))}")
+            return 0
+        states = {}
+        if a.cmd in ("run", "sweep"):
+            states = run_cases(names, a.dx, results, a.np_, a.jobs, a.nsample, a.s0_rule, a.force)
+    except (ValueError, RuntimeError) as e:
+        print(f"pericrack_driver: {e}", file=sys.stderr)
+        return 2
+    csv_p, md_p = write_tables(label, names, results, a.out)
+    figs = make_figures(label, names, results, a.out)
+    print(md_p.read_text())
+    print(f"[driver] tables: {csv_p} {md_p}")
+    for f in figs:
+        print(f"[driver] figure: {f}")
+    failed = [n for n, s in states.items() if s == "failed"]
+    if failed:
+        print(f"[driver] FAILED cases: {' '.join(failed)}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
