@@ -272,9 +272,13 @@ int FixPeriPrecut::parse_random(int iarg, int narg, char **arg, double scale)
       return iarg;
     }
   }
+  const double t0 = MPI_Wtime();
   pericrack::PopulationResult res = pericrack::place_population(spec, cracks_, inside, in_excluded);
   if (!res.error.empty())
     error->all(FLERR, "Fix peri/precut random (argument {}): {}", first - 2, res.error);
+  if (comm->me == 0)
+    utils::logmesg(lmp, "fix peri/precut: placed {} micro-cracks in {} attempts in {:.3f} s\n",
+                   res.cracks.size(), res.attempts, MPI_Wtime() - t0);
   cracks_.insert(cracks_.end(), res.cracks.begin(), res.cracks.end());
   return iarg;
 }
@@ -351,6 +355,8 @@ void FixPeriPrecut::end_of_step()
 void FixPeriPrecut::apply_cuts(int vflag)
 {
   if (!bonds.built()) bonds.build(vflag);
+  MPI_Barrier(world);
+  const double t_start = MPI_Wtime();
 
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   double **x0 = atom->x0;
@@ -372,35 +378,94 @@ void FixPeriPrecut::apply_cuts(int vflag)
   const long cells_cap = std::max<long>(1024, 8L * std::max(nall, 1));
   pericrack::CrackGrid grid(cracks_, lo, hi, reach, cells_cap);
 
-  std::vector<int> used(cracks_.size(), 0);
+  // Each bond between two local atoms is tested once, from its lower-ID end, and both halves
+  // are cut there; a bond to a ghost is tested by both ranks. Both ends' sides are computed from
+  // the reference positions themselves and the crossing from the lower-ID end, so every rank
+  // reaches the same verdict bit for bit.
+  std::vector<int> used(cracks_.size(), 0), near;
+  std::vector<double> side_i, cutvol(nlocal, 0.0);
+  // the bonds of one atom still to test, as arrays so the side test over them vectorises
+  std::vector<int> slot, other;
+  std::vector<double> bx, by, bz;
+  std::vector<char> cut;
   double ncut_local = 0.0;
   for (int i = 0; i < nlocal; i++) {
-    double cutvol = 0.0;
+    const Vec3 xi(x0[i][0], x0[i][1], x0[i][2]);
+    const int *cand;
+    int ncand;
+    grid.candidates(xi, cand, ncand);
+    near.clear();    // a crack that cuts a bond of i passes within one bond length of x0_i
+    side_i.clear();
+    for (int k = 0; k < ncand; k++)
+      if (pericrack::distance(cracks_[cand[k]], xi) <= reach) {
+        near.push_back(cand[k]);
+        side_i.push_back(pericrack::signed_distance(cracks_[cand[k]], xi));
+      }
+    if (near.empty() && !periodic) continue;
+
+    slot.clear();
+    other.clear();
+    bx.clear();
+    by.clear();
+    bz.clear();
     for (int jj = 0; jj < npartner[i]; jj++) {
       if (partner[i][jj] == 0) continue;
       const int j = atom->map(partner[i][jj]);
-      if (j < 0) continue;
+      if (j < 0 || (j < nlocal && tag[j] < tag[i])) continue;
       if (!(mask[i] & groupbit) && !(mask[j] & groupbit)) continue;
-      // the lower ID end is the bond's origin on both ranks, so both halves agree exactly
-      const int a = tag[i] < tag[j] ? i : j, b = tag[i] < tag[j] ? j : i;
-      double d[3] = {x0[b][0] - x0[a][0], x0[b][1] - x0[a][1], x0[b][2] - x0[a][2]};
-      if (periodic) domain->minimum_image(d[0], d[1], d[2]);
-      const Vec3 p(x0[a][0], x0[a][1], x0[a][2]), q(p.x + d[0], p.y + d[1], p.z + d[2]);
-      const int *cand;
-      int ncand;
-      grid.candidates(p, cand, ncand);
-      bool cut = false;
-      for (int k = 0; k < ncand; k++)
-        if (pericrack::cuts(cracks_[cand[k]], p, q)) {
-          used[cand[k]] = 1;
-          cut = true;
-        }
-      if (!cut) continue;
-      partner[i][jj] = 0;
-      cutvol += vfrac[j];
-      if (tag[i] < tag[j]) ncut_local += 1.0;
+      slot.push_back(jj);
+      other.push_back(j);
+      bx.push_back(x0[j][0]);
+      by.push_back(x0[j][1]);
+      bz.push_back(x0[j][2]);
     }
-    damage[i][0] = vinter[i] > 0.0 ? cutvol / vinter[i] : 0.0;
+    const int nb = static_cast<int>(slot.size());
+    cut.assign(nb, 0);
+    if (periodic) {
+      for (int b = 0; b < nb; b++) {
+        // the bond as seen from its lower-ID end and that end's nearest image of the other
+        const int j = other[b];
+        const int lo = tag[i] < tag[j] ? i : j, hi = tag[i] < tag[j] ? j : i;
+        double d[3] = {x0[hi][0] - x0[lo][0], x0[hi][1] - x0[lo][1], x0[hi][2] - x0[lo][2]};
+        domain->minimum_image(d[0], d[1], d[2]);
+        const Vec3 p(x0[lo][0], x0[lo][1], x0[lo][2]), q(p.x + d[0], p.y + d[1], p.z + d[2]);
+        const int *pc;
+        int npc;
+        grid.candidates(p, pc, npc);
+        for (int k = 0; k < npc; k++)
+          if (pericrack::cuts(cracks_[pc[k]], p, q)) used[pc[k]] = cut[b] = 1;
+      }
+    } else {
+      for (size_t m = 0; m < near.size(); m++) {
+        const pericrack::CrackRect &k = cracks_[near[m]];
+        const bool i_plus = side_i[m] >= 0.0;
+        for (int b = 0; b < nb; b++) {
+          const Vec3 xj(bx[b], by[b], bz[b]);
+          const double sj = pericrack::signed_distance(k, xj);
+          if ((sj >= 0.0) == i_plus) continue;
+          // the crossing is computed from the lower-ID end, so every rank agrees bit for bit
+          const double si = side_i[m];
+          if (tag[i] < tag[other[b]] ? pericrack::crossing_inside(k, xi, xj, si, sj)
+                                     : pericrack::crossing_inside(k, xj, xi, sj, si))
+            used[near[m]] = cut[b] = 1;
+        }
+      }
+    }
+    for (int b = 0; b < nb; b++) {
+      if (!cut[b]) continue;
+      const int j = other[b];
+      partner[i][slot[b]] = 0;
+      cutvol[i] += vfrac[j];
+      if (tag[i] < tag[j]) ncut_local += 1.0;
+      if (j < nlocal) {    // the other half of the bond
+        for (int kk = 0; kk < npartner[j]; kk++)
+          if (partner[j][kk] == tag[i]) partner[j][kk] = 0;
+        cutvol[j] += vfrac[i];
+      }
+    }
+  }
+  for (int i = 0; i < nlocal; i++) {
+    damage[i][0] = vinter[i] > 0.0 ? cutvol[i] / vinter[i] : 0.0;
     damage[i][1] = 0.0;
     // summed like the run damage will be, so it is exactly 0 until a bond breaks
     refvol[i] = bonds.intact_volume(i);
@@ -408,6 +473,7 @@ void FixPeriPrecut::apply_cuts(int vflag)
   }
 
   MPI_Allreduce(&ncut_local, &bonds_cut, 1, MPI_DOUBLE, MPI_SUM, world);
+  const double t_cut = MPI_Wtime() - t_start;
   std::vector<int> used_all(used.size(), 0);
   if (!used.empty())
     MPI_Allreduce(used.data(), used_all.data(), static_cast<int>(used.size()), MPI_INT, MPI_MAX, world);
@@ -430,8 +496,8 @@ void FixPeriPrecut::apply_cuts(int vflag)
   }
   unused_cracks = static_cast<double>(unused);
   if (comm->me == 0) {
-    utils::logmesg(lmp, "fix peri/precut: {} cracks cut {} bonds\n", cracks_.size(),
-                   static_cast<bigint>(bonds_cut));
+    utils::logmesg(lmp, "fix peri/precut: {} cracks cut {} bonds in {:.3f} s\n", cracks_.size(),
+                   static_cast<bigint>(bonds_cut), t_cut);
     if (outside) error->warning(FLERR, "Fix peri/precut: {} crack(s) lie outside the body", outside);
     if (unused)
       error->warning(FLERR, "Fix peri/precut: {} crack(s) cut no bond (first:{})", unused, first_unused);

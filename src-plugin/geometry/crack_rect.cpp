@@ -63,15 +63,18 @@ std::string make_segment(double x1, double y1, double x2, double y2, double zlo,
 
 bool cuts(const CrackRect &k, const Vec3 &p, const Vec3 &q)
 {
-  const double dp = dot(k.n, p - k.c), dq = dot(k.n, q - k.c);
+  const double dp = signed_distance(k, p), dq = signed_distance(k, q);
   if ((dp >= 0.0) == (dq >= 0.0)) return false;
-  const double t = dp / (dp - dq);    // dp != dq since their signs differ
-  const Vec3 x = p + t * (q - p);
+  return crossing_inside(k, p, q, dp, dq);
+}
+
+double distance(const CrackRect &k, const Vec3 &x)
+{
   const Vec3 r = x - k.c;
-  if (std::fabs(dot(k.u, r)) > k.hu) return false;
-  // a segment's extrusion is tested on z itself, so points exactly at zlo or zhi are inside
-  if (k.is_segment) return x.z >= k.args[4] && x.z <= k.args[5];
-  return std::fabs(dot(k.v, r)) <= k.hv;
+  const double a = std::max(std::fabs(dot(k.u, r)) - k.hu, 0.0);
+  const double b = std::max(std::fabs(dot(k.v, r)) - k.hv, 0.0);
+  const double d = dot(k.n, r);
+  return std::sqrt(a * a + b * b + d * d);
 }
 
 namespace {

@@ -4,6 +4,8 @@
 
 #include "geometry/vec3.h"
 
+#include <cmath>
+
 #include <string>
 
 namespace pericrack {
@@ -35,6 +37,24 @@ std::string make_segment(double x1, double y1, double x2, double y2, double zlo,
 // A bond lying in the plane of the crack (both ends on the + side) is not cut.
 // For a segment the extrusion test is zlo <= z <= zhi on the crossing point itself.
 bool cuts(const CrackRect &crack, const Vec3 &p, const Vec3 &q);
+
+// The two steps of cuts(), for callers that reuse one end's side over many bonds:
+// signed distance n.(x-c) of a point (its side is: >= 0), and the rectangle test of a bond
+// whose ends lie on different sides, given both signed distances.
+inline double signed_distance(const CrackRect &k, const Vec3 &x) { return dot(k.n, x - k.c); }
+inline bool crossing_inside(const CrackRect &k, const Vec3 &p, const Vec3 &q, double dp, double dq)
+{
+  const double t = dp / (dp - dq);    // dp != dq since their signs differ
+  const Vec3 x = p + t * (q - p);
+  const Vec3 r = x - k.c;
+  if (std::fabs(dot(k.u, r)) > k.hu) return false;
+  // a segment's extrusion is tested on z itself, so points exactly at zlo or zhi are inside
+  if (k.is_segment) return x.z >= k.args[4] && x.z <= k.args[5];
+  return std::fabs(dot(k.v, r)) <= k.hv;
+}
+
+// Distance from point x to the closed rectangle.
+double distance(const CrackRect &crack, const Vec3 &x);
 
 // True when the two (closed) rectangles share a point: used to refuse crossing micro-cracks.
 bool rects_intersect(const CrackRect &a, const CrackRect &b);

@@ -113,3 +113,13 @@ TEST(CrackRect, RectsIntersectAndSegmentDistance)
   const double e[4] = {0, 1, 2, 3};
   EXPECT_DOUBLE_EQ(segment_distance_2d(a.seg(), e), 1.0);
 }
+
+TEST(CrackRect, DistanceToRectangle)
+{
+  CrackRect k;
+  ASSERT_EQ(make_plane(Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(1, 0, 0), 2.0, 4.0, k), "");
+  EXPECT_DOUBLE_EQ(distance(k, Vec3(0.5, 1, 3)), 3.0);                   // above the face
+  EXPECT_DOUBLE_EQ(distance(k, Vec3(4, 0, 0)), 3.0);                     // beyond the u edge
+  EXPECT_DOUBLE_EQ(distance(k, Vec3(4, 6, 0)), std::hypot(3.0, 4.0));    // beyond a corner
+  EXPECT_DOUBLE_EQ(distance(k, Vec3(1, 2, 0)), 0.0);                     // on the corner
+}
