@@ -679,6 +679,9 @@ def main(argv=None):
     csv_p, md_p = write_tables(label, names, results, a.out)
     figs = make_figures(label, names, results, a.out)
     print(md_p.read_text())
+    for g in dict.fromkeys(group_of(n) for n in names):
+        if g in ("reference", "crescent"):
+            print(comparison_row(results, g))
     print(f"[driver] tables: {csv_p} {md_p}")
     for f in figs:
         print(f"[driver] figure: {f}")

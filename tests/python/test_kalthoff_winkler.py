@@ -1,0 +1,239 @@
+"""Kalthoff-Winkler deck and driver: point count, notch and impactor geometry, micro-crack
+populations, a coarse end-to-end run, the driver's resume / no-overwrite / failure rules, tables."""
+import csv
+import json
+import math
+import os
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tools"))
+import pericrack_driver as drv  # noqa: E402
+
+KW = ROOT / "examples" / "kalthoff-winkler"
+
+
+def deck(plugin, outdir, dx, **var):
+    """A LAMMPS instance with the deck read (norun: nothing integrated yet)."""
+    import lammps
+    v = {"dx": dx, "out": str(outdir), "kwdir": str(KW), "plugin": plugin, "norun": 1, **var}
+    args = ["-log", "none", "-screen", "none", "-nocite"]
+    for k, val in v.items():
+        args += ["-var", k, str(val)]
+    lmp = lammps.lammps(cmdargs=args)
+    lmp.file(str(KW / "kw.in"))
+    return lmp
+
+
+def x0_of(lmp):
+    return np.ctypeslib.as_array(lmp.gather_atoms("x0", 1, 3)).reshape(-1, 3).copy()
+
+
+@pytest.fixture(scope="module")
+def plate_1mm(tmp_path_factory):
+    plugin = str(pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "pericrackplugin.so")))
+    lmp = deck(plugin, tmp_path_factory.mktemp("kw1"), 0.001)
+    x0 = x0_of(lmp)
+    info = {k: lmp.extract_variable(k) for k in ("natoms", "xnotch", "ytip", "zmid", "ne", "dtpd", "nsteps",
+                                                 "c_pmb", "delta", "s0_steel")}
+    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+    info["imp"] = [lmp.extract_fix("imp", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, k) for k in range(6)]
+    lmp.close()
+    return x0, info
+
+
+def test_paper_point_count_and_run_parameters(plate_1mm):
+    x0, info = plate_1mm
+    assert len(x0) == 180873 == int(info["natoms"])          # 201*101*9 - 2 notches * 2*51*9
+    assert int(info["ne"]) == 50 and int(info["nsteps"]) == 1350
+    assert info["dtpd"] == pytest.approx(8.7e-8, rel=1e-12)
+    assert info["delta"] == pytest.approx(3.015e-3, rel=1e-12)
+    assert info["c_pmb"] == pytest.approx(12 * 191e9 / (math.pi * 3.015e-3 ** 4), rel=1e-12)
+    assert info["c_pmb"] == pytest.approx(8.83e21, rel=2e-3)   # the value in the host notes
+    assert info["s0_steel"] == pytest.approx(0.01, rel=1e-12)
+
+
+def test_notches_are_two_slots_from_the_impacted_edge(plate_1mm):
+    x0, info = plate_1mm
+    mm = np.rint(x0 * 1e3).astype(int)
+    pts = set(map(tuple, mm))
+    for xs in (25, 26, -25, -26):
+        assert all((xs, y, 4) not in pts for y in range(50, 101))      # slot removed, 51 rows
+        assert (xs, 49, 4) in pts                                     # material below the tip
+    for xs in (24, 27, -24, -27):
+        assert all((xs, y, 4) in pts for y in range(0, 101))          # beside the slot: intact
+    mirrored = set((-x, y, z) for x, y, z in pts)
+    assert mirrored == pts                                            # mirror-symmetric plate
+    assert mm[:, 0].min() == -100 and mm[:, 0].max() == 100
+    assert mm[:, 1].min() == 0 and mm[:, 1].max() == 100 and mm[:, 2].max() == 8
+    assert info["xnotch"] == pytest.approx(0.0255) and info["ytip"] == pytest.approx(0.0495)
+
+
+def test_impactor_just_off_the_edge_between_the_notches(plate_1mm):
+    x0, info = plate_1mm
+    cx, cy, cz, vx, vy, vz = info["imp"]
+    assert (cx, vx, vy, vz) == (0.0, 0.0, -32.0, 0.0)
+    assert cz == pytest.approx(0.004)
+    face = cy - 0.05                       # axis along y, length 100 mm: the flat face hits the edge
+    assert 0 < face - x0[:, 1].max() < 0.1e-3
+
+
+def test_impactor_touches_exactly_the_edge_between_the_notches(plugin, tmp_path):
+    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+    lmp = deck(plugin, tmp_path, 0.004)
+    x0 = x0_of(lmp)
+    lmp.command("run 6 post no")           # 0.04 mm gap closes after 4 steps at 32 m/s
+    n = lmp.extract_fix("imp", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 9)
+    lmp.close()
+    top = np.isclose(x0[:, 1], x0[:, 1].max())
+    zmid = 0.5 * x0[:, 2].max()
+    inside = top & ((x0[:, 0] ** 2 + (x0[:, 2] - zmid) ** 2) < 0.025 ** 2)
+    assert inside.sum() > 0 and n == inside.sum()
+    assert np.all(np.abs(x0[inside, 0]) < 0.025)          # never outside the notches
+
+
+def _population(plugin, tmp_path, name, **var):
+    out = tmp_path / name
+    out.mkdir()
+    lmp = deck(plugin, out, 0.004, mc="random", **var)
+    lmp.command("run 0 post no")
+    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+    ncut = lmp.extract_fix("mc", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0)
+    tip = (lmp.extract_variable("xnotch"), lmp.extract_variable("ytip"))
+    lmp.close()
+    segs = [list(map(float, l.split()[1:])) for l in (out / "microcracks.txt").read_text().splitlines()
+            if l.startswith("segment")]
+    return np.array(segs), ncut, tip
+
+
+def test_micro_crack_population_reproducible_from_seed(plugin, tmp_path):
+    a, ncut_a, tip = _population(plugin, tmp_path, "a", seed=3)
+    b, ncut_b, _ = _population(plugin, tmp_path, "b", seed=3)
+    c, _, _ = _population(plugin, tmp_path, "c", seed=4)
+    assert a.shape == (32, 6) and np.array_equal(a, b) and ncut_a == ncut_b > 0
+    assert c.shape == a.shape and not np.array_equal(a, c)
+    # every crack: 5 mm long, centre within 15 mm (A0) of one notch tip, outside the notch slot
+    length = np.hypot(a[:, 2] - a[:, 0], a[:, 3] - a[:, 1])
+    assert np.allclose(length, 0.005)
+    cx, cy = 0.5 * (a[:, 0] + a[:, 2]), 0.5 * (a[:, 1] + a[:, 3])
+    r = np.minimum(np.hypot(cx - tip[0], cy - tip[1]), np.hypot(cx + tip[0], cy - tip[1]))
+    assert np.all(r <= 0.015)
+    assert np.sum(cx > 0) == 16 and np.sum(cx < 0) == 16
+
+
+@pytest.mark.parametrize("area,mult,per_tip", [("A1", 1.0, 7), ("A2", 1.0, 28), ("A0", 1.25, 20),
+                                               ("A0", 0.75, 12)])
+def test_micro_crack_counts_follow_area_and_density(plugin, tmp_path, area, mult, per_tip):
+    segs, _, _ = _population(plugin, tmp_path, "p", seed=1, area=area, mult=mult)
+    assert len(segs) == 2 * per_tip
+
+
+def test_crescent_include_matches_its_generator():
+    assert (KW / "microcracks_crescent.in").read_text() == drv.crescent_include()
+    assert len(drv.crescent_segments()) == 13
+
+
+def test_paper_values_in_project_reference():
+    paper = drv.load_paper()
+    assert paper["reference"]["avg_velocity_mps"] == "1345"
+    assert paper["reference"]["initiation_us"] == "30.5"
+    assert [paper[f"density_{m}"]["avg_velocity_mps"] for m in ("0.75", "1.00", "1.25")] == ["1327", "1284", "1165"]
+    assert paper["area_A2"]["edge_us"] == "104.4"
+
+
+def test_case_names():
+    assert drv.canonical("area_A0_s2") == "density_1.00_s2"
+    assert drv.case_spec("area_A2_s3")["area"] == "A2"
+    with pytest.raises(ValueError):
+        drv.case_spec("density_x")
+    allc = drv.sweep_cases("all", seeds=5)
+    assert len(allc) == 2 + 15 + 10 and len(set(map(drv.canonical, allc))) == len(allc)
+
+
+# ------------------------------------------------------------------- the driver end to end --
+@pytest.fixture(scope="module")
+def coarse(tmp_path_factory):
+    """Reference and one random case at 4 mm, full 117 us (a few seconds each)."""
+    res = tmp_path_factory.mktemp("kwres")
+    log = []
+    states = drv.run_cases(["reference", "density_1.00_s1"], dx=0.004, results=res, np_=1, jobs=2,
+                           echo=log.append, poll=0.2)
+    return res, states, log
+
+
+def test_driver_runs_and_reports(coarse):
+    res, states, log = coarse
+    assert states == {"reference": "ran", "density_1.00_s1": "ran"}
+    r = json.loads((res / "reference" / "result.json").read_text())
+    assert r["status"] == "ok" and r["natoms"] == 2600 and len(r["series"]["time"]) == 28
+    assert r["series"]["time"][21] == pytest.approx(91.35e-6, rel=1e-9)
+    assert (res / "reference" / "damage_91.4us.npz").exists() and (res / "reference" / "tips.txt").exists()
+    assert any("117.5 us" in l for l in log)                      # progress was shown
+    m = r["metrics"]
+    assert m["L"]["initiation_us"] is not None and m["R"]["initiation_us"] is not None
+    # mirror symmetry of the two cracks (the deck is symmetric; a rank-free serial run)
+    s = r["series"]
+    assert np.allclose(s["L_length"], s["R_length"], atol=1e-9)
+    # the damage field at 91.4 us is mirror-symmetric about x = 0 (tips themselves are not compared:
+    # compute crack/tip breaks ties by the smallest x, which is not mirror-invariant)
+    d = np.load(res / "reference" / "damage_91.4us.npz")
+    key = {tuple(np.rint(p * 1e4).astype(int)): v for p, v in zip(d["x0"], d["damage"])}
+    diff = [abs(v - key[(-k[0], k[1], k[2])]) for k, v in key.items()]
+    assert max(d["damage"]) > 0.3 and np.mean(np.array(diff) > 0.05) < 0.02
+    # the impactor slows down but keeps moving into the plate
+    assert -32.0 < m["L"]["impactor_vy_end"] < 0.0
+    assert all(b >= a - 1e-12 for a, b in zip(s["imp_vy"], s["imp_vy"][1:]))
+    csv_p, md_p = drv.write_tables("t", ["reference", "density_1.00_s1"], res)
+    rows = list(csv.DictReader(open(csv_p)))
+    ref = [x for x in rows if x["case"] == "reference" and x["crack"] == "both"][0]
+    assert ref["paper_avg_speed"] == "1345" and ref["paper_initiation_us"] == "30.5"
+    assert float(ref["initiation_us"]) == pytest.approx(m["L"]["initiation_us"])
+    md = md_p.read_text()
+    assert "(1345)" in md and "(1284)" in md
+    figs = drv.make_figures("t", ["reference", "density_1.00_s1"], res)
+    assert len(figs) == 4 and all(f.stat().st_size > 1000 for f in figs)
+
+
+def test_driver_resumes_without_rerunning(coarse):
+    res, _, _ = coarse
+    before = (res / "reference" / "result.json").stat().st_mtime_ns
+    states = drv.run_cases(["reference", "area_A0_s1"], dx=0.004, results=res, echo=lambda *_: None)
+    assert states == {"reference": "done", "density_1.00_s1": "done"}
+    assert (res / "reference" / "result.json").stat().st_mtime_ns == before
+
+
+def test_driver_never_overwrites_a_finished_result(coarse, tmp_path):
+    res, _, _ = coarse
+    with pytest.raises(RuntimeError, match="not overwritten"):
+        drv.run_cases(["reference"], dx=0.004, results=res, nsample=2, echo=lambda *_: None)
+    # --force moves the old result aside, then runs
+    import shutil
+    copy = tmp_path / "copy"
+    shutil.copytree(res, copy)
+    states = drv.run_cases(["reference"], dx=0.004, results=copy, nsample=2, force=True, echo=lambda *_: None)
+    assert states == {"reference": "ran"}
+    old = [p for p in copy.iterdir() if p.name.startswith("reference.old-")]
+    assert len(old) == 1 and json.loads((old[0] / "result.json").read_text())["params"]["nsample"] == 27
+    assert json.loads((copy / "reference" / "result.json").read_text())["params"]["nsample"] == 2
+
+
+def test_failed_case_is_reported(tmp_path, monkeypatch):
+    monkeypatch.setattr(drv, "PLUGIN", tmp_path / "missing-plugin.so")
+    log = []
+    states = drv.run_cases(["reference"], dx=0.004, results=tmp_path, nsample=1, echo=log.append, poll=0.2)
+    assert states == {"reference": "failed"}
+    assert any("FAILED reference" in l for l in log)
+    r = json.loads((tmp_path / "reference" / "result.json").read_text())
+    assert r["status"] == "failed" and "peri/impactor" in r["output_tail"]
+    _, md = drv.write_tables("f", ["reference"], tmp_path)
+    assert "FAILED: reference" in md.read_text()
+    # a failed attempt is not a finished result: the next call retries it (and keeps the old one)
+    monkeypatch.setattr(drv, "PLUGIN", pathlib.Path(os.environ.get("PERICRACK_PLUGIN",
+                                                                   ROOT / "build" / "pericrackplugin.so")))
+    states = drv.run_cases(["reference"], dx=0.004, results=tmp_path, nsample=1, echo=log.append, poll=0.2)
+    assert states == {"reference": "ran"}
+    assert any(p.name.startswith("reference.old-") for p in tmp_path.iterdir())
