@@ -55,6 +55,7 @@ target_compile_options(pericrack_core PRIVATE -Wall -Wextra)
 add_library(pericrackplugin MODULE
   src-plugin/pericrack_plugin.cpp
   src-plugin/peri_bonds.cpp
+  src-plugin/style_units.cpp
   src-plugin/fix_peri_precut.cpp
   src-plugin/fix_peri_impactor.cpp
   src-plugin/compute_crack_tip.cpp)

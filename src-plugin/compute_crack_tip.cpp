@@ -9,6 +9,7 @@
 
 #include "fix_peri_precut.h"
 #include "geometry/crack_cluster.h"
+#include "style_units.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -16,7 +17,6 @@
 #include "error.h"
 #include "force.h"
 #include "group.h"
-#include "lattice.h"
 #include "modify.h"
 #include "pair.h"
 #include "region.h"
@@ -45,23 +45,9 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
   extvector = 0;
   vector = new double[NVALUES];
 
-  // units first: it applies to every length of the command, wherever it stands
-  bool lattice_units = true;
-  for (int i = 7; i < narg - 1; i++)
-    if (strcmp(arg[i], "units") == 0) {
-      if (strcmp(arg[i + 1], "box") == 0) lattice_units = false;
-      else if (strcmp(arg[i + 1], "lattice") == 0) lattice_units = true;
-      else error->all(FLERR, "Compute crack/tip units must be box or lattice, not '{}'", arg[i + 1]);
-    }
-  double sx = 1.0, sy = 1.0, sz = 1.0;
-  if (lattice_units) {
-    // the default lattice "none" has scale 1, which would silently mean box units
-    if (domain->lattice == nullptr || domain->lattice->style == 0 || domain->lattice->xlattice <= 0.0)
-      error->all(FLERR, "Compute crack/tip with units lattice needs a lattice command (or use units box)");
-    sx = domain->lattice->xlattice;
-    sy = domain->lattice->ylattice;
-    sz = domain->lattice->zlattice;
-  }
+  double scale[3];
+  pericrack::units_scale(lmp, narg, arg, 7, "Compute crack/tip", scale);
+  const double sx = scale[0], sy = scale[1], sz = scale[2];
   const double slen = sx;    // scalar lengths in lattice units use the x spacing
 
   seed_ = Vec3(sx * number(4, narg, arg, "seed"), sy * number(5, narg, arg, "seed"),

@@ -11,6 +11,7 @@
      total force in its own half kicks (initial_integrate / final_integrate), i.e. the same
      velocity Verlet as the particles with the same forces at the same instants. */
 #include "fix_peri_impactor.h"
+#include "style_units.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -51,22 +52,8 @@ FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   restart_global = 1;
   time_integrate = 0;    // it integrates its own body only; the particles need fix nve
 
-  // units first: it applies to every length and velocity of the command, wherever it stands
-  bool lattice_units = true;
-  for (int i = 4; i < narg - 1; i++)
-    if (strcmp(arg[i], "units") == 0) {
-      if (strcmp(arg[i + 1], "box") == 0) lattice_units = false;
-      else if (strcmp(arg[i + 1], "lattice") == 0) lattice_units = true;
-      else error->all(FLERR, "Fix peri/impactor units must be box or lattice, not '{}'", arg[i + 1]);
-    }
-  double scale[3] = {1.0, 1.0, 1.0};
-  if (lattice_units) {
-    if (domain->lattice == nullptr || domain->lattice->xlattice <= 0.0)
-      error->all(FLERR, "Fix peri/impactor with units lattice needs a lattice command");
-    scale[0] = domain->lattice->xlattice;
-    scale[1] = domain->lattice->ylattice;
-    scale[2] = domain->lattice->zlattice;
-  }
+  double scale[3];
+  pericrack::units_scale(lmp, narg, arg, 4, "Fix peri/impactor", scale);
 
   auto need = [&](int iarg, int n) {
     if (iarg + n >= narg)

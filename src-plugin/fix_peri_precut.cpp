@@ -6,13 +6,13 @@
 #include "geometry/crack_grid.h"
 #include "geometry/crack_population.h"
 #include "peri_bonds.h"
+#include "style_units.h"
 
 #include "atom.h"
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
 #include "force.h"
-#include "lattice.h"
 #include "memory.h"
 #include "pair.h"
 #include "region.h"
@@ -58,20 +58,9 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   restart_peratom = 1;
   maxexchange = 3;
 
-  // units first: it applies to every geometric value of the command, wherever it stands
-  bool lattice_units = true;
-  for (int i = 3; i < narg - 1; i++)
-    if (strcmp(arg[i], "units") == 0) {
-      if (strcmp(arg[i + 1], "box") == 0) lattice_units = false;
-      else if (strcmp(arg[i + 1], "lattice") == 0) lattice_units = true;
-      else error->all(FLERR, "Fix peri/precut units must be box or lattice, not '{}'", arg[i + 1]);
-    }
-  double scale = 1.0;
-  if (lattice_units) {
-    if (domain->lattice == nullptr || domain->lattice->xlattice <= 0.0)
-      error->all(FLERR, "Fix peri/precut with units lattice needs a lattice command");
-    scale = domain->lattice->xlattice;
-  }
+  double scales[3];
+  pericrack::units_scale(lmp, narg, arg, 3, "Fix peri/precut", scales);
+  const double scale = scales[0];    // PERI needs a cubic lattice: one spacing for all lengths
 
   auto need = [&](int iarg, int n) {
     if (iarg + n >= narg)

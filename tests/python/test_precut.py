@@ -169,23 +169,7 @@ def test_same_cuts_on_1_2_4_ranks(run):
 
 def test_restart_keeps_cuts_and_does_not_recut(run, plugin):
     base = block(20, 10, 4, DX, plugin=plugin)
-    log1, wd = run(base + """
-fix cut all peri/precut segment 10.5 -1 10.5 5.5 -1 4
-compute dmg all damage/atom
-compute sd all reduce sum c_dmg
-fix 1 all nve
-timestep 5e-8
-thermo_style custom step c_sd f_cut[1]
-thermo_modify format float %.12g
-run 0
-write_restart r.bin
-""")
-    restart = f"""units si
-atom_style peri
-plugin load {plugin}
-read_restart {wd / 'r.bin'}
-pair_style peri/pmb
-""" + re.search(r"^pair_coeff.*$", base, re.M).group(0) + """
+    body = """
 fix cut all peri/precut segment 10.5 -1 10.5 5.5 -1 4
 compute dmg all damage/atom
 compute sd all reduce sum c_dmg
@@ -195,6 +179,10 @@ thermo_style custom step c_sd f_cut[1]
 thermo_modify format float %.12g
 run 0
 """
+    log1, wd = run(base + body + "write_restart r.bin\n")
+    # restart files keep neither the lattice nor the pair coefficients of PERI
+    restart = f"units si\natom_style peri\nplugin load {plugin}\nread_restart {wd / 'r.bin'}\n" \
+              f"lattice sc {DX}\npair_style peri/pmb\n" + re.search(r"^pair_coeff.*$", base, re.M).group(0) + body
     log2, _ = run(restart)
     row = lambda log: re.findall(r"^\s+0\s+(\S+)\s+(\S+)", log, re.M)[-1]
     assert row(log1) == row(log2)
