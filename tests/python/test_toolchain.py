@@ -1,5 +1,8 @@
 """The toolchain itself: the plugin loads into the host, reloads as documented, runs under MPI."""
+import os
+import pathlib
 import re
+import subprocess
 
 import lammps
 import pytest
@@ -63,3 +66,41 @@ run 5
 """, nprocs=2)
     assert re.search(r"Loop time of .* on 2 procs for 5 steps", log)
     assert "cracks cut" in log
+
+
+BOOTSTRAP = pathlib.Path(__file__).resolve().parents[2] / "tools" / "bootstrap-lammps.sh"
+
+
+def bootstrap(tmp_path, **env):
+    clean = {k: v for k, v in os.environ.items() if not k.startswith("PERICRACK_")}
+    clean.update(PERICRACK_CACHE=str(tmp_path / "cache"), PERICRACK_NO_APT="1", **env)
+    return subprocess.run(["bash", str(BOOTSTRAP)], capture_output=True, text=True, env=clean, timeout=120)
+
+
+def test_bootstrap_names_what_is_missing(tmp_path):
+    (tmp_path / "empty").mkdir()
+    p = bootstrap(tmp_path, PERICRACK_LAMMPS_SRC=str(tmp_path / "empty"))
+    assert p.returncode != 0 and "has no cmake/ folder" in p.stderr
+    p = bootstrap(tmp_path, PERICRACK_LAMMPS_BUILD=str(tmp_path / "empty"))
+    assert p.returncode != 0 and "needs PERICRACK_LAMMPS_SRC" in p.stderr
+    src = os.environ["PERICRACK_HOST_SRC"]
+    p = bootstrap(tmp_path, PERICRACK_LAMMPS_BUILD=str(tmp_path / "empty"), PERICRACK_LAMMPS_SRC=src)
+    assert p.returncode != 0 and "no liblammps.so" in p.stderr
+
+
+def test_bootstrap_uses_a_users_build_as_is(tmp_path):
+    """A user's build folder (here: a folder with the cached host's library and binary) is used
+    without building anything; its env.sh gives a working lmp that loads the plugin."""
+    prefix = pathlib.Path(os.environ["PERICRACK_HOST_PREFIX"])
+    user = tmp_path / "mybuild"
+    user.mkdir()
+    for f in ("lib/liblammps.so", "lib/liblammps.so.0", "bin/lmp"):
+        (user / pathlib.Path(f).name).symlink_to(prefix / f)
+    p = bootstrap(tmp_path, PERICRACK_LAMMPS_BUILD=str(user), PERICRACK_LAMMPS_SRC=os.environ["PERICRACK_HOST_SRC"])
+    assert p.returncode == 0, p.stderr
+    env_sh = p.stdout.strip().splitlines()[-1]
+    assert not (tmp_path / "cache" / "source").exists()          # nothing fetched or built
+    from conftest import PLUGIN
+    out = subprocess.run(["bash", "-c", f". {env_sh}; command -v lmp; echo 'plugin load {PLUGIN}' | "
+                          "lmp -nocite -log none"], capture_output=True, text=True, timeout=60)
+    assert str(user) in out.stdout and "Loading plugin: pre-cut cracks" in out.stdout
