@@ -375,7 +375,7 @@ void FixPeriPrecut::apply_cuts(int vflag)
   std::vector<double> side_i, cutvol(nlocal, 0.0);
   // the bonds of one atom still to test, as arrays so the side test over them vectorises
   std::vector<int> slot, other;
-  std::vector<double> bx, by, bz;
+  std::vector<double> bx, by, bz, sd;
   std::vector<char> cut;
   double ncut_local = 0.0;
   for (int i = 0; i < nlocal; i++) {
@@ -410,6 +410,7 @@ void FixPeriPrecut::apply_cuts(int vflag)
     }
     const int nb = static_cast<int>(slot.size());
     cut.assign(nb, 0);
+    sd.resize(nb);
     if (periodic) {
       for (int b = 0; b < nb; b++) {
         // the bond as seen from its lower-ID end and that end's nearest image of the other
@@ -427,13 +428,16 @@ void FixPeriPrecut::apply_cuts(int vflag)
     } else {
       for (size_t m = 0; m < near.size(); m++) {
         const pericrack::CrackRect &k = cracks_[near[m]];
-        const bool i_plus = side_i[m] >= 0.0;
+        const double si = side_i[m];
+        // tight loop first (vectorises): the other end's signed distance, kept when it is on
+        // the other side; the rare straddling bonds are then tested against the rectangle
+        const bool i_plus = si >= 0.0;
+        for (int b = 0; b < nb; b++) sd[b] = pericrack::signed_distance(k, Vec3(bx[b], by[b], bz[b]));
         for (int b = 0; b < nb; b++) {
-          const Vec3 xj(bx[b], by[b], bz[b]);
-          const double sj = pericrack::signed_distance(k, xj);
+          const double sj = sd[b];
           if ((sj >= 0.0) == i_plus) continue;
+          const Vec3 xj(bx[b], by[b], bz[b]);
           // the crossing is computed from the lower-ID end, so every rank agrees bit for bit
-          const double si = side_i[m];
           if (tag[i] < tag[other[b]] ? pericrack::crossing_inside(k, xi, xj, si, sj)
                                      : pericrack::crossing_inside(k, xj, xi, sj, si))
             used[near[m]] = cut[b] = 1;
