@@ -129,7 +129,7 @@ def crescent_include():
              "# Tangential 3 mm through-thickness micro-cracks on arcs of radius 8, 16, 24 mm about each",
              "# notch tip, spanning +-30/40 deg about the expected crack direction (70 deg from the notch",
              "# axis, outward). Left notch = mirror image. Offsets are from the tip (v_xnotch, v_ytip).",
-             "fix             mc all peri/precut units box write ${out}/microcracks.txt &"]
+             "fix             mc all peri/precut units box every ${ne} write ${out}/microcracks.txt &"]
     segs = crescent_segments()
     body = []
     for side in (1, -1):
