@@ -58,7 +58,8 @@ add_library(pericrackplugin MODULE
   src-plugin/style_units.cpp
   src-plugin/fix_peri_precut.cpp
   src-plugin/fix_peri_impactor.cpp
-  src-plugin/compute_crack_tip.cpp)
+  src-plugin/compute_crack_tip.cpp
+  src-plugin/pair_peri_pmb_fast.cpp)
 target_include_directories(pericrackplugin PRIVATE src-plugin ${LMP_SRC} ${LMP_SRC}/PERI ${LMP_SRC}/OPENMP)
 # ABI-relevant defines of the host build (tools/bootstrap-lammps.sh): they change class layouts.
 target_compile_definitions(pericrackplugin PRIVATE LAMMPS_SMALLBIG LAMMPS_EXCEPTIONS LMP_OPENMP
@@ -66,6 +67,9 @@ target_compile_definitions(pericrackplugin PRIVATE LAMMPS_SMALLBIG LAMMPS_EXCEPT
 target_link_libraries(pericrackplugin PRIVATE pericrack_core MPI::MPI_CXX OpenMP::OpenMP_CXX)
 set_target_properties(pericrackplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_compile_options(pericrackplugin PRIVATE -Wall)
+# the fast PMB kernel must round like the scalar stock code (no FMA contraction); sqrt of a
+# squared length never sets errno, so let it vectorise
+set_source_files_properties(src-plugin/pair_peri_pmb_fast.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 
 # ---- unit tests of the pure code --------------------------------------------------------------
 enable_testing()

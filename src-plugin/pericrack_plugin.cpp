@@ -5,6 +5,7 @@
 #include "compute_crack_tip.h"
 #include "fix_peri_impactor.h"
 #include "fix_peri_precut.h"
+#include "pair_peri_pmb_fast.h"
 
 using namespace LAMMPS_NS;
 
@@ -29,6 +30,23 @@ void add(void *lmp, void *handle, void *regfunc, const char *style, const char *
   (*reinterpret_cast<lammpsplugin_regfunc>(regfunc))(&plugin, lmp);
 }
 
+template <class T> void *create_pair(void *lmp) { return new T(static_cast<LAMMPS *>(lmp)); }
+
+// pair styles are made by the one-argument factory (creator.v1)
+void add_pair(void *lmp, void *handle, void *regfunc, const char *name, const char *info,
+              lammpsplugin_factory1 *creator)
+{
+  lammpsplugin_t plugin;
+  plugin.version = LAMMPS_VERSION;
+  plugin.style = "pair";
+  plugin.name = name;
+  plugin.info = info;
+  plugin.author = "pericrack developers";
+  plugin.creator.v1 = creator;
+  plugin.handle = handle;
+  (*reinterpret_cast<lammpsplugin_regfunc>(regfunc))(&plugin, lmp);
+}
+
 }    // namespace
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
@@ -39,4 +57,6 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
       &create<FixPeriImpactor>);
   add(lmp, handle, regfunc, "compute", "crack/tip", "macro-crack tip, length and speed from a seed",
       &create<ComputeCrackTip>);
+  add_pair(lmp, handle, regfunc, "peri/pmb/fast", "peri/pmb physics from a per-reneighbouring bond cache",
+           &create_pair<PairPeriPMBFast>);
 }

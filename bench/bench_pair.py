@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""Stock pair_style peri/pmb against peri/pmb/fast on the full Kalthoff-Winkler plate.
+
+Full plate: 201 x 101 x 9 points at dx = 1 mm (182,709 points), horizon 3.015 dx, maraging steel,
+skin 0.1 mm, time step 8.7e-8 s, a uniform 32 m/s velocity along x plus a small deterministic
+velocity field so that bonds stretch (no bond breaks in these few steps).
+
+Each case runs `run 1` first (bond families, the fast style's cache and the memory report), then
+`run STEPS`, whose "Loop time" / STEPS is the time per step (its final step computes energies in
+both styles, as a thermo step does). The fast style's cache is rebuilt only on re-neighbouring
+steps; its cost per rebuild is measured apart from the steps (PERICRACK_PMB_FAST_TIMES) and
+printed. Peak memory is the max of LAMMPS' "Per MPI rank memory allocation" lines. Cases are
+interleaved over the repeats (stock, fast, stock, fast, ...) so that drifts of a noisy machine hit
+both alike; medians are reported, and the ratio is of the medians.
+
+    . ~/.cache/pericrack/lammps-*/env.sh
+    /usr/bin/python3 bench/bench_pair.py [--np 1 2] [--repeats 3] [--steps 30] [--out docs/performance.md]
+"""
+import argparse
+import math
+import os
+import pathlib
+import re
+import shlex
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+PLUGIN = os.environ.get("PERICRACK_PLUGIN", str(ROOT / "build" / "pericrackplugin.so"))
+STYLES = {"stock": "peri/pmb", "fast": "peri/pmb/fast"}
+# memory-traffic estimate of the issue: one pass over ~10 M bonds, "a few tens of ms per step
+# per core"; taken as 30 ms for the ~9.4 M bonds of this plate
+ESTIMATE_S_PER_STEP_CORE = 0.030
+
+
+def deck(style, steps, nx=201, ny=101, nz=9, dx=0.001):
+    e, rho = 191e9, 8000.0
+    delta = 3.015 * dx
+    c = 12 * e / (math.pi * delta ** 4)
+    return f"""plugin load {PLUGIN}
+units si
+boundary s s s
+atom_style peri
+atom_modify map array
+lattice sc {dx}
+region box block -0.5 {nx - 0.5} -0.5 {ny - 0.5} -0.5 {nz - 0.5} units lattice
+create_box 1 box
+create_atoms 1 box
+set group all density {rho}
+set group all volume {dx ** 3}
+pair_style {style}
+pair_coeff * * {c:.10e} {delta:.10e} 0.01 0.0
+neighbor 0.0001 bin
+variable vx atom 32.0+0.5*sin(x*2000.0)
+variable vy atom 0.5*cos(y*3000.0)
+velocity all set v_vx v_vy 0.0
+fix 1 all nve
+timestep 8.7e-8
+thermo 1000
+run 1
+run {steps}
+"""
+
+
+def run(style, steps, nprocs):
+    with tempfile.TemporaryDirectory() as wd:
+        (pathlib.Path(wd) / "in.lmp").write_text(deck(style, steps))
+        cmd = ["lmp", "-in", "in.lmp", "-log", "log", "-nocite"]
+        if nprocs > 1:
+            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs), *cmd]
+        env = dict(os.environ, OMP_NUM_THREADS="1", PERICRACK_PMB_FAST_TIMES="1")
+        proc = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, env=env)
+        log = (pathlib.Path(wd) / "log").read_text() if (pathlib.Path(wd) / "log").exists() else ""
+        if proc.returncode != 0:
+            sys.exit(f"lmp failed:\n{proc.stdout[-2000:]}\n{proc.stderr[-2000:]}")
+    loops = re.findall(r"Loop time of (\S+) on \d+ procs for (\d+) steps", log)
+    loop, n = float(loops[-1][0]), int(loops[-1][1])
+    mem = max(float(m) for m in
+              re.findall(r"Per MPI rank memory allocation \(min/avg/max\) = \S+ \| \S+ \| (\S+)", log))
+    builds = None
+    m = re.search(r"peri/pmb/fast times: cache (\S+) s \((\d+) builds\)", proc.stdout)
+    if m:
+        builds = float(m.group(1)) / max(1, int(m.group(2)))
+    return dict(step=loop / n, mem=mem, rebuild=builds)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--np", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--steps", type=int, default=30)
+    ap.add_argument("--out", default=None, help="also write the table to this markdown file")
+    a = ap.parse_args()
+    command = "/usr/bin/python3 bench/bench_pair.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])
+    lines = [f"Full Kalthoff-Winkler plate, 201 x 101 x 9 points (dx = 1 mm, 182,709 points, "
+             f"delta = 3.015 dx), {a.steps} steps after a 1-step warm-up run, median of "
+             f"{a.repeats} interleaved repeats.", "",
+             "| ranks | style | s/step | peak MB/rank | cache rebuild (s) | speed-up | "
+             "step / traffic estimate |",
+             "|---|---|---|---|---|---|---|"]
+    for nprocs in a.np:
+        rows = {k: [] for k in STYLES}
+        for _ in range(a.repeats):
+            for k, style in STYLES.items():
+                rows[k].append(run(style, a.steps, nprocs))
+        med = {k: {q: statistics.median(r[q] for r in v) for q in ("step", "mem")} for k, v in rows.items()}
+        reb = [r["rebuild"] for r in rows["fast"] if r["rebuild"] is not None]
+        est = ESTIMATE_S_PER_STEP_CORE / nprocs
+        for k in STYLES:
+            sp = med["stock"]["step"] / med[k]["step"]
+            rb = f"{statistics.median(reb):.3f}" if (k == "fast" and reb) else "-"
+            lines.append(f"| {nprocs} | {STYLES[k]} | {med[k]['step']:.4f} | {med[k]['mem']:.1f} | {rb} | "
+                         f"{sp:.2f}x | {med[k]['step'] / est:.1f}x |")
+        print(lines[-2], lines[-1], sep="\n", flush=True)
+    lines += ["", f"speed-up = stock median / this median; step / traffic estimate = s/step over "
+              f"{ESTIMATE_S_PER_STEP_CORE * 1000:.0f} ms / ranks (the issue's memory-traffic estimate for "
+              f"one pass over ~10 M bonds per core).", "", f"Command: `{command}`"]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if a.out:
+        pathlib.Path(a.out).write_text(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,231 @@
+"""pair_style peri/pmb/fast against stock peri/pmb: forces, bond breaking, precut, MPI, restart, errors."""
+import re
+
+import numpy as np
+import pytest
+
+from peri_setup import block
+
+DX = 0.002
+
+
+def deck(plugin, style="peri/pmb/fast", nx=16, ny=8, nz=4, **kw):
+    """peri_setup.block with the plugin loaded first (the pair style comes from it) and `style`."""
+    text = block(nx, ny, nz, DX, **kw)
+    text = text.replace("pair_style peri/pmb\n", f"pair_style {style}\n")
+    return f"plugin load {plugin}\n" + text
+
+
+def impact(steps, v=40.0, dump_every=None, extra=""):
+    """An impact-like start: a slab at the -x end thrown into the block, atoms dumped by ID."""
+    every = dump_every or steps
+    return f"""
+region hit block INF 2.5 INF INF INF INF units lattice
+group hit region hit
+velocity hit set {v} 0 0 units box
+variable vy atom 0.3*sin(x*900.0)
+velocity all set NULL v_vy NULL units box
+compute dmg all damage/atom
+compute sd all reduce sum c_dmg
+{extra}
+fix 1 all nve
+timestep 1.5e-7
+thermo_style custom step pe ke c_sd
+thermo_modify format float %.15g
+thermo {every}
+dump d all custom {every} dump.txt id x y z vx vy vz fx fy fz c_dmg
+dump_modify d sort id format float %.17g
+run {steps}
+"""
+
+
+def last_snapshot(workdir):
+    text = (workdir / "dump.txt").read_text()
+    snap = text.split("ITEM: TIMESTEP")[-1]
+    rows = snap.split("ITEM: ATOMS")[1].splitlines()[1:]
+    return np.array([[float(v) for v in r.split()] for r in rows if r.strip()])
+
+
+def snapshots(workdir):
+    out = []
+    for snap in (workdir / "dump.txt").read_text().split("ITEM: TIMESTEP")[1:]:
+        rows = snap.split("ITEM: ATOMS")[1].splitlines()[1:]
+        out.append(np.array([[float(v) for v in r.split()] for r in rows if r.strip()]))
+    return out
+
+
+def thermo_rows(log):
+    return [tuple(float(v) for v in m) for m in
+            re.findall(r"^\s+\d+\s+(\S+)\s+(\S+)\s+(\S+)\s*$", log, re.M)]
+
+
+def assert_close(a, b, rel=1e-9):
+    """Per column: |a - b| <= rel * max|column| (x, v, f and damage have very different scales)."""
+    assert a.shape == b.shape
+    assert np.array_equal(a[:, 0], b[:, 0])
+    for c in range(1, a.shape[1]):
+        scale = max(np.abs(a[:, c]).max(), np.abs(b[:, c]).max(), 1e-300)
+        err = np.abs(a[:, c] - b[:, c]).max() / scale
+        assert err <= rel, f"column {c}: relative deviation {err:.3g}"
+
+
+def compare_styles(run, plugin, body, nprocs=1, rel=1e-9, **kw):
+    (log_s, wd_s) = run(deck(plugin, "peri/pmb", **kw) + body, nprocs=nprocs)
+    (log_f, wd_f) = run(deck(plugin, "peri/pmb/fast", **kw) + body, nprocs=nprocs)
+    return (log_s, wd_s), (log_f, wd_f)
+
+
+def test_style_is_registered(lmp, plugin):
+    lmp.command(f"plugin load {plugin}")
+    assert lmp.has_style("pair", "peri/pmb/fast")
+
+
+def test_forces_agree_with_stock_every_step(run, plugin):
+    """x, v, f after each of the first 12 steps of an impact-like run: round-off only."""
+    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, impact(12, dump_every=1))
+    ss, sf = snapshots(wd_s), snapshots(wd_f)
+    assert len(ss) == len(sf) == 13
+    for a, b in zip(ss, sf):
+        assert_close(a, b, rel=1e-12)
+    assert np.abs(ss[-1][:, 7:10]).max() > 0    # the test has forces to compare
+    # potential energy (bond and contact tallies) at every thermo step
+    for ts, tf in zip(thermo_rows(log_s), thermo_rows(log_f)):
+        assert ts[0] == pytest.approx(tf[0], rel=1e-11, abs=1e-30)
+
+
+def test_breaking_gives_the_same_crack(run, plugin):
+    """Fast impact on brittle material: the same bonds break (damage per atom) as with stock."""
+    body = impact(60, v=-150.0)
+    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, body, s0=0.0015)
+    a, b = last_snapshot(wd_s), last_snapshot(wd_f)
+    assert a[:, 10].sum() > 1.0    # bonds broke
+    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+    assert_close(a, b, rel=1e-8)
+
+
+def test_breaking_with_alpha_and_contact(run, plugin):
+    """alpha > 0 (s0 follows the stretch) and a hard impact with crack-face contact."""
+    body = impact(80, v=-300.0)
+    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, body, s0=0.002, alpha=0.25)
+    a, b = last_snapshot(wd_s), last_snapshot(wd_f)
+    assert a[:, 10].sum() > 1.0
+    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+    assert_close(a, b, rel=1e-8)
+
+
+def test_precut_same_crack(run, plugin):
+    """fix peri/precut cuts before the first force evaluation; the run then breaks the same bonds."""
+    extra = "fix cut all peri/precut segment 8.5 -1 8.5 4.5 -1 4"
+    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, impact(50, v=-120.0, extra=extra), s0=0.002)
+    a, b = last_snapshot(wd_s), last_snapshot(wd_f)
+    assert "cracks cut" in log_f
+    cut_s = re.search(r"cracks cut (\d+) bonds", log_s).group(1)
+    assert cut_s == re.search(r"cracks cut (\d+) bonds", log_f).group(1) and int(cut_s) > 0
+    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+    assert_close(a, b, rel=1e-8)
+
+
+def test_nonuniform_volume_and_periodic(run, plugin):
+    """Non-uniform vfrac (full-horizon list, generic path) in a box periodic in y: as stock."""
+    body = "set group all volume 7.9e-9\nregion odd block INF INF 2.5 4.5 INF INF units lattice\n" \
+           "set region odd volume 8.1e-9\n" + impact(30, v=-120.0)
+    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, body, s0=0.002, boundary="s p s")
+    a, b = last_snapshot(wd_s), last_snapshot(wd_f)
+    assert a[:, 10].sum() > 0.1
+    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+    assert_close(a, b, rel=1e-8)
+
+
+def by_initial_position(snap):
+    """Rows ordered by the lattice point each atom started on (IDs depend on the rank count);
+    the ID column is replaced by that order so that assert_close can compare."""
+    key = np.round(snap[:, -3:] / DX).astype(int)
+    order = np.lexsort((key[:, 0], key[:, 1], key[:, 2]))
+    out = snap[order, :-3].copy()
+    out[:, 0] = np.arange(len(out))
+    return out
+
+
+def test_one_and_two_ranks_agree(run, plugin):
+    """The same run on 1 and 2 ranks (atoms matched by their starting lattice point, since
+    create_atoms numbers them per rank), and against stock on 2 ranks."""
+    body = impact(50, v=-150.0).replace(
+        "fix 1 all nve", "fix start all store/state 0 x y z\nfix 1 all nve").replace(
+        "c_dmg\ndump_modify", "c_dmg f_start[1] f_start[2] f_start[3]\ndump_modify")
+    log1, wd1 = run(deck(plugin, s0=0.0015) + body, nprocs=1)
+    log2, wd2 = run(deck(plugin, s0=0.0015) + body, nprocs=2)
+    a, b = by_initial_position(last_snapshot(wd1)), by_initial_position(last_snapshot(wd2))
+    assert a[:, 10].sum() > 1.0
+    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+    assert_close(a, b, rel=1e-8)
+    logs, wds = run(deck(plugin, "peri/pmb", s0=0.0015) + body, nprocs=2)
+    assert_close(by_initial_position(last_snapshot(wds)), b, rel=1e-8)
+
+
+def test_reneighbouring_every_step(run, plugin):
+    """The cache is rebuilt on every re-neighbouring; forcing one each step changes nothing."""
+    body = impact(40, v=-150.0)
+    _, wd1 = run(deck(plugin, s0=0.0015) + body)
+    _, wd2 = run(deck(plugin, s0=0.0015) + "neigh_modify every 1 delay 0 check no\n" + body)
+    assert_close(last_snapshot(wd1), last_snapshot(wd2), rel=1e-9)
+
+
+def test_restart_continues_the_run(run, plugin):
+    """write_restart mid-run, read_restart with the plugin loaded: the same end state."""
+    pre = """
+region hit block INF 2.5 INF INF INF INF units lattice
+group hit region hit
+velocity hit set -150 0 0 units box
+compute dmg all damage/atom
+fix 1 all nve
+timestep 1.5e-7
+thermo 10
+"""
+    post = """
+dump d all custom 30 dump.txt id x y z vx vy vz fx fy fz c_dmg
+dump_modify d sort id format float %.17g
+run 30
+"""
+    log_full, wd_full = run(deck(plugin, s0=0.0015) + pre + "run 30\n" + post)
+    log_a, wd_a = run(deck(plugin, s0=0.0015) + pre + "run 30\nwrite_restart r.bin\n")
+    restart = f"plugin load {plugin}\nread_restart {wd_a / 'r.bin'}\nlattice sc {DX}\n" \
+              "compute dmg all damage/atom\nfix 1 all nve\ntimestep 1.5e-7\nthermo 10\n" + post
+    log_b, wd_b = run(restart)
+    assert re.search(r"pair_style\s+peri/pmb/fast|peri/pmb/fast", log_b)
+    a, b = last_snapshot(wd_full), last_snapshot(wd_b)
+    assert a[:, 10].sum() > 1.0
+    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+    assert_close(a, b, rel=1e-8)
+
+
+@pytest.mark.parametrize("change, message", [
+    ("pair_style peri/pmb/fast 1.0", "Illegal pair_style command"),
+    ("pair_coeff * * 1.0 0.006 0.01", "Incorrect args for pair coefficients"),
+])
+def test_bad_input(fails, plugin, change, message):
+    text = deck(plugin)
+    if change.startswith("pair_style"):
+        text = text.replace("pair_style peri/pmb/fast\n", change + "\n")
+    else:
+        text = re.sub(r"^pair_coeff.*$", change, text, flags=re.M)
+    assert message in fails(text + "run 0\n")
+
+
+def test_requires_atom_style_peri(fails, plugin):
+    assert "requires atom style peri" in fails(f"""plugin load {plugin}
+units si
+atom_style atomic
+lattice sc 0.002
+region box block 0 4 0 4 0 4
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+pair_style peri/pmb/fast
+pair_coeff * * 1.0 0.006 0.01 0.0
+run 0
+""")
+
+
+def test_requires_cubic_lattice(fails, plugin):
+    text = deck(plugin) + "lattice custom 0.002 a1 1 0 0 a2 0 1.5 0 a3 0 0 1 basis 0 0 0\nrun 0\n"
+    assert "lattice identical in x, y, and z" in fails(text)
