@@ -56,7 +56,7 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   peratom_freq = 1;
   restart_global = 1;
   restart_peratom = 1;
-  maxexchange = 3;
+  maxexchange = 4;
 
   double scales[3];
   pericrack::units_scale(lmp, narg, arg, 3, "Fix peri/precut", scales);
@@ -126,7 +126,7 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
-  for (int i = 0; i < atom->nlocal; i++) damage[i][0] = damage[i][1] = refvol[i] = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) damage[i][0] = damage[i][1] = keep[i][0] = keep[i][1] = 0.0;
 }
 
 FixPeriPrecut::~FixPeriPrecut()
@@ -134,7 +134,7 @@ FixPeriPrecut::~FixPeriPrecut()
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(damage);
-  memory->destroy(refvol);
+  memory->destroy(keep);
 }
 
 int FixPeriPrecut::setmask()
@@ -461,8 +461,9 @@ void FixPeriPrecut::apply_cuts(int vflag)
     damage[i][0] = vinter[i] > 0.0 ? cutvol[i] / vinter[i] : 0.0;
     damage[i][1] = 0.0;
     // summed like the run damage will be, so it is exactly 0 until a bond breaks
-    refvol[i] = bonds.intact_volume(i);
-    if (ignore_damage) vinter[i] = refvol[i];
+    keep[i][0] = bonds.intact_volume(i);
+    keep[i][1] = intact_count(i);
+    if (ignore_damage) vinter[i] = keep[i][0];
   }
 
   MPI_Allreduce(&ncut_local, &bonds_cut, 1, MPI_DOUBLE, MPI_SUM, world);
@@ -499,14 +500,27 @@ void FixPeriPrecut::apply_cuts(int vflag)
 
 double FixPeriPrecut::reference_volume(int i) const
 {
-  return refvol[i];
+  return keep[i][0];
 }
 
+int FixPeriPrecut::intact_count(int i) const
+{
+  const tagint *p = bonds.partner()[i];
+  int n = 0;
+  for (int jj = 0; jj < bonds.npartner()[i]; jj++) n += p[jj] != 0;
+  return n;
+}
+
+// Bonds break only from intact to broken, so an atom whose count of intact partners is the
+// same as at the last refresh has the same damage: only the (few) others pay for the volumes.
 void FixPeriPrecut::update_run_damage()
 {
   if (!applied) return;
   for (int i = 0; i < atom->nlocal; i++) {
-    const double ref = reference_volume(i);
+    const int n = intact_count(i);
+    if (n == static_cast<int>(keep[i][1])) continue;
+    keep[i][1] = n;
+    const double ref = keep[i][0];
     damage[i][1] = ref > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - bonds.intact_volume(i) / ref)) : 0.0;
   }
 }
@@ -541,13 +555,13 @@ void FixPeriPrecut::restart(char *buf)
 
 double FixPeriPrecut::memory_usage()
 {
-  return 3.0 * atom->nmax * sizeof(double);
+  return 4.0 * atom->nmax * sizeof(double);
 }
 
 void FixPeriPrecut::grow_arrays(int nmax)
 {
   memory->grow(damage, nmax, 2, "peri/precut:damage");
-  memory->grow(refvol, nmax, "peri/precut:refvol");
+  memory->grow(keep, nmax, 2, "peri/precut:keep");
   array_atom = damage;
 }
 
@@ -555,32 +569,36 @@ void FixPeriPrecut::copy_arrays(int i, int j, int)
 {
   damage[j][0] = damage[i][0];
   damage[j][1] = damage[i][1];
-  refvol[j] = refvol[i];
+  keep[j][0] = keep[i][0];
+  keep[j][1] = keep[i][1];
 }
 
 int FixPeriPrecut::pack_exchange(int i, double *buf)
 {
   buf[0] = damage[i][0];
   buf[1] = damage[i][1];
-  buf[2] = refvol[i];
-  return 3;
+  buf[2] = keep[i][0];
+  buf[3] = keep[i][1];
+  return 4;
 }
 
 int FixPeriPrecut::unpack_exchange(int nlocal, double *buf)
 {
   damage[nlocal][0] = buf[0];
   damage[nlocal][1] = buf[1];
-  refvol[nlocal] = buf[2];
-  return 3;
+  keep[nlocal][0] = buf[2];
+  keep[nlocal][1] = buf[3];
+  return 4;
 }
 
 int FixPeriPrecut::pack_restart(int i, double *buf)
 {
-  buf[0] = 4;    // LAMMPS convention: count of values including this one
+  buf[0] = 5;    // LAMMPS convention: count of values including this one
   buf[1] = damage[i][0];
   buf[2] = damage[i][1];
-  buf[3] = refvol[i];
-  return 4;
+  buf[3] = keep[i][0];
+  buf[4] = keep[i][1];
+  return 5;
 }
 
 void FixPeriPrecut::unpack_restart(int nlocal, int nth)
@@ -590,5 +608,6 @@ void FixPeriPrecut::unpack_restart(int nlocal, int nth)
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   damage[nlocal][0] = extra[nlocal][m + 1];
   damage[nlocal][1] = extra[nlocal][m + 2];
-  refvol[nlocal] = extra[nlocal][m + 3];
+  keep[nlocal][0] = extra[nlocal][m + 3];
+  keep[nlocal][1] = extra[nlocal][m + 4];
 }

@@ -33,8 +33,8 @@ class FixPeriPrecut : public Fix {
   int unpack_exchange(int, double *) override;
   int pack_restart(int, double *) override;
   void unpack_restart(int, int) override;
-  int size_restart(int) override { return 4; }
-  int maxsize_restart() override { return 4; }
+  int size_restart(int) override { return 5; }
+  int maxsize_restart() override { return 5; }
 
   // Partner volume of local atom i left after cutting: the reference of the run-only damage.
   double reference_volume(int i) const;
@@ -46,7 +46,8 @@ class FixPeriPrecut : public Fix {
   double bonds_cut = 0.0, unused_cracks = 0.0;
   pericrack::PeriBonds bonds;                   // found again in every init()
   double **damage = nullptr;    // per atom: [0] initial damage, [1] damage from the run only
-  double *refvol = nullptr;     // per atom: partner volume left after cutting
+  // per atom: [0] partner volume left after cutting, [1] intact partners at the last refresh
+  double **keep = nullptr;
 
   int parse_random(int iarg, int narg, char **arg, double scale);
   void add_crack(const std::vector<std::string> &words, const std::string &where, double scale);
@@ -54,6 +55,7 @@ class FixPeriPrecut : public Fix {
   void write_file(const std::string &name) const;
   void apply_cuts(int vflag);
   void update_run_damage();
+  int intact_count(int i) const;
 };
 
 }    // namespace LAMMPS_NS
