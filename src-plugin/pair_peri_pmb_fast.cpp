@@ -101,7 +101,8 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void bond_kernel_an
 __attribute__((target_clones("avx512f", "avx2", "default"))) void uniform_kernel(
     int n, const double *__restrict dx, const double *__restrict dy, const double *__restrict dz,
     const double *__restrict r0, double kv, double delta, double half_lc,
-    double *__restrict fb_out, double *__restrict stretch_out)
+    double *__restrict fb_out, double *__restrict stretch_out, double *__restrict rk_out,
+    double *__restrict dr_out)
 {
 #pragma omp simd
   for (int k = 0; k < n; k++) {
@@ -115,6 +116,8 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void uniform_kernel
     const double rs = r > 0.0 ? r : 1.0;    // r == 0 gives no force, as in peri/pmb
     fb_out[k] = r > 0.0 ? -(rk / rs) : 0.0;
     stretch_out[k] = stretch;
+    rk_out[k] = rk;    // for the energy tally
+    dr_out[k] = dr;
   }
 }
 
@@ -169,6 +172,7 @@ void PairPeriPMBFast::init_style()
   }
   have_cache_ = false;
   uniform_ok_ = short_list_ && atom->ntypes == 1 && getenv("PERICRACK_PMB_FAST_GENERIC") == nullptr;
+  prefetch_ = getenv("PERICRACK_PMB_FAST_NOPREFETCH") == nullptr;
 }
 
 PairPeriPMBFast::~PairPeriPMBFast()
@@ -438,8 +442,9 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
   for (int i = 0; i < nlocal; i++) s0_new[i] = -std::numeric_limits<double>::infinity();
 
   if (domain->xperiodic || domain->yperiodic || domain->zperiodic) bond_forces<true>(eflag);
-  else if (evflag || !uniform_ok_) bond_forces<false>(eflag);
-  else bond_forces_uniform();
+  else if (!uniform_ok_ || (evflag && num_tally_compute > 0)) bond_forces<false>(eflag);
+  else if (evflag) bond_forces_uniform<true>(eflag);
+  else bond_forces_uniform<false>(eflag);
 
   double *s0 = atom->s0;
   for (int i = 0; i < nlocal; i++) s0[i] = std::isinf(s0_new[i]) ? DBL_MAX : s0_new[i];
@@ -482,7 +487,7 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
 
     // the rows of a later atom: its slots start mid-row, where the hardware prefetcher has
     // not yet caught on
-    if (i + PREFETCH_AHEAD < nlocal) {
+    if (prefetch_ && i + PREFETCH_AHEAD < nlocal) {
       const int ia = i + PREFETCH_AHEAD;
       const int na = boff_[ia + 1] - boff_[ia];
       const char *pr = reinterpret_cast<const char *>(r0[ia]);
@@ -562,9 +567,8 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
   }
 }
 
-// the common case: one type, one vfrac, no periodic images, no energy or virial (see
-// uniform_kernel)
-void PairPeriPMBFast::bond_forces_uniform()
+// the common case: one type, one vfrac, no periodic images (see uniform_kernel)
+template <bool EV> void PairPeriPMBFast::bond_forces_uniform(int eflag)
 {
   const int nlocal = atom->nlocal;
   if (nlocal == 0) return;
@@ -578,14 +582,43 @@ void PairPeriPMBFast::bond_forces_uniform()
   const double kv = kspring[1][1] * atom->vfrac[0];    // = kspring * vfrac[j] for every j
   const double delta = ktab_d_[nt1 + 1], s001 = ktab_s00_[nt1 + 1], a1 = ktab_a_[nt1 + 1];
   const double half_lc = 0.5 * lc_;
+  const bool alpha0 = a1 == 0.0;
   const int *bent = bent_.data();
   double *kdx = kdx_.data(), *kdy = kdy_.data(), *kdz = kdz_.data();
-  double *kfb = kfi_.data(), *kst = kst_.data();
+  double *kfb = kfi_.data(), *kst = kst_.data(), *krk = kri_.data(), *kdr = kdr_.data();
+  const double vf = atom->vfrac[0];
+  // energy and virial of one half of a bond at local atom a, as peri/pmb tallies it:
+  // ev_tally(a, a, nlocal, newton off, evdwl/2, 0, fbond*vfrac/2, del), summed here
+  double e_acc = 0.0, v_acc[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  auto tally_half = [&](int a, double earg, double fpair, double dx, double dy, double dz) {
+    if (eflag_global) {
+      e_acc += 0.5 * earg;
+      e_acc += 0.5 * earg;
+    }
+    if (eflag_atom) {
+      eatom[a] += 0.5 * earg;
+      eatom[a] += 0.5 * earg;
+    }
+    if (vflag_either) {
+      const double v[6] = {dx * dx * fpair, dy * dy * fpair, dz * dz * fpair,
+                           dx * dy * fpair, dx * dz * fpair, dy * dz * fpair};
+      for (int c = 0; c < 6; c++) {
+        if (vflag_global) {
+          v_acc[c] += 0.5 * v[c];
+          v_acc[c] += 0.5 * v[c];
+        }
+        if (vflag_atom) {
+          vatom[a][c] += 0.5 * v[c];
+          vatom[a][c] += 0.5 * v[c];
+        }
+      }
+    }
+  };
 
   for (int i = 0; i < nlocal; i++) {
     const int e0 = boff_[i], n = boff_[i + 1] - e0;
     if (n == 0) continue;
-    if (i + PREFETCH_AHEAD < nlocal) {
+    if (prefetch_ && i + PREFETCH_AHEAD < nlocal) {
       const int ia = i + PREFETCH_AHEAD;
       const int na = boff_[ia + 1] - boff_[ia];
       const char *pr = reinterpret_cast<const char *>(r0[ia]);
@@ -602,36 +635,50 @@ void PairPeriPMBFast::bond_forces_uniform()
       kdy[k] = yi - xb[3 * j + 1];
       kdz[k] = zi - xb[3 * j + 2];
     }
-    uniform_kernel(n, kdx, kdy, kdz, r0[i], kv, delta, half_lc, kfb, kst);
+    uniform_kernel(n, kdx, kdy, kdz, r0[i], kv, delta, half_lc, kfb, kst, krk, kdr);
 
-    double fx = 0.0, fy = 0.0, fz = 0.0, s0i = s0_new[i];
+    // two partial sums per component, so that the adds into them do not wait on each other
+    double fx[2] = {0.0, 0.0}, fy[2] = {0.0, 0.0}, fz[2] = {0.0, 0.0};
+    double s0i = s0_new[i];
     const double s0_i = s0[i];
     for (int k = 0; k < n; k++) {
       if (prow[k] == 0) continue;
       const int ent = erow[k], j = ent & JMASK;
       const double f1 = kfb[k];
       const double ddx = kdx[k] * f1, ddy = kdy[k] * f1, ddz = kdz[k] * f1;
-      fx += ddx;
-      fy += ddy;
-      fz += ddz;
+      fx[k & 1] += ddx;
+      fy[k & 1] += ddy;
+      fz[k & 1] += ddz;
       const double stretch = kst[k];
-      const double cand = s001 - (a1 * stretch);
+      // with alpha = 0 every candidate is s00 itself: no max needed
+      const double cand = alpha0 ? s001 : s001 - (a1 * stretch);
       s0i = s0i > cand ? s0i : cand;
       if (ent & BOTH) {
         fb[3 * j] -= ddx;
         fb[3 * j + 1] -= ddy;
         fb[3 * j + 2] -= ddz;
-        s0_new[j] = s0_new[j] > cand ? s0_new[j] : cand;
+        if (alpha0) s0_new[j] = s001;
+        else s0_new[j] = s0_new[j] > cand ? s0_new[j] : cand;
+      }
+      if (EV) {
+        // one vfrac: both halves carry the same energy and virial
+        const double evdwl = eflag ? 0.5 * krk[k] * kdr[k] : 0.0;
+        tally_half(i, 0.5 * evdwl, 0.5 * f1 * vf, kdx[k], kdy[k], kdz[k]);
+        if (ent & BOTH) tally_half(j, 0.5 * evdwl, 0.5 * f1 * vf, kdx[k], kdy[k], kdz[k]);
       }
       if (stretch > MIN(s0_i, s0[j])) {
         prow[k] = 0;
         if (ent & BOTH) break_reverse(j, tag[i]);
       }
     }
-    fb[3 * i] += fx;
-    fb[3 * i + 1] += fy;
-    fb[3 * i + 2] += fz;
+    fb[3 * i] += fx[0] + fx[1];
+    fb[3 * i + 1] += fy[0] + fy[1];
+    fb[3 * i + 2] += fz[0] + fz[1];
     s0_new[i] = s0i;
+  }
+  if (EV) {
+    eng_vdwl += e_acc;
+    for (int c = 0; c < 6; c++) virial[c] += v_acc[c];
   }
 }
 

@@ -32,12 +32,13 @@ class PairPeriPMBFast : public PairPeriPMB {
   bool cache_stale() const;
   void break_reverse(int j, tagint itag);
   template <bool PERIODIC> void bond_forces(int eflag);
-  void bond_forces_uniform();
+  template <bool EV> void bond_forces_uniform(int eflag);
 
   pericrack::PeriBonds bonds_;
   double lc_ = 0.0;
   bool short_list_ = false;
-  bool uniform_ok_ = false;    // one type and one vfrac: the lean path    // neighbour list cut at the contact range (uniform vfrac only)
+  bool uniform_ok_ = false;    // one type and one vfrac: the lean path
+  bool prefetch_ = true;    // neighbour list cut at the contact range (uniform vfrac only)
 
   // bond cache, valid between two re-neighbourings: for each local atom i, the bonds it
   // evaluates (each bond between two local atoms once, at its lower index; bonds to ghosts at

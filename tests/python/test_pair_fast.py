@@ -30,7 +30,7 @@ compute sd all reduce sum c_dmg
 {extra}
 fix 1 all nve
 timestep 1.5e-7
-thermo_style custom step pe ke c_sd
+thermo_style custom step pe ke c_sd press
 thermo_modify format float %.15g
 thermo {every}
 dump d all custom {every} dump.txt id x y z vx vy vz fx fy fz c_dmg
@@ -55,8 +55,9 @@ def snapshots(workdir):
 
 
 def thermo_rows(log):
-    return [tuple(float(v) for v in m) for m in
-            re.findall(r"^\s+\d+\s+(\S+)\s+(\S+)\s+(\S+)\s*$", log, re.M)]
+    """The thermo lines (after the column header, up to the run's "Loop time") as floats."""
+    block = log.split("Step ")[-1].split("Loop time")[0].splitlines()[1:]
+    return [tuple(float(v) for v in line.split()[1:]) for line in block if line.strip()]
 
 
 def assert_close(a, b, rel=1e-9):
@@ -88,9 +89,13 @@ def test_forces_agree_with_stock_every_step(run, plugin):
     for a, b in zip(ss, sf):
         assert_close(a, b, rel=1e-12)
     assert np.abs(ss[-1][:, 7:10]).max() > 0    # the test has forces to compare
-    # potential energy (bond and contact tallies) at every thermo step
-    for ts, tf in zip(thermo_rows(log_s), thermo_rows(log_f)):
+    # potential energy and pressure (bond and contact tallies) at every thermo step
+    rows_s, rows_f = thermo_rows(log_s), thermo_rows(log_f)
+    assert len(rows_s) == len(rows_f) == 13
+    for ts, tf in zip(rows_s, rows_f):
         assert ts[0] == pytest.approx(tf[0], rel=1e-11, abs=1e-30)
+        assert ts[3] == pytest.approx(tf[3], rel=1e-10, abs=1e-3)
+    assert rows_s[-1][0] != 0 and rows_s[-1][3] != 0
 
 
 def test_breaking_gives_the_same_crack(run, plugin):
