@@ -15,6 +15,9 @@ both alike; medians are reported, and the ratio is of the medians.
 
     . ~/.cache/pericrack/lammps-*/env.sh
     /usr/bin/python3 bench/bench_pair.py [--np 1 2] [--repeats 3] [--steps 30] [--out docs/performance.md]
+
+Two thermo settings per rank count: `thermo_style custom step time` as in the Kalthoff-Winkler
+deck (no energy computed), and LAMMPS' default (energy and virial on the run's last step).
 """
 import argparse
 import math
@@ -35,7 +38,7 @@ STYLES = {"stock": "peri/pmb", "fast": "peri/pmb/fast"}
 ESTIMATE_S_PER_STEP_CORE = 0.030
 
 
-def deck(style, steps, nx=201, ny=101, nz=9, dx=0.001):
+def deck(style, steps, energy, nx=201, ny=101, nz=9, dx=0.001):
     e, rho = 191e9, 8000.0
     delta = 3.015 * dx
     c = 12 * e / (math.pi * delta ** 4)
@@ -59,14 +62,15 @@ velocity all set v_vx v_vy 0.0
 fix 1 all nve
 timestep 8.7e-8
 thermo 1000
+{"" if energy else "thermo_style custom step time"}
 run 1
 run {steps}
 """
 
 
-def run(style, steps, nprocs):
+def run(style, steps, nprocs, energy):
     with tempfile.TemporaryDirectory() as wd:
-        (pathlib.Path(wd) / "in.lmp").write_text(deck(style, steps))
+        (pathlib.Path(wd) / "in.lmp").write_text(deck(style, steps, energy))
         cmd = ["lmp", "-in", "in.lmp", "-log", "log", "-nocite"]
         if nprocs > 1:
             cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs), *cmd]
@@ -97,24 +101,30 @@ def main():
     lines = [f"Full Kalthoff-Winkler plate, 201 x 101 x 9 points (dx = 1 mm, 182,709 points, "
              f"delta = 3.015 dx), {a.steps} steps after a 1-step warm-up run, median of "
              f"{a.repeats} interleaved repeats.", "",
-             "| ranks | style | s/step | peak MB/rank | cache rebuild (s) | speed-up | "
+             "| ranks | thermo | style | s/step | peak MB/rank | cache build (s) | speed-up | "
              "step / traffic estimate |",
-             "|---|---|---|---|---|---|---|"]
-    for nprocs in a.np:
+             "|---|---|---|---|---|---|---|---|"]
+    for nprocs, energy in [(n, e) for n in a.np for e in (False, True)]:
         rows = {k: [] for k in STYLES}
         for _ in range(a.repeats):
             for k, style in STYLES.items():
-                rows[k].append(run(style, a.steps, nprocs))
+                rows[k].append(run(style, a.steps, nprocs, energy))
         med = {k: {q: statistics.median(r[q] for r in v) for q in ("step", "mem")} for k, v in rows.items()}
         reb = [r["rebuild"] for r in rows["fast"] if r["rebuild"] is not None]
         est = ESTIMATE_S_PER_STEP_CORE / nprocs
         for k in STYLES:
             sp = med["stock"]["step"] / med[k]["step"]
             rb = f"{statistics.median(reb):.3f}" if (k == "fast" and reb) else "-"
-            lines.append(f"| {nprocs} | {STYLES[k]} | {med[k]['step']:.4f} | {med[k]['mem']:.1f} | {rb} | "
+            th = "pe, press" if energy else "step time"
+            lines.append(f"| {nprocs} | {th} | {STYLES[k]} | {med[k]['step']:.4f} | {med[k]['mem']:.1f} | {rb} | "
                          f"{sp:.2f}x | {med[k]['step'] / est:.1f}x |")
         print(lines[-2], lines[-1], sep="\n", flush=True)
-    lines += ["", f"speed-up = stock median / this median; step / traffic estimate = s/step over "
+    lines += ["", "thermo 'step time' (as in the Kalthoff-Winkler deck): no step computes energies; "
+              "'pe, press' (LAMMPS' default thermo style): the last step of the run computes energy "
+              "and virial. cache build = the fast style's cache time per build (mean over the run's "
+              "builds: the first one reorders the partner rows and costs most; later ones, on "
+              "re-neighbouring steps, are included in s/step).", "",
+              f"speed-up = stock median / this median; step / traffic estimate = s/step over "
               f"{ESTIMATE_S_PER_STEP_CORE * 1000:.0f} ms / ranks (the issue's memory-traffic estimate for "
               f"one pass over ~10 M bonds per core).", "", f"Command: `{command}`"]
     text = "\n".join(lines) + "\n"
