@@ -100,10 +100,10 @@ def deck_hash():
     return h.hexdigest()[:16]
 
 
-def case_params(name, dx, nsample=27, s0_rule="energy"):
+def case_params(name, dx, nsample=27, s0_rule="energy", pair="peri/pmb"):
     """What a finished result must match to be reused."""
     s = case_spec(canonical(name))
-    return {"case": canonical(name), "dx": float(dx), "nsample": int(nsample), "s0_rule": s0_rule,
+    return {"case": canonical(name), "dx": float(dx), "nsample": int(nsample), "s0_rule": s0_rule, "pair": pair,
             "mc": s["mc"], "area": s["area"], "mult": s["mult"], "seed": s["seed"], "deck": deck_hash()}
 
 
@@ -145,7 +145,8 @@ def crescent_include():
 def _lmp_vars(params, outdir):
     v = {"dx": params["dx"], "mc": params["mc"], "area": params["area"], "mult": params["mult"],
          "seed": params["seed"], "out": str(outdir), "kwdir": str(KWDIR), "norun": 1,
-         "nsample": params["nsample"], "plugin": str(PLUGIN), "s0_rule": params["s0_rule"]}
+         "nsample": params["nsample"], "plugin": str(PLUGIN), "s0_rule": params["s0_rule"],
+         "pair": params.get("pair", "peri/pmb")}
     args = []
     for k, val in v.items():
         args += ["-var", k, str(val)]
@@ -315,15 +316,15 @@ def _worker_cmd(np_, params, outdir):
 
 
 def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_rule="energy",
-              force=False, echo=print, poll=2.0):
+              force=False, echo=print, poll=2.0, pair="peri/pmb"):
     """Run the cases not finished yet; returns {canonical name: state} ('done', 'ran', 'failed').
     A finished result with other parameters raises RuntimeError unless force (moved aside)."""
-    results = pathlib.Path(results or default_results(dx))
+    results = pathlib.Path(results or default_results(dx, pair))
     results.mkdir(parents=True, exist_ok=True)
     names = list(dict.fromkeys(canonical(n) for n in names))
     todo, states = [], {}
     for n in names:
-        p = case_params(n, dx, nsample, s0_rule)
+        p = case_params(n, dx, nsample, s0_rule, pair)
         st = state_of(results, n, p)
         if st == "done":
             states[n] = "done"
@@ -380,7 +381,7 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
                 echo(f"[driver] done  {n} in {time.time() - ts:.0f} s")
             else:
                 tail = (d / "worker.out").read_text()[-1500:]
-                _write_json(d / "result.json", {"status": "failed", "params": case_params(n, dx, nsample, s0_rule),
+                _write_json(d / "result.json", {"status": "failed", "params": case_params(n, dx, nsample, s0_rule, pair),
                                                 "returncode": proc.returncode, "output_tail": tail})
                 states[n] = "failed"
                 echo(f"[driver] FAILED {n} (exit {proc.returncode}); see {d / 'worker.out'}")
@@ -388,8 +389,9 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
     return states
 
 
-def default_results(dx):
-    return ROOT / "results" / f"kw-dx{dx * 1e3:g}mm"
+def default_results(dx, pair="peri/pmb"):
+    suffix = "" if pair == "peri/pmb" else "-" + pair.split("/")[-1]
+    return ROOT / "results" / f"kw-dx{dx * 1e3:g}mm{suffix}"
 
 
 # ------------------------------------------------------------------------------------ tables --
@@ -642,6 +644,8 @@ def main(argv=None):
     common.add_argument("--jobs", type=int, help="cases side by side (default cores // np)")
     common.add_argument("--nsample", type=int, default=27, help="4.35 us samples to run (27 = 117.45 us)")
     common.add_argument("--s0-rule", default="energy", choices=["energy", "fixed"])
+    common.add_argument("--pair", default="peri/pmb", choices=["peri/pmb", "peri/pmb/fast"],
+                        help="pair style (peri/pmb/fast: same physics, about 4x faster)")
     common.add_argument("--force", action="store_true", help="move aside finished results with other parameters")
     common.add_argument("--out", help="folder for tables and figures (default: the results folder)")
     p = sub.add_parser("run", parents=[common])
@@ -657,7 +661,7 @@ def main(argv=None):
     if a.cmd == "gen-crescent":
         (KWDIR / "microcracks_crescent.in").write_text(crescent_include())
         return 0
-    results = pathlib.Path(a.results or default_results(a.dx))
+    results = pathlib.Path(a.results or default_results(a.dx, a.pair))
     try:
         if a.cmd == "run":
             names, label = a.cases, "run-" + "-".join(canonical(c) for c in a.cases)[:60]
@@ -668,11 +672,12 @@ def main(argv=None):
         if a.cmd == "list":
             for n in names:
                 print(f"{n:22s} {canonical(n):22s} "
-                      f"{state_of(results, n, case_params(n, a.dx, a.nsample, a.s0_rule))}")
+                      f"{state_of(results, n, case_params(n, a.dx, a.nsample, a.s0_rule, a.pair))}")
             return 0
         states = {}
         if a.cmd in ("run", "sweep"):
-            states = run_cases(names, a.dx, results, a.np_, a.jobs, a.nsample, a.s0_rule, a.force)
+            states = run_cases(names, a.dx, results, a.np_, a.jobs, a.nsample, a.s0_rule, a.force,
+                               pair=a.pair)
     except (ValueError, RuntimeError) as e:
         print(f"pericrack_driver: {e}", file=sys.stderr)
         return 2
