@@ -202,6 +202,12 @@ void ComputeCrackTip::init()
 // Damage of local atom i: 1 - intact partner volume / reference partner volume.
 double ComputeCrackTip::damage_of(int i) const
 {
+  // every partner intact: zero damage in every mode, and no volume lookups needed (most atoms)
+  const tagint *p = bonds_.partner()[i];
+  const int n = bonds_.npartner()[i];
+  int jj = 0;
+  while (jj < n && p[jj] != 0) jj++;
+  if (jj == n) return 0.0;
   const double vinter = bonds_.vinter()[i];
   double ref = vinter;
   // each peri/precut fix removed vinter - reference_volume(i) from the partner volume (exact when
