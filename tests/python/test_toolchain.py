@@ -71,6 +71,14 @@ run 5
 BOOTSTRAP = pathlib.Path(__file__).resolve().parents[2] / "tools" / "bootstrap-lammps.sh"
 
 
+def host(name):
+    """PERICRACK_HOST_SRC / _PREFIX, exported by the env.sh that tools/run-tests.sh sources."""
+    value = os.environ.get(f"PERICRACK_HOST_{name}")
+    if not value:
+        pytest.fail(f"PERICRACK_HOST_{name} not set: source the env.sh printed by tools/build.sh")
+    return value
+
+
 def bootstrap(tmp_path, **env):
     clean = {k: v for k, v in os.environ.items() if not k.startswith("PERICRACK_")}
     clean.update(PERICRACK_CACHE=str(tmp_path / "cache"), PERICRACK_NO_APT="1", **env)
@@ -83,7 +91,7 @@ def test_bootstrap_names_what_is_missing(tmp_path):
     assert p.returncode != 0 and "has no cmake/ folder" in p.stderr
     p = bootstrap(tmp_path, PERICRACK_LAMMPS_BUILD=str(tmp_path / "empty"))
     assert p.returncode != 0 and "needs PERICRACK_LAMMPS_SRC" in p.stderr
-    src = os.environ["PERICRACK_HOST_SRC"]
+    src = host("SRC")
     p = bootstrap(tmp_path, PERICRACK_LAMMPS_BUILD=str(tmp_path / "empty"), PERICRACK_LAMMPS_SRC=src)
     assert p.returncode != 0 and "no liblammps.so" in p.stderr
 
@@ -91,12 +99,12 @@ def test_bootstrap_names_what_is_missing(tmp_path):
 def test_bootstrap_uses_a_users_build_as_is(tmp_path):
     """A user's build folder (here: a folder with the cached host's library and binary) is used
     without building anything; its env.sh gives a working lmp that loads the plugin."""
-    prefix = pathlib.Path(os.environ["PERICRACK_HOST_PREFIX"])
+    prefix = pathlib.Path(host("PREFIX"))
     user = tmp_path / "mybuild"
     user.mkdir()
     for f in ("lib/liblammps.so", "lib/liblammps.so.0", "bin/lmp"):
         (user / pathlib.Path(f).name).symlink_to(prefix / f)
-    p = bootstrap(tmp_path, PERICRACK_LAMMPS_BUILD=str(user), PERICRACK_LAMMPS_SRC=os.environ["PERICRACK_HOST_SRC"])
+    p = bootstrap(tmp_path, PERICRACK_LAMMPS_BUILD=str(user), PERICRACK_LAMMPS_SRC=host("SRC"))
     assert p.returncode == 0, p.stderr
     env_sh = p.stdout.strip().splitlines()[-1]
     assert not (tmp_path / "cache" / "source").exists()          # nothing fetched or built
