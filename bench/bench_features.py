@@ -11,16 +11,10 @@ Prints the median time per step (LAMMPS' loop time) and the ratio to the plain r
     /usr/bin/python3 bench/bench_features.py [--steps 10] [--repeats 3] [--np 1] [--pair peri/pmb]
 (with the host's env.sh sourced: tools/build.sh prints its path)."""
 import argparse
-import math
-import os
-import pathlib
 import re
 import statistics
-import subprocess
-import tempfile
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-PLUGIN = os.environ.get("PERICRACK_PLUGIN", str(ROOT / "build" / "pericrackplugin.so"))
+from plate import plate_deck, run_lmp
 
 FEATURES = {
     "plain": "",
@@ -39,24 +33,7 @@ FEATURES = {
 
 
 def deck(feature, steps, pair):
-    dx, e, rho = 0.001, 191e9, 8000.0
-    delta = 3.015 * dx
-    c = 12 * e / (math.pi * delta ** 4)
-    return f"""units si
-boundary s s s
-atom_style peri
-atom_modify map array
-lattice sc {dx}
-region box block -0.5 200.5 -0.5 100.5 -0.5 8.5 units lattice
-create_box 1 box
-create_atoms 1 box
-set group all density {rho}
-set group all volume {dx ** 3}
-pair_style {pair}
-pair_coeff * * {c:.10e} {delta:.10e} 0.01 0.0
-neighbor 0.0001 bin
-plugin load {PLUGIN}
-fix 1 all nve
+    return plate_deck(pair) + f"""fix 1 all nve
 timestep 8.7e-8
 thermo_style custom step time
 thermo {steps}
@@ -65,13 +42,7 @@ thermo {steps}
 
 
 def loop_time(script, nprocs):
-    with tempfile.TemporaryDirectory() as wd:
-        (pathlib.Path(wd) / "in.lmp").write_text(script)
-        cmd = ["lmp", "-in", "in.lmp", "-log", "log", "-nocite", "-screen", "none"]
-        if nprocs > 1:
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs), *cmd]
-        subprocess.run(cmd, cwd=wd, check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
-        log = (pathlib.Path(wd) / "log").read_text()
+    log, _ = run_lmp(script, nprocs)
     m = re.search(r"Loop time of (\S+) on \d+ procs for (\d+) steps", log)
     return float(m.group(1)) / int(m.group(2))
 

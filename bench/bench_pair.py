@@ -20,43 +20,21 @@ Two thermo settings per rank count: `thermo_style custom step time` as in the Ka
 deck (no energy computed), and LAMMPS' default (energy and virial on the run's last step).
 """
 import argparse
-import math
-import os
 import pathlib
 import re
 import shlex
 import statistics
-import subprocess
 import sys
-import tempfile
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-PLUGIN = os.environ.get("PERICRACK_PLUGIN", str(ROOT / "build" / "pericrackplugin.so"))
+from plate import plate_deck, run_lmp
 STYLES = {"stock": "peri/pmb", "fast": "peri/pmb/fast"}
 # memory-traffic estimate of the issue: one pass over ~10 M bonds, "a few tens of ms per step
 # per core"; taken as 30 ms for the ~9.4 M bonds of this plate
 ESTIMATE_S_PER_STEP_CORE = 0.030
 
 
-def deck(style, steps, energy, nx=201, ny=101, nz=9, dx=0.001):
-    e, rho = 191e9, 8000.0
-    delta = 3.015 * dx
-    c = 12 * e / (math.pi * delta ** 4)
-    return f"""plugin load {PLUGIN}
-units si
-boundary s s s
-atom_style peri
-atom_modify map array
-lattice sc {dx}
-region box block -0.5 {nx - 0.5} -0.5 {ny - 0.5} -0.5 {nz - 0.5} units lattice
-create_box 1 box
-create_atoms 1 box
-set group all density {rho}
-set group all volume {dx ** 3}
-pair_style {style}
-pair_coeff * * {c:.10e} {delta:.10e} 0.01 0.0
-neighbor 0.0001 bin
-variable vx atom 32.0+0.5*sin(x*2000.0)
+def deck(style, steps, energy):
+    return plate_deck(style) + f"""variable vx atom 32.0+0.5*sin(x*2000.0)
 variable vy atom 0.5*cos(y*3000.0)
 velocity all set v_vx v_vy 0.0
 fix 1 all nve
@@ -69,22 +47,13 @@ run {steps}
 
 
 def run(style, steps, nprocs, energy):
-    with tempfile.TemporaryDirectory() as wd:
-        (pathlib.Path(wd) / "in.lmp").write_text(deck(style, steps, energy))
-        cmd = ["lmp", "-in", "in.lmp", "-log", "log", "-nocite"]
-        if nprocs > 1:
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs), *cmd]
-        env = dict(os.environ, OMP_NUM_THREADS="1", PERICRACK_PMB_FAST_TIMES="1")
-        proc = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, env=env)
-        log = (pathlib.Path(wd) / "log").read_text() if (pathlib.Path(wd) / "log").exists() else ""
-        if proc.returncode != 0:
-            sys.exit(f"lmp failed:\n{proc.stdout[-2000:]}\n{proc.stderr[-2000:]}")
+    log, stdout = run_lmp(deck(style, steps, energy), nprocs, env={"PERICRACK_PMB_FAST_TIMES": "1"})
     loops = re.findall(r"Loop time of (\S+) on \d+ procs for (\d+) steps", log)
     loop, n = float(loops[-1][0]), int(loops[-1][1])
     mem = max(float(m) for m in
               re.findall(r"Per MPI rank memory allocation \(min/avg/max\) = \S+ \| \S+ \| (\S+)", log))
     builds = None
-    m = re.search(r"peri/pmb/fast times: cache (\S+) s \((\d+) builds\)", proc.stdout)
+    m = re.search(r"peri/pmb/fast times: cache (\S+) s \((\d+) builds\)", stdout)
     if m:
         builds = float(m.group(1)) / max(1, int(m.group(2)))
     return dict(step=loop / n, mem=mem, rebuild=builds)

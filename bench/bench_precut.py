@@ -8,42 +8,19 @@ run-damage column is refreshed every `every` steps). Median of repeats; ratios a
     /usr/bin/python3 bench/bench_precut.py [--np 1] [--repeats 3] [--steps 20] [--cracks 10000]
 (run with the host's env.sh sourced; tools/build.sh prints its path)."""
 import argparse
-import math
-import os
-import pathlib
 import re
 import statistics
-import subprocess
-import tempfile
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-PLUGIN = os.environ.get("PERICRACK_PLUGIN", str(ROOT / "build" / "pericrackplugin.so"))
+from plate import plate_deck, run_lmp
 
 
 def deck(cracks, steps, every, length="1.5 3"):
-    dx, e, rho = 0.001, 191e9, 8000.0
-    delta = 3.015 * dx
-    c = 12 * e / (math.pi * delta ** 4)
     fix = ""
     if cracks:
         fix = (f"region pop block 1 199 1 99 INF INF units lattice\n"
                f"fix cut all peri/precut random count {cracks} region pop length {length} z -1 9 seed 7 "
                f"every {every}\n")
-    return f"""units si
-boundary s s s
-atom_style peri
-atom_modify map array
-lattice sc {dx}
-region box block -0.5 200.5 -0.5 100.5 -0.5 8.5 units lattice
-create_box 1 box
-create_atoms 1 box
-set group all density {rho}
-set group all volume {dx ** 3}
-pair_style peri/pmb
-pair_coeff * * {c:.10e} {delta:.10e} 0.01 0.0
-neighbor 0.0001 bin
-plugin load {PLUGIN}
-{fix}fix 1 all nve
+    return plate_deck() + f"""{fix}fix 1 all nve
 timestep 8.7e-8
 thermo {steps}
 run {steps}
@@ -51,13 +28,7 @@ run {steps}
 
 
 def run(script, nprocs):
-    with tempfile.TemporaryDirectory() as wd:
-        (pathlib.Path(wd) / "in.lmp").write_text(script)
-        cmd = ["lmp", "-in", "in.lmp", "-log", "log", "-nocite"]
-        if nprocs > 1:
-            cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs), *cmd]
-        subprocess.run(cmd, cwd=wd, check=True, capture_output=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
-        log = (pathlib.Path(wd) / "log").read_text()
+    log, _ = run_lmp(script, nprocs)
     loop = float(re.search(r"Loop time of (\S+)", log).group(1))
     steps = int(re.search(r"for (\d+) steps", log).group(1))
     mem = float(re.search(r"Per MPI rank memory allocation \(min/avg/max\) = \S+ \| \S+ \| (\S+)", log).group(1))
