@@ -68,9 +68,11 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
       iarg += 2;
     } else if (key == "damage") {
       need(iarg, 1);
-      if (strcmp(arg[iarg + 1], "run") == 0) run_damage_ = true;
-      else if (strcmp(arg[iarg + 1], "total") == 0) run_damage_ = false;
-      else error->all(FLERR, "Compute crack/tip damage must be run or total, not '{}'", arg[iarg + 1]);
+      if (strcmp(arg[iarg + 1], "run") == 0) damage_mode_ = RUN;
+      else if (strcmp(arg[iarg + 1], "total") == 0) damage_mode_ = TOTAL;
+      else if (strcmp(arg[iarg + 1], "joined") == 0) damage_mode_ = JOINED;
+      else
+        error->all(FLERR, "Compute crack/tip damage must be run, total or joined, not '{}'", arg[iarg + 1]);
       iarg += 2;
     } else if (key == "link" || key == "capture" || key == "initiation" || key == "edge") {
       need(iarg, 1);
@@ -200,7 +202,7 @@ void ComputeCrackTip::init()
 }
 
 // Damage of local atom i: 1 - intact partner volume / reference partner volume.
-double ComputeCrackTip::damage_of(int i) const
+double ComputeCrackTip::damage_of(int i, bool run_only) const
 {
   // every partner intact: zero damage in every mode, and no volume lookups needed (most atoms)
   const tagint *p = bonds_.partner()[i];
@@ -212,7 +214,7 @@ double ComputeCrackTip::damage_of(int i) const
   double ref = vinter;
   // each peri/precut fix removed vinter - reference_volume(i) from the partner volume (exact when
   // the fixes' cuts were counted in vinter, or all excluded from it; see the doc page)
-  if (run_damage_)
+  if (run_only)
     for (const FixPeriPrecut *f : precut_) ref -= vinter - f->reference_volume(i);
   if (!(ref > 0.0)) return 0.0;
   return std::min(1.0, std::max(0.0, 1.0 - bonds_.intact_volume(i) / ref));
@@ -244,12 +246,17 @@ void ComputeCrackTip::compute_vector()
     for (int i = 0; i < atom->nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
       if (region_ && !region_->match(x0[i][0], x0[i][1], x0[i][2])) continue;
-      if (damage_of(i) <= threshold_) continue;
-      mine.insert(mine.end(), {static_cast<double>(tag[i]), x0[i][0], x0[i][1], x0[i][2]});
+      // joined: cracked by total damage (a pre-cut crack can carry the crack on), but only
+      // particles cracked during the run can start it at the seed
+      const bool total_cracked = damage_of(i, damage_mode_ == RUN) > threshold_;
+      if (!total_cracked) continue;
+      const bool rootable = damage_mode_ != JOINED || damage_of(i, true) > threshold_;
+      mine.insert(mine.end(), {static_cast<double>(tag[i]), x0[i][0], x0[i][1], x0[i][2], rootable ? 1.0 : 0.0});
     }
   }
 
   // 2. all cracked particles on every rank (IDs travel as doubles: exact below 2^53)
+  const int W = 5;    // ID, x0, rootable
   const int nprocs = comm->nprocs;
   std::vector<int> counts(nprocs), displs(nprocs, 0);
   int nmine = static_cast<int>(mine.size());
@@ -263,23 +270,25 @@ void ComputeCrackTip::compute_vector()
   // 3. the same order on every rank, and one that does not depend on how IDs were assigned
   //    (create_atoms numbers sites differently on different rank counts): by x0, then ID; the
   //    cluster's tie rule (lowest index) then means the lexicographically smallest x0
-  const int npts = nall / 4;
+  const int npts = nall / W;
   std::vector<int> order(npts);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
-    const double *p = &all[4 * a], *q = &all[4 * b];
+    const double *p = &all[W * a], *q = &all[W * b];
     for (int k : {1, 2, 3, 0})
       if (p[k] != q[k]) return p[k] < q[k];
     return false;
   });
   std::vector<Vec3> pts(npts);
+  std::vector<char> rootable(npts);
   for (int k = 0; k < npts; k++) {
-    const double *p = &all[4 * order[k]];
+    const double *p = &all[W * order[k]];
     pts[k] = Vec3(p[1], p[2], p[3]);
+    rootable[k] = p[4] != 0.0;
   }
 
-  const pericrack::ClusterResult cl =
-      pericrack::seed_cluster(pts, seed_, link_, capture_, have_dir_ ? &dir_ : nullptr);
+  const pericrack::ClusterResult cl = pericrack::seed_cluster(
+      pts, seed_, link_, capture_, have_dir_ ? &dir_ : nullptr, damage_mode_ == JOINED ? &rootable : nullptr);
 
   // 4. tip, lengths, speed, events
   const Vec3 tip = cl.tip >= 0 ? pts[cl.tip] : seed_;

@@ -25,7 +25,7 @@ class ComputeCrackTip : public Compute {
  private:
   pericrack::Vec3 seed_;                 // box units
   double threshold_ = 0.3;
-  bool run_damage_ = true;               // damage from bonds broken during the run only
+  enum { RUN, TOTAL, JOINED } damage_mode_ = RUN;    // which damage makes a particle cracked
   double link_ = -1.0, capture_ = -1.0;  // < 0: default, resolved in init()
   double init_len_ = -1.0, edge_ = -1.0;
   bool link_set_ = false, capture_set_ = false, init_set_ = false, edge_set_ = false;
@@ -47,7 +47,7 @@ class ComputeCrackTip : public Compute {
   bool cur_timed_ = false, base_timed_ = false;
   double t_init_ = -1.0, t_edge_ = -1.0;
 
-  double damage_of(int i) const;
+  double damage_of(int i, bool run_only) const;
   double number(int iarg, int narg, char **arg, const char *key);
 };
 

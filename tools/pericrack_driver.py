@@ -223,7 +223,8 @@ def worker(params, outdir):
         if k == MAP_SAMPLE:
             x0 = lmp.gather_atoms("x0", 1, 3)
             dmg = lmp.gather("c_dmg", 1, 1)
-            run = lmp.gather("v_rundmg", 1, 1)
+            # run-only damage: precut's per-atom column 2, or damage/atom itself without micro-cracks
+            run = lmp.gather("c_dmg" if params["mc"] == "none" else "f_mc[2]", 1, 1)
             if rank == 0:
                 damage_map = (np.ctypeslib.as_array(x0).reshape(-1, 3).copy(),
                               np.ctypeslib.as_array(dmg).copy(), np.ctypeslib.as_array(run).copy())

@@ -36,7 +36,7 @@ const int64_t MAXC = (int64_t(1) << BITS) - 1;
 }    // namespace
 
 ClusterResult seed_cluster(const std::vector<Vec3> &pts, const Vec3 &seed, double link,
-                           double capture, const Vec3 *dir)
+                           double capture, const Vec3 *dir, const std::vector<char> *rootable)
 {
   ClusterResult r;
   const int n = static_cast<int>(pts.size());
@@ -67,7 +67,7 @@ ClusterResult seed_cluster(const std::vector<Vec3> &pts, const Vec3 &seed, doubl
 
   // roots: within capture of the seed (a brute scan: the seed may lie far outside the grid)
   for (int i = 0; i < n; i++)
-    if (d2(pts[i], seed) <= cap2) {
+    if (d2(pts[i], seed) <= cap2 && (!rootable || (*rootable)[i])) {
       seen[i] = 1;
       queue.push_back(i);
     }
@@ -94,12 +94,12 @@ ClusterResult seed_cluster(const std::vector<Vec3> &pts, const Vec3 &seed, doubl
 }
 
 ClusterResult seed_cluster_brute(const std::vector<Vec3> &pts, const Vec3 &seed, double link,
-                                 double capture, const Vec3 *dir)
+                                 double capture, const Vec3 *dir, const std::vector<char> *rootable)
 {
   ClusterResult r;
   const int n = static_cast<int>(pts.size());
   std::vector<char> in(n, 0);
-  for (int i = 0; i < n; i++) in[i] = d2(pts[i], seed) <= capture * capture;
+  for (int i = 0; i < n; i++) in[i] = d2(pts[i], seed) <= capture * capture && (!rootable || (*rootable)[i]);
   // repeat full sweeps until nothing joins: the plain O(n^2)-per-sweep definition
   for (bool grew = true; grew;) {
     grew = false;

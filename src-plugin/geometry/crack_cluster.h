@@ -19,13 +19,16 @@ struct ClusterResult {
 // steps of length <= `link` between points. Tip: the member with the largest |p - seed| or, when
 // `dir` is non-null, the largest (p - seed).dir, ties broken by the lower index so the answer
 // depends only on the order of the input. Uses a uniform cell grid (cell edge >= link): expected
-// cost O(n log n) for n points.
+// cost O(n log n) for n points. When `rootable` is given, only points with rootable[i] != 0 can
+// be captured by the seed (the others join only through links).
 ClusterResult seed_cluster(const std::vector<Vec3> &points, const Vec3 &seed, double link,
-                           double capture, const Vec3 *dir = nullptr);
+                           double capture, const Vec3 *dir = nullptr,
+                           const std::vector<char> *rootable = nullptr);
 
 // The same answer by the O(n^2) definition; for tests.
 ClusterResult seed_cluster_brute(const std::vector<Vec3> &points, const Vec3 &seed, double link,
-                                 double capture, const Vec3 *dir = nullptr);
+                                 double capture, const Vec3 *dir = nullptr,
+                                 const std::vector<char> *rootable = nullptr);
 
 }    // namespace pericrack
 

@@ -327,7 +327,7 @@ BASE_BAD = [
     ("compute t all crack/tip seed 1 2 1 edge -1", "edge must be non-negative"),
     ("compute t all crack/tip seed 1 2 1 region nowhere", "region nowhere does not exist"),
     ("compute t all crack/tip seed 1 2 1 direction 0 0 0", "direction must be a non-zero vector"),
-    ("compute t all crack/tip seed 1 2 1 damage some", "damage must be run or total"),
+    ("compute t all crack/tip seed 1 2 1 damage some", "damage must be run, total or joined"),
     ("compute t all crack/tip seed 1 2 1 units cm", "units must be box or lattice"),
     ("compute t all crack/tip seed 1 2 1 faces xq", "faces must be a combination"),
     ("compute t all crack/tip seed 1 2 1 bogus 3", "Unknown compute crack/tip keyword 'bogus'"),
@@ -374,3 +374,20 @@ def test_restart_keeps_crack_restarts_history(run, plugin):
     # initiation is re-detected at the first invocation (this host's read_restart does not restore
     # the elapsed time, so thermo `time` and this time start again from 0)
     assert ti == pytest.approx(t) and ti >= 0
+
+
+@pytest.mark.parametrize("mode", ["joined", "run"])
+def test_crack_running_into_a_precut_micro_crack(run, plugin, mode):
+    """A crack opened during the run reaches a pre-cut micro-crack on its path. With `damage
+    joined` the micro-crack then belongs to the crack (tip jumps to its far end) but leaves the tip
+    alone before; with `damage run` its faces never count, so the tip stays at the opened front."""
+    micro = f"fix m all peri/precut segment 16.1 {YC} 21.1 {YC} -1 3 units lattice\n"
+    stages = [micro + open_stage(0, 7.3), open_stage(1, 13.3, 7.3), open_stage(2, 17.3, 13.3)]
+    _, wd = run(script(plugin, stages, f"damage {mode}"))
+    rws = rows(wd)
+    s0, s1, s2 = rws[1], rws[3], rws[5]
+    assert s0["tx"] < 9 * DX and s1["tx"] < 15 * DX          # micro-crack isolated: ignored
+    if mode == "joined":
+        assert s2["tx"] >= 20 * DX - 1e-12     # the far face of the micro-crack (ends at 21.1)
+    else:
+        assert 15 * DX < s2["tx"] < 19 * DX

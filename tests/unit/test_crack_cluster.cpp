@@ -90,3 +90,31 @@ TEST(CrackCluster, MatchesBruteForceOnRandomSets)
     ASSERT_EQ(a.tip, b.tip) << "trial " << trial;
   }
 }
+
+TEST(CrackCluster, OnlyRootablePointsStartTheCluster)
+{
+  // a chain 0..9 along x; the seed captures points 0-2, but only point 5 may start the cluster...
+  std::vector<Vec3> p;
+  for (int i = 0; i < 10; i++) p.emplace_back(i, 0, 0);
+  std::vector<char> rootable(10, 0);
+  ClusterResult none = seed_cluster(p, Vec3(1, 0, 0), 1.0, 1.5, nullptr, &rootable);
+  EXPECT_TRUE(none.members.empty());
+  rootable[1] = 1;    // ...then point 1 roots it and the links carry it along the whole chain
+  ClusterResult all = seed_cluster(p, Vec3(1, 0, 0), 1.0, 1.5, nullptr, &rootable);
+  EXPECT_EQ(all.members.size(), 10u);
+  EXPECT_EQ(all.tip, 9);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  for (int trial = 0; trial < 100; trial++) {
+    std::vector<Vec3> q;
+    std::vector<char> r;
+    for (int i = 0; i < 150; i++) {
+      q.emplace_back(u(rng), u(rng), 0.2 * u(rng));
+      r.push_back(rng() % 3 == 0);
+    }
+    ClusterResult a = seed_cluster(q, Vec3(0, 0, 0), 1.2, 2.0, nullptr, &r);
+    ClusterResult b = seed_cluster_brute(q, Vec3(0, 0, 0), 1.2, 2.0, nullptr, &r);
+    ASSERT_EQ(a.members, b.members) << "trial " << trial;
+    ASSERT_EQ(a.tip, b.tip) << "trial " << trial;
+  }
+}
