@@ -25,6 +25,17 @@ namespace {
 constexpr int BOTH = 1 << 30;      // flag bit in a bond entry: apply the bond to both ends
 constexpr int JMASK = BOTH - 1;
 constexpr int PREFETCH_AHEAD = 4;
+
+// The rows of a later atom: its cached slots start mid-row, where the hardware prefetcher has not
+// yet caught on.
+inline void prefetch_rows(const double *r0row, const tagint *prow, int n)
+{
+  const char *pr = reinterpret_cast<const char *>(r0row);
+  for (int b = 0; b < n * static_cast<int>(sizeof(double)); b += 64) __builtin_prefetch(pr + b);
+  const char *pp = reinterpret_cast<const char *>(prow);
+  for (int b = 0; b < n * static_cast<int>(sizeof(tagint)); b += 64) __builtin_prefetch(pp + b);
+}
+
 constexpr double DR_ROUNDOFF = 2.2204e-016;    // peri/pmb zeroes |r - r0| below this
 
 // order-independent fingerprint of the bond (a, b): equal sums over the halves seen from the
@@ -485,15 +496,9 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
     tagint *prow = partner[i];
     const double *r0row = r0[i];
 
-    // the rows of a later atom: its slots start mid-row, where the hardware prefetcher has
-    // not yet caught on
     if (prefetch_ && i + PREFETCH_AHEAD < nlocal) {
       const int ia = i + PREFETCH_AHEAD;
-      const int na = boff_[ia + 1] - boff_[ia];
-      const char *pr = reinterpret_cast<const char *>(r0[ia]);
-      for (int b = 0; b < na * 8; b += 64) __builtin_prefetch(pr + b);
-      const char *pp = reinterpret_cast<const char *>(partner[ia]);
-      for (int b = 0; b < na * static_cast<int>(sizeof(tagint)); b += 64) __builtin_prefetch(pp + b);
+      prefetch_rows(r0[ia], partner[ia], boff_[ia + 1] - boff_[ia]);
     }
 
     // gather the cached bonds of i still intact (its first slots, see rebuild_cache)
@@ -620,11 +625,7 @@ template <bool EV> void PairPeriPMBFast::bond_forces_uniform(int eflag)
     if (n == 0) continue;
     if (prefetch_ && i + PREFETCH_AHEAD < nlocal) {
       const int ia = i + PREFETCH_AHEAD;
-      const int na = boff_[ia + 1] - boff_[ia];
-      const char *pr = reinterpret_cast<const char *>(r0[ia]);
-      for (int b = 0; b < na * 8; b += 64) __builtin_prefetch(pr + b);
-      const char *pp = reinterpret_cast<const char *>(partner[ia]);
-      for (int b = 0; b < na * static_cast<int>(sizeof(tagint)); b += 64) __builtin_prefetch(pp + b);
+      prefetch_rows(r0[ia], partner[ia], boff_[ia + 1] - boff_[ia]);
     }
     const double xi = xb[3 * i], yi = xb[3 * i + 1], zi = xb[3 * i + 2];
     const int *erow = bent + e0;

@@ -36,9 +36,9 @@ class PairPeriPMBFast : public PairPeriPMB {
 
   pericrack::PeriBonds bonds_;
   double lc_ = 0.0;
-  bool short_list_ = false;
+  bool short_list_ = false;    // neighbour list cut at the contact range (uniform vfrac only)
   bool uniform_ok_ = false;    // one type and one vfrac: the lean path
-  bool prefetch_ = true;    // neighbour list cut at the contact range (uniform vfrac only)
+  bool prefetch_ = true;       // prefetch later atoms' bond rows (PERICRACK_PMB_FAST_NOPREFETCH=1: off)
 
   // bond cache, valid between two re-neighbourings: for each local atom i, the bonds it
   // evaluates (each bond between two local atoms once, at its lower index; bonds to ghosts at

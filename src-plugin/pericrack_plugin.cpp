@@ -16,8 +16,8 @@ template <class T> void *create(void *lmp, int argc, char **argv)
   return new T(static_cast<LAMMPS *>(lmp), argc, argv);
 }
 
-void add(void *lmp, void *handle, void *regfunc, const char *style, const char *name,
-         const char *info, lammpsplugin_factory2 *creator)
+// the description every style shares; the caller sets the factory of its kind
+lammpsplugin_t describe(const char *style, const char *name, const char *info, void *handle)
 {
   lammpsplugin_t plugin;
   plugin.version = LAMMPS_VERSION;
@@ -25,8 +25,15 @@ void add(void *lmp, void *handle, void *regfunc, const char *style, const char *
   plugin.name = name;
   plugin.info = info;
   plugin.author = "pericrack developers";
-  plugin.creator.v2 = creator;
   plugin.handle = handle;
+  return plugin;
+}
+
+void add(void *lmp, void *handle, void *regfunc, const char *style, const char *name,
+         const char *info, lammpsplugin_factory2 *creator)
+{
+  lammpsplugin_t plugin = describe(style, name, info, handle);
+  plugin.creator.v2 = creator;
   (*reinterpret_cast<lammpsplugin_regfunc>(regfunc))(&plugin, lmp);
 }
 
@@ -36,14 +43,8 @@ template <class T> void *create_pair(void *lmp) { return new T(static_cast<LAMMP
 void add_pair(void *lmp, void *handle, void *regfunc, const char *name, const char *info,
               lammpsplugin_factory1 *creator)
 {
-  lammpsplugin_t plugin;
-  plugin.version = LAMMPS_VERSION;
-  plugin.style = "pair";
-  plugin.name = name;
-  plugin.info = info;
-  plugin.author = "pericrack developers";
+  lammpsplugin_t plugin = describe("pair", name, info, handle);
   plugin.creator.v1 = creator;
-  plugin.handle = handle;
   (*reinterpret_cast<lammpsplugin_regfunc>(regfunc))(&plugin, lmp);
 }
 
