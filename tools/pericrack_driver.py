@@ -320,7 +320,8 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
               force=False, echo=print, poll=2.0, pair="peri/pmb"):
     """Run the cases not finished yet; returns {canonical name: state} ('done', 'ran', 'failed').
     A finished result with other parameters raises RuntimeError unless force (moved aside)."""
-    results = pathlib.Path(results or default_results(dx, pair))
+    # absolute: each worker runs inside its case folder
+    results = pathlib.Path(results or default_results(dx, pair)).resolve()
     results.mkdir(parents=True, exist_ok=True)
     names = list(dict.fromkeys(canonical(n) for n in names))
     todo, states = [], {}
