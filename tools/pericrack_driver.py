@@ -519,6 +519,14 @@ def make_figures(sweep, names, results, out=None):
     paths = []
     if not groups:
         return paths
+
+    def save(fig, what):
+        fig.tight_layout()
+        p = out / f"{sweep}_{what}.png"
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+
     # damage maps: first seed of each group, mid-thickness layer, reference positions
     ng = len(groups)
     ncol = min(ng, 4)
@@ -546,11 +554,7 @@ def make_figures(sweep, names, results, out=None):
                           (ys.max() + h / 2) * 1e3])
         ax.set_aspect("equal")
         ax.set_title(f"{g} ({members[0]}) 91.4 us", fontsize=8)
-    fig.tight_layout()
-    p = out / f"{sweep}_damage_91.4us.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    paths.append(p)
+    save(fig, "damage_91.4us")
 
     def per_group(key_fn):
         data = {}
@@ -575,11 +579,7 @@ def make_figures(sweep, names, results, out=None):
     ax.set_ylabel("tip speed [m/s]")
     ax.set_ylim(0, 3000)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    p = out / f"{sweep}_speed.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    paths.append(p)
+    save(fig, "speed")
 
     # tip trajectories (reference positions of the tips), every run
     fig, ax = plt.subplots(figsize=(7, 3.8))
@@ -597,11 +597,7 @@ def make_figures(sweep, names, results, out=None):
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    p = out / f"{sweep}_tips.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    paths.append(p)
+    save(fig, "tips")
 
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for g, (t, y) in per_group(lambda s: [s["imp_vy"]]).items():
@@ -609,11 +605,7 @@ def make_figures(sweep, names, results, out=None):
     ax.set_xlabel("time [us]")
     ax.set_ylabel("impactor v_y [m/s]")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    p = out / f"{sweep}_impactor.png"
-    fig.savefig(p, dpi=110)
-    plt.close(fig)
-    paths.append(p)
+    save(fig, "impactor")
     return paths
 
 
