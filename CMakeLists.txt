@@ -46,7 +46,8 @@ add_library(pericrack_core STATIC
   src-plugin/geometry/crack_population.cpp
   src-plugin/geometry/crack_file.cpp
   src-plugin/geometry/cylinder.cpp
-  src-plugin/geometry/crack_cluster.cpp)
+  src-plugin/geometry/crack_cluster.cpp
+  src-plugin/geometry/pmb_timestep.cpp)
 target_include_directories(pericrack_core PUBLIC src-plugin)
 set_target_properties(pericrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(pericrack_core PRIVATE -Wall -Wextra)
@@ -58,6 +59,7 @@ add_library(pericrackplugin MODULE
   src-plugin/style_units.cpp
   src-plugin/fix_peri_precut.cpp
   src-plugin/fix_peri_impactor.cpp
+  src-plugin/fix_peri_timestep.cpp
   src-plugin/compute_crack_tip.cpp
   src-plugin/pair_peri_pmb_fast.cpp)
 target_include_directories(pericrackplugin PRIVATE src-plugin ${LMP_SRC} ${LMP_SRC}/PERI ${LMP_SRC}/OPENMP)
@@ -80,7 +82,8 @@ add_executable(unit_tests
   tests/unit/test_crack_population.cpp
   tests/unit/test_crack_file.cpp
   tests/unit/test_cylinder.cpp
-  tests/unit/test_crack_cluster.cpp)
+  tests/unit/test_crack_cluster.cpp
+  tests/unit/test_pmb_timestep.cpp)
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(unit_tests)

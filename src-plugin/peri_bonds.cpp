@@ -4,6 +4,7 @@
 #include "fix_peri_neigh.h"
 #include "lammps.h"
 #include "modify.h"
+#include "pair_peri_pmb.h"
 
 using namespace LAMMPS_NS;
 
@@ -22,7 +23,22 @@ struct Access : FixPeriNeigh {
   static double *FixPeriNeigh::*ptr_vinter() { return &Access::vinter; }
 };
 
+struct PmbAccess : PairPeriPMB {
+  static double **PairPeriPMB::*ptr_kspring() { return &PmbAccess::kspring; }
+  static double **PairPeriPMB::*ptr_cut() { return &PmbAccess::cut; }
+};
+
 }    // namespace
+
+PmbCoeffs pmb_coeffs(Pair *pair)
+{
+  PmbCoeffs c;
+  auto *pmb = dynamic_cast<PairPeriPMB *>(pair);
+  if (pmb == nullptr) return c;
+  c.kspring = pmb->*PmbAccess::ptr_kspring();
+  c.cut = pmb->*PmbAccess::ptr_cut();
+  return c;
+}
 
 PeriBonds PeriBonds::find(LAMMPS *lmp)
 {

@@ -11,6 +11,7 @@
 namespace LAMMPS_NS {
 class LAMMPS;
 class FixPeriNeigh;
+class Pair;
 }    // namespace LAMMPS_NS
 
 namespace pericrack {
@@ -37,6 +38,14 @@ class PeriBonds {
   LAMMPS_NS::LAMMPS *lmp_;
   LAMMPS_NS::FixPeriNeigh *fix_;
 };
+
+// The per-type-pair coefficients of pair_style peri/pmb and the styles derived from it
+// (peri/pmb/omp, peri/pmb/fast); both null when `pair` is not one of them.
+struct PmbCoeffs {
+  double **kspring = nullptr;    // micromodulus c
+  double **cut = nullptr;        // horizon delta
+};
+PmbCoeffs pmb_coeffs(LAMMPS_NS::Pair *pair);
 
 }    // namespace pericrack
 

@@ -5,6 +5,7 @@
 #include "compute_crack_tip.h"
 #include "fix_peri_impactor.h"
 #include "fix_peri_precut.h"
+#include "fix_peri_timestep.h"
 #include "pair_peri_pmb_fast.h"
 
 using namespace LAMMPS_NS;
@@ -56,6 +57,8 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
       &create<FixPeriPrecut>);
   add(lmp, handle, regfunc, "fix", "peri/impactor", "rigid cylindrical impactor with two-way contact",
       &create<FixPeriImpactor>);
+  add(lmp, handle, regfunc, "fix", "peri/timestep", "stable PMB time step: set, guard, non-finite stop",
+      &create<FixPeriTimestep>);
   add(lmp, handle, regfunc, "compute", "crack/tip", "macro-crack tip, length and speed from a seed",
       &create<ComputeCrackTip>);
   add_pair(lmp, handle, regfunc, "peri/pmb/fast", "peri/pmb physics from a per-reneighbouring bond cache",

@@ -100,10 +100,11 @@ def deck_hash():
     return h.hexdigest()[:16]
 
 
-def case_params(name, dx, nsample=27, s0_rule="energy", pair="peri/pmb", dtscale=1.0):
-    """What a finished result must match to be reused."""
+def case_params(name, dx, nsample=27, s0_rule="energy", pair="peri/pmb", deck_vars=None):
+    """What a finished result must match to be reused. deck_vars: further deck variables
+    (dtfrac, dtlimit, vimp, mimp, contact, horizon_ratio; see kw.in), stored only when given."""
     s = case_spec(canonical(name))
-    extra = {} if dtscale == 1.0 else {"dtscale": float(dtscale)}    # old results stay valid
+    extra = {"vars": {k: str(v) for k, v in sorted(deck_vars.items())}} if deck_vars else {}
     return {**extra, "case": canonical(name), "dx": float(dx), "nsample": int(nsample), "s0_rule": s0_rule, "pair": pair,
             "mc": s["mc"], "area": s["area"], "mult": s["mult"], "seed": s["seed"], "deck": deck_hash()}
 
@@ -147,7 +148,7 @@ def _lmp_vars(params, outdir):
     v = {"dx": params["dx"], "mc": params["mc"], "area": params["area"], "mult": params["mult"],
          "seed": params["seed"], "out": str(outdir), "kwdir": str(KWDIR), "norun": 1,
          "nsample": params["nsample"], "plugin": str(PLUGIN), "s0_rule": params["s0_rule"],
-         "pair": params.get("pair", "peri/pmb"), "dtscale": params.get("dtscale", 1.0)}
+         "pair": params.get("pair", "peri/pmb"), **params.get("vars", {})}
     args = []
     for k, val in v.items():
         args += ["-var", k, str(val)]
@@ -318,7 +319,7 @@ def _worker_cmd(np_, params, outdir):
 
 
 def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_rule="energy",
-              force=False, echo=print, poll=2.0, pair="peri/pmb", dtscale=1.0):
+              force=False, echo=print, poll=2.0, pair="peri/pmb", deck_vars=None):
     """Run the cases not finished yet; returns {canonical name: state} ('done', 'ran', 'failed').
     A finished result with other parameters raises RuntimeError unless force (moved aside)."""
     # absolute: each worker runs inside its case folder
@@ -327,7 +328,7 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
     names = list(dict.fromkeys(canonical(n) for n in names))
     todo, states = [], {}
     for n in names:
-        p = case_params(n, dx, nsample, s0_rule, pair, dtscale)
+        p = case_params(n, dx, nsample, s0_rule, pair, deck_vars)
         st = state_of(results, n, p)
         if st == "done":
             states[n] = "done"
@@ -384,7 +385,7 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
                 echo(f"[driver] done  {n} in {time.time() - ts:.0f} s")
             else:
                 tail = (d / "worker.out").read_text()[-1500:]
-                _write_json(d / "result.json", {"status": "failed", "params": case_params(n, dx, nsample, s0_rule, pair, dtscale),
+                _write_json(d / "result.json", {"status": "failed", "params": case_params(n, dx, nsample, s0_rule, pair, deck_vars),
                                                 "returncode": proc.returncode, "output_tail": tail})
                 states[n] = "failed"
                 echo(f"[driver] FAILED {n} (exit {proc.returncode}); see {d / 'worker.out'}")
@@ -641,8 +642,9 @@ def main(argv=None):
     common.add_argument("--s0-rule", default="energy", choices=["energy", "fixed"])
     common.add_argument("--pair", default="peri/pmb", choices=["peri/pmb", "peri/pmb/fast"],
                         help="pair style (peri/pmb/fast: same physics, about 4x faster)")
-    common.add_argument("--dtscale", type=float, default=1.0,
-                        help="time step as a multiple of the paper's (scaled with dx)")
+    common.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
+                        help="a further deck variable, e.g. --var dtfrac 0.25 (time step as a "
+                             "fraction of the stable one); repeatable")
     common.add_argument("--force", action="store_true", help="move aside finished results with other parameters")
     common.add_argument("--out", help="folder for tables and figures (default: the results folder)")
     p = sub.add_parser("run", parents=[common])
@@ -669,12 +671,12 @@ def main(argv=None):
         if a.cmd == "list":
             for n in names:
                 print(f"{n:22s} {canonical(n):22s} "
-                      f"{state_of(results, n, case_params(n, a.dx, a.nsample, a.s0_rule, a.pair, a.dtscale))}")
+                      f"{state_of(results, n, case_params(n, a.dx, a.nsample, a.s0_rule, a.pair, dict(a.var)))}")
             return 0
         states = {}
         if a.cmd in ("run", "sweep"):
             states = run_cases(names, a.dx, results, a.np_, a.jobs, a.nsample, a.s0_rule, a.force,
-                               pair=a.pair, dtscale=a.dtscale)
+                               pair=a.pair, deck_vars=dict(a.var))
     except (ValueError, RuntimeError) as e:
         print(f"pericrack_driver: {e}", file=sys.stderr)
         return 2

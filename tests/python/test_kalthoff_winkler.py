@@ -172,7 +172,7 @@ def test_driver_runs_and_reports(coarse):
     assert r["status"] == "ok" and r["natoms"] == 2600 and len(r["series"]["time"]) == 28
     assert r["series"]["time"][21] == pytest.approx(91.35e-6, rel=1e-9)
     assert (res / "reference" / "damage_91.4us.npz").exists() and (res / "reference" / "tips.txt").exists()
-    assert any("117.5 us" in l for l in log)                      # progress was shown
+    assert any("(27/27)" in l for l in log)                       # progress was shown
     m = r["metrics"]
     assert m["L"]["initiation_us"] is not None and m["R"]["initiation_us"] is not None
     # mirror symmetry of the two cracks (the deck is symmetric; a rank-free serial run)
@@ -228,7 +228,7 @@ def test_failed_case_is_reported(tmp_path, monkeypatch):
     assert states == {"reference": "failed"}
     assert any("FAILED reference" in l for l in log)
     r = json.loads((tmp_path / "reference" / "result.json").read_text())
-    assert r["status"] == "failed" and "peri/impactor" in r["output_tail"]
+    assert r["status"] == "failed" and "Unrecognized fix style 'peri/" in r["output_tail"]
     _, md = drv.write_tables("f", ["reference"], tmp_path)
     assert "FAILED: reference" in md.read_text()
     # a failed attempt is not a finished result: the next call retries it (and keeps the old one)

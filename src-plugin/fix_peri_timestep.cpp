@@ -1,0 +1,243 @@
+#include "fix_peri_timestep.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "lattice.h"
+#include "modify.h"
+#include "pair.h"
+#include "update.h"
+
+#include "geometry/pmb_timestep.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+constexpr int RESTART_VERSION = 1;
+constexpr double INF = std::numeric_limits<double>::infinity();
+}    // namespace
+
+/* fix ID group peri/timestep [set F] [limit F] [action error|warn] [finite N] */
+FixPeriTimestep::FixPeriTimestep(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), dt_crit(INF)
+{
+  if (!atom->peri_flag) error->all(FLERR, "Fix peri/timestep requires atom style peri");
+  vector_flag = 1;
+  size_vector = 3;
+  global_freq = 1;
+  extvector = 0;
+  restart_global = 1;
+
+  for (int iarg = 3; iarg < narg; iarg += 2) {
+    const char *key = arg[iarg];
+    if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix peri/timestep command: keyword {} needs a value", key);
+    const char *val = arg[iarg + 1];
+    if (strcmp(key, "set") == 0) {
+      set_fraction = utils::numeric(FLERR, val, false, lmp);
+      if (!(set_fraction > 0.0) || !std::isfinite(set_fraction))
+        error->all(FLERR, "Fix peri/timestep set must be a positive fraction of the stable time step, not {}", val);
+    } else if (strcmp(key, "limit") == 0) {
+      limit = utils::numeric(FLERR, val, false, lmp);
+      if (!(limit > 0.0) || !std::isfinite(limit))
+        error->all(FLERR, "Fix peri/timestep limit must be positive, not {}", val);
+    } else if (strcmp(key, "action") == 0) {
+      if (strcmp(val, "error") == 0) warn_only = false;
+      else if (strcmp(val, "warn") == 0) warn_only = true;
+      else error->all(FLERR, "Fix peri/timestep action must be error or warn, not '{}'", val);
+    } else if (strcmp(key, "finite") == 0) {
+      finite_every = utils::inumeric(FLERR, val, false, lmp);
+      if (finite_every < 0) error->all(FLERR, "Fix peri/timestep finite must be >= 0, not {}", val);
+    } else {
+      error->all(FLERR, "Unknown fix peri/timestep keyword '{}'", key);
+    }
+  }
+  if (set_fraction > limit)
+    error->all(FLERR, "Fix peri/timestep set {} is above its own limit {}", set_fraction, limit);
+}
+
+int FixPeriTimestep::setmask()
+{
+  // PRE_FORCE only to be called in setup_pre_force, where the bond families exist
+  return PRE_FORCE | END_OF_STEP;
+}
+
+void FixPeriTimestep::init()
+{
+  if (force->pair == nullptr || pericrack::pmb_coeffs(force->pair).kspring == nullptr)
+    error->all(FLERR, "Fix peri/timestep requires pair_style peri/pmb (or peri/pmb/omp, "
+               "peri/pmb/fast): its bound is that of bond-based PMB");
+  if (domain->lattice == nullptr || domain->lattice->xlattice <= 0.0)
+    error->all(FLERR, "Fix peri/timestep requires a lattice (PERI's lattice constant)");
+  bonds = pericrack::PeriBonds::find(lmp);
+  if (!bonds.valid()) error->all(FLERR, "Fix peri/timestep found no PERI_NEIGH fix");
+}
+
+void FixPeriTimestep::setup_pre_force(int vflag)
+{
+  measure(vflag);
+  if (set_fraction > 0.0) apply_set();
+  check_limit();
+}
+
+// the state a run starts from is written at its setup: check it as well
+void FixPeriTimestep::setup(int)
+{
+  if (finite_every > 0) check_finite();
+}
+
+// Silling-Askari at every atom of the group, over its intact bonds; the smallest one binds.
+void FixPeriTimestep::measure(int vflag)
+{
+  if (!bonds.built()) bonds.build(vflag);
+  const pericrack::PmbCoeffs pmb = pericrack::pmb_coeffs(force->pair);
+  const double lc = domain->lattice->xlattice;
+  const int nlocal = atom->nlocal;
+  const int *npartner = bonds.npartner();
+  tagint **partner = bonds.partner();
+  double **r0 = bonds.r0();
+  const double *vfrac = atom->vfrac, *rmass = atom->rmass;
+  const int *type = atom->type, *mask = atom->mask;
+  const tagint *tag = atom->tag;
+
+  struct {
+    double dt;
+    int rank;
+  } mine{INF, comm->me}, all;
+  tagint mine_atom = 0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double k = 0.0;
+    for (int s = 0; s < npartner[i]; s++) {
+      if (partner[i][s] == 0) continue;
+      const int j = atom->map(partner[i][s]);
+      if (j < 0) continue;    // beyond this rank's ghosts: peri/pmb skips it too
+      const double delta = pmb.cut[type[i]][type[j]];
+      k += pericrack::pmb_bond_stiffness(pmb.kspring[type[i]][type[j]], vfrac[j], r0[i][s], delta, lc);
+    }
+    // in atom_style peri the per-atom "mass" is the density
+    const double dt = pericrack::critical_timestep(rmass[i], k);
+    if (dt < mine.dt) {
+      mine.dt = dt;
+      mine_atom = tag[i];
+    }
+  }
+  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE_INT, MPI_MINLOC, world);
+  tagint atom_all = mine_atom;
+  MPI_Bcast(&atom_all, 1, MPI_LMP_TAGINT, all.rank, world);
+  if (all.dt < dt_crit) {
+    dt_crit = all.dt;
+    binding_atom = atom_all;
+  }
+  if (!std::isfinite(dt_crit))
+    error->all(FLERR, "Fix peri/timestep: group {} has no intact bond, no stable time step to "
+               "measure", group->names[igroup]);
+  measured = true;
+}
+
+void FixPeriTimestep::apply_set()
+{
+  const double dt = set_fraction * dt_crit;
+  if (dt == update->dt) return;
+  // as fix dt/reset does: keep the elapsed time, then tell everyone who caches dt
+  update->update_time();
+  update->dt = dt;
+  update->dt_default = 0;
+  if (force->pair) force->pair->reset_dt();
+  for (int i = 0; i < modify->nfix; i++) modify->fix[i]->reset_dt();
+  if (comm->me == 0)
+    utils::logmesg(lmp, "fix peri/timestep: time step set to {:.6g} = {} x the stable {:.6g} "
+                   "(Silling-Askari, atom {})\n", dt, set_fraction, dt_crit, binding_atom);
+}
+
+void FixPeriTimestep::check_limit()
+{
+  if (!measured || update->dt <= limit * dt_crit) return;
+  const std::string msg = fmt::format(
+      "Fix peri/timestep: timestep {:.6g} is {:.4g} x the stable time step {:.6g} of bond-based "
+      "PMB (Silling-Askari, atom {}), above limit {}; use timestep {:.6g} or less, or "
+      "'fix {} {} peri/timestep set F'", update->dt, update->dt / dt_crit, dt_crit, binding_atom,
+      limit, limit * dt_crit, id, group->names[igroup]);
+  if (warn_only) {
+    if (comm->me == 0) error->warning(FLERR, msg);
+  } else {
+    error->all(FLERR, msg);
+  }
+}
+
+// a later timestep change (fix dt/reset, or a set of this fix) is checked too
+void FixPeriTimestep::reset_dt()
+{
+  check_limit();
+}
+
+void FixPeriTimestep::end_of_step()
+{
+  if (finite_every > 0 && update->ntimestep % finite_every == 0) check_finite();
+}
+
+// At the end of a step, before its dumps and thermo output (and before the end-of-step work of
+// fixes defined after this one, such as fix ave/time): the first atom with a non-finite position, velocity or force stops the run.
+void FixPeriTimestep::check_finite()
+{
+  const int nlocal = atom->nlocal;
+  const double *x = atom->x[0], *v = atom->v[0], *f = atom->f[0];
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  tagint bad = std::numeric_limits<tagint>::max();
+  int what = 0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    bool ok = true;
+    for (int c = 0; c < 3; c++) ok = ok && std::isfinite(x[3 * i + c]) && std::isfinite(v[3 * i + c]);
+    const bool fok = std::isfinite(f[3 * i]) && std::isfinite(f[3 * i + 1]) && std::isfinite(f[3 * i + 2]);
+    if ((!ok || !fok) && tag[i] < bad) {
+      bad = tag[i];
+      what = ok ? 2 : 1;
+    }
+  }
+  tagint bad_all;
+  MPI_Allreduce(&bad, &bad_all, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+  if (bad_all == std::numeric_limits<tagint>::max()) return;
+  int what_all = bad == bad_all ? what : 0;
+  int w;
+  MPI_Allreduce(&what_all, &w, 1, MPI_INT, MPI_MAX, world);
+  error->all(FLERR, "Fix peri/timestep: non-finite {} of atom {} at step {} (timestep {:.6g} = "
+             "{:.4g} x the stable {:.6g}); stopped before it is written",
+             w == 1 ? "position or velocity" : "force", bad_all, update->ntimestep, update->dt,
+             update->dt / dt_crit, dt_crit);
+}
+
+double FixPeriTimestep::compute_vector(int n)
+{
+  if (n == 0) return measured ? dt_crit : 0.0;
+  if (n == 1) return measured ? update->dt / dt_crit : 0.0;
+  return static_cast<double>(binding_atom);
+}
+
+void FixPeriTimestep::write_restart(FILE *fp)
+{
+  if (comm->me != 0) return;
+  double list[3] = {static_cast<double>(RESTART_VERSION), dt_crit, static_cast<double>(binding_atom)};
+  int size = sizeof(list);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), 3, fp);
+}
+
+// The limit of the intact families survives the restart: the restarted families have lost bonds.
+void FixPeriTimestep::restart(char *buf)
+{
+  auto *list = reinterpret_cast<double *>(buf);
+  if (static_cast<int>(list[0]) != RESTART_VERSION)
+    error->all(FLERR, "Fix peri/timestep: unknown restart data version {}", list[0]);
+  dt_crit = list[1];
+  binding_atom = static_cast<tagint>(list[2]);
+  measured = std::isfinite(dt_crit);
+}
