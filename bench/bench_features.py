@@ -27,6 +27,7 @@ FEATURES = {
     "impactor in contact": "fix imp all peri/impactor cylinder axis y center 100 149.5 4 radius 25 length 100 "
                            "mass 1.57 velocity 0 -32 0\n",
     "crack/tip not invoked": "compute tip all crack/tip seed 75 50 4\n",
+    "timestep guard, finite check every step": "fix dtc all peri/timestep\n",
     "crack/tip every step": "compute tip all crack/tip seed 75 50 4\nthermo_style custom step c_tip[4]\n"
                             "thermo 1\n",
 }

@@ -166,7 +166,13 @@ void FixPeriImpactor::init()
   if (group->count(igroup) == 0)
     error->all(FLERR, "Fix peri/impactor group {} has no atoms", group->names[igroup]);
   reset_dt();
+}
 
+void FixPeriImpactor::reset_dt()
+{
+  dtv = update->dt;
+  dtf = 0.5 * update->dt * force->ftm2v;
+  // checked again whenever the time step changes (fix peri/timestep set, fix dt/reset)
   if (penalty) {
     // A particle pressed into the surface is a spring K*vfrac on a mass rmass*vfrac, coupled to
     // the impactor: omega^2 = K (1/rmass + vfrac/M). Leapfrog is stable for dt < 2/omega.
@@ -188,12 +194,6 @@ void FixPeriImpactor::init()
                  "the contact alone is stable below {:.6g}, allowed is {} of that, i.e. {:.6g}",
                  update->dt, kpenalty, dt_stable, DT_SAFETY, DT_SAFETY * dt_stable);
   }
-}
-
-void FixPeriImpactor::reset_dt()
-{
-  dtv = update->dt;
-  dtf = 0.5 * update->dt * force->ftm2v;
 }
 
 void FixPeriImpactor::setup(int)

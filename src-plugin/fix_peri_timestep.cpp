@@ -159,7 +159,15 @@ void FixPeriTimestep::apply_set()
 
 void FixPeriTimestep::check_limit()
 {
-  if (!measured || update->dt <= limit * dt_crit) return;
+  if (!measured || update->dt <= dt_crit) return;
+  if (update->dt <= limit * dt_crit) {
+    // allowed by a raised limit, but not inside the bound: say so once per run
+    if (comm->me == 0)
+      error->warning(FLERR, "Fix peri/timestep: timestep {:.6g} is {:.4g} x the stable time step {:.6g} "
+                     "of bond-based PMB (Silling-Askari), allowed by limit {}: the run may go unstable",
+                     update->dt, update->dt / dt_crit, dt_crit, limit);
+    return;
+  }
   const std::string msg = fmt::format(
       "Fix peri/timestep: timestep {:.6g} is {:.4g} x the stable time step {:.6g} of bond-based "
       "PMB (Silling-Askari, atom {}), above limit {}; use timestep {:.6g} or less, or "

@@ -88,7 +88,9 @@ def test_warn_action_and_a_higher_limit_let_it_run(run, plugin):
     log, _ = run(deck(plugin, fix="action warn") + f"fix 1 all nve\ntimestep {1.05 * tool}\nrun 5\n")
     assert any("above limit 1" in w for w in re.findall(r"WARNING.*", log))
     log, _ = run(deck(plugin, fix="limit 1.2") + f"fix 1 all nve\ntimestep {1.05 * tool}\nrun 5\n")
-    assert "above limit" not in log
+    assert "above limit" not in log and "allowed by limit 1.2" in log
+    log, _ = run(deck(plugin, fix="limit 1.2") + f"fix 1 all nve\ntimestep {0.95 * tool}\nrun 5\n")
+    assert "WARNING" not in log
 
 
 def test_set_takes_the_time_step_and_keeps_the_elapsed_time(run, plugin):
@@ -193,3 +195,14 @@ def test_requires_a_pmb_pair_style(fails, plugin):
     text = deck(plugin).replace("pair_style peri/pmb", "pair_style peri/lps")
     text = re.sub(r"pair_coeff \* \* (\S+) (\S+) (\S+) (\S+)", r"pair_coeff * * 1.4e11 7.6e10 \2 \3 \4", text)
     assert "requires pair_style peri/pmb" in fails(text + "run 0\n")
+
+
+def test_set_is_checked_by_the_impactor_penalty_guard(fails, plugin, run):
+    """A penalty stiff enough to allow 1e-8 s but not 0.9 x the PD limit: the impactor's own
+    guard sees the time step that `set` chooses."""
+    imp = ("fix imp all peri/impactor cylinder axis z center 0.009 0.009 0.03 radius 0.005 "
+           "length 0.01 mass 1.0 velocity 0 0 -1 contact penalty 1e18 units box\n")
+    base = block(10, 10, 10, DX, plugin=plugin) + "fix 1 all nve\ntimestep 1e-8\n" + imp
+    run(base + "run 2\n")
+    msg = fails(base + "fix dtc all peri/timestep set 0.9\nrun 2\n")
+    assert "too large for contact penalty" in msg
