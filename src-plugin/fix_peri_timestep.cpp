@@ -14,6 +14,7 @@
 #include "geometry/pmb_timestep.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
@@ -25,7 +26,7 @@ constexpr int RESTART_VERSION = 1;
 constexpr double INF = std::numeric_limits<double>::infinity();
 }    // namespace
 
-/* fix ID group peri/timestep [set F] [limit F] [action error|warn] [finite N] */
+/* fix ID group peri/timestep [set F] [limit F] [action error|warn] [finite N] [speed V] */
 FixPeriTimestep::FixPeriTimestep(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), dt_crit(INF)
 {
@@ -52,6 +53,10 @@ FixPeriTimestep::FixPeriTimestep(LAMMPS *lmp, int narg, char **arg) :
       if (strcmp(val, "error") == 0) warn_only = false;
       else if (strcmp(val, "warn") == 0) warn_only = true;
       else error->all(FLERR, "Fix peri/timestep action must be error or warn, not '{}'", val);
+    } else if (strcmp(key, "speed") == 0) {
+      speed_limit = utils::numeric(FLERR, val, false, lmp);
+      if (!(speed_limit > 0.0) || !std::isfinite(speed_limit))
+        error->all(FLERR, "Fix peri/timestep speed must be positive, not {}", val);
     } else if (strcmp(key, "finite") == 0) {
       finite_every = utils::inumeric(FLERR, val, false, lmp);
       if (finite_every < 0) error->all(FLERR, "Fix peri/timestep finite must be >= 0, not {}", val);
@@ -201,8 +206,10 @@ void FixPeriTimestep::check_finite()
   const tagint *tag = atom->tag;
   tagint bad = std::numeric_limits<tagint>::max();
   int what = 0;
+  double v2max = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    v2max = std::max(v2max, v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2]);
     bool ok = true;
     for (int c = 0; c < 3; c++) ok = ok && std::isfinite(x[3 * i + c]) && std::isfinite(v[3 * i + c]);
     const bool fok = std::isfinite(f[3 * i]) && std::isfinite(f[3 * i + 1]) && std::isfinite(f[3 * i + 2]);
@@ -213,7 +220,10 @@ void FixPeriTimestep::check_finite()
   }
   tagint bad_all;
   MPI_Allreduce(&bad, &bad_all, 1, MPI_LMP_TAGINT, MPI_MIN, world);
-  if (bad_all == std::numeric_limits<tagint>::max()) return;
+  if (bad_all == std::numeric_limits<tagint>::max()) {
+    if (speed_limit > 0.0) check_speed(v2max);
+    return;
+  }
   int what_all = bad == bad_all ? what : 0;
   int w;
   MPI_Allreduce(&what_all, &w, 1, MPI_INT, MPI_MAX, world);
@@ -221,6 +231,18 @@ void FixPeriTimestep::check_finite()
              "{:.4g} x the stable {:.6g}); stopped before it is written",
              w == 1 ? "position or velocity" : "force", bad_all, update->ntimestep, update->dt,
              update->dt / dt_crit, dt_crit);
+}
+
+// A particle far faster than anything the load can drive is the sign of an integration that has
+// gone unstable while all values are still finite (positions growing without bound).
+void FixPeriTimestep::check_speed(double v2max_local)
+{
+  double v2max;
+  MPI_Allreduce(&v2max_local, &v2max, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (v2max <= speed_limit * speed_limit) return;
+  error->all(FLERR, "Fix peri/timestep: a particle moves at {:.6g}, above speed {:.6g} at step {} "
+             "(timestep {:.6g} = {:.4g} x the stable {:.6g}): the run has gone unstable",
+             std::sqrt(v2max), speed_limit, update->ntimestep, update->dt, update->dt / dt_crit, dt_crit);
 }
 
 double FixPeriTimestep::compute_vector(int n)

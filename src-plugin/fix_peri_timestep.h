@@ -27,6 +27,7 @@ class FixPeriTimestep : public Fix {
   double limit = 1.0;           // dt above limit x dt_crit: error (or warning)
   bool warn_only = false;
   int finite_every = 1;         // check x, v, f for non-finite values every N steps (0: never)
+  double speed_limit = 0.0;     // > 0: a particle faster than this stops the run (same steps)
   double dt_crit;               // smallest limit seen so far (bonds only break: it is the first)
   tagint binding_atom = 0;      // the atom that sets dt_crit
   bool measured = false;
@@ -36,6 +37,7 @@ class FixPeriTimestep : public Fix {
   void apply_set();
   void check_limit();
   void check_finite();
+  void check_speed(double v2max_local);
 };
 
 }    // namespace LAMMPS_NS

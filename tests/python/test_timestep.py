@@ -107,9 +107,9 @@ def test_set_takes_the_time_step_and_keeps_the_elapsed_time(run, plugin):
     assert "time step set to" in log
 
 
-def energy(run, plugin, frac, steps, limit=1.0):
+def energy(run, plugin, frac, steps, limit=1.0, extra="finite 0"):
     """Total energy of a periodic block with every mode excited, run at frac x the fix's limit."""
-    text = deck(plugin, 10, "p p p", s0=1.0, fix=f"set {frac} limit {limit} finite 0") + f"""
+    text = deck(plugin, 10, "p p p", s0=1.0, fix=f"set {frac} limit {limit} {extra}") + f"""
 velocity all create 1e20 4928 dist gaussian
 fix 1 all nve
 thermo {steps // 10}
@@ -127,6 +127,16 @@ def test_stable_below_the_limit_unstable_well_above(run, plugin):
     assert max(e) < 1.2 * e[0]
     e = energy(run, plugin, 3.0, 400, limit=4.0)
     assert len(e) < 11 or not all(math.isfinite(v) for v in e) or max(e) > 100 * e[0]
+
+
+def test_speed_stops_a_run_that_goes_unstable(run, fails, plugin):
+    """The thermal velocities of this block are about 4e-4 m/s: a 0.01 m/s bound never triggers
+    while the run is stable, and stops the unstable one long before anything is non-finite."""
+    e = energy(run, plugin, 0.9, 400, extra="speed 0.01")
+    assert len(e) == 11 and max(e) < 1.2 * e[0]
+    text = deck(plugin, 10, "p p p", s0=1.0, fix="set 3.0 limit 4 speed 0.01") + \
+        "velocity all create 1e20 4928 dist gaussian\nfix 1 all nve\nrun 400\n"
+    assert "has gone unstable" in fails(text)
 
 
 def test_non_finite_state_stops_before_it_is_written(fails, plugin, tmp_path):
@@ -183,6 +193,7 @@ run 5
     ("limit 1e400", "limit must be positive"),
     ("action stop", "action must be error or warn"),
     ("finite -2", "finite must be >= 0"),
+    ("speed 0", "speed must be positive"),
     ("set 1.5", "above its own limit"),
     ("set", "needs a value"),
     ("every 3", "Unknown fix peri/timestep keyword 'every'"),
