@@ -356,9 +356,12 @@ void FixPeriImpactor::check_overlap()
     if (atom->mask[i] & groupbit) loc = std::max(loc, hit(atom->x[i]).depth);
   MPI_Allreduce(&loc, &all, 1, MPI_DOUBLE, MPI_MAX, world);
   const double spacing = domain->lattice ? domain->lattice->xlattice : 0.0;
-  if (comm->me == 0 && spacing > 0.0 && all > spacing)
-    error->warning(FLERR, "Fix peri/impactor: the impactor starts overlapping the body by {:.6g}, more "
-                   "than one lattice spacing ({:.6g})", all, spacing);
+  // any real overlap: the first contact step pushes those particles out at once (a shock no
+  // experiment has); a lattice that does not fit the body's size is the usual cause
+  if (comm->me == 0 && spacing > 0.0 && all > 1e-6 * spacing)
+    error->warning(FLERR, "Fix peri/impactor: the impactor starts overlapping the body by {:.6g} "
+                   "({:.3g} lattice spacing(s)): the first step pushes those particles out", all,
+                   all / spacing);
   overlap_checked = true;
 }
 

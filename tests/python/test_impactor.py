@@ -332,6 +332,9 @@ def test_overlap_warning_and_lattice_units(run, plugin):
     row = thermo_rows(log)[0]
     assert row["f_imp[1]"] == pytest.approx(-7 * DX, rel=1e-12)
     assert float(re.search(r"overlapping the body by ([0-9.e+-]+)", w[0]).group(1)) == pytest.approx(3 * DX)
-    # a body clear of the impactor gives no warning
+    # a body clear of the impactor gives no warning; a quarter spacing of overlap does
     log, _ = run(s.replace("center -7", "center -11"))
     assert not [x for x in warnings_of(log) if "overlapping" in x]
+    log, _ = run(s.replace("center -7", "center -9.75"))
+    w = [x for x in warnings_of(log) if "overlapping" in x]
+    assert w and float(re.search(r"overlapping the body by ([0-9.e+-]+)", w[0]).group(1)) == pytest.approx(0.25 * DX)

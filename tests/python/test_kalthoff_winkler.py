@@ -82,10 +82,15 @@ def test_impactor_just_off_the_edge_between_the_notches(plate_1mm):
     assert 0 < face - x0[:, 1].max() < 0.1e-3
 
 
-def test_impactor_touches_exactly_the_edge_between_the_notches(plugin, tmp_path):
+@pytest.mark.parametrize("dx", [0.004, 0.003, 0.0015])
+def test_impactor_touches_exactly_the_edge_between_the_notches(plugin, tmp_path, dx):
+    """Also where dx does not divide 100 mm (top row at 99 mm for 3 mm, 100.5 mm for 1.5 mm):
+    the face starts just off the plate's real top row, neither inside it nor 1 mm away."""
     from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
-    lmp = deck(plugin, tmp_path, 0.004)
+    lmp = deck(plugin, tmp_path, dx)
     x0 = x0_of(lmp)
+    face = lmp.extract_fix("imp", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 1) - 0.05
+    assert 0 < face - x0[:, 1].max() <= 0.0101 * dx
     lmp.command("run 6 post no")           # 0.04 mm gap closes after 4 steps at 32 m/s
     n = lmp.extract_fix("imp", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 9)
     lmp.close()
