@@ -15,7 +15,10 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <climits>
 #include <cstdlib>
+#include <cstring>
+#include <immintrin.h>
 #include <limits>
 
 using namespace LAMMPS_NS;
@@ -132,6 +135,131 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void uniform_kernel
   }
 }
 
+
+// ---- lattice path ------------------------------------------------------------------------------
+constexpr uint8_t G_LO = 0x40;     // slot flag: the lower end is local and evaluates this half
+constexpr uint8_t G_HI = 0x80;     // slot flag: the upper end is local and evaluates this half
+constexpr uint8_t G_CLS = 0x3F;    // slot bits: index of r0 in the direction's table
+constexpr int G_NCLS = 64;
+constexpr int G_HASH = 128;    // per direction: open-addressed table of its r0 bit patterns
+
+struct GridArgs {
+  int gn, ndir;
+  const int *goff;
+  const uint8_t *slot;
+  const double *tab;
+  const double *x, *y, *z, *s0;
+  double *fx, *fy, *fz, *smax;
+  double s00, alpha, vf;
+  bool eng, vir;          // global energy / virial sums wanted
+  double esum, vsum[6];   // out
+};
+
+// For each direction, 8 sites at a time: the bond between site g and g + off in the same
+// floating-point operations as peri/pmb for each local end (the two halves of a bond see
+// negated differences, so the same r, stretch and force factor bit for bit), applied with masked
+// vector updates. Sites g and g + off of one block may overlap for small offsets; each update
+// is a separate load-modify-store in program order, so that only changes the order of a sum.
+__attribute__((target("avx512f,avx512vl"))) void grid_kernel(GridArgs &a, std::vector<long> &breaks)
+{
+  const int gn = a.gn;
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5);
+  const __m512i signbit = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ULL));
+  const __m512i absmask = _mm512_set1_epi64(0x7FFFFFFFFFFFFFFFLL);
+  const __m512i vlo = _mm512_set1_epi64(G_LO), vhi = _mm512_set1_epi64(G_HI), vcls = _mm512_set1_epi64(G_CLS);
+  const __m512d eps = _mm512_set1_pd(DR_ROUNDOFF);
+  const __m512d vs00 = _mm512_set1_pd(a.s00), valpha = _mm512_set1_pd(a.alpha), vvf = _mm512_set1_pd(a.vf);
+  const bool alpha0 = a.alpha == 0.0, ev = a.eng || a.vir;
+  __m512d esum = zero, v0 = zero, v1 = zero, v2 = zero, v3 = zero, v4 = zero, v5 = zero;
+  double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz, *__restrict sm = a.smax;
+  const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z, *__restrict s0 = a.s0;
+
+  for (int d = 0; d < a.ndir; d++) {
+    const int off = a.goff[d];
+    const uint8_t *sl = a.slot + static_cast<size_t>(d) * gn;
+    const double *t = a.tab + 2 * G_NCLS * d;
+    const int gend = gn - off;    // no bond starts at or after this site
+    for (int g = 0; g < gend; g += 8) {
+      uint64_t bytes;
+      std::memcpy(&bytes, sl + g, sizeof bytes);
+      if (bytes == 0) continue;
+      if (gend - g < 8) bytes &= (uint64_t(1) << (8 * (gend - g))) - 1;
+      const __m512i s = _mm512_cvtepu8_epi64(_mm_cvtsi64_si128(static_cast<long long>(bytes)));
+      const __mmask8 mlo = _mm512_test_epi64_mask(s, vlo), mhi = _mm512_test_epi64_mask(s, vhi);
+      const __mmask8 m = mlo | mhi;
+      if (!m) continue;
+      const __m512i cls = _mm512_and_si512(s, vcls);
+      const __m512d r0 = _mm512_mask_i64gather_pd(one, m, cls, t, 8);
+      const __m512d ks = _mm512_mask_i64gather_pd(zero, m, cls, t + G_NCLS, 8);
+      const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off));
+      const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off));
+      const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off));
+      const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                        _mm512_mul_pd(dz, dz));
+      const __m512d r = _mm512_sqrt_pd(rsq);
+      __m512d dr = _mm512_sub_pd(r, r0);
+      const __m512d adr = _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(dr), absmask));
+      dr = _mm512_mask_mov_pd(dr, _mm512_cmp_pd_mask(adr, eps, _CMP_LT_OQ), zero);
+      const __m512d stretch = _mm512_div_pd(dr, r0);
+      const __m512d rk = _mm512_mul_pd(ks, stretch);
+      const __mmask8 rpos = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
+      const __m512d q = _mm512_div_pd(rk, _mm512_mask_mov_pd(one, rpos, r));
+      // -(rk / r) where r > 0, else 0, as in peri/pmb
+      const __m512d fb = _mm512_castsi512_pd(_mm512_maskz_xor_epi64(rpos, _mm512_castpd_si512(q), signbit));
+      const __m512d ddx = _mm512_mul_pd(dx, fb), ddy = _mm512_mul_pd(dy, fb), ddz = _mm512_mul_pd(dz, fb);
+      // the lower end: + (x_lo - x_hi) fbond; the upper end: + (x_hi - x_lo) fbond = - ddx
+      __m512d o = _mm512_loadu_pd(fx + g);
+      _mm512_storeu_pd(fx + g, _mm512_mask_add_pd(o, mlo, o, ddx));
+      o = _mm512_loadu_pd(fy + g);
+      _mm512_storeu_pd(fy + g, _mm512_mask_add_pd(o, mlo, o, ddy));
+      o = _mm512_loadu_pd(fz + g);
+      _mm512_storeu_pd(fz + g, _mm512_mask_add_pd(o, mlo, o, ddz));
+      o = _mm512_loadu_pd(fx + g + off);
+      _mm512_storeu_pd(fx + g + off, _mm512_mask_sub_pd(o, mhi, o, ddx));
+      o = _mm512_loadu_pd(fy + g + off);
+      _mm512_storeu_pd(fy + g + off, _mm512_mask_sub_pd(o, mhi, o, ddy));
+      o = _mm512_loadu_pd(fz + g + off);
+      _mm512_storeu_pd(fz + g + off, _mm512_mask_sub_pd(o, mhi, o, ddz));
+      // s0 of the next step: max over the bonds intact now, at each local end
+      const __m512d cand = alpha0 ? vs00 : _mm512_sub_pd(vs00, _mm512_mul_pd(valpha, stretch));
+      o = _mm512_loadu_pd(sm + g);
+      _mm512_storeu_pd(sm + g, _mm512_mask_max_pd(o, mlo, o, cand));
+      o = _mm512_loadu_pd(sm + g + off);
+      _mm512_storeu_pd(sm + g + off, _mm512_mask_max_pd(o, mhi, o, cand));
+      // breaking against s0 of the previous step at both ends
+      const __m512d mn = _mm512_min_pd(_mm512_loadu_pd(s0 + g), _mm512_loadu_pd(s0 + g + off));
+      const __mmask8 brk = _mm512_mask_cmp_pd_mask(m, stretch, mn, _CMP_GT_OQ);
+      if (brk) {
+        unsigned mk = brk;
+        while (mk) {
+          const int l = __builtin_ctz(mk);
+          mk &= mk - 1;
+          breaks.push_back(static_cast<long>(d) * gn + g + l);
+        }
+      }
+      if (ev) {
+        // per local half, as peri/pmb tallies it: energy 0.5 * (0.5 rk dr), virial with
+        // fpair = 0.5 fbond vfrac (both halves alike: the products of two differences agree)
+        const __m512d e = _mm512_mul_pd(half, _mm512_mul_pd(_mm512_mul_pd(half, rk), dr));
+        esum = _mm512_mask_add_pd(esum, mlo, esum, e);
+        esum = _mm512_mask_add_pd(esum, mhi, esum, e);
+        const __m512d fp = _mm512_mul_pd(_mm512_mul_pd(half, fb), vvf);
+        const __m512d w[6] = {_mm512_mul_pd(_mm512_mul_pd(dx, dx), fp), _mm512_mul_pd(_mm512_mul_pd(dy, dy), fp),
+                              _mm512_mul_pd(_mm512_mul_pd(dz, dz), fp), _mm512_mul_pd(_mm512_mul_pd(dx, dy), fp),
+                              _mm512_mul_pd(_mm512_mul_pd(dx, dz), fp), _mm512_mul_pd(_mm512_mul_pd(dy, dz), fp)};
+        __m512d *acc[6] = {&v0, &v1, &v2, &v3, &v4, &v5};
+        for (int c = 0; c < 6; c++) {
+          *acc[c] = _mm512_mask_add_pd(*acc[c], mlo, *acc[c], w[c]);
+          *acc[c] = _mm512_mask_add_pd(*acc[c], mhi, *acc[c], w[c]);
+        }
+      }
+    }
+  }
+  a.esum = a.eng ? _mm512_reduce_add_pd(esum) : 0.0;
+  const __m512d vv[6] = {v0, v1, v2, v3, v4, v5};
+  for (int c = 0; c < 6; c++) a.vsum[c] = a.vir ? _mm512_reduce_add_pd(vv[c]) : 0.0;
+}
+
 }    // namespace
 
 PairPeriPMBFast::PairPeriPMBFast(LAMMPS *lmp) : PairPeriPMB(lmp)
@@ -184,6 +312,9 @@ void PairPeriPMBFast::init_style()
   have_cache_ = false;
   uniform_ok_ = short_list_ && atom->ntypes == 1 && getenv("PERICRACK_PMB_FAST_GENERIC") == nullptr;
   prefetch_ = getenv("PERICRACK_PMB_FAST_NOPREFETCH") == nullptr;
+  grid_allowed_ = uniform_ok_ && sizeof(tagint) == sizeof(int) && !domain->xperiodic && !domain->yperiodic &&
+      !domain->zperiodic && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+      getenv("PERICRACK_PMB_FAST_NOGRID") == nullptr;
 }
 
 PairPeriPMBFast::~PairPeriPMBFast()
@@ -205,6 +336,17 @@ void PairPeriPMBFast::rebuild_cache()
   // almost always every local-local bond is intact on both sides or on neither; only if the
   // check fails is the slower classification needed
   nreordered_ = 0;
+  if (grid_allowed_ && grid_still_valid()) {
+    rebuild_contacts();
+    return;
+  }
+  if (grid_allowed_ && build_grid()) {
+    // the bond cache of the other paths is not needed
+    std::vector<int>().swap(bent_);
+    boff_.assign(atom->nlocal + 1, 0);
+    rebuild_contacts();
+    return;
+  }
   if (!cache_pass(true)) {
     nasym_++;
     cache_pass(false);
@@ -424,7 +566,11 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   double t0 = MPI_Wtime();
-  if (cache_stale()) rebuild_cache();
+  if (cache_stale()) {
+    rebuild_cache();
+    if (getenv("PERICRACK_PMB_FAST_TIMES"))
+      utils::logmesg(lmp, "peri/pmb/fast cache: built in {:.4f} s\n", MPI_Wtime() - t0);
+  }
   double t1 = MPI_Wtime();
   contact_forces(eflag);
   double t2 = MPI_Wtime();
@@ -452,7 +598,8 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) s0_new[i] = -std::numeric_limits<double>::infinity();
 
-  if (domain->xperiodic || domain->yperiodic || domain->zperiodic) bond_forces<true>(eflag);
+  if (grid_ok_) bond_forces_grid(eflag);
+  else if (domain->xperiodic || domain->yperiodic || domain->zperiodic) bond_forces<true>(eflag);
   else if (!uniform_ok_ || (evflag && num_tally_compute > 0)) bond_forces<false>(eflag);
   else if (evflag) bond_forces_uniform<true>(eflag);
   else bond_forces_uniform<false>(eflag);
@@ -683,11 +830,307 @@ template <bool EV> void PairPeriPMBFast::bond_forces_uniform(int eflag)
   }
 }
 
+// ---- lattice path ------------------------------------------------------------------------------
+
+void PairPeriPMBFast::release_grid()
+{
+  grid_ok_ = false;
+  gn_ = 0;
+  gR_ = -1;
+  for (auto *v : {&g_of_, &atom_of_, &goff_, &gncls_, &dirmap_}) std::vector<int>().swap(*v);
+  std::vector<uint8_t>().swap(gslot_);
+  std::vector<uint8_t>().swap(gkcls_);
+  std::vector<uint64_t>().swap(gkeys_);
+  for (auto *v : {&gtab_, &gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) std::vector<double>().swap(*v);
+}
+
+// Builds the grid cache from the partner rows; false (grid released) when the atoms are not on
+// the sites of one simple cubic lattice, the box grid would be much larger than the atom count,
+// a direction has more than G_NCLS distinct r0, or the two halves of a bond disagree on r0. The
+// directions and r0 classes found are kept for the next build while the grid's shape allows.
+bool PairPeriPMBFast::build_grid()
+{
+  grid_ok_ = false;
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  if (nlocal == 0) return release_grid(), false;
+  double **x0 = atom->x0;
+  std::vector<int> lat(3 * static_cast<size_t>(nall));
+  int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {INT_MIN, INT_MIN, INT_MIN};
+  for (int a = 0; a < nall; a++)
+    for (int c = 0; c < 3; c++) {
+      const double u = (x0[a][c] - x0[0][c]) / lc_;
+      const double l = std::nearbyint(u);
+      if (!(std::fabs(u - l) <= 1e-6) || std::fabs(l) > 1e8) return release_grid(), false;
+      lat[3 * a + c] = static_cast<int>(l);
+      lo[c] = std::min(lo[c], lat[3 * a + c]);
+      hi[c] = std::max(hi[c], lat[3 * a + c]);
+    }
+  int ext[3], ord[3] = {0, 1, 2};
+  for (int c = 0; c < 3; c++) ext[c] = hi[c] - lo[c] + 1;
+  std::sort(ord, ord + 3, [&](int p, int q) { return ext[p] < ext[q]; });
+  long stride[3];
+  stride[ord[0]] = 1;
+  stride[ord[1]] = ext[ord[0]];
+  stride[ord[2]] = static_cast<long>(ext[ord[0]]) * ext[ord[1]];
+  const double sites = static_cast<double>(stride[ord[2]]) * ext[ord[2]];
+  if (sites > 4.0 * nall + 4096.0 || sites > 1e9) return release_grid(), false;
+  const int gn = static_cast<int>(sites);
+  const int R = static_cast<int>(cut[1][1] / lc_) + 1, W = 2 * R + 1;
+  // directions are oriented by their site offset: a new shape of the grid starts them afresh
+  if (gn != gn_ || R != gR_ || !std::equal(stride, stride + 3, gstride_)) {
+    goff_.clear();
+    gtab_.clear();
+    gkeys_.clear();
+    gkcls_.clear();
+    gncls_.clear();
+    dirmap_.assign(W * W * W, -1);
+    gn_ = gn;
+    gR_ = R;
+    std::copy(stride, stride + 3, gstride_);
+  }
+  std::copy(lo, lo + 3, glo_);
+  for (int c = 0; c < 3; c++) gxref_[c] = x0[0][c];
+  atom_of_.assign(gn, -1);
+  g_of_.resize(nall);
+  for (int a = 0; a < nall; a++) {
+    long g = 0;
+    for (int c = 0; c < 3; c++) g += (lat[3 * a + c] - lo[c]) * stride[c];
+    if (atom_of_[g] >= 0) return release_grid(), false;
+    atom_of_[g] = a;
+    g_of_[a] = static_cast<int>(g);
+  }
+
+  int *npartner = bonds_.npartner();
+  tagint **partner = bonds_.partner();
+  double **r0 = bonds_.r0();
+  // one pass over the bonds; with fill, records them in the slots (as long as no direction is
+  // new). Returns -1 if some bond cannot be represented, else the number of new directions.
+  auto scan = [&](bool fill) -> int {
+    int added = 0;
+    // in site order, so that the slots written move along each direction's row
+    for (int g = 0; g < gn; g++) {
+      const int i = atom_of_[g];
+      if (i < 0 || i >= nlocal) continue;
+      const int *li = &lat[3 * i];
+      for (int s = 0; s < npartner[i]; s++) {
+        if (partner[i][s] == 0) continue;
+        const int j = atom->map(partner[i][s]);
+        if (j < 0) {
+          partner[i][s] = 0;    // as peri/pmb: a partner this rank cannot see is dropped
+          continue;
+        }
+        const int *lj = &lat[3 * j];
+        int dl[3];
+        long o = 0;
+        for (int c = 0; c < 3; c++) {
+          dl[c] = lj[c] - li[c];
+          if (std::abs(dl[c]) > R) return -1;
+          o += dl[c] * stride[c];
+        }
+        if (o == 0) return -1;
+        const int sgn = o > 0 ? 1 : -1;
+        const int key = ((sgn * dl[0] + R) * W + (sgn * dl[1] + R)) * W + (sgn * dl[2] + R);
+        int d = dirmap_[key];
+        if (d < 0) {
+          d = dirmap_[key] = static_cast<int>(goff_.size());
+          goff_.push_back(static_cast<int>(std::labs(o)));
+          gtab_.resize(gtab_.size() + 2 * G_NCLS, 1.0);
+          gkeys_.resize(gkeys_.size() + G_HASH, 0);
+          gkcls_.resize(gkcls_.size() + G_HASH, 0);
+          gncls_.push_back(0);
+          added++;
+        }
+        if (!fill || added) continue;
+        // the class of r0 in direction d (exact bit pattern, small open-addressed table)
+        uint64_t bits;
+        std::memcpy(&bits, &r0[i][s], sizeof bits);
+        uint64_t *keys = &gkeys_[static_cast<size_t>(d) * G_HASH];
+        uint8_t *kcls = &gkcls_[static_cast<size_t>(d) * G_HASH];
+        unsigned h = static_cast<unsigned>((bits * 0x9E3779B97F4A7C15ULL) >> 57);
+        while (keys[h] != 0 && keys[h] != bits) h = (h + 1) & (G_HASH - 1);
+        if (keys[h] == 0) {
+          if (gncls_[d] == G_NCLS) return -1;
+          gtab_[2 * G_NCLS * static_cast<size_t>(d) + gncls_[d]] = r0[i][s];
+          keys[h] = bits;    // r0 > 0: never the empty mark 0
+          kcls[h] = static_cast<uint8_t>(gncls_[d]++);
+        }
+        const int c = kcls[h];
+        uint8_t &slot = gslot_[static_cast<size_t>(d) * gn + (o > 0 ? g_of_[i] : g_of_[j])];
+        if ((slot & (G_LO | G_HI)) && (slot & G_CLS) != c) return -1;
+        slot |= static_cast<uint8_t>((o > 0 ? G_LO : G_HI) | c);
+        ghalves_++;
+      }
+    }
+    return added;
+  };
+  if (goff_.empty() && scan(false) < 0) return release_grid(), false;
+  for (int tries = 0;; tries++) {
+    gslot_.assign(goff_.size() * gn + 8, 0);
+    ghalves_ = 0;
+    const int added = scan(true);
+    if (added < 0 || tries > 1) return release_grid(), false;
+    if (added == 0) break;
+  }
+  const double kv = kspring[1][1] * atom->vfrac[0];    // = kspring * vfrac[j] for every j
+  int most = 0;
+  for (size_t d = 0; d < goff_.size(); d++) {
+    double *t = &gtab_[2 * G_NCLS * d];
+    for (int c = 0; c < gncls_[d]; c++) t[G_NCLS + c] = kv * horizon_scale(t[c], cut[1][1], 0.5 * lc_);
+    most = std::max(most, gncls_[d]);
+  }
+  for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) v->resize(gn + 8, 0.0);
+  grid_ok_ = true;
+  g_nlocal_ = nlocal;
+  g_nall_ = nall;
+  if (getenv("PERICRACK_PMB_FAST_TIMES"))
+    utils::logmesg(lmp, "peri/pmb/fast cache: lattice grid of {} sites, {} directions, at most {} r0 per direction\n",
+                   gn, goff_.size(), most);
+  return true;
+}
+
+// On a re-neighbouring, the grid cache stays valid if every atom kept its index and its site and
+// no partner entry was zeroed by other code since the build (bonds only ever break, so an equal
+// count of intact halves means the same ones): then nothing needs rebuilding.
+bool PairPeriPMBFast::grid_still_valid() const
+{
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  if (!grid_ok_ || !bonds_.built() || nlocal != g_nlocal_ || nall != g_nall_) return false;
+  double **x0 = atom->x0;
+  for (int a = 0; a < nall; a++) {
+    long g = 0;
+    for (int c = 0; c < 3; c++) {
+      const double u = (x0[a][c] - gxref_[c]) / lc_;
+      const double l = std::nearbyint(u);
+      if (!(std::fabs(u - l) <= 1e-6)) return false;
+      g += (static_cast<long>(l) - glo_[c]) * gstride_[c];
+    }
+    if (g != g_of_[a]) return false;
+  }
+  const int *npartner = bonds_.npartner();
+  tagint **partner = bonds_.partner();
+  long intact = 0;
+  for (int i = 0; i < nlocal; i++) {
+    const tagint *p = partner[i];
+    for (int s = 0; s < npartner[i]; s++) intact += p[s] != 0;
+  }
+  return intact == ghalves_;
+}
+
+void PairPeriPMBFast::bond_forces_grid(int eflag)
+{
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  double **x = atom->x;
+  double **f = atom->f;
+  const double *s0 = atom->s0;
+  const int *gof = g_of_.data();
+  double *gx = gx_.data(), *gy = gy_.data(), *gz = gz_.data(), *gs0 = gs0_.data();
+  for (int a = 0; a < nall; a++) {
+    const int g = gof[a];
+    gx[g] = x[a][0];
+    gy[g] = x[a][1];
+    gz[g] = x[a][2];
+    gs0[g] = s0[a];
+  }
+  std::fill(gfx_.begin(), gfx_.end(), 0.0);
+  std::fill(gfy_.begin(), gfy_.end(), 0.0);
+  std::fill(gfz_.begin(), gfz_.end(), 0.0);
+  std::fill(gsm_.begin(), gsm_.end(), -std::numeric_limits<double>::infinity());
+
+  // per-atom tallies or tally computes: the force pass without, then a scalar tally pass
+  const bool scalar_ev = evflag && (eflag_atom || vflag_atom || num_tally_compute > 0);
+  GridArgs a;
+  a.gn = gn_;
+  a.ndir = static_cast<int>(goff_.size());
+  a.goff = goff_.data();
+  a.slot = gslot_.data();
+  a.tab = gtab_.data();
+  a.x = gx;
+  a.y = gy;
+  a.z = gz;
+  a.s0 = gs0;
+  a.fx = gfx_.data();
+  a.fy = gfy_.data();
+  a.fz = gfz_.data();
+  a.smax = gsm_.data();
+  a.s00 = s00[1][1];
+  a.alpha = alpha[1][1];
+  a.vf = atom->vfrac[0];
+  a.eng = evflag && !scalar_ev && eflag_global && eflag;
+  a.vir = evflag && !scalar_ev && vflag_global;
+  gbreaks_.clear();
+  grid_kernel(a, gbreaks_);
+  if (scalar_ev) grid_tally_scalar(eflag);
+  eng_vdwl += a.esum;
+  for (int c = 0; c < 6; c++) virial[c] += a.vsum[c];
+
+  for (int i = 0; i < nlocal; i++) {
+    const int g = gof[i];
+    f[i][0] += gfx_[g];
+    f[i][1] += gfy_[g];
+    f[i][2] += gfz_[g];
+    s0_new[i] = gsm_[g];
+  }
+
+  // bonds that broke: both local halves in the partner rows, and the slot
+  const tagint *tag = atom->tag;
+  int *npartner = bonds_.npartner();
+  tagint **partner = bonds_.partner();
+  auto cut_half = [&](int i, tagint other) {
+    for (int s = 0; s < npartner[i]; s++)
+      if (partner[i][s] == other) partner[i][s] = 0;
+    ghalves_--;
+  };
+  for (long b : gbreaks_) {
+    const int d = static_cast<int>(b / gn_), g = static_cast<int>(b % gn_);
+    uint8_t &slot = gslot_[b];
+    const int ilo = atom_of_[g], ihi = atom_of_[g + goff_[d]];
+    if (slot & G_LO) cut_half(ilo, tag[ihi]);
+    if (slot & G_HI) cut_half(ihi, tag[ilo]);
+    slot = 0;
+  }
+}
+
+// energy and virial through ev_tally for each local half (per-atom tallies, tally computes):
+// the bond arithmetic of the kernel, scalar
+void PairPeriPMBFast::grid_tally_scalar(int eflag)
+{
+  const int nlocal = atom->nlocal;
+  const double vf = atom->vfrac[0];
+  for (size_t d = 0; d < goff_.size(); d++) {
+    const int off = goff_[d];
+    const double *t = &gtab_[2 * G_NCLS * d];
+    const uint8_t *sl = &gslot_[d * gn_];
+    for (int g = 0; g + off < gn_; g++) {
+      if (!(sl[g] & (G_LO | G_HI))) continue;
+      const double r0 = t[sl[g] & G_CLS], ks = t[G_NCLS + (sl[g] & G_CLS)];
+      const double dx = gx_[g] - gx_[g + off], dy = gy_[g] - gy_[g + off], dz = gz_[g] - gz_[g + off];
+      const double r = sqrt(dx * dx + dy * dy + dz * dz);
+      double dr = r - r0;
+      if (std::fabs(dr) < DR_ROUNDOFF) dr = 0.0;
+      const double rk = ks * (dr / r0);
+      const double fbond = r > 0.0 ? -(rk / r) : 0.0;
+      const double evdwl = eflag ? 0.5 * rk * dr : 0.0;
+      if (sl[g] & G_LO) {
+        const int i = atom_of_[g];
+        ev_tally(i, i, nlocal, 0, 0.5 * evdwl, 0.0, 0.5 * fbond * vf, dx, dy, dz);
+      }
+      if (sl[g] & G_HI) {
+        const int i = atom_of_[g + off];
+        ev_tally(i, i, nlocal, 0, 0.5 * evdwl, 0.0, 0.5 * fbond * vf, -dx, -dy, -dz);
+      }
+    }
+  }
+}
+
 double PairPeriPMBFast::memory_usage()
 {
   double bytes = PairPeriPMB::memory_usage();
   bytes += (double) boff_.capacity() * sizeof(int) + (double) bent_.capacity() * sizeof(int);
   bytes += (double) (coff_.capacity() + cj_.capacity()) * sizeof(int);
   bytes += (double) kj_.capacity() * (3 * sizeof(int) + 13 * sizeof(double));
+  bytes += (double) (g_of_.capacity() + atom_of_.capacity() + goff_.capacity() + gncls_.capacity() +
+                     dirmap_.capacity()) * sizeof(int) + (double) gkeys_.capacity() * sizeof(uint64_t);
+  bytes += (double) gslot_.capacity() + (double) gkcls_.capacity() + (double) gbreaks_.capacity() * sizeof(long);
+  for (auto *v : {&gtab_, &gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) bytes += (double) v->capacity() * sizeof(double);
   return bytes;
 }

@@ -33,6 +33,11 @@ class PairPeriPMBFast : public PairPeriPMB {
   void break_reverse(int j, tagint itag);
   template <bool PERIODIC> void bond_forces(int eflag);
   template <bool EV> void bond_forces_uniform(int eflag);
+  bool build_grid();
+  bool grid_still_valid() const;
+  void release_grid();
+  void bond_forces_grid(int eflag);
+  void grid_tally_scalar(int eflag);
 
   pericrack::PeriBonds bonds_;
   double lc_ = 0.0;
@@ -46,6 +51,29 @@ class PairPeriPMBFast : public PairPeriPMB {
   // index of the other end of slot k (flag BOTH: both halves are evaluated here).
   std::vector<int> boff_;
   std::vector<int> bent_;
+  // Lattice path (uniform case on a regular lattice, AVX-512): sites of a box grid around the
+  // local and ghost atoms, thinnest extent fastest; bonds as (direction, site of the lower end)
+  // slots, so that a step runs over contiguous arrays without gathers. See doc/pair_peri_pmb_fast.md.
+  bool grid_ok_ = false;          // the current cache is the grid one
+  bool grid_allowed_ = false;     // init_style: uniform, not periodic, AVX-512 (PERICRACK_PMB_FAST_NOGRID=1: off)
+  int gn_ = 0;                    // grid sites
+  std::vector<int> g_of_;         // site of each local and ghost atom
+  std::vector<int> atom_of_;      // atom on each site, -1 none
+  std::vector<int> goff_;         // per direction: site offset of the upper end (> 0)
+  std::vector<int> gncls_;        // per direction: r0 classes in use
+  std::vector<int> dirmap_;       // lattice offset (packed) -> direction, -1 none
+  std::vector<uint64_t> gkeys_;   // per direction: hash table of its r0 bit patterns (0: empty)
+  std::vector<uint8_t> gkcls_;    // ... and their classes
+  long gstride_[3] = {0, 0, 0};   // site strides of the lattice axes
+  int gR_ = -1;                   // largest lattice offset of a bond in each axis
+  int glo_[3] = {0, 0, 0};        // lattice coordinates of site 0, relative to gxref_
+  double gxref_[3] = {0, 0, 0};   // reference position of lattice coordinate 0
+  int g_nlocal_ = -1, g_nall_ = -1;
+  long ghalves_ = 0;              // bond halves in the slots (intact partner entries)
+  std::vector<uint8_t> gslot_;    // per direction and site: r0 class (bits 0-5), which ends are local
+  std::vector<double> gtab_;      // per direction: 64 r0 classes, then 64 kspring*vfrac*scale(r0)
+  std::vector<double> gx_, gy_, gz_, gs0_, gfx_, gfy_, gfz_, gsm_;    // per site, refilled each step
+  std::vector<long> gbreaks_;     // slots that broke this step: direction * sites + site
   // contact pairs when the neighbour list is the full-horizon one (non-uniform vfrac)
   std::vector<int> coff_, cj_;
 
