@@ -141,6 +141,7 @@ constexpr uint8_t G_LO = 0x40;     // slot flag: the lower end is local and eval
 constexpr uint8_t G_HI = 0x80;     // slot flag: the upper end is local and evaluates this half
 constexpr uint8_t G_CLS = 0x3F;    // slot bits: index of r0 in the direction's table
 constexpr int G_NCLS = 64;
+constexpr int GRID_MARGIN = 8;    // sites beyond this rank's atoms along a split axis
 constexpr int G_HASH = 128;    // per direction: open-addressed table of its r0 bit patterns
 
 struct GridArgs {
@@ -312,6 +313,22 @@ void PairPeriPMBFast::init_style()
   have_cache_ = false;
   uniform_ok_ = short_list_ && atom->ntypes == 1 && getenv("PERICRACK_PMB_FAST_GENERIC") == nullptr;
   prefetch_ = getenv("PERICRACK_PMB_FAST_NOPREFETCH") == nullptr;
+  // the lattice path's common reference: the lowest reference position in each axis, and the
+  // highest lattice coordinate
+  {
+    double m[6] = {DBL_MAX, DBL_MAX, DBL_MAX, DBL_MAX, DBL_MAX, DBL_MAX}, g[6];
+    for (int i = 0; i < atom->nlocal; i++)
+      for (int c = 0; c < 3; c++) {
+        m[c] = std::min(m[c], atom->x0[i][c]);
+        m[3 + c] = std::min(m[3 + c], -atom->x0[i][c]);
+      }
+    MPI_Allreduce(m, g, 6, MPI_DOUBLE, MPI_MIN, world);
+    for (int c = 0; c < 3; c++) {
+      gxref_[c] = g[c];
+      gtop_[c] = g[c] <= -g[3 + c] ? static_cast<int>(std::nearbyint((-g[3 + c] - g[c]) / lc_)) : 0;
+    }
+  }
+  release_grid();
   grid_allowed_ = uniform_ok_ && sizeof(tagint) == sizeof(int) && !domain->xperiodic && !domain->yperiodic &&
       !domain->zperiodic && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
       getenv("PERICRACK_PMB_FAST_NOGRID") == nullptr;
@@ -336,7 +353,8 @@ void PairPeriPMBFast::rebuild_cache()
   // almost always every local-local bond is intact on both sides or on neither; only if the
   // check fails is the slower classification needed
   nreordered_ = 0;
-  if (grid_allowed_ && grid_still_valid()) {
+  if (grid_allowed_ && grid_update()) {
+    if (getenv("PERICRACK_PMB_FAST_TIMES")) utils::logmesg(lmp, "peri/pmb/fast cache: lattice grid updated\n");
     rebuild_contacts();
     return;
   }
@@ -837,36 +855,143 @@ void PairPeriPMBFast::release_grid()
   grid_ok_ = false;
   gn_ = 0;
   gR_ = -1;
-  for (auto *v : {&g_of_, &atom_of_, &goff_, &gncls_, &dirmap_}) std::vector<int>().swap(*v);
+  for (auto *v : {&g_of_, &atom_of_, &goff_, &gncls_, &dirmap_, &glat_}) std::vector<int>().swap(*v);
+  std::vector<tagint>().swap(gtag_);
   std::vector<uint8_t>().swap(gslot_);
   std::vector<uint8_t>().swap(gkcls_);
   std::vector<uint64_t>().swap(gkeys_);
   for (auto *v : {&gtab_, &gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) std::vector<double>().swap(*v);
 }
 
+// Lattice coordinates of a reference position relative to gxref_; false when it is not within
+// round-off of a lattice point.
+bool PairPeriPMBFast::lattice_of(const double *x0, int *l) const
+{
+  for (int c = 0; c < 3; c++) {
+    const double u = (x0[c] - gxref_[c]) / lc_;
+    const double r = std::nearbyint(u);
+    if (!(std::fabs(u - r) <= 1e-6) || std::fabs(r) > 1e8) return false;
+    l[c] = static_cast<int>(r);
+  }
+  return true;
+}
+
+// The bonds of local atom i into the slots (fill) or only their directions (!fill). Returns -1
+// if one cannot be represented, else the number of directions that were new (with fill, no slot
+// is written once one is new: the caller then starts again with the larger set).
+int PairPeriPMBFast::grid_scan_atom(int i, bool fill)
+{
+  const int R = gR_, W = 2 * R + 1;
+  int *npartner = bonds_.npartner();
+  tagint *prow = bonds_.partner()[i];
+  const double *r0row = bonds_.r0()[i];
+  const int *li = &glat_[3 * i];
+  int added = 0;
+  for (int s = 0; s < npartner[i]; s++) {
+    if (prow[s] == 0) continue;
+    const int j = atom->map(prow[s]);
+    if (j < 0) {
+      prow[s] = 0;    // as peri/pmb: a partner this rank cannot see is dropped
+      continue;
+    }
+    const int *lj = &glat_[3 * j];
+    int dl[3];
+    long o = 0;
+    for (int c = 0; c < 3; c++) {
+      dl[c] = lj[c] - li[c];
+      if (std::abs(dl[c]) > R) return -1;
+      o += dl[c] * gstride_[c];
+    }
+    if (o == 0) return -1;
+    const int sgn = o > 0 ? 1 : -1;
+    const int key = ((sgn * dl[0] + R) * W + (sgn * dl[1] + R)) * W + (sgn * dl[2] + R);
+    int d = dirmap_[key];
+    if (d < 0) {
+      d = dirmap_[key] = static_cast<int>(goff_.size());
+      goff_.push_back(static_cast<int>(std::labs(o)));
+      gtab_.resize(gtab_.size() + 2 * G_NCLS, 1.0);
+      gkeys_.resize(gkeys_.size() + G_HASH, 0);
+      gkcls_.resize(gkcls_.size() + G_HASH, 0);
+      gncls_.push_back(0);
+      added++;
+    }
+    if (!fill || added) continue;
+    // the class of r0 in direction d: its exact bit pattern in a small open-addressed table
+    uint64_t bits;
+    std::memcpy(&bits, &r0row[s], sizeof bits);
+    uint64_t *keys = &gkeys_[static_cast<size_t>(d) * G_HASH];
+    uint8_t *kcls = &gkcls_[static_cast<size_t>(d) * G_HASH];
+    unsigned h = static_cast<unsigned>((bits * 0x9E3779B97F4A7C15ULL) >> 57);
+    while (keys[h] != 0 && keys[h] != bits) h = (h + 1) & (G_HASH - 1);
+    if (keys[h] == 0) {
+      if (gncls_[d] == G_NCLS) return -1;
+      gtab_[2 * G_NCLS * static_cast<size_t>(d) + gncls_[d]] = r0row[s];
+      keys[h] = bits;    // r0 > 0: never the empty mark 0
+      kcls[h] = static_cast<uint8_t>(gncls_[d]++);
+    }
+    const int c = kcls[h];
+    uint8_t &slot = gslot_[static_cast<size_t>(d) * gn_ + (o > 0 ? g_of_[i] : g_of_[j])];
+    if ((slot & (G_LO | G_HI)) && (slot & G_CLS) != c) return -1;
+    const uint8_t bit = o > 0 ? G_LO : G_HI;
+    if (!(slot & bit)) ghalves_++;
+    slot |= static_cast<uint8_t>(bit | c);
+  }
+  return added;
+}
+
+// Lattice coordinates and sites of all local and ghost atoms into glat_, g_of_, atom_of_ and
+// gtag_ (grid shape as set); false if an atom is off the lattice or the grid, or two share a site.
+bool PairPeriPMBFast::grid_place_atoms()
+{
+  const int nall = atom->nlocal + atom->nghost;
+  double **x0 = atom->x0;
+  glat_.resize(3 * static_cast<size_t>(nall));
+  g_of_.resize(nall);
+  atom_of_.assign(gn_, -1);
+  gtag_.resize(gn_);
+  for (int a = 0; a < nall; a++) {
+    int *l = &glat_[3 * a];
+    if (!lattice_of(x0[a], l)) return false;
+    long g = 0;
+    for (int c = 0; c < 3; c++) {
+      const int k = l[c] - glo_[c];
+      if (k < 0 || k >= gext_[c]) return false;
+      g += k * gstride_[c];
+    }
+    if (atom_of_[g] >= 0) return false;
+    atom_of_[g] = a;
+    g_of_[a] = static_cast<int>(g);
+    gtag_[g] = atom->tag[a];
+  }
+  return true;
+}
+
 // Builds the grid cache from the partner rows; false (grid released) when the atoms are not on
 // the sites of one simple cubic lattice, the box grid would be much larger than the atom count,
-// a direction has more than G_NCLS distinct r0, or the two halves of a bond disagree on r0. The
-// directions and r0 classes found are kept for the next build while the grid's shape allows.
+// a direction has more than G_NCLS distinct r0, or the two halves of a bond disagree on r0.
+// Along an axis where this rank does not hold the whole system the grid reaches GRID_MARGIN
+// sites further, so that it survives atoms migrating between ranks (grid_update).
 bool PairPeriPMBFast::build_grid()
 {
   grid_ok_ = false;
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  if (nlocal == 0) return release_grid(), false;
+  if (nlocal == 0 || !bonds_.built()) return release_grid(), false;
   double **x0 = atom->x0;
-  std::vector<int> lat(3 * static_cast<size_t>(nall));
   int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {INT_MIN, INT_MIN, INT_MIN};
-  for (int a = 0; a < nall; a++)
+  for (int a = 0; a < nall; a++) {
+    int l[3];
+    if (!lattice_of(x0[a], l)) return release_grid(), false;
     for (int c = 0; c < 3; c++) {
-      const double u = (x0[a][c] - x0[0][c]) / lc_;
-      const double l = std::nearbyint(u);
-      if (!(std::fabs(u - l) <= 1e-6) || std::fabs(l) > 1e8) return release_grid(), false;
-      lat[3 * a + c] = static_cast<int>(l);
-      lo[c] = std::min(lo[c], lat[3 * a + c]);
-      hi[c] = std::max(hi[c], lat[3 * a + c]);
+      lo[c] = std::min(lo[c], l[c]);
+      hi[c] = std::max(hi[c], l[c]);
     }
+  }
   int ext[3], ord[3] = {0, 1, 2};
-  for (int c = 0; c < 3; c++) ext[c] = hi[c] - lo[c] + 1;
+  for (int c = 0; c < 3; c++) {
+    lo[c] = std::max(0, lo[c] - GRID_MARGIN);
+    hi[c] = std::min(gtop_[c], hi[c] + GRID_MARGIN);
+    ext[c] = hi[c] - lo[c] + 1;
+  }
   std::sort(ord, ord + 3, [&](int p, int q) { return ext[p] < ext[q]; });
   long stride[3];
   stride[ord[0]] = 1;
@@ -878,96 +1003,33 @@ bool PairPeriPMBFast::build_grid()
   const int R = static_cast<int>(cut[1][1] / lc_) + 1, W = 2 * R + 1;
   // directions are oriented by their site offset: a new shape of the grid starts them afresh
   if (gn != gn_ || R != gR_ || !std::equal(stride, stride + 3, gstride_)) {
-    goff_.clear();
+    for (auto *v : {&goff_, &gncls_}) v->clear();
     gtab_.clear();
     gkeys_.clear();
     gkcls_.clear();
-    gncls_.clear();
     dirmap_.assign(W * W * W, -1);
     gn_ = gn;
     gR_ = R;
     std::copy(stride, stride + 3, gstride_);
   }
   std::copy(lo, lo + 3, glo_);
-  for (int c = 0; c < 3; c++) gxref_[c] = x0[0][c];
-  atom_of_.assign(gn, -1);
-  g_of_.resize(nall);
-  for (int a = 0; a < nall; a++) {
-    long g = 0;
-    for (int c = 0; c < 3; c++) g += (lat[3 * a + c] - lo[c]) * stride[c];
-    if (atom_of_[g] >= 0) return release_grid(), false;
-    atom_of_[g] = a;
-    g_of_[a] = static_cast<int>(g);
-  }
+  std::copy(ext, ext + 3, gext_);
+  if (!grid_place_atoms()) return release_grid(), false;
 
-  int *npartner = bonds_.npartner();
-  tagint **partner = bonds_.partner();
-  double **r0 = bonds_.r0();
-  // one pass over the bonds; with fill, records them in the slots (as long as no direction is
-  // new). Returns -1 if some bond cannot be represented, else the number of new directions.
-  auto scan = [&](bool fill) -> int {
-    int added = 0;
-    // in site order, so that the slots written move along each direction's row
-    for (int g = 0; g < gn; g++) {
-      const int i = atom_of_[g];
-      if (i < 0 || i >= nlocal) continue;
-      const int *li = &lat[3 * i];
-      for (int s = 0; s < npartner[i]; s++) {
-        if (partner[i][s] == 0) continue;
-        const int j = atom->map(partner[i][s]);
-        if (j < 0) {
-          partner[i][s] = 0;    // as peri/pmb: a partner this rank cannot see is dropped
-          continue;
-        }
-        const int *lj = &lat[3 * j];
-        int dl[3];
-        long o = 0;
-        for (int c = 0; c < 3; c++) {
-          dl[c] = lj[c] - li[c];
-          if (std::abs(dl[c]) > R) return -1;
-          o += dl[c] * stride[c];
-        }
-        if (o == 0) return -1;
-        const int sgn = o > 0 ? 1 : -1;
-        const int key = ((sgn * dl[0] + R) * W + (sgn * dl[1] + R)) * W + (sgn * dl[2] + R);
-        int d = dirmap_[key];
-        if (d < 0) {
-          d = dirmap_[key] = static_cast<int>(goff_.size());
-          goff_.push_back(static_cast<int>(std::labs(o)));
-          gtab_.resize(gtab_.size() + 2 * G_NCLS, 1.0);
-          gkeys_.resize(gkeys_.size() + G_HASH, 0);
-          gkcls_.resize(gkcls_.size() + G_HASH, 0);
-          gncls_.push_back(0);
-          added++;
-        }
-        if (!fill || added) continue;
-        // the class of r0 in direction d (exact bit pattern, small open-addressed table)
-        uint64_t bits;
-        std::memcpy(&bits, &r0[i][s], sizeof bits);
-        uint64_t *keys = &gkeys_[static_cast<size_t>(d) * G_HASH];
-        uint8_t *kcls = &gkcls_[static_cast<size_t>(d) * G_HASH];
-        unsigned h = static_cast<unsigned>((bits * 0x9E3779B97F4A7C15ULL) >> 57);
-        while (keys[h] != 0 && keys[h] != bits) h = (h + 1) & (G_HASH - 1);
-        if (keys[h] == 0) {
-          if (gncls_[d] == G_NCLS) return -1;
-          gtab_[2 * G_NCLS * static_cast<size_t>(d) + gncls_[d]] = r0[i][s];
-          keys[h] = bits;    // r0 > 0: never the empty mark 0
-          kcls[h] = static_cast<uint8_t>(gncls_[d]++);
-        }
-        const int c = kcls[h];
-        uint8_t &slot = gslot_[static_cast<size_t>(d) * gn + (o > 0 ? g_of_[i] : g_of_[j])];
-        if ((slot & (G_LO | G_HI)) && (slot & G_CLS) != c) return -1;
-        slot |= static_cast<uint8_t>((o > 0 ? G_LO : G_HI) | c);
-        ghalves_++;
-      }
-    }
-    return added;
-  };
-  if (goff_.empty() && scan(false) < 0) return release_grid(), false;
+  if (goff_.empty()) {
+    for (int i = 0; i < nlocal; i++)
+      if (grid_scan_atom(i, false) < 0) return release_grid(), false;
+  }
+  if (goff_.empty()) return release_grid(), false;    // no bonds
   for (int tries = 0;; tries++) {
     gslot_.assign(goff_.size() * gn + 8, 0);
     ghalves_ = 0;
-    const int added = scan(true);
+    int added = 0;
+    // in site order, so that the slots written move along each direction's row
+    for (int g = 0; g < gn && added == 0; g++) {
+      const int i = atom_of_[g];
+      if (i >= 0 && i < nlocal) added = grid_scan_atom(i, true);
+    }
     if (added < 0 || tries > 1) return release_grid(), false;
     if (added == 0) break;
   }
@@ -981,39 +1043,74 @@ bool PairPeriPMBFast::build_grid()
   for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) v->resize(gn + 8, 0.0);
   grid_ok_ = true;
   g_nlocal_ = nlocal;
-  g_nall_ = nall;
   if (getenv("PERICRACK_PMB_FAST_TIMES"))
     utils::logmesg(lmp, "peri/pmb/fast cache: lattice grid of {} sites, {} directions, at most {} r0 per direction\n",
                    gn, goff_.size(), most);
   return true;
 }
 
-// On a re-neighbouring, the grid cache stays valid if every atom kept its index and its site and
-// no partner entry was zeroed by other code since the build (bonds only ever break, so an equal
-// count of intact halves means the same ones): then nothing needs rebuilding.
-bool PairPeriPMBFast::grid_still_valid() const
+// On a re-neighbouring, updates the grid in place: atoms keep their sites (a site is a reference
+// position), so only the ends that stopped or started being local here, and partners that this
+// rank no longer sees, change slots. False (the caller builds afresh) if an atom falls outside the
+// grid, a bond needs a new direction or class, or a partner entry was zeroed by other code since
+// the last build or update (bonds only break: the count of intact halves would differ).
+bool PairPeriPMBFast::grid_update()
 {
-  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  if (!grid_ok_ || !bonds_.built() || nlocal != g_nlocal_ || nall != g_nall_) return false;
-  double **x0 = atom->x0;
-  for (int a = 0; a < nall; a++) {
-    long g = 0;
-    for (int c = 0; c < 3; c++) {
-      const double u = (x0[a][c] - gxref_[c]) / lc_;
-      const double l = std::nearbyint(u);
-      if (!(std::fabs(u - l) <= 1e-6)) return false;
-      g += (static_cast<long>(l) - glo_[c]) * gstride_[c];
-    }
-    if (g != g_of_[a]) return false;
-  }
-  const int *npartner = bonds_.npartner();
+  const int nlocal = atom->nlocal;
+  if (!grid_ok_ || !bonds_.built() || nlocal == 0) return false;
+  std::vector<int> prev;
+  prev.swap(atom_of_);
+  const std::vector<tagint> prev_tag(gtag_);
+  if (!grid_place_atoms()) return false;
+  const int old_nlocal = g_nlocal_, ndir = static_cast<int>(goff_.size());
+  int *npartner = bonds_.npartner();
   tagint **partner = bonds_.partner();
+  auto was_local = [&](int g) { return prev[g] >= 0 && prev[g] < old_nlocal; };
+  auto is_local = [&](int g) { return atom_of_[g] >= 0 && atom_of_[g] < nlocal; };
+  auto clear = [&](size_t k, uint8_t bit) {
+    if (gslot_[k] & bit) ghalves_--;
+    gslot_[k] &= static_cast<uint8_t>(~bit);
+  };
+  for (int g = 0; g < gn_; g++) {
+    const bool left = was_local(g) && !is_local(g), gone = prev[g] >= 0 && atom_of_[g] < 0;
+    if (!left && !gone) continue;
+    for (int d = 0; d < ndir; d++) {
+      const int off = goff_[d];
+      const size_t up = static_cast<size_t>(d) * gn_ + g, down = up - off;    // g lower / upper end
+      if (left) {
+        clear(up, G_LO);
+        if (g >= off) clear(down, G_HI);
+      }
+      if (!gone) continue;
+      // a partner this rank no longer sees: dropped at its local ends, as peri/pmb does
+      if (g + off < gn_ && (gslot_[up] & G_HI)) {
+        if (is_local(g + off)) {
+          const int u = atom_of_[g + off];
+          for (int s = 0; s < npartner[u]; s++)
+            if (partner[u][s] == prev_tag[g]) partner[u][s] = 0;
+        }
+        clear(up, G_HI);
+      }
+      if (g >= off && (gslot_[down] & G_LO)) {
+        if (is_local(g - off)) {
+          const int u = atom_of_[g - off];
+          for (int s = 0; s < npartner[u]; s++)
+            if (partner[u][s] == prev_tag[g]) partner[u][s] = 0;
+        }
+        clear(down, G_LO);
+      }
+    }
+  }
+  for (int g = 0; g < gn_; g++)
+    if (is_local(g) && !was_local(g) && grid_scan_atom(atom_of_[g], true) != 0) return false;
   long intact = 0;
   for (int i = 0; i < nlocal; i++) {
     const tagint *p = partner[i];
     for (int s = 0; s < npartner[i]; s++) intact += p[s] != 0;
   }
-  return intact == ghalves_;
+  if (intact != ghalves_) return false;
+  g_nlocal_ = nlocal;
+  return true;
 }
 
 void PairPeriPMBFast::bond_forces_grid(int eflag)
@@ -1129,7 +1226,7 @@ double PairPeriPMBFast::memory_usage()
   bytes += (double) (coff_.capacity() + cj_.capacity()) * sizeof(int);
   bytes += (double) kj_.capacity() * (3 * sizeof(int) + 13 * sizeof(double));
   bytes += (double) (g_of_.capacity() + atom_of_.capacity() + goff_.capacity() + gncls_.capacity() +
-                     dirmap_.capacity()) * sizeof(int) + (double) gkeys_.capacity() * sizeof(uint64_t);
+                     dirmap_.capacity() + glat_.capacity()) * sizeof(int) + (double) gtag_.capacity() * sizeof(tagint) + (double) gkeys_.capacity() * sizeof(uint64_t);
   bytes += (double) gslot_.capacity() + (double) gkcls_.capacity() + (double) gbreaks_.capacity() * sizeof(long);
   for (auto *v : {&gtab_, &gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) bytes += (double) v->capacity() * sizeof(double);
   return bytes;

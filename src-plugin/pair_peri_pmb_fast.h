@@ -34,7 +34,10 @@ class PairPeriPMBFast : public PairPeriPMB {
   template <bool PERIODIC> void bond_forces(int eflag);
   template <bool EV> void bond_forces_uniform(int eflag);
   bool build_grid();
-  bool grid_still_valid() const;
+  bool grid_update();
+  bool grid_place_atoms();
+  int grid_scan_atom(int i, bool fill);
+  bool lattice_of(const double *x0, int *l) const;
   void release_grid();
   void bond_forces_grid(int eflag);
   void grid_tally_scalar(int eflag);
@@ -67,8 +70,12 @@ class PairPeriPMBFast : public PairPeriPMB {
   long gstride_[3] = {0, 0, 0};   // site strides of the lattice axes
   int gR_ = -1;                   // largest lattice offset of a bond in each axis
   int glo_[3] = {0, 0, 0};        // lattice coordinates of site 0, relative to gxref_
-  double gxref_[3] = {0, 0, 0};   // reference position of lattice coordinate 0
-  int g_nlocal_ = -1, g_nall_ = -1;
+  int gext_[3] = {0, 0, 0};       // grid extent along each axis
+  int gtop_[3] = {0, 0, 0};       // highest lattice coordinate of any atom (all ranks)
+  double gxref_[3] = {0, 0, 0};   // reference position of lattice coordinate 0 (all ranks)
+  std::vector<int> glat_;         // lattice coordinates of each local and ghost atom
+  std::vector<tagint> gtag_;      // per site: ID of the atom on it when last seen
+  int g_nlocal_ = -1;
   long ghalves_ = 0;              // bond halves in the slots (intact partner entries)
   std::vector<uint8_t> gslot_;    // per direction and site: r0 class (bits 0-5), which ends are local
   std::vector<double> gtab_;      // per direction: 64 r0 classes, then 64 kspring*vfrac*scale(r0)

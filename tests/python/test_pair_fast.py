@@ -234,3 +234,49 @@ run 0
 def test_requires_cubic_lattice(fails, plugin):
     text = deck(plugin) + "lattice custom 0.002 a1 1 0 0 a2 0 1.5 0 a3 0 0 1 basis 0 0 0\nrun 0\n"
     assert "lattice identical in x, y, and z" in fails(text)
+
+
+@pytest.mark.parametrize("path, env", [("lattice grid", {}), ("bond cache", {"PERICRACK_PMB_FAST_NOGRID": "1"})])
+def test_both_uniform_paths_agree_with_stock(run, plugin, monkeypatch, path, env):
+    """The lattice-grid path (default on a lattice with one volume, AVX-512) and the bond-cache
+    path (PERICRACK_PMB_FAST_NOGRID=1, also the fallback) against stock, every step, with breaking."""
+    monkeypatch.setenv("PERICRACK_PMB_FAST_TIMES", "1")
+    for k, v in env.items():
+        monkeypatch.setenv(k, v)
+    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, impact(30, v=-150.0, dump_every=1), s0=0.0015)
+    assert ("lattice grid of" in log_f) == (path == "lattice grid")
+    ss, sf = snapshots(wd_s), snapshots(wd_f)
+    assert ss[-1][:, 10].sum() > 1.0    # bonds broke
+    for a, b in zip(ss, sf):
+        assert_close(a, b, rel=1e-10)    # sums in another order, 30 steps of a hard impact
+        assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+
+
+def test_per_atom_energy_and_stress(run, plugin):
+    """pe/atom and stress/atom (per-atom tallies) as with stock, on the lattice-grid path."""
+    extra = "compute pea all pe/atom\ncompute sa all stress/atom NULL pair\n" \
+            "compute spe all reduce sum c_pea\ncompute ssa all reduce sum c_sa[1] c_sa[2] c_sa[6]"
+    body = impact(10, extra=extra).replace("thermo_style custom step pe ke c_sd press",
+                                           "thermo_style custom step pe ke c_sd press c_spe c_ssa[1] c_ssa[2] c_ssa[3]")
+    body = body.replace("c_dmg\ndump_modify", "c_dmg c_pea c_sa[1] c_sa[5]\ndump_modify")
+    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, body)
+    a, b = last_snapshot(wd_s), last_snapshot(wd_f)
+    assert np.abs(a[:, 11]).max() > 0 and np.abs(a[:, 12]).max() > 0
+    assert_close(a, b, rel=1e-11)
+    ts, tf = thermo_rows(log_s)[-1], thermo_rows(log_f)[-1]
+    for c in (0, 3, 4, 5, 6, 7):
+        assert ts[c] == pytest.approx(tf[c], rel=1e-10, abs=1e-3)
+
+
+def test_grid_updates_on_two_ranks(run, plugin, monkeypatch):
+    """On 2 ranks atoms migrate at re-neighbourings: the grid is updated in place (not rebuilt)
+    and the run still matches stock on 2 ranks."""
+    monkeypatch.setenv("PERICRACK_PMB_FAST_TIMES", "1")
+    body = "neigh_modify every 1 delay 0 check no\n" + impact(40, v=-150.0)
+    log_f, wd_f = run(deck(plugin, s0=0.0015) + body, nprocs=2)
+    log_s, wd_s = run(deck(plugin, "peri/pmb", s0=0.0015) + body, nprocs=2)
+    assert "lattice grid updated" in log_f
+    a, b = last_snapshot(wd_s), last_snapshot(wd_f)
+    assert a[:, 10].sum() > 1.0
+    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+    assert_close(a, b, rel=1e-8)
