@@ -161,6 +161,12 @@ struct GridArgs {
 // negated differences, so the same r, stretch and force factor bit for bit), applied with masked
 // vector updates. Sites g and g + off of one block may overlap for small offsets; each update
 // is a separate load-modify-store in program order, so that only changes the order of a sum.
+// (GCC 12 warns about its own _mm512_reduce_* helpers, which start from an undefined vector)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// SMALL: every direction has at most 32 classes, looked up by permutes of four registers
+// instead of gathers from the table
+template <bool SMALL>
 __attribute__((target("avx512f,avx512vl"))) void grid_kernel(GridArgs &a, std::vector<long> &breaks)
 {
   const int gn = a.gn;
@@ -179,6 +185,12 @@ __attribute__((target("avx512f,avx512vl"))) void grid_kernel(GridArgs &a, std::v
     const int off = a.goff[d];
     const uint8_t *sl = a.slot + static_cast<size_t>(d) * gn;
     const double *t = a.tab + 2 * G_NCLS * d;
+    __m512d tr[4], tk[4];
+    for (int q = 0; q < 4; q++) {
+      tr[q] = _mm512_loadu_pd(t + 8 * q);
+      tk[q] = _mm512_loadu_pd(t + G_NCLS + 8 * q);
+    }
+    const __m512i bit16 = _mm512_set1_epi64(16);
     const int gend = gn - off;    // no bond starts at or after this site
     for (int g = 0; g < gend; g += 8) {
       uint64_t bytes;
@@ -190,8 +202,17 @@ __attribute__((target("avx512f,avx512vl"))) void grid_kernel(GridArgs &a, std::v
       const __mmask8 m = mlo | mhi;
       if (!m) continue;
       const __m512i cls = _mm512_and_si512(s, vcls);
-      const __m512d r0 = _mm512_mask_i64gather_pd(one, m, cls, t, 8);
-      const __m512d ks = _mm512_mask_i64gather_pd(zero, m, cls, t + G_NCLS, 8);
+      __m512d r0, ks;
+      if (SMALL) {
+        const __mmask8 upper = _mm512_test_epi64_mask(cls, bit16);
+        r0 = _mm512_mask_mov_pd(_mm512_permutex2var_pd(tr[0], cls, tr[1]), upper,
+                                _mm512_permutex2var_pd(tr[2], cls, tr[3]));
+        ks = _mm512_mask_mov_pd(_mm512_permutex2var_pd(tk[0], cls, tk[1]), upper,
+                                _mm512_permutex2var_pd(tk[2], cls, tk[3]));
+      } else {
+        r0 = _mm512_mask_i64gather_pd(one, m, cls, t, 8);
+        ks = _mm512_mask_i64gather_pd(zero, m, cls, t + G_NCLS, 8);
+      }
       const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off));
       const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off));
       const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off));
@@ -260,6 +281,7 @@ __attribute__((target("avx512f,avx512vl"))) void grid_kernel(GridArgs &a, std::v
   const __m512d vv[6] = {v0, v1, v2, v3, v4, v5};
   for (int c = 0; c < 6; c++) a.vsum[c] = a.vir ? _mm512_reduce_add_pd(vv[c]) : 0.0;
 }
+#pragma GCC diagnostic pop
 
 }    // namespace
 
@@ -329,7 +351,12 @@ void PairPeriPMBFast::init_style()
     }
   }
   release_grid();
-  grid_allowed_ = uniform_ok_ && sizeof(tagint) == sizeof(int) && !domain->xperiodic && !domain->yperiodic &&
+  // tests: PERICRACK_PMB_FAST_GRID_GATHER=1 looks r0 classes up by gathers (as with more than 32
+  // per direction); PERICRACK_PMB_FAST_GRID_MAXCLASSES=n gives up the grid beyond n per direction
+  grid_gather_ = getenv("PERICRACK_PMB_FAST_GRID_GATHER") != nullptr;
+  grid_maxcls_ = G_NCLS;
+  if (const char *v = getenv("PERICRACK_PMB_FAST_GRID_MAXCLASSES")) grid_maxcls_ = std::max(0, std::min(G_NCLS, atoi(v)));
+  grid_allowed_ = uniform_ok_ && !domain->xperiodic && !domain->yperiodic &&
       !domain->zperiodic && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
       getenv("PERICRACK_PMB_FAST_NOGRID") == nullptr;
 }
@@ -924,7 +951,7 @@ int PairPeriPMBFast::grid_scan_atom(int i, bool fill)
     unsigned h = static_cast<unsigned>((bits * 0x9E3779B97F4A7C15ULL) >> 57);
     while (keys[h] != 0 && keys[h] != bits) h = (h + 1) & (G_HASH - 1);
     if (keys[h] == 0) {
-      if (gncls_[d] == G_NCLS) return -1;
+      if (gncls_[d] >= grid_maxcls_) return -1;
       gtab_[2 * G_NCLS * static_cast<size_t>(d) + gncls_[d]] = r0row[s];
       keys[h] = bits;    // r0 > 0: never the empty mark 0
       kcls[h] = static_cast<uint8_t>(gncls_[d]++);
@@ -1155,7 +1182,8 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   a.eng = evflag && !scalar_ev && eflag_global && eflag;
   a.vir = evflag && !scalar_ev && vflag_global;
   gbreaks_.clear();
-  grid_kernel(a, gbreaks_);
+  if (*std::max_element(gncls_.begin(), gncls_.end()) <= 32 && !grid_gather_) grid_kernel<true>(a, gbreaks_);
+  else grid_kernel<false>(a, gbreaks_);
   if (scalar_ev) grid_tally_scalar(eflag);
   eng_vdwl += a.esum;
   for (int c = 0; c < 6; c++) virial[c] += a.vsum[c];

@@ -59,6 +59,8 @@ class PairPeriPMBFast : public PairPeriPMB {
   // slots, so that a step runs over contiguous arrays without gathers. See doc/pair_peri_pmb_fast.md.
   bool grid_ok_ = false;          // the current cache is the grid one
   bool grid_allowed_ = false;     // init_style: uniform, not periodic, AVX-512 (PERICRACK_PMB_FAST_NOGRID=1: off)
+  bool grid_gather_ = false;      // look classes up by gathers even when permutes would do (tests)
+  int grid_maxcls_ = 64;          // most r0 classes per direction
   int gn_ = 0;                    // grid sites
   std::vector<int> g_of_;         // site of each local and ghost atom
   std::vector<int> atom_of_;      // atom on each site, -1 none

@@ -236,10 +236,17 @@ def test_requires_cubic_lattice(fails, plugin):
     assert "lattice identical in x, y, and z" in fails(text)
 
 
-@pytest.mark.parametrize("path, env", [("lattice grid", {}), ("bond cache", {"PERICRACK_PMB_FAST_NOGRID": "1"})])
+@pytest.mark.parametrize("path, env", [
+    ("lattice grid", {}),
+    ("lattice grid", {"PERICRACK_PMB_FAST_GRID_GATHER": "1"}),          # classes by gathers
+    ("bond cache", {"PERICRACK_PMB_FAST_NOGRID": "1"}),
+    ("bond cache", {"PERICRACK_PMB_FAST_GRID_MAXCLASSES": "0"}),         # grid given up: fallback
+])
 def test_both_uniform_paths_agree_with_stock(run, plugin, monkeypatch, path, env):
-    """The lattice-grid path (default on a lattice with one volume, AVX-512) and the bond-cache
-    path (PERICRACK_PMB_FAST_NOGRID=1, also the fallback) against stock, every step, with breaking."""
+    """The lattice-grid path (default on a lattice with one volume, AVX-512; r0 classes looked up
+    by permutes or, beyond 32 per direction, gathers) and the bond-cache path (without AVX-512,
+    with PERICRACK_PMB_FAST_NOGRID=1, or when the grid does not fit) against stock, every step,
+    with breaking."""
     monkeypatch.setenv("PERICRACK_PMB_FAST_TIMES", "1")
     for k, v in env.items():
         monkeypatch.setenv(k, v)
