@@ -598,7 +598,7 @@ void PairPeriPMBFast::contact_forces(int eflag)
   }
 }
 
-// the other half of a bond that breaks: j's slot holding i
+// zeroes j's partner entry of itag: the other half of a bond that breaks, or a partner gone
 void PairPeriPMBFast::break_reverse(int j, tagint itag)
 {
   const int n = bonds_.npartner()[j];
@@ -1111,19 +1111,11 @@ bool PairPeriPMBFast::grid_update()
       if (!gone) continue;
       // a partner this rank no longer sees: dropped at its local ends, as peri/pmb does
       if (g + off < gn_ && (gslot_[up] & G_HI)) {
-        if (is_local(g + off)) {
-          const int u = atom_of_[g + off];
-          for (int s = 0; s < npartner[u]; s++)
-            if (partner[u][s] == prev_tag[g]) partner[u][s] = 0;
-        }
+        if (is_local(g + off)) break_reverse(atom_of_[g + off], prev_tag[g]);
         clear(up, G_HI);
       }
       if (g >= off && (gslot_[down] & G_LO)) {
-        if (is_local(g - off)) {
-          const int u = atom_of_[g - off];
-          for (int s = 0; s < npartner[u]; s++)
-            if (partner[u][s] == prev_tag[g]) partner[u][s] = 0;
-        }
+        if (is_local(g - off)) break_reverse(atom_of_[g - off], prev_tag[g]);
         clear(down, G_LO);
       }
     }
@@ -1198,19 +1190,13 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
 
   // bonds that broke: both local halves in the partner rows, and the slot
   const tagint *tag = atom->tag;
-  int *npartner = bonds_.npartner();
-  tagint **partner = bonds_.partner();
-  auto cut_half = [&](int i, tagint other) {
-    for (int s = 0; s < npartner[i]; s++)
-      if (partner[i][s] == other) partner[i][s] = 0;
-    ghalves_--;
-  };
   for (long b : gbreaks_) {
     const int d = static_cast<int>(b / gn_), g = static_cast<int>(b % gn_);
     uint8_t &slot = gslot_[b];
     const int ilo = atom_of_[g], ihi = atom_of_[g + goff_[d]];
-    if (slot & G_LO) cut_half(ilo, tag[ihi]);
-    if (slot & G_HI) cut_half(ihi, tag[ilo]);
+    // both local halves in the partner rows (damage/atom, precut and crack/tip read them)
+    if (slot & G_LO) break_reverse(ilo, tag[ihi]), ghalves_--;
+    if (slot & G_HI) break_reverse(ihi, tag[ilo]), ghalves_--;
     slot = 0;
   }
 }
