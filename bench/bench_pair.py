@@ -99,7 +99,16 @@ def main():
     text = "\n".join(lines) + "\n"
     print(text)
     if a.out:
-        pathlib.Path(a.out).write_text(text)
+        out = pathlib.Path(a.out)
+        old = out.read_text() if out.exists() else ""
+        # in an existing document, replace only the previous output (its first line up to its
+        # Command line), keeping the prose around it
+        start = old.find(lines[0].split(",")[0])
+        end = old.find("Command: `/usr/bin/python3 bench/bench_pair.py", max(start, 0))
+        if start >= 0 and end >= 0:
+            end = old.find("\n", end) + 1 or len(old)
+            text = old[:start] + text + old[end:]
+        out.write_text(text)
 
 
 if __name__ == "__main__":
