@@ -65,7 +65,12 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--steps", type=int, default=30)
     ap.add_argument("--out", default=None, help="also write the table to this markdown file")
+    ap.add_argument("--print-deck", type=int, metavar="STEPS", default=None,
+                    help="print the fast style's deck with STEPS steps (thermo 'step time') and exit")
     a = ap.parse_args()
+    if a.print_deck is not None:
+        print(deck(STYLES["fast"], a.print_deck, False))
+        return
     command = "/usr/bin/python3 bench/bench_pair.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])
     lines = [f"Full Kalthoff-Winkler plate, 201 x 101 x 9 points (dx = 1 mm, 182,709 points, "
              f"delta = 3.015 dx), {a.steps} steps after a 1-step warm-up run, median of "
@@ -91,8 +96,8 @@ def main():
     lines += ["", "thermo 'step time' (as in the Kalthoff-Winkler deck): no step computes energies; "
               "'pe, press' (LAMMPS' default thermo style): the last step of the run computes energy "
               "and virial. cache build = the fast style's cache time per build (mean over the run's "
-              "builds: the first one reorders the partner rows and costs most; later ones, on "
-              "re-neighbouring steps, are included in s/step).", "",
+              "builds: the first full one, which lays out the lattice grid or reorders the partner rows, "
+              "costs most; later ones, on re-neighbouring steps, are included in s/step).", "",
               f"speed-up = stock median / this median; step / traffic estimate = s/step over "
               f"{ESTIMATE_S_PER_STEP_CORE * 1000:.0f} ms / ranks (the issue's memory-traffic estimate for "
               f"one pass over ~10 M bonds per core).", "", f"Command: `{command}`"]
