@@ -287,3 +287,34 @@ def test_grid_updates_on_two_ranks(run, plugin, monkeypatch):
     assert a[:, 10].sum() > 1.0
     assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
     assert_close(a, b, rel=1e-8)
+
+
+def test_contact_between_unbonded_blocks(run, plugin):
+    """Two blocks 4 spacings apart (no bonds across, beyond the horizon) thrown at each other:
+    only the contact force stops them; as stock, and the contact did act. Re-neighbouring as soon
+    as an atom moved half the skin (no dangerous builds), the premise of the short contact list
+    (see the doc)."""
+    body = """
+neigh_modify delay 0 every 1 check yes
+region gap block 6.5 9.5 INF INF INF INF units lattice
+delete_atoms region gap
+region left block INF 6.5 INF INF INF INF units lattice
+group left region left
+group right subtract all left
+velocity left set 50 0 0 units box
+velocity right set -50 0 0 units box
+compute vl left reduce ave vx
+fix 1 all nve
+timestep 1.5e-7
+thermo_style custom step pe ke c_vl
+thermo_modify format float %.15g
+thermo 500
+dump d all custom 500 dump.txt id x y z vx vy vz fx fy fz
+dump_modify d sort id format float %.17g
+run 500
+"""
+    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, body, s0=0.05)
+    a, b = last_snapshot(wd_s), last_snapshot(wd_f)
+    assert thermo_rows(log_s)[-1][2] < 40.0    # the left block was slowed down by contact
+    assert "Dangerous builds = 0" in log_f
+    assert_close(a, b, rel=1e-9)
