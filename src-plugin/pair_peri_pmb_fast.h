@@ -1,4 +1,5 @@
-// pair_style peri/pmb/fast: the physics of LAMMPS' peri/pmb, evaluated from a bond cache.
+// pair_style peri/pmb/fast: the physics of LAMMPS' peri/pmb, evaluated on a lattice grid of bond slots
+// (uniform case) or from a bond cache.
 //
 // Reuses PairPeriPMB's coefficients, init_one, restart and single(); replaces compute() and the
 // neighbour request. See doc/pair_peri_pmb_fast.md for the design and its exactness argument.
@@ -48,10 +49,11 @@ class PairPeriPMBFast : public PairPeriPMB {
   bool uniform_ok_ = false;    // one type and one vfrac: the lean path
   bool prefetch_ = true;       // prefetch later atoms' bond rows (PERICRACK_PMB_FAST_NOPREFETCH=1: off)
 
-  // bond cache, valid between two re-neighbourings: for each local atom i, the bonds it
-  // evaluates (each bond between two local atoms once, at its lower index; bonds to ghosts at
-  // the local end). They sit in the first slots of i's partner row; entry boff_[i] + k holds the
-  // index of the other end of slot k (flag BOTH: both halves are evaluated here).
+  // bond cache (when the lattice grid below does not apply), valid between two re-neighbourings:
+  // for each local atom i, the bonds it evaluates (each bond between two local atoms once, at its
+  // lower index; bonds to ghosts at the local end). They sit in the first slots of i's partner
+  // row; entry boff_[i] + k holds the index of the other end of slot k (flag BOTH: both halves
+  // are evaluated here).
   std::vector<int> boff_;
   std::vector<int> bent_;
   // Lattice path (uniform case on a regular lattice, AVX-512): sites of a box grid around the

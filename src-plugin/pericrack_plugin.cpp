@@ -58,6 +58,7 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
       &create<FixPeriImpactor>);
   add(lmp, handle, regfunc, "compute", "crack/tip", "macro-crack tip, length and speed from a seed",
       &create<ComputeCrackTip>);
-  add_pair(lmp, handle, regfunc, "peri/pmb/fast", "peri/pmb physics from a per-reneighbouring bond cache",
+  add_pair(lmp, handle, regfunc, "peri/pmb/fast",
+           "peri/pmb physics on a lattice grid of bond slots or from a bond cache",
            &create_pair<PairPeriPMBFast>);
 }

@@ -251,7 +251,7 @@ def test_both_uniform_paths_agree_with_stock(run, plugin, monkeypatch, path, env
     for k, v in env.items():
         monkeypatch.setenv(k, v)
     (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, impact(30, v=-150.0, dump_every=1), s0=0.0015)
-    assert ("lattice grid of" in log_f) == (path == "lattice grid")
+    assert ("peri/pmb/fast cache: lattice grid of" in log_f) == (path == "lattice grid")
     ss, sf = snapshots(wd_s), snapshots(wd_f)
     assert ss[-1][:, 10].sum() > 1.0    # bonds broke
     for a, b in zip(ss, sf):
