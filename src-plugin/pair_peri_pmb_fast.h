@@ -1,4 +1,5 @@
-// pair_style peri/pmb/fast: the physics of LAMMPS' peri/pmb, evaluated from a bond cache.
+// pair_style peri/pmb/fast: the physics of LAMMPS' peri/pmb, evaluated on a lattice grid of bond slots
+// (uniform case) or from a bond cache.
 //
 // Reuses PairPeriPMB's coefficients, init_one, restart and single(); replaces compute() and the
 // neighbour request. See doc/pair_peri_pmb_fast.md for the design and its exactness argument.
@@ -33,6 +34,14 @@ class PairPeriPMBFast : public PairPeriPMB {
   void break_reverse(int j, tagint itag);
   template <bool PERIODIC> void bond_forces(int eflag);
   template <bool EV> void bond_forces_uniform(int eflag);
+  bool build_grid();
+  bool grid_update();
+  bool grid_place_atoms();
+  int grid_scan_atom(int i, bool fill);
+  bool lattice_of(const double *x0, int *l) const;
+  void release_grid();
+  void bond_forces_grid(int eflag);
+  void grid_tally_scalar(int eflag);
 
   pericrack::PeriBonds bonds_;
   double lc_ = 0.0;
@@ -40,12 +49,42 @@ class PairPeriPMBFast : public PairPeriPMB {
   bool uniform_ok_ = false;    // one type and one vfrac: the lean path
   bool prefetch_ = true;       // prefetch later atoms' bond rows (PERICRACK_PMB_FAST_NOPREFETCH=1: off)
 
-  // bond cache, valid between two re-neighbourings: for each local atom i, the bonds it
-  // evaluates (each bond between two local atoms once, at its lower index; bonds to ghosts at
-  // the local end). They sit in the first slots of i's partner row; entry boff_[i] + k holds the
-  // index of the other end of slot k (flag BOTH: both halves are evaluated here).
+  // bond cache (when the lattice grid below does not apply), valid between two re-neighbourings:
+  // for each local atom i, the bonds it evaluates (each bond between two local atoms once, at its
+  // lower index; bonds to ghosts at the local end). They sit in the first slots of i's partner
+  // row; entry boff_[i] + k holds the index of the other end of slot k (flag BOTH: both halves
+  // are evaluated here).
   std::vector<int> boff_;
   std::vector<int> bent_;
+  // Lattice path (uniform case on a regular lattice, AVX-512): sites of a box grid around the
+  // local and ghost atoms, thinnest extent fastest; bonds as (direction, site of the lower end)
+  // slots, so that a step runs over contiguous arrays without gathers. See doc/pair_peri_pmb_fast.md.
+  bool grid_ok_ = false;          // the current cache is the grid one
+  bool grid_allowed_ = false;     // init_style: uniform, not periodic, AVX-512 (PERICRACK_PMB_FAST_NOGRID=1: off)
+  bool grid_gather_ = false;      // look classes up by gathers even when permutes would do (tests)
+  int grid_maxcls_ = 64;          // most r0 classes per direction
+  int gn_ = 0;                    // grid sites
+  std::vector<int> g_of_;         // site of each local and ghost atom
+  std::vector<int> atom_of_;      // atom on each site, -1 none
+  std::vector<int> goff_;         // per direction: site offset of the upper end (> 0)
+  std::vector<int> gncls_;        // per direction: r0 classes in use
+  std::vector<int> dirmap_;       // lattice offset (packed) -> direction, -1 none
+  std::vector<uint64_t> gkeys_;   // per direction: hash table of its r0 bit patterns (0: empty)
+  std::vector<uint8_t> gkcls_;    // ... and their classes
+  long gstride_[3] = {0, 0, 0};   // site strides of the lattice axes
+  int gR_ = -1;                   // largest lattice offset of a bond in each axis
+  int glo_[3] = {0, 0, 0};        // lattice coordinates of site 0, relative to gxref_
+  int gext_[3] = {0, 0, 0};       // grid extent along each axis
+  int gtop_[3] = {0, 0, 0};       // highest lattice coordinate of any atom (all ranks)
+  double gxref_[3] = {0, 0, 0};   // reference position of lattice coordinate 0 (all ranks)
+  std::vector<int> glat_;         // lattice coordinates of each local and ghost atom
+  std::vector<tagint> gtag_;      // per site: ID of the atom on it when last seen
+  int g_nlocal_ = -1;
+  long ghalves_ = 0;              // bond halves in the slots (intact partner entries)
+  std::vector<uint8_t> gslot_;    // per direction and site: r0 class (bits 0-5), which ends are local
+  std::vector<double> gtab_;      // per direction: 64 r0 classes, then 64 kspring*vfrac*scale(r0)
+  std::vector<double> gx_, gy_, gz_, gs0_, gfx_, gfy_, gfz_, gsm_;    // per site, refilled each step
+  std::vector<long> gbreaks_;     // slots that broke this step: direction * sites + site
   // contact pairs when the neighbour list is the full-horizon one (non-uniform vfrac)
   std::vector<int> coff_, cj_;
 
