@@ -217,3 +217,15 @@ def test_set_is_checked_by_the_impactor_penalty_guard(fails, plugin, run):
     run(base + "run 2\n")
     msg = fails(base + "fix dtc all peri/timestep set 0.9\nrun 2\n")
     assert "too large for contact penalty" in msg
+
+
+@pytest.mark.parametrize("style", ["peri/pmb/omp", "peri/pmb/fast"])
+def test_same_limit_with_the_other_pmb_styles(run, plugin, style):
+    text = deck(plugin, 10) + THERMO + "run 0\n"
+    ref = thermo_rows(run(text)[0])[-1][3]
+    other = text.replace("pair_style peri/pmb\n", f"pair_style {style}\n")
+    if style == "peri/pmb/fast":    # the plugin's style must exist before the pair_style command
+        other = f"plugin load {plugin}\n" + other
+    else:
+        other = "package omp 1\n" + other
+    assert thermo_rows(run(other)[0])[-1][3] == pytest.approx(ref, rel=1e-14)
