@@ -121,12 +121,16 @@ run {steps}
     return [float(v) for v in re.findall(r"^\s+\d+\s+(\S+)\s*$", log, re.M)]
 
 
-def test_stable_below_the_limit_unstable_well_above(run, plugin):
-    """The limit is sufficient (bounded energy at 0.9 x) and not empty (3 x blows up)."""
-    e = energy(run, plugin, 0.9, 1000)
-    assert max(e) < 1.2 * e[0]
-    e = energy(run, plugin, 3.0, 400, limit=4.0)
-    assert len(e) < 11 or not all(math.isfinite(v) for v in e) or max(e) > 100 * e[0]
+@pytest.mark.parametrize("frac,stable", [(0.9, True), (1.8, True), (2.2, False), (3.0, False)])
+def test_stable_below_the_limit_unstable_well_above(run, plugin, frac, stable):
+    """The limit is sufficient and not far from the real one: a periodic block with every mode
+    excited stays bounded up to 1.8 x it and blows up from 2.2 x (a scan of this deck put the
+    edge between 1.9 x, energy at most 2.0 x its start, and 2.0 x, 1.8e12 x)."""
+    e = energy(run, plugin, frac, 1000, limit=4.0)
+    if stable:
+        assert len(e) == 11 and max(e) < (1.2 if frac < 1 else 3.0) * e[0]
+    else:
+        assert len(e) < 11 or not all(math.isfinite(v) for v in e) or max(e) > 100 * e[0]
 
 
 def test_speed_stops_a_run_that_goes_unstable(run, fails, plugin):
