@@ -4,9 +4,10 @@
 One invocation runs, interleaved and repeated, the same 201 x 101 x 9 plate (dx = 1 mm, stock
 pair_style peri/pmb unless --pair) with: nothing of the plugin; fix peri/precut (16 micro-cracks)
 refreshing its run damage every step or every 50 steps; fix peri/impactor far from the plate or
-pressed against it; compute crack/tip defined but not invoked, or invoked every step through thermo.
-Prints the median time per step (LAMMPS' loop time) and the ratio to the plain run; median of
---repeats. These machines are noisy: quote the ratios, and rerun when they look odd.
+pressed against it; compute crack/tip defined but not invoked, or invoked every step through thermo;
+fix peri/timestep checking for non-finite values every step. Each run does `run 1` first (bond
+families, peri/pmb/fast's grid) and times the second run. Prints the median time per step (LAMMPS'
+loop time) and the ratio to the plain run; median of --repeats. These machines are noisy: quote the ratios, and rerun when they look odd.
 
     /usr/bin/python3 bench/bench_features.py [--steps 10] [--repeats 3] [--np 1] [--pair peri/pmb]
 (with the host's env.sh sourced: tools/build.sh prints its path)."""
@@ -38,14 +39,18 @@ def deck(feature, steps, pair):
 timestep 8.7e-8
 thermo_style custom step time
 thermo {steps}
-{FEATURES[feature]}run {steps}
+{FEATURES[feature]}run 1
+run {steps}
 """
 
 
 def loop_time(script, nprocs):
     log, _ = run_lmp(script, nprocs)
-    m = re.search(r"Loop time of (\S+) on \d+ procs for (\d+) steps", log)
-    return float(m.group(1)) / int(m.group(2))
+    # the timed run is the second: the first one sets up the bond families and, with
+    # peri/pmb/fast, its lattice grid (built on the first step when no fix builds the families
+    # before the setup force call)
+    m = re.findall(r"Loop time of (\S+) on \d+ procs for (\d+) steps", log)[-1]
+    return float(m[0]) / int(m[1])
 
 
 def main():
