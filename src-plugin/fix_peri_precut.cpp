@@ -505,9 +505,12 @@ double FixPeriPrecut::reference_volume(int i) const
 
 int FixPeriPrecut::intact_count(int i) const
 {
+  // the row and its length read once (the adapter's accessors are out of line): the count then
+  // vectorises, which matters for `every 1`
   const tagint *p = bonds.partner()[i];
+  const int np = bonds.npartner()[i];
   int n = 0;
-  for (int jj = 0; jj < bonds.npartner()[i]; jj++) n += p[jj] != 0;
+  for (int jj = 0; jj < np; jj++) n += p[jj] != 0;
   return n;
 }
 
