@@ -1,5 +1,7 @@
 #include "pair_peri_pmb_fast.h"
 
+#include "geometry/pmb_timestep.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "domain.h"
@@ -51,12 +53,6 @@ uint64_t bond_hash(tagint a, tagint b)
   return z ^ (z >> 31);
 }
 
-// the peri/pmb partial-volume factor of a bond of reference length r0 near the horizon delta
-inline double horizon_scale(double r0, double delta, double half_lc)
-{
-  const double s = (-1.0 / (2 * half_lc)) * (r0) + (1.0 + ((delta - half_lc) / (2 * half_lc)));
-  return std::fabs(r0 - delta) <= half_lc ? s : 1.0;
-}
 
 // The bond arithmetic of peri/pmb for the n intact bonds of one atom, in its order of
 // operations, over contiguous arrays so that it vectorises (sqrt and three divisions per bond
@@ -77,7 +73,7 @@ inline __attribute__((always_inline)) void bond_body(
     const double r = sqrt(rsq);
     double dr = r - r0[k];
     dr = std::fabs(dr) < DR_ROUNDOFF ? 0.0 : dr;
-    const double scale = horizon_scale(r0[k], D, half_lc);
+    const double scale = pericrack::pmb_horizon_scale(r0[k], D, half_lc);
     const double stretch = dr / r0[k];
     const double rki = ((K * vfj[k]) * scale) * stretch;
     const double rkj = ((K * vfi) * scale) * stretch;
@@ -124,7 +120,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void uniform_kernel
     const double r = sqrt(rsq);
     double dr = r - r0[k];
     dr = std::fabs(dr) < DR_ROUNDOFF ? 0.0 : dr;
-    const double scale = horizon_scale(r0[k], delta, half_lc);
+    const double scale = pericrack::pmb_horizon_scale(r0[k], delta, half_lc);
     const double stretch = dr / r0[k];
     const double rk = (kv * scale) * stretch;
     const double rs = r > 0.0 ? r : 1.0;    // r == 0 gives no force, as in peri/pmb
@@ -1064,7 +1060,8 @@ bool PairPeriPMBFast::build_grid()
   int most = 0;
   for (size_t d = 0; d < goff_.size(); d++) {
     double *t = &gtab_[2 * G_NCLS * d];
-    for (int c = 0; c < gncls_[d]; c++) t[G_NCLS + c] = kv * horizon_scale(t[c], cut[1][1], 0.5 * lc_);
+    for (int c = 0; c < gncls_[d]; c++)
+      t[G_NCLS + c] = kv * pericrack::pmb_horizon_scale(t[c], cut[1][1], 0.5 * lc_);
     most = std::max(most, gncls_[d]);
   }
   for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) v->resize(gn + 8, 0.0);

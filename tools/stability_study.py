@@ -29,7 +29,6 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 DECK = ROOT / "examples" / "kalthoff-winkler" / "kw.in"
 PLUGIN = pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "pericrackplugin.so"))
 RHO = 8000.0
-DT_PAPER_FRAC = 0.467     # the deck's default dtfrac
 
 
 def penalty_allowed(dt, dx, mass):

@@ -5,16 +5,9 @@
 
 namespace pericrack {
 
-double pmb_horizon_scale(double r0, double delta, double lc)
-{
-  const double half = 0.5 * lc;
-  if (std::fabs(r0 - delta) > half) return 1.0;
-  return (delta + half - r0) / lc;
-}
-
 double pmb_bond_stiffness(double c, double vfrac_j, double r0, double delta, double lc)
 {
-  return c * vfrac_j * pmb_horizon_scale(r0, delta, lc) / r0;
+  return c * vfrac_j * pmb_horizon_scale(r0, delta, 0.5 * lc) / r0;
 }
 
 double critical_timestep(double density, double stiffness_sum)

@@ -8,13 +8,13 @@ using namespace pericrack;
 
 TEST(PmbTimestep, HorizonScaleIsOneInsideAndFallsLinearlyToZero)
 {
-  const double lc = 1.0, delta = 3.0;
-  EXPECT_DOUBLE_EQ(pmb_horizon_scale(1.0, delta, lc), 1.0);
-  EXPECT_DOUBLE_EQ(pmb_horizon_scale(2.49, delta, lc), 1.0);
-  EXPECT_DOUBLE_EQ(pmb_horizon_scale(2.5, delta, lc), 1.0);     // start of the ramp
-  EXPECT_DOUBLE_EQ(pmb_horizon_scale(3.0, delta, lc), 0.5);     // bond ending on the horizon
-  EXPECT_DOUBLE_EQ(pmb_horizon_scale(3.5, delta, lc), 0.0);     // end of the ramp
-  EXPECT_NEAR(pmb_horizon_scale(2.75, delta, lc), 0.75, 1e-15);
+  const double half_lc = 0.5, delta = 3.0;
+  EXPECT_DOUBLE_EQ(pmb_horizon_scale(1.0, delta, half_lc), 1.0);
+  EXPECT_DOUBLE_EQ(pmb_horizon_scale(2.49, delta, half_lc), 1.0);
+  EXPECT_DOUBLE_EQ(pmb_horizon_scale(2.5, delta, half_lc), 1.0);     // start of the ramp
+  EXPECT_DOUBLE_EQ(pmb_horizon_scale(3.0, delta, half_lc), 0.5);     // bond ending on the horizon
+  EXPECT_DOUBLE_EQ(pmb_horizon_scale(3.5, delta, half_lc), 0.0);     // end of the ramp
+  EXPECT_NEAR(pmb_horizon_scale(2.75, delta, half_lc), 0.75, 1e-15);
 }
 
 TEST(PmbTimestep, OneSpringMatchesTheHarmonicOscillator)
