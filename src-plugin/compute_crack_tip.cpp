@@ -151,10 +151,7 @@ void ComputeCrackTip::init()
   if (!bonds_.valid())
     error->all(FLERR, "Compute crack/tip found no PERI_NEIGH fix: it needs a peri pair style "
                       "(pair_style peri/pmb, peri/lps, ...)");
-  precut_.clear();
-  for (int ifix = 0; ifix < modify->nfix; ifix++)
-    if (utils::strmatch(modify->fix[ifix]->style, "^peri/precut"))
-      if (auto *f = dynamic_cast<FixPeriPrecut *>(modify->fix[ifix])) precut_.push_back(f);
+  precut_ = FixPeriPrecut::owner(lmp);
 
   region_ = nullptr;
   if (!region_id_.empty()) {
@@ -210,12 +207,9 @@ double ComputeCrackTip::damage_of(int i, bool run_only) const
   int jj = 0;
   while (jj < n && p[jj] != 0) jj++;
   if (jj == n) return 0.0;
-  const double vinter = bonds_.vinter()[i];
-  double ref = vinter;
-  // each peri/precut fix removed vinter - reference_volume(i) from the partner volume (exact when
-  // the fixes' cuts were counted in vinter, or all excluded from it; see the doc page)
-  if (run_only)
-    for (const FixPeriPrecut *f : precut_) ref -= vinter - f->reference_volume(i);
+  // run damage: against the partner volume left after every peri/precut fix's cuts, which the
+  // first peri/precut fix owns; total damage: against PERI's vinter, as compute damage/atom
+  const double ref = run_only && precut_ ? precut_->reference_volume(i) : bonds_.vinter()[i];
   if (!(ref > 0.0)) return 0.0;
   return std::min(1.0, std::max(0.0, 1.0 - bonds_.intact_volume(i) / ref));
 }

@@ -35,7 +35,7 @@ class ComputeCrackTip : public Compute {
   pericrack::Vec3 dir_;                  // unit vector
   bool faces_[3] = {true, true, false};  // boundary test along these axes
   pericrack::PeriBonds bonds_;
-  std::vector<class FixPeriPrecut *> precut_;    // every peri/precut fix, in definition order
+  class FixPeriPrecut *precut_ = nullptr;    // owner of the pre-cut reference volume, if any
   double body_lo_[3], body_hi_[3];       // x0 bounding box of the group
   bool warned_seed_ = false;
 

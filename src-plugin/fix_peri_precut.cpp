@@ -14,6 +14,7 @@
 #include "error.h"
 #include "force.h"
 #include "memory.h"
+#include "modify.h"
 #include "pair.h"
 #include "region.h"
 #include "update.h"
@@ -56,7 +57,7 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   peratom_freq = 1;
   restart_global = 1;
   restart_peratom = 1;
-  maxexchange = 4;
+  maxexchange = NCOL;
 
   double scales[3];
   pericrack::units_scale(lmp, narg, arg, 3, "Fix peri/precut", scales);
@@ -126,15 +127,18 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
-  for (int i = 0; i < atom->nlocal; i++) damage[i][0] = damage[i][1] = keep[i][0] = keep[i][1] = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    for (int k = 0; k < NOUT; k++) out[i][k] = 0.0;
+    for (int k = 0; k < NWORK; k++) work[i][k] = 0.0;
+  }
 }
 
 FixPeriPrecut::~FixPeriPrecut()
 {
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
-  memory->destroy(damage);
-  memory->destroy(keep);
+  memory->destroy(out);
+  memory->destroy(work);
 }
 
 int FixPeriPrecut::setmask()
@@ -322,6 +326,27 @@ void FixPeriPrecut::init()
   bonds = pericrack::PeriBonds::find(lmp);
   if (!bonds.valid())
     error->all(FLERR, "Fix peri/precut found no PERI_NEIGH fix (the peri pair style adds it)");
+  owner_ = owner(lmp);
+  // A new pair_style deletes PERI's bond fix and the next run builds intact families: the cuts
+  // (and every bond broken so far) are gone. Cut again rather than go on without the cracks.
+  if (applied && !bonds.built()) {
+    if (comm->me == 0)
+      error->warning(FLERR, "Fix peri/precut {}: the bond families were rebuilt (pair_style "
+                            "redefined); cutting again; bonds broken in earlier runs are intact again", id);
+    applied = false;
+    ref_ready = false;
+  }
+  if (this == owner_ && applied && !ref_ready && comm->me == 0)
+    error->warning(FLERR, "Fix peri/precut {}: first peri/precut fix now, but not before the restart "
+                          "(define the fixes in the same order); run damage is measured from the "
+                          "bonds intact now", id);
+}
+
+FixPeriPrecut *FixPeriPrecut::owner(LAMMPS *lmp)
+{
+  for (int ifix = 0; ifix < lmp->modify->nfix; ifix++)
+    if (auto *f = dynamic_cast<FixPeriPrecut *>(lmp->modify->fix[ifix])) return f;
+  return nullptr;
 }
 
 // Before the setup force evaluation: on the first run the bond families do not exist yet
@@ -331,8 +356,13 @@ void FixPeriPrecut::setup_pre_force(int vflag)
   if (!applied) apply_cuts(vflag);
 }
 
+// After every fix's setup_pre_force: all cuts of this setup are in the bond families.
 void FixPeriPrecut::setup(int)
 {
+  if (this == owner_) {
+    settle_cuts();
+    refresh_run_damage();
+  }
   update_run_damage();
 }
 
@@ -354,7 +384,7 @@ void FixPeriPrecut::apply_cuts(int vflag)
   int *mask = atom->mask;
   int *npartner = bonds.npartner();
   tagint **partner = bonds.partner();
-  double *vinter = bonds.vinter();
+  const double *vinter = bonds.vinter();
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
 
   // index the cracks over the reference positions this rank can see
@@ -458,13 +488,11 @@ void FixPeriPrecut::apply_cuts(int vflag)
     }
   }
   for (int i = 0; i < nlocal; i++) {
-    damage[i][0] = vinter[i] > 0.0 ? cutvol[i] / vinter[i] : 0.0;
-    damage[i][1] = 0.0;
-    // summed like the run damage will be, so it is exactly 0 until a bond breaks
-    keep[i][0] = bonds.intact_volume(i);
-    keep[i][1] = intact_count(i);
-    if (ignore_damage) vinter[i] = keep[i][0];
+    out[i][INIT] = vinter[i] > 0.0 ? cutvol[i] / vinter[i] : 0.0;
+    out[i][RUN] = 0.0;
+    work[i][CUT] = cutvol[i];
   }
+  pending = true;
 
   MPI_Allreduce(&ncut_local, &bonds_cut, 1, MPI_DOUBLE, MPI_SUM, world);
   const double t_cut = MPI_Wtime() - t_start;
@@ -498,9 +526,41 @@ void FixPeriPrecut::apply_cuts(int vflag)
   }
 }
 
-double FixPeriPrecut::reference_volume(int i) const
+// The owner, in setup: fold the cuts made in this setup (by any peri/precut fix) into the one
+// reference volume of the run damage and, for `damage ignore`, into PERI's partner volume vinter.
+void FixPeriPrecut::settle_cuts()
 {
-  return keep[i][0];
+  std::vector<FixPeriPrecut *> fixes, cut_now;
+  for (int ifix = 0; ifix < modify->nfix; ifix++)
+    if (auto *f = dynamic_cast<FixPeriPrecut *>(modify->fix[ifix])) {
+      fixes.push_back(f);
+      if (f->pending) cut_now.push_back(f);
+    }
+  if (cut_now.empty() && ref_ready) return;
+  bool any_ignore = false;
+  for (auto *f : fixes) any_ignore = any_ignore || f->ignore_damage;
+  double *vinter = bonds.vinter();
+  for (int i = 0; i < atom->nlocal; i++) {
+    double *s = work[i];
+    if (!ref_ready) {
+      // summed like the run damage will be, so the run damage is exactly 0 until a bond breaks
+      s[REF] = bonds.intact_volume(i);
+      if (any_ignore) {
+        double counted = 0.0;    // partner volume cut by `damage count` fixes
+        for (auto *f : fixes)
+          if (!f->ignore_damage) counted += f->work[i][CUT];
+        vinter[i] = counted > 0.0 ? s[REF] + counted : s[REF];
+      }
+    } else {    // a fix added after an earlier run: bonds broken in that run stay run damage
+      for (auto *f : cut_now) {
+        s[REF] -= f->work[i][CUT];
+        if (f->ignore_damage) vinter[i] -= f->work[i][CUT];
+      }
+    }
+    s[NINTACT] = -1.0;    // refresh every atom's run damage next
+  }
+  for (auto *f : cut_now) f->pending = false;
+  ref_ready = true;
 }
 
 int FixPeriPrecut::intact_count(int i) const
@@ -514,18 +574,29 @@ int FixPeriPrecut::intact_count(int i) const
   return n;
 }
 
-// Bonds break only from intact to broken, so an atom whose count of intact partners is the
-// same as at the last refresh has the same damage: only the (few) others pay for the volumes.
+// The owner's run damage, 1 - intact partner volume / reference volume. Bonds break only from
+// intact to broken, so an atom whose count of intact partners is the same as at the last refresh
+// has the same damage: only the (few) others pay for the volumes.
+void FixPeriPrecut::refresh_run_damage()
+{
+  refreshed_step = update->ntimestep;
+  if (!ref_ready) return;
+  for (int i = 0; i < atom->nlocal; i++) {
+    double *s = work[i];
+    const int n = intact_count(i);
+    if (n == static_cast<int>(s[NINTACT])) continue;
+    s[NINTACT] = n;
+    out[i][RUN] = s[REF] > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - bonds.intact_volume(i) / s[REF])) : 0.0;
+  }
+}
+
+// Every fix's per-atom column 2 is the owner's run damage (computed once per step, by the owner).
 void FixPeriPrecut::update_run_damage()
 {
-  if (!applied) return;
-  for (int i = 0; i < atom->nlocal; i++) {
-    const int n = intact_count(i);
-    if (n == static_cast<int>(keep[i][1])) continue;
-    keep[i][1] = n;
-    const double ref = keep[i][0];
-    damage[i][1] = ref > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - bonds.intact_volume(i) / ref)) : 0.0;
-  }
+  if (!applied || owner_ == nullptr) return;
+  if (owner_->refreshed_step != update->ntimestep) owner_->refresh_run_damage();
+  if (this == owner_) return;
+  for (int i = 0; i < atom->nlocal; i++) out[i][RUN] = owner_->out[i][RUN];
 }
 
 double FixPeriPrecut::compute_vector(int n)
@@ -538,10 +609,11 @@ double FixPeriPrecut::compute_vector(int n)
 void FixPeriPrecut::write_restart(FILE *fp)
 {
   if (comm->me != 0) return;
-  double list[4] = {applied ? 1.0 : 0.0, bonds_cut, unused_cracks, static_cast<double>(cracks_.size())};
+  double list[5] = {applied ? 1.0 : 0.0, bonds_cut, unused_cracks, static_cast<double>(cracks_.size()),
+                    ref_ready ? 1.0 : 0.0};
   int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
-  fwrite(list, sizeof(double), 4, fp);
+  fwrite(list, sizeof(double), 5, fp);
 }
 
 void FixPeriPrecut::restart(char *buf)
@@ -550,6 +622,7 @@ void FixPeriPrecut::restart(char *buf)
   applied = list[0] != 0.0;
   bonds_cut = list[1];
   unused_cracks = list[2];
+  ref_ready = list[4] != 0.0;
   if (static_cast<size_t>(list[3]) != cracks_.size() && comm->me == 0)
     error->warning(FLERR, "Fix peri/precut: the restart file was cut with {} cracks, this command "
                           "defines {}; the cuts of the restart file are kept", static_cast<long>(list[3]),
@@ -558,50 +631,41 @@ void FixPeriPrecut::restart(char *buf)
 
 double FixPeriPrecut::memory_usage()
 {
-  return 4.0 * atom->nmax * sizeof(double);
+  return static_cast<double>(NCOL) * atom->nmax * sizeof(double);
 }
 
 void FixPeriPrecut::grow_arrays(int nmax)
 {
-  memory->grow(damage, nmax, 2, "peri/precut:damage");
-  memory->grow(keep, nmax, 2, "peri/precut:keep");
-  array_atom = damage;
+  memory->grow(out, nmax, NOUT, "peri/precut:out");
+  memory->grow(work, nmax, NWORK, "peri/precut:work");
+  array_atom = out;
 }
 
 void FixPeriPrecut::copy_arrays(int i, int j, int)
 {
-  damage[j][0] = damage[i][0];
-  damage[j][1] = damage[i][1];
-  keep[j][0] = keep[i][0];
-  keep[j][1] = keep[i][1];
+  for (int k = 0; k < NOUT; k++) out[j][k] = out[i][k];
+  for (int k = 0; k < NWORK; k++) work[j][k] = work[i][k];
 }
 
 int FixPeriPrecut::pack_exchange(int i, double *buf)
 {
-  buf[0] = damage[i][0];
-  buf[1] = damage[i][1];
-  buf[2] = keep[i][0];
-  buf[3] = keep[i][1];
-  return 4;
+  for (int k = 0; k < NOUT; k++) buf[k] = out[i][k];
+  for (int k = 0; k < NWORK; k++) buf[NOUT + k] = work[i][k];
+  return NCOL;
 }
 
 int FixPeriPrecut::unpack_exchange(int nlocal, double *buf)
 {
-  damage[nlocal][0] = buf[0];
-  damage[nlocal][1] = buf[1];
-  keep[nlocal][0] = buf[2];
-  keep[nlocal][1] = buf[3];
-  return 4;
+  for (int k = 0; k < NOUT; k++) out[nlocal][k] = buf[k];
+  for (int k = 0; k < NWORK; k++) work[nlocal][k] = buf[NOUT + k];
+  return NCOL;
 }
 
 int FixPeriPrecut::pack_restart(int i, double *buf)
 {
-  buf[0] = 5;    // LAMMPS convention: count of values including this one
-  buf[1] = damage[i][0];
-  buf[2] = damage[i][1];
-  buf[3] = keep[i][0];
-  buf[4] = keep[i][1];
-  return 5;
+  buf[0] = NCOL + 1;    // LAMMPS convention: count of values including this one
+  pack_exchange(i, buf + 1);
+  return NCOL + 1;
 }
 
 void FixPeriPrecut::unpack_restart(int nlocal, int nth)
@@ -609,8 +673,5 @@ void FixPeriPrecut::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  damage[nlocal][0] = extra[nlocal][m + 1];
-  damage[nlocal][1] = extra[nlocal][m + 2];
-  keep[nlocal][0] = extra[nlocal][m + 3];
-  keep[nlocal][1] = extra[nlocal][m + 4];
+  unpack_exchange(nlocal, &extra[nlocal][m + 1]);
 }

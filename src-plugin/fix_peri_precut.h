@@ -33,27 +33,40 @@ class FixPeriPrecut : public Fix {
   int unpack_exchange(int, double *) override;
   int pack_restart(int, double *) override;
   void unpack_restart(int, int) override;
-  int size_restart(int) override { return 5; }
-  int maxsize_restart() override { return 5; }
+  int size_restart(int) override { return NCOL + 1; }
+  int maxsize_restart() override { return NCOL + 1; }
 
-  // Partner volume of local atom i left after cutting: the reference of the run-only damage.
-  double reference_volume(int i) const;
+  // The peri/precut fix that owns the reference volume of the run-only damage: the first one
+  // defined; nullptr without any. Every peri/precut fix and compute crack/tip read it from there.
+  static FixPeriPrecut *owner(LAMMPS *lmp);
+  // Partner volume of local atom i left after every fix's cuts: the reference of the run-only
+  // damage (valid on the owner once the cuts are applied).
+  double reference_volume(int i) const { return work[i][REF]; }
 
  private:
   std::vector<pericrack::CrackRect> cracks_;    // box units, given and generated
   bool ignore_damage = false;                   // cut bonds left out of compute damage/atom
   bool applied = false;                         // cut done (also restored from restart)
   double bonds_cut = 0.0, unused_cracks = 0.0;
+  bool pending = false;                         // cut in this setup, not yet in the reference
+  bool ref_ready = false;                       // owner: the reference volume is set
+  bigint refreshed_step = -1;                   // owner: step of the last run-damage refresh
   pericrack::PeriBonds bonds;                   // found again in every init()
-  double **damage = nullptr;    // per atom: [0] initial damage, [1] damage from the run only
-  // per atom: [0] partner volume left after cutting, [1] intact partners at the last refresh
-  double **keep = nullptr;
+  FixPeriPrecut *owner_ = nullptr;              // found again in every init()
+  // per atom, the output (array_atom): [INIT] initial damage of this fix's cuts, [RUN] damage
+  // from the run only; the work: [CUT] partner volume this fix cut, and on the owner only
+  // [REF] partner volume left after all cuts, [NINTACT] intact partners at the last refresh
+  enum { INIT = 0, RUN = 1, NOUT = 2 };
+  enum { CUT = 0, REF = 1, NINTACT = 2, NWORK = 3, NCOL = NOUT + NWORK };
+  double **out = nullptr, **work = nullptr;
 
   int parse_random(int iarg, int narg, char **arg, double scale);
   void add_crack(const std::vector<std::string> &words, const std::string &where, double scale);
   void read_file(const std::string &name);
   void write_file(const std::string &name) const;
   void apply_cuts(int vflag);
+  void settle_cuts();
+  void refresh_run_damage();
   void update_run_damage();
   int intact_count(int i) const;
 };

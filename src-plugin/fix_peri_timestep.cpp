@@ -22,7 +22,7 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 namespace {
-constexpr int RESTART_VERSION = 1;
+constexpr int RESTART_VERSION = 2;
 constexpr double INF = std::numeric_limits<double>::infinity();
 }    // namespace
 
@@ -255,10 +255,13 @@ double FixPeriTimestep::compute_vector(int n)
 void FixPeriTimestep::write_restart(FILE *fp)
 {
   if (comm->me != 0) return;
-  double list[3] = {static_cast<double>(RESTART_VERSION), dt_crit, static_cast<double>(binding_atom)};
+  // the elapsed time too: this host's restart files keep the step, not the time
+  const double now = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  double list[5] = {static_cast<double>(RESTART_VERSION), dt_crit, static_cast<double>(binding_atom),
+                    now, static_cast<double>(update->ntimestep)};
   int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
-  fwrite(list, sizeof(double), 3, fp);
+  fwrite(list, sizeof(double), 5, fp);
 }
 
 // The limit of the intact families survives the restart: the restarted families have lost bonds.
@@ -270,4 +273,9 @@ void FixPeriTimestep::restart(char *buf)
   dt_crit = list[1];
   binding_atom = static_cast<tagint>(list[2]);
   measured = std::isfinite(dt_crit);
+  // the elapsed time goes on from the restart file's, as in the uninterrupted run
+  if (static_cast<bigint>(list[4]) == update->ntimestep) {
+    update->atime = list[3];
+    update->atimestep = update->ntimestep;
+  }
 }
