@@ -6,7 +6,7 @@ breaking near the split, a continued run is the uninterrupted run bit for bit; a
 run up to the round-off of re-ordered atoms. With bonds breaking at the step where the run is
 split, stock PERI itself makes the two differ (shown here with a stock-only deck): peri/pmb breaks
 a bond after adding its force, so the last step of a run still feels bonds that the next run's
-setup force evaluation no longer has. docs/reliability.md explains it."""
+setup force evaluation no longer has. docs/restart.md explains it."""
 import re
 
 import numpy as np
