@@ -1,22 +1,49 @@
 #!/usr/bin/env python3
-"""Crack metrics of the paper from a crack-tip time series (compute crack/tip output).
+"""Crack metrics of the paper from a crack-tip time series (compute crack/tip output), defined two
+ways side by side: the paper's way (in-plane, horizon-based; `paper_metrics`) and the project's
+way (the compute's own 3-D values; `metrics`).
 
 Input: a CSV file with a header line, a LAMMPS `fix ave/time` file (its last '#' line names the
-columns), or a `fix print` file (no names: give --columns). Times in seconds (SI), lengths in m.
+columns; `--tip ID` picks compute ID's columns c_ID[1..9], e.g. tipR in the Kalthoff-Winkler
+deck's tips.txt), or a `fix print` file (no names: give --columns). Times in seconds (SI),
+lengths in m. All events are sample times of the series (None when not in the series).
 
-Metrics (all times in the series' time unit; None when the event is not in the series):
-  initiation_time   first time the length exceeds --init-length (default 0: any crack)
-  edge_time         first time the edge was reached: the first non-negative value of a 'tedge'
-                    column (compute crack/tip c_ID[9], -1 = not yet), else the first time the length
-                    reaches --edge-length when given
-  average_speed     (L(t1) - L(t0)) / (t1 - t0) over the window [t0, t1] (default 52.2-91.4 us, as in
-                    the paper), L linearly interpolated; L is the path length when a 'path' column
-                    exists (compute crack/tip c_ID[5]), else the straight length
+Paper definitions (`paper_metrics`; the paper, Basoglu et al., samples every 50 steps = 4.35 us
+and quotes sample times rounded to 0.1 us: its 91.4 us is the sample at 91.35 us). With seed S =
+(sx, sy) the notch tip, tip T_k = (x_k, y_k) the reported tip at sample k (its z is ignored):
+  in-plane length   l_k = |T_k - S| in the x-y plane
+  initiation_time   first sample with l_k > horizon
+  edge_time         first sample with the tip within `edge_distance` (default: one horizon; the
+                    project's 1.5 dx is an option) of a side boundary: x_k >= xhi - edge_distance
+                    or x_k <= xlo + edge_distance (xlo, xhi = the outermost particle columns of
+                    the plate, --side)
+  average_speed     l at the edge sample / (edge_time - initiation_time)
+  window_speed      (l_k1 - l_k0) / (t_k1 - t_k0) with k0 = the first sample at or after t0 and
+                    k1 = the last sample at or before t1 of the window (default 52.2-91.4 us: the
+                    paper's samples 52.2 and 91.35 us); no interpolation
+  speed             tip speed at sample k >= 1: |T_k - T_(k-1)| (in-plane) / (t_k - t_(k-1)); 0 at k=0
+  max_speed_time_window, max_speed_window   first sample of the largest speed among k0..k1
+  max_speed_time, max_speed                 the same over the whole series
+  angle_deg, angle_time   angle between S->T_k and the notch axis (default (0, -1): -y, the
+                    Kalthoff-Winkler notch) at the last sample at or before min(edge_time, t1)
+"At or before" / "at or after" allow 1e-6 of the sample interval for round-off of the times.
+
+Project definitions (`metrics`, what the driver reported before issue 12 and still reports beside):
+  initiation_time   first time the length exceeds --init-length (the compute's 3-D seed-to-tip
+                    length; the driver takes the compute's own initiation time, length > horizon)
+  edge_time         the first non-negative value of a 'tedge' column (compute crack/tip c_ID[9]:
+                    tip within its `edge` distance, 1.5 dx by default, of an x or y face), else the
+                    first time the length reaches --edge-length when given
+  average_speed     (L(t1) - L(t0)) / (t1 - t0) over the window, L linearly interpolated; L is the
+                    path length when a 'path' column exists (compute crack/tip c_ID[5]), else the
+                    straight 3-D length
   mean_speed        mean of the speed samples inside the window (when a speed column exists)
   max_speed, max_speed_time   largest speed sample and the first time it occurs (speed
-                    column, else backward differences of L)
+                    column: the compute's 3-D tip speed, else backward differences of L)
+  angle (crack_angle) as above, at min(the project edge time, t1)
 
-Importable: load_series(), metrics(), plot(); CLI: crack_metrics.py FILE [options]."""
+Importable: load_series(), metrics(), paper_metrics(), crack_angle(), plot();
+CLI: crack_metrics.py FILE [options] (both definitions when --horizon and --side are given)."""
 import argparse
 import json
 import math
@@ -27,6 +54,8 @@ import numpy as np
 WINDOW = (52.2e-6, 91.4e-6)
 ALIASES = {
     "time": ["time", "v_time", "t", "v_t"],
+    "tx": ["tx", "v_tx", "c_tip[1]"],
+    "ty": ["ty", "v_ty", "c_tip[2]"],
     "length": ["length", "len", "v_length", "v_len", "c_tip[4]"],
     "path": ["path", "v_path", "c_tip[5]"],
     "speed": ["speed", "v_speed", "c_tip[6]"],
@@ -58,8 +87,9 @@ def _read(path):
     return names, np.array(data, dtype=float)
 
 
-def _pick(names, want, given):
-    """Index of a column: given (name or 1-based number) or by the aliases of `want`."""
+def _pick(names, want, given, tip="tip"):
+    """Index of a column: given (name or 1-based number) or by the aliases of `want` (the compute
+    columns c_tip[k] read as c_<tip>[k])."""
     if given is not None:
         if str(given).isdigit():
             return int(given) - 1
@@ -70,15 +100,17 @@ def _pick(names, want, given):
         return None
     low = [n.lower() for n in names]
     for a in ALIASES[want]:
+        a = a.replace("c_tip[", f"c_{tip.lower()}[")
         if a in low:
             return low.index(a)
     return None
 
 
 def load_series(path, columns=None, time=None, length=None, path_col=None, speed=None, tedge=None,
-                dt=None):
+                dt=None, tip="tip"):
     """Read a series; returns a dict of numpy arrays with keys time, length and, when present,
-    path, speed, tedge. columns: names for a file without a header (e.g. fix print output).
+    tx, ty (tip position), path, speed, tedge. columns: names for a file without a header (e.g.
+    fix print output). tip: the compute ID whose columns c_ID[k] are read (default 'tip').
     Without a time column, time = step * dt."""
     names, data = _read(path)
     if columns is not None:
@@ -87,8 +119,8 @@ def load_series(path, columns=None, time=None, length=None, path_col=None, speed
         raise ValueError(f"{path}: {data.shape[1]} columns but {len(names)} names")
     out = {}
     for key, given in (("time", time), ("length", length), ("path", path_col), ("speed", speed),
-                       ("tedge", tedge), ("step", None)):
-        k = _pick(names, key, given)
+                       ("tedge", tedge), ("tx", None), ("ty", None), ("step", None)):
+        k = _pick(names, key, given, tip)
         if k is not None:
             out[key] = data[:, k]
     if "time" not in out:
@@ -151,6 +183,98 @@ def metrics(time, length, speed=None, path=None, tedge=None, init_length=0.0, ed
     return res
 
 
+def _tol(t):
+    """Round-off allowance for "at or before" / "at or after": 1e-6 of the median sample interval."""
+    d = np.diff(t)
+    d = d[d > 0]
+    return 1e-6 * float(np.median(d)) if len(d) else 0.0
+
+
+def sample_at_or_before(time, t_at):
+    """Index of the last sample at or before t_at (None when every sample is later)."""
+    t = np.asarray(time, float)
+    k = np.nonzero(t <= t_at + _tol(t))[0]
+    return int(k[-1]) if len(k) else None
+
+
+def sample_at_or_after(time, t_at):
+    """Index of the first sample at or after t_at (None when every sample is earlier)."""
+    t = np.asarray(time, float)
+    k = np.nonzero(t >= t_at - _tol(t))[0]
+    return int(k[0]) if len(k) else None
+
+
+def crack_angle(time, tx, ty, seed, t_at, axis=(0.0, -1.0)):
+    """Angle [deg] between the seed-to-tip line and `axis` (x-y plane) at the last sample at or
+    before t_at; returns (angle, that sample's time), (None, time) when the tip is at the seed,
+    (None, None) when no sample is that early."""
+    k = sample_at_or_before(time, t_at)
+    if k is None:
+        return None, None
+    vx, vy = float(tx[k]) - seed[0], float(ty[k]) - seed[1]
+    tk = float(np.asarray(time, float)[k])
+    if vx == 0.0 and vy == 0.0:
+        return None, tk
+    ax, ay = axis
+    return math.degrees(math.atan2(abs(vx * ay - vy * ax), vx * ax + vy * ay)), tk
+
+
+def paper_metrics(time, tx, ty, seed, horizon, side, window=WINDOW, edge_distance=None,
+                  axis=(0.0, -1.0)):
+    """The metrics defined the paper's way (module docstring): in-plane tip distance from the
+    seed, initiation beyond one horizon, edge within edge_distance (default one horizon) of the
+    side boundaries side = (xlo, xhi), average speed = in-plane length at the edge over
+    (edge - initiation), the window difference between the paper's samples, times of the
+    maximum in-plane tip speed in the window and over the series, angle at min(edge, t1)."""
+    t = np.asarray(time, float)
+    order = np.argsort(t, kind="stable")
+    t = t[order]
+    x = np.asarray(tx, float)[order]
+    y = np.asarray(ty, float)[order]
+    t0, t1 = window
+    if t1 <= t0:
+        raise ValueError("window must have t0 < t1")
+    ed = horizon if edge_distance is None else edge_distance
+    lip = np.hypot(x - seed[0], y - seed[1])
+    res = {"horizon": horizon, "edge_distance": ed, "window": [t0, t1]}
+
+    k = np.nonzero(lip > horizon)[0]
+    ki = int(k[0]) if len(k) else None
+    res["initiation_time"] = float(t[ki]) if ki is not None else None
+    k = np.nonzero((x >= side[1] - ed) | (x <= side[0] + ed))[0]
+    ke = int(k[0]) if len(k) else None
+    res["edge_time"] = float(t[ke]) if ke is not None else None
+    res["length_at_edge"] = float(lip[ke]) if ke is not None else None
+    res["average_speed"] = (float(lip[ke]) / (t[ke] - t[ki])
+                            if ke is not None and ki is not None and t[ke] > t[ki] else None)
+
+    k0, k1 = sample_at_or_after(t, t0), sample_at_or_before(t, t1)
+    inside = k0 is not None and k1 is not None and k1 > k0
+    res["window_samples"] = [float(t[k0]), float(t[k1])] if inside else None
+    res["window_speed"] = float((lip[k1] - lip[k0]) / (t[k1] - t[k0])) if inside else None
+
+    v = np.zeros_like(t)
+    dt = np.diff(t)
+    v[1:] = np.hypot(np.diff(x), np.diff(y)) / np.where(dt > 0, dt, np.inf)
+    res["speed"] = v.tolist()
+
+    def first_max(lo, hi):
+        seg = v[lo:hi + 1]
+        j = lo + int(np.argmax(seg >= seg.max() - 1e-9 * abs(seg.max())))
+        return float(v[j]), float(t[j])
+    if inside:
+        res["max_speed_window"], res["max_speed_time_window"] = first_max(k0, k1)
+    else:
+        res["max_speed_window"] = res["max_speed_time_window"] = None
+    res["max_speed"], res["max_speed_time"] = first_max(0, len(t) - 1)
+    if res["max_speed"] == 0.0:
+        res["max_speed_time"] = None
+
+    t_ang = min(res["edge_time"], t1) if res["edge_time"] is not None else t1
+    res["angle_deg"], res["angle_time"] = crack_angle(t, x, y, seed, t_ang, axis)
+    return res
+
+
 def plot(series, out, res=None, time_scale=1e6, length_scale=1e3):
     """Length and speed against time (two panels) into the image file `out` (Agg backend)."""
     import matplotlib
@@ -183,6 +307,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("file")
     ap.add_argument("--columns", help="comma-separated names of a file without a header")
+    ap.add_argument("--tip", default="tip", help="compute ID whose columns c_ID[k] are read (default tip; "
+                                                 "tipL / tipR in the Kalthoff-Winkler deck's tips.txt)")
     ap.add_argument("--time", help="time column (name or 1-based number)")
     ap.add_argument("--length", help="length column")
     ap.add_argument("--path", dest="path_col", help="path-length column")
@@ -190,27 +316,66 @@ def main(argv=None):
     ap.add_argument("--tedge", help="edge-time column (-1 = not yet)")
     ap.add_argument("--dt", type=float, help="timestep size, when the file has steps but no time")
     ap.add_argument("--window", type=float, nargs=2, default=WINDOW, metavar=("T0", "T1"))
-    ap.add_argument("--init-length", type=float, default=0.0)
+    ap.add_argument("--init-length", type=float,
+                    help="project initiation: length above this (default: --horizon, else 0)")
     ap.add_argument("--edge-length", type=float)
+    ap.add_argument("--horizon", type=float, help="the horizon [m]: with --side, the paper-definition metrics")
+    ap.add_argument("--side", type=float, nargs=2, metavar=("XLO", "XHI"),
+                    help="x of the plate's side boundaries (outermost particle columns) [m]")
+    ap.add_argument("--seed", type=float, nargs=2, metavar=("SX", "SY"),
+                    help="crack seed (default: the tip of the first sample, where the crack is empty)")
+    ap.add_argument("--edge-distance", type=float,
+                    help="paper edge: tip within this distance of a side (default one horizon; e.g. 1.5 dx)")
     ap.add_argument("--plot", help="write the length/speed plot to this image file")
     ap.add_argument("--json", action="store_true", help="print the metrics as JSON")
     a = ap.parse_args(argv)
     try:
         s = load_series(a.file, columns=a.columns.split(",") if a.columns else None, time=a.time,
-                        length=a.length, path_col=a.path_col, speed=a.speed, tedge=a.tedge, dt=a.dt)
+                        length=a.length, path_col=a.path_col, speed=a.speed, tedge=a.tedge, dt=a.dt,
+                        tip=a.tip)
+        init = a.init_length if a.init_length is not None else (a.horizon or 0.0)
         res = metrics(s["time"], s["length"], s.get("speed"), s.get("path"), s.get("tedge"),
-                      a.init_length, a.edge_length, tuple(a.window))
+                      init, a.edge_length, tuple(a.window))
+        paper = None
+        if a.horizon is not None or a.side is not None:
+            if a.horizon is None or a.side is None:
+                raise ValueError("the paper-definition metrics need both --horizon and --side")
+            if "tx" not in s or "ty" not in s:
+                raise ValueError("the paper-definition metrics need the tip x and y columns (c_ID[1], c_ID[2])")
+            seed = tuple(a.seed) if a.seed else (float(s["tx"][0]), float(s["ty"][0]))
+            paper = paper_metrics(s["time"], s["tx"], s["ty"], seed, a.horizon, tuple(a.side),
+                                  tuple(a.window), a.edge_distance)
+            t_ang = min(res["edge_time"], a.window[1]) if res["edge_time"] is not None else a.window[1]
+            res["angle_deg"], res["angle_time"] = crack_angle(s["time"], s["tx"], s["ty"], seed, t_ang)
+            res["seed"] = list(seed)
     except (OSError, ValueError) as e:
         print(f"crack_metrics: {e}", file=sys.stderr)
         return 2
     if a.plot:
         plot(s, a.plot, res)
     if a.json:
-        print(json.dumps(res))
-    else:
+        out = dict(res)
+        if paper is not None:
+            out["paper"] = paper
+        print(json.dumps(out))
+    elif paper is None:
         for k, v in res.items():
             print(f"{k} {v}")
+    else:
+        print(f"{'metric':24s} {'paper definition':>18s} {'project definition':>20s}")
+        for k in ("initiation_time", "edge_time", "average_speed", "window_speed", "max_speed_time_window",
+                  "max_speed_time", "max_speed", "angle_deg"):
+            pk = {"window_speed": "average_speed", "max_speed_time_window": None}.get(k, k)
+            pv = paper.get(k)
+            jv = res.get(pk) if pk else None
+            if k == "average_speed":
+                jv = None      # the project has only the window average
+            print(f"{k:24s} {_num(pv):>18s} {_num(jv):>20s}")
     return 0
+
+
+def _num(v):
+    return "-" if v is None else f"{v:.6g}"
 
 
 if __name__ == "__main__":

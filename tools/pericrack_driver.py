@@ -41,10 +41,17 @@ WINDOW = (52.2e-6, 91.4e-6)
 DENSITIES = (0.75, 1.00, 1.25)
 AREAS = ("A1", "A0", "A2")
 TIP_FIELDS = ["tx", "ty", "tz", "length", "path", "speed", "n", "tinit", "tedge"]
+# the paper's definitions (tools/crack_metrics.py paper_metrics): in-plane length beyond one
+# horizon, tip within one horizon of a side, length at the edge / (edge - initiation), window
+# difference 52.2-91.35 us, time of the maximum in-plane tip speed in the window and over the run
+PD_METRICS = ["pd_initiation_us", "pd_edge_us", "pd_avg_speed", "pd_window_speed", "pd_t_max_speed_window_us",
+              "pd_t_max_speed_us", "pd_max_speed", "pd_angle_deg"]
 METRICS = ["initiation_us", "edge_us", "avg_speed", "t_max_speed_us", "max_speed", "angle_deg",
            "impactor_vy_end"]
 PAPER_COLS = {"initiation_us": "initiation_us", "edge_us": "edge_us",
-              "avg_speed": "avg_velocity_mps", "t_max_speed_us": "t_max_velocity_us"}
+              "avg_speed": "avg_velocity_mps", "t_max_speed_us": "t_max_velocity_us",
+              "pd_initiation_us": "initiation_us", "pd_edge_us": "edge_us", "pd_avg_speed": "avg_velocity_mps",
+              "pd_window_speed": "avg_velocity_mps", "pd_t_max_speed_window_us": "t_max_velocity_us"}
 
 
 # ---------------------------------------------------------------------------------------- cases --
@@ -211,6 +218,12 @@ def worker(params, outdir):
     for s in "LR":
         vec = lmp.extract_compute(f"tip{s}", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
         seeds[s] = [float(vec[0]), float(vec[1])]
+    horizon = float(lmp.extract_variable("delta"))
+    plate_x = [float(lmp.extract_variable("xlo_plate")), float(lmp.extract_variable("xhi_plate"))]
+    notch = params.get("vars", {}).get("notch", "cut")
+    notch_info = {"notch": notch}
+    if notch == "cut":
+        notch_info["bonds_cut"] = lmp.extract_fix("notch", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0)
     sample()
     if params["mc"] != "none":
         mc_info = {"bonds_cut": lmp.extract_fix("mc", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0),
@@ -226,10 +239,15 @@ def worker(params, outdir):
             x0 = lmp.gather_atoms("x0", 1, 3)
             dmg = lmp.gather("c_dmg", 1, 1)
             # run-only damage: precut's per-atom column 2, or damage/atom itself without micro-cracks
-            run = lmp.gather("c_dmg" if params["mc"] == "none" else "f_mc[2]", 1, 1)
+            # (gather takes a fix's whole per-atom array: "f_mc[2]" is an unknown fix ID to it and
+            # came back as zeros with a warning)
+            if params["mc"] == "none":
+                run = np.ctypeslib.as_array(lmp.gather("c_dmg", 1, 1)).copy()
+            else:
+                run = np.ctypeslib.as_array(lmp.gather("f_mc", 1, 2)).reshape(-1, 2)[:, 1].copy()
             if rank == 0:
                 damage_map = (np.ctypeslib.as_array(x0).reshape(-1, 3).copy(),
-                              np.ctypeslib.as_array(dmg).copy(), np.ctypeslib.as_array(run).copy())
+                              np.ctypeslib.as_array(dmg).copy(), run)
     wall = time.time() - t0
     rss = _peak_rss_mb()
     rss_all = comm.allgather(rss) if comm else [rss]
@@ -241,8 +259,8 @@ def worker(params, outdir):
                             run_damage=damage_map[2], time_us=MAP_SAMPLE * SAMPLE_US)
     result = {"status": "ok", "params": params, "natoms": natoms, "dt": dt, "steps_per_sample": ne,
               "nranks": nranks, "wall_s": wall, "peak_rss_mb_per_rank": max(rss_all),
-              "peak_rss_mb_total": sum(rss_all), "seeds": seeds, "microcracks": mc_info,
-              "series": series}
+              "peak_rss_mb_total": sum(rss_all), "seeds": seeds, "horizon": horizon, "plate_x": plate_x,
+              "notch": notch_info, "microcracks": mc_info, "series": series}
     result["metrics"] = case_metrics(result)
     _write_json(outdir / "result.json", result)
     return result
@@ -255,32 +273,60 @@ def _write_json(path, obj):
 
 
 # ----------------------------------------------------------------------------------- metrics --
-def crack_metrics_of(series, side, seed_xy, window=WINDOW):
-    """The paper's numbers for one crack from the sampled series (SI in, us and m/s out)."""
+def crack_metrics_of(series, side, seed_xy, window=WINDOW, horizon=None, plate_x=None):
+    """One crack's numbers from the sampled series (SI in, us and m/s out), both definitions
+    (tools/crack_metrics.py): the project's (keys of METRICS: the compute's 3-D initiation and
+    edge times, 3-D length window average, compute speed) and, when horizon and plate_x (the x of
+    the side columns) are given, the paper's (keys of PD_METRICS: in-plane, one horizon)."""
     import numpy as np
     t = np.array(series["time"])
     L = np.array(series[f"{side}_length"])
     sp = np.array(series[f"{side}_speed"])
+    tx, ty = np.array(series[f"{side}_tx"]), np.array(series[f"{side}_ty"])
     m = crack_metrics.metrics(t, L, speed=sp, window=window)
     ti = [v for v in series[f"{side}_tinit"] if v >= 0]
     te = [v for v in series[f"{side}_tedge"] if v >= 0]
     out = {"initiation_us": ti[0] * 1e6 if ti else None, "edge_us": te[0] * 1e6 if te else None,
            "avg_speed": m["average_speed"], "max_speed": m["max_speed"],
            "t_max_speed_us": m["max_speed_time"] * 1e6 if m["max_speed"] > 0 else None}
-    # angle of the seed-to-tip line from the notch axis (-y), at the edge time or 91.4 us
+    # angle of the seed-to-tip line from the notch axis (-y) at the last sample at or before
+    # min(edge, 91.4 us) (before issue 12: the first sample at or after, i.e. 95.7 us)
     t_ang = min(te[0] if te else window[1], window[1])
-    k = int(np.searchsorted(t, t_ang - 1e-12))
-    k = min(k, len(t) - 1)
-    dxp = series[f"{side}_tx"][k] - seed_xy[0]
-    dyp = series[f"{side}_ty"][k] - seed_xy[1]
-    out["angle_deg"] = math.degrees(math.atan2(abs(dxp), -dyp)) if L[k] > 0 else None
-    out["outward"] = (dxp * (1 if side == "R" else -1)) > 0 if L[k] > 0 else None
+    out["angle_deg"], _ = crack_metrics.crack_angle(t, tx, ty, seed_xy, t_ang)
+    k = crack_metrics.sample_at_or_before(t, t_ang)
+    dxp = tx[k] - seed_xy[0] if k is not None else 0.0
+    out["outward"] = bool((dxp * (1 if side == "R" else -1)) > 0) if out["angle_deg"] is not None else None
     out["impactor_vy_end"] = series["imp_vy"][-1]
+    if horizon is not None and plate_x is not None:
+        p = crack_metrics.paper_metrics(t, tx, ty, seed_xy, horizon, plate_x, window)
+        us = lambda v: None if v is None else v * 1e6   # noqa: E731
+        out.update({"pd_initiation_us": us(p["initiation_time"]), "pd_edge_us": us(p["edge_time"]),
+                    "pd_avg_speed": p["average_speed"], "pd_window_speed": p["window_speed"],
+                    "pd_t_max_speed_window_us": us(p["max_speed_time_window"]),
+                    "pd_max_speed_window": p["max_speed_window"],
+                    "pd_t_max_speed_us": us(p["max_speed_time"]), "pd_max_speed": p["max_speed"],
+                    "pd_angle_deg": p["angle_deg"], "pd_length_at_edge_mm":
+                    None if p["length_at_edge"] is None else p["length_at_edge"] * 1e3})
     return out
 
 
+def plate_geometry(result):
+    """Horizon and x of the side columns of a result: recorded by the worker, or (results of
+    older drivers) from the deck's rules: delta = horizon_ratio dx, columns at multiples of dx
+    within 100 mm + dx/2."""
+    if "horizon" in result and "plate_x" in result:
+        return result["horizon"], tuple(result["plate_x"])
+    p = result["params"]
+    dx = p["dx"]
+    ratio = float(p.get("vars", {}).get("horizon_ratio", 3.015))
+    xs = math.floor((0.1 + 0.5 * dx) / dx * (1 + 1e-12)) * dx
+    return ratio * dx, (-xs, xs)
+
+
 def case_metrics(result):
-    return {s: crack_metrics_of(result["series"], s, result["seeds"][s]) for s in "LR"}
+    horizon, plate_x = plate_geometry(result)
+    return {s: crack_metrics_of(result["series"], s, result["seeds"][s], horizon=horizon, plate_x=plate_x)
+            for s in "LR"}
 
 
 # ------------------------------------------------------------------------------------ running --
@@ -408,10 +454,14 @@ def load_paper(path=PAPER_CSV):
 
 
 def load_results(names, results):
+    """The results of the cases; the metrics of a finished one are recomputed from its series
+    with this driver's definitions (a result of an older driver gets the new ones too)."""
     out = {}
     for n in dict.fromkeys(canonical(n) for n in names):
         r = case_dir(results, n) / "result.json"
         out[n] = json.loads(r.read_text()) if r.exists() else {"status": "missing"}
+        if out[n].get("status") == "ok":
+            out[n]["metrics"] = case_metrics(out[n])
     return out
 
 
@@ -440,8 +490,8 @@ def table_rows(names, results):
             sides = "LR" if crack == "both" else crack
             row = {"case": g, "crack": crack, "runs": len(ok), "failed": " ".join(failed),
                    "missing": " ".join(missing)}
-            for k in METRICS:
-                vals = [r["metrics"][s][k] for r in ok for s in sides]
+            for k in METRICS + PD_METRICS:
+                vals = [r["metrics"][s].get(k) for r in ok for s in sides]
                 if k == "impactor_vy_end":
                     vals = [r["metrics"]["L"][k] for r in ok]
                 m, s, cnt = _stats(vals)
@@ -472,7 +522,7 @@ def write_tables(sweep, names, results, out=None):
     rows = table_rows(names, results)
     csv_path, md_path = out / f"{sweep}.csv", out / f"{sweep}.md"
     keys = ["case", "crack", "runs", "failed", "missing"]
-    for k in METRICS:
+    for k in METRICS + PD_METRICS:
         keys += [k, k + "_std", k + "_n"]
     keys += ["paper_" + k for k in PAPER_COLS]
     with open(csv_path, "w", newline="") as fh:
@@ -480,24 +530,45 @@ def write_tables(sweep, names, results, out=None):
         w.writeheader()
         for r in rows:
             w.writerow({k: ("" if r[k] is None else r[k]) for k in keys})
-    lines = [f"| case | crack | runs | initiation [us] (paper) | edge [us] (paper) | avg speed 52.2-91.4 us [m/s] (paper) "
-             f"| t of max speed [us] (paper) | max speed [m/s] | angle [deg] | impactor v_y end [m/s] |",
-             "|" + "---|" * 10]
-    for r in rows:
-        def cell(k, nd=1, paper=True):
-            txt = _fmt(r[k], r[k + "_std"], r[k + "_n"], nd)
-            if paper:
-                txt += f" ({r['paper_' + k] or '-'})"
-            return txt
-        runs = str(r["runs"]) + (f", FAILED: {r['failed']}" if r["failed"] else "") + \
+
+    def cell(r, k, nd=1, paper=True):
+        txt = _fmt(r[k], r[k + "_std"], r[k + "_n"], nd)
+        if paper:
+            txt += f" ({r['paper_' + k] or '-'})"
+        return txt
+
+    def runs(r):
+        return str(r["runs"]) + (f", FAILED: {r['failed']}" if r["failed"] else "") + \
             (f", missing: {r['missing']}" if r["missing"] else "")
-        lines.append(f"| {r['case']} | {r['crack']} | {runs} | {cell('initiation_us')} | {cell('edge_us')} | "
-                     f"{cell('avg_speed', 0)} | {cell('t_max_speed_us')} | {cell('max_speed', 0, False)} | "
-                     f"{cell('angle_deg', 1, False)} | {cell('impactor_vy_end', 2, False)} |")
+    lines = ["Paper definitions (tools/crack_metrics.py paper_metrics):", "",
+             "| case | crack | runs | initiation [us] (paper) | edge [us] (paper) | avg speed init-edge [m/s] (paper) "
+             "| avg speed 52.2-91.4 us [m/s] (paper) | t of max speed in 52.2-91.4 us [us] (paper) "
+             "| t of max speed [us] | angle [deg] | impactor v_y end [m/s] |",
+             "|" + "---|" * 11]
+    for r in rows:
+        lines.append(f"| {r['case']} | {r['crack']} | {runs(r)} | {cell(r, 'pd_initiation_us')} | "
+                     f"{cell(r, 'pd_edge_us')} | {cell(r, 'pd_avg_speed', 0)} | {cell(r, 'pd_window_speed', 0)} | "
+                     f"{cell(r, 'pd_t_max_speed_window_us')} | {cell(r, 'pd_t_max_speed_us', 1, False)} | "
+                     f"{cell(r, 'pd_angle_deg', 1, False)} | {cell(r, 'impactor_vy_end', 2, False)} |")
+    lines += ["", "Initiation = first sample with the tip's in-plane distance from the seed above one horizon; "
+              "edge = first sample with the tip within one horizon of a side boundary (x); avg speed init-edge = "
+              "in-plane length at the edge / (edge - initiation); 52.2-91.4 us = in-plane length difference "
+              "between the samples at 52.2 and 91.35 us; max speed = in-plane tip displacement per sample; "
+              "angle = seed-to-tip line vs the notch axis at the last sample at or before min(edge, 91.4 us).",
+              "", "Project definitions (the compute's own values):", "",
+              "| case | crack | runs | initiation [us] (paper) | edge [us] (paper) | avg speed 52.2-91.4 us [m/s] (paper) "
+              "| t of max speed [us] (paper) | max speed [m/s] | angle [deg] | impactor v_y end [m/s] |",
+              "|" + "---|" * 10]
+    for r in rows:
+        lines.append(f"| {r['case']} | {r['crack']} | {runs(r)} | {cell(r, 'initiation_us')} | {cell(r, 'edge_us')} | "
+                     f"{cell(r, 'avg_speed', 0)} | {cell(r, 't_max_speed_us')} | {cell(r, 'max_speed', 0, False)} | "
+                     f"{cell(r, 'angle_deg', 1, False)} | {cell(r, 'impactor_vy_end', 2, False)} |")
     lines.append("")
     lines.append("Mean ± sample std over seeds (and over both cracks in the 'both' rows); '-' = not reached "
-                 "in the run or not reported; paper values in parentheses. Edge = tip within 1.5 dx of the "
-                 "plate boundary; angle = seed-to-tip line vs the notch axis at min(edge, 91.4 us).")
+                 "in the run or not reported; paper values in parentheses. Project: initiation = 3-D seed-to-tip "
+                 "length above one horizon; edge = tip within 1.5 dx of the plate's x or y faces; avg speed = "
+                 "3-D length interpolated at 52.2 and 91.4 us; max speed = the compute's 3-D tip speed; "
+                 "angle = seed-to-tip line vs the notch axis at the last sample at or before min(edge, 91.4 us).")
     md_path.write_text("\n".join(lines) + "\n")
     return csv_path, md_path
 
@@ -611,16 +682,23 @@ def make_figures(sweep, names, results, out=None):
 
 
 def comparison_row(results, name="reference"):
-    """One printable line per crack: this run next to the paper."""
+    """Printable lines per crack: this run next to the paper, the paper's definitions first
+    (tools/crack_metrics.py paper_metrics), then the project's (the compute's own values)."""
     rows = [r for r in table_rows([name], results) if r["crack"] != "both"]
-    out = [f"{'case':10s} {'crack':5s} {'init us':>14s} {'edge us':>14s} {'avg m/s':>14s} {'t_vmax us':>14s} "
-           f"{'angle':>6s} {'v_imp end':>9s}   (paper in parentheses)"]
+    out = [f"{'case':10s} {'crack':5s} {'definition':10s} {'init us':>13s} {'edge us':>13s} {'avg m/s':>12s} "
+           f"{'52.2-91.4 m/s':>13s} {'t_vmax us':>13s} {'angle':>6s} {'v_imp end':>9s}   (paper in parentheses)"]
     for r in rows:
         def c(k, nd=1):
             return f"{_fmt(r[k], nd=nd)} ({r['paper_' + k] or '-'})"
-        out.append(f"{r['case']:10s} {r['crack']:5s} {c('initiation_us'):>14s} {c('edge_us'):>14s} "
-                   f"{c('avg_speed', 0):>14s} {c('t_max_speed_us'):>14s} {_fmt(r['angle_deg']):>6s} "
-                   f"{_fmt(r['impactor_vy_end'], nd=2):>9s}")
+        out.append(f"{r['case']:10s} {r['crack']:5s} {'paper':10s} {c('pd_initiation_us'):>13s} {c('pd_edge_us'):>13s} "
+                   f"{c('pd_avg_speed', 0):>12s} {c('pd_window_speed', 0):>13s} {c('pd_t_max_speed_window_us'):>13s} "
+                   f"{_fmt(r['pd_angle_deg']):>6s} {_fmt(r['impactor_vy_end'], nd=2):>9s}")
+        out.append(f"{r['case']:10s} {r['crack']:5s} {'project':10s} {c('initiation_us'):>13s} {c('edge_us'):>13s} "
+                   f"{'-':>12s} {c('avg_speed', 0):>13s} {c('t_max_speed_us'):>13s} "
+                   f"{_fmt(r['angle_deg']):>6s} {_fmt(r['impactor_vy_end'], nd=2):>9s}")
+    out.append("paper: in-plane tip distance, initiation > 1 horizon, edge within 1 horizon of a side, avg = length "
+               "at edge / (edge - initiation), 52.2-91.4 = sample difference, t_vmax in 52.2-91.4 us; project: "
+               "3-D length, edge within 1.5 dx, interpolated window, t_vmax over the run (tools/crack_metrics.py)")
     return "\n".join(out)
 
 

@@ -1,5 +1,6 @@
 """tools/crack_metrics.py on synthetic series whose metrics are known in closed form."""
 import json
+import math
 import pathlib
 import subprocess
 import sys
@@ -104,3 +105,122 @@ def test_cli_json_and_plot(tmp_path):
     bad = subprocess.run([sys.executable, str(ROOT / "tools" / "crack_metrics.py"), str(tmp_path / "s.csv"),
                           "--length", "nosuch"], capture_output=True, text=True)
     assert bad.returncode == 2 and "column 'nosuch' not found" in bad.stderr
+
+
+# ------------------------------------------------------------- the paper's definitions --
+# A right notch crack sampled as the paper does (every 4.35 us, 28 samples, 0..117.45 us), seed at
+# the notch tip, horizon 3.015 mm, side columns at x = +-100 mm. The tip runs straight along the
+# unit vector (0.96, -0.28) (73.74 deg from the notch axis -y) with in-plane distances l_k [mm]
+# typed below, then turns at sample 22 to (99, 20) mm. Every expected value is worked out by hand
+# from these numbers.
+PT = np.arange(28) * 4.35e-6
+SEED = (0.0255, 0.0495)
+HORIZON = 3.015e-3
+SIDE = (-0.1, 0.1)
+L_MM = [0, 0, 0, 0, 0, 0, 2, 4, 16, 20, 24, 28, 32, 36, 45, 49, 53, 57, 61, 65, 69, 75]
+
+
+def _paper_tips(mirror=False):
+    l = np.array(L_MM, float) * 1e-3
+    tx = list(SEED[0] + 0.96 * l) + [0.099] * 6
+    ty = list(SEED[1] - 0.28 * l) + [0.020] * 6
+    tx = np.array(tx)
+    return (-tx if mirror else tx), np.array(ty)
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_paper_definitions_known_answers(mirror):
+    tx, ty = _paper_tips(mirror)
+    seed = (-SEED[0], SEED[1]) if mirror else SEED
+    r = cm.paper_metrics(PT, tx, ty, seed, HORIZON, SIDE)
+    # in-plane distance 2 mm (sample 6) is below the horizon, 4 mm (sample 7) above it
+    assert r["initiation_time"] == pytest.approx(30.45e-6)
+    # within one horizon of the side: x >= 96.985 mm, i.e. l >= 71.485 / 0.96 = 74.46 mm:
+    # sample 20 (69 mm, x = 91.74 mm) is not, sample 21 (75 mm, x = 97.5 mm) is
+    assert r["edge_time"] == pytest.approx(91.35e-6)
+    assert r["length_at_edge"] == pytest.approx(0.075)
+    assert r["average_speed"] == pytest.approx(0.075 / 60.9e-6)              # 1231.5 m/s
+    # window 52.2-91.4 us: samples 12 (32 mm) and 21 (75 mm), 39.15 us apart, no interpolation
+    assert r["window_samples"] == pytest.approx([52.2e-6, 91.35e-6])
+    assert r["window_speed"] == pytest.approx(0.043 / 39.15e-6)              # 1098.3 m/s
+    # speeds: 12 mm in the sample before 34.8 us (outside the window), 9 mm before 60.9 us
+    assert r["max_speed"] == pytest.approx(0.012 / 4.35e-6)
+    assert r["max_speed_time"] == pytest.approx(34.8e-6)
+    assert r["max_speed_window"] == pytest.approx(0.009 / 4.35e-6)
+    assert r["max_speed_time_window"] == pytest.approx(60.9e-6)
+    # angle at min(edge 91.35, 91.4) = sample 21, on the straight part (not the turn at 95.7 us)
+    assert r["angle_time"] == pytest.approx(91.35e-6)
+    assert r["angle_deg"] == pytest.approx(math.degrees(math.atan2(0.96, 0.28)))   # 73.74
+
+
+def test_paper_edge_distance_option_and_events_not_reached():
+    tx, ty = _paper_tips()
+    # 1.5 dx = 1.5 mm: x >= 98.5 mm, first at sample 22 (x = 99 mm, 95.7 us); the in-plane length
+    # there is |(99, 20) - (25.5, 49.5)| mm; the angle stays at the last sample <= 91.4 us
+    r = cm.paper_metrics(PT, tx, ty, SEED, HORIZON, SIDE, edge_distance=1.5e-3)
+    assert r["edge_time"] == pytest.approx(95.7e-6)
+    l22 = math.hypot(73.5e-3, 29.5e-3)
+    assert r["length_at_edge"] == pytest.approx(l22)
+    assert r["average_speed"] == pytest.approx(l22 / (95.7e-6 - 30.45e-6))
+    assert r["angle_time"] == pytest.approx(91.35e-6)
+    # only up to sample 20 (87.0 us): no edge, no average; the window ends at its last sample;
+    # the angle at the last sample, 87.0 us
+    r = cm.paper_metrics(PT[:21], tx[:21], ty[:21], SEED, HORIZON, SIDE)
+    assert r["edge_time"] is None and r["average_speed"] is None and r["length_at_edge"] is None
+    assert r["window_samples"] == pytest.approx([52.2e-6, 87.0e-6])
+    assert r["window_speed"] == pytest.approx(0.037 / 34.8e-6)
+    assert r["angle_time"] == pytest.approx(87.0e-6)
+    # a crack that never starts: no initiation, no angle, no maximum
+    r = cm.paper_metrics(PT, np.full(28, SEED[0]), np.full(28, SEED[1]), SEED, HORIZON, SIDE)
+    assert r["initiation_time"] is None and r["edge_time"] is None and r["angle_deg"] is None
+    assert r["max_speed"] == 0.0 and r["max_speed_time"] is None
+
+
+def test_crack_angle_takes_the_last_sample_at_or_before():
+    tx, ty = _paper_tips()
+    straight = math.degrees(math.atan2(0.96, 0.28))
+    turned = math.degrees(math.atan2(73.5, 29.5))          # the tip at (99, 20) mm
+    assert cm.crack_angle(PT, tx, ty, SEED, 91.4e-6) == (pytest.approx(straight), pytest.approx(91.35e-6))
+    assert cm.crack_angle(PT, tx, ty, SEED, 95.7e-6)[0] == pytest.approx(turned)
+    assert cm.crack_angle(PT, tx, ty, SEED, -1.0) == (None, None)
+
+
+def test_driver_angle_at_the_last_sample_at_or_before_91_4us():
+    """Before issue 12 the driver took the first sample at or after 91.4 us (95.7 us)."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import pericrack_driver as drv
+    tx, ty = _paper_tips()
+    l3 = np.hypot(tx - SEED[0], ty - SEED[1])
+    series = {"time": list(PT), "imp_vy": [-20.0] * 28}
+    for f, v in (("tx", tx), ("ty", ty), ("length", l3), ("speed", np.zeros(28)),
+                 ("tinit", np.full(28, -1.0)), ("tedge", np.full(28, -1.0))):
+        series[f"R_{f}"] = list(v)
+    m = drv.crack_metrics_of(series, "R", SEED, horizon=HORIZON, plate_x=SIDE)
+    assert m["angle_deg"] == pytest.approx(math.degrees(math.atan2(0.96, 0.28)))
+    assert m["outward"] is True
+    assert m["pd_initiation_us"] == pytest.approx(30.45) and m["pd_edge_us"] == pytest.approx(91.35)
+    assert m["pd_avg_speed"] == pytest.approx(0.075 / 60.9e-6)
+    assert m["pd_t_max_speed_window_us"] == pytest.approx(60.9) and m["pd_t_max_speed_us"] == pytest.approx(34.8)
+
+
+def test_cli_both_definitions_from_a_tips_file(tmp_path):
+    """A fix ave/time file as the deck writes (tips.txt: time, then compute tipR's 9 values)."""
+    tx, ty = _paper_tips()
+    l3 = np.hypot(tx - SEED[0], ty - SEED[1])
+    with open(tmp_path / "tips.txt", "w") as fh:
+        fh.write("# Time-averaged data for fix tips\n# TimeStep v_t " +
+                 " ".join(f"c_tipR[{k}]" for k in range(1, 10)) + "\n")
+        for k in range(28):
+            fh.write(f"{50 * k} {PT[k]!r} {tx[k]!r} {ty[k]!r} 0.004 {l3[k]!r} {l3[k]!r} 0 0 -1 -1\n")
+    proc = subprocess.run([sys.executable, str(ROOT / "tools" / "crack_metrics.py"), str(tmp_path / "tips.txt"),
+                           "--tip", "tipR", "--horizon", "3.015e-3", "--side", "-0.1", "0.1", "--json"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    r = json.loads(proc.stdout)
+    assert r["paper"]["initiation_time"] == pytest.approx(30.45e-6)
+    assert r["paper"]["average_speed"] == pytest.approx(0.075 / 60.9e-6)
+    assert r["initiation_time"] == pytest.approx(30.45e-6)       # project: 3-D length > --horizon
+    txt = subprocess.run([sys.executable, str(ROOT / "tools" / "crack_metrics.py"), str(tmp_path / "tips.txt"),
+                          "--tip", "tipR", "--horizon", "3.015e-3", "--side", "-0.1", "0.1"],
+                         capture_output=True, text=True).stdout
+    assert "paper definition" in txt and "1231.53" in txt

@@ -1,5 +1,6 @@
 """Kalthoff-Winkler deck and driver: point count, notch and impactor geometry, micro-crack
 populations, a coarse end-to-end run, the driver's resume / no-overwrite / failure rules, tables."""
+import contextlib
 import csv
 import json
 import math
@@ -101,6 +102,136 @@ def test_impactor_touches_exactly_the_edge_between_the_notches(plugin, tmp_path,
     assert np.all(np.abs(x0[inside, 0]) < 0.025)          # never outside the notches
 
 
+# ------------------------------------------------------------------ bonds across the notch slots --
+def lattice_pairs_across(x0, dx, delta, xn, ytip):
+    """Brute force over the lattice: for every particle, the number of partners within the horizon
+    (PERI's bond family: every particle within delta), the number whose bond crosses the slot's
+    mid-plane x = +-xn at or above the slot's bottom y = ytip (ends on either side of the plane),
+    and the number of those with both ends above ytip (the bonds straight across the slot)."""
+    ijk = np.rint(x0 / dx).astype(int)
+    lo = ijk.min(axis=0)
+    ijk -= lo
+    grid = -np.ones(ijk.max(axis=0) + 1, dtype=int)
+    grid[ijk[:, 0], ijk[:, 1], ijk[:, 2]] = np.arange(len(x0))
+    r = int(math.floor(delta / dx))
+    offsets = [(a, b, c) for a in range(-r, r + 1) for b in range(-r, r + 1) for c in range(-r, r + 1)
+               if 0 < (a * a + b * b + c * c) * dx * dx <= delta * delta]
+    n_all = np.zeros(len(x0), int)
+    n_cross = np.zeros(len(x0), int)
+    n_straight = np.zeros(len(x0), int)
+    for o in offsets:
+        q = ijk + np.array(o)
+        ok = np.all((q >= 0) & (q < grid.shape), axis=1)
+        j = np.full(len(x0), -1)
+        j[ok] = grid[q[ok, 0], q[ok, 1], q[ok, 2]]
+        i = np.nonzero(j >= 0)[0]
+        j = j[i]
+        n_all[i] += 1
+        xi, xj, yi, yj = x0[i, 0], x0[j, 0], x0[i, 1], x0[j, 1]
+        for plane in (xn, -xn):
+            across = (xi - plane) * (xj - plane) < 0
+            yc = yi + (plane - xi) / np.where(across, xj - xi, 1.0) * (yj - yi)
+            hit = across & (yc >= ytip - 1e-9 * dx)
+            n_cross[i[hit]] += 1
+            n_straight[i[hit & (yi > ytip) & (yj > ytip)]] += 1
+    return n_all, n_cross, n_straight
+
+
+@contextlib.contextmanager
+def _notch_deck(plugin, tmp_path, dx, **var):
+    """The deck set up (bonds built and cut) with a stock damage/atom of our own, not yet invoked;
+    closed however the test ends (a LAMMPS instance left open keeps the plugin from the next)."""
+    lmp = deck(plugin, tmp_path, dx, **var)
+    try:
+        lmp.command("compute dmgx all damage/atom")
+        lmp.command("run 0 post no")
+        yield lmp
+    finally:
+        lmp.close()
+
+
+def _intact_across_volume(lmp, x0, xn, ytip, dx):
+    """Stock compute damage/atom reads the bond families: with the volume of every particle
+    beside a slot on its far side, above the slot's bottom, kept at dx^3 and every other one made
+    1e-12 dx^3, 1 - damage of a particle beside the slot on the near side is (volume of its intact
+    partners on the far side, above the bottom) / vinter, up to 1e-10. Returns it per particle
+    and the mask of those near-side particles (within one horizon of the plane, above the bottom)."""
+    far = (((x0[:, 0] > xn) | ((x0[:, 0] < -xn))) & (x0[:, 1] > ytip))
+    ids = np.nonzero(~far)[0] + 1
+    lmp.command("group farside id " + " ".join(map(str, np.nonzero(far)[0] + 1)))
+    lmp.command("group others subtract all farside")
+    lmp.command(f"set group others volume {1e-12 * dx ** 3!r}")
+    d = np.ctypeslib.as_array(lmp.gather("c_dmgx", 1, 1)).copy()
+    near = (~far) & (x0[:, 1] > ytip) & (np.abs(np.abs(x0[:, 0]) - xn) < 3.015 * dx) & (np.abs(x0[:, 0]) < xn)
+    assert len(ids) + far.sum() == len(x0)
+    return 1.0 - d, near
+
+
+@pytest.mark.parametrize("dx", [0.004, 0.002])
+def test_notch_cut_leaves_no_bond_across_a_slot(plugin, tmp_path, dx):
+    """Default deck (notch cut): no bond joins the two sides of a notch slot (issue 12); the cut
+    bonds are not damage (damage/atom, the dumps' run damage and crack/tip all start at zero)."""
+    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+    with _notch_deck(plugin, tmp_path, dx) as lmp:
+        x0 = x0_of(lmp)
+        xn, ytip, delta = (lmp.extract_variable(k) for k in ("xnotch", "ytip", "delta"))
+        n_all, n_cross, n_straight = lattice_pairs_across(x0, dx, delta, xn, ytip)
+        assert n_straight.sum() > 0 and n_cross.sum() > n_straight.sum()   # corner bonds under the slot too
+        assert lmp.has_id("fix", "notch")
+        # every bond across a slot is cut: per particle, the cut partners' share (fix notch, per-atom
+        # column 1 = cut partner volume / all partner volume) is the brute-force share of crossing pairs
+        cut_share = np.ctypeslib.as_array(lmp.gather("f_notch", 1, 2)).reshape(-1, 2)[:, 0]
+        assert np.allclose(cut_share * n_all, n_cross, atol=1e-9)
+        assert lmp.extract_fix("notch", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0) == n_cross.sum() / 2
+        # none is damage at the start, for LAMMPS' damage/atom (the dumps' run-damage column) and
+        # for the crack trackers
+        assert np.all(np.ctypeslib.as_array(lmp.gather("c_dmg", 1, 1)) == 0.0)
+        for s in "LR":
+            tip = lmp.extract_compute(f"tip{s}", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
+            assert tip[6] == 0 and tip[3] == 0.0
+        # and LAMMPS' own bond families (read by stock damage/atom) hold no bond straight across
+        across, near = _intact_across_volume(lmp, x0, xn, ytip, dx)
+    assert near.sum() > 0 and np.all(across[near] < 1e-9)
+
+
+@pytest.mark.parametrize("dx", [0.004, 0.002])
+def test_notch_bridged_keeps_the_bonds_across_a_slot(plugin, tmp_path, dx):
+    """`notch bridged` (the deck before issue 12: particles deleted only): every lattice pair
+    across the slot within the horizon is an intact bond."""
+    with _notch_deck(plugin, tmp_path, dx, notch="bridged") as lmp:
+        x0 = x0_of(lmp)
+        xn, ytip, delta = (lmp.extract_variable(k) for k in ("xnotch", "ytip", "delta"))
+        n_all, n_cross, n_straight = lattice_pairs_across(x0, dx, delta, xn, ytip)
+        assert not lmp.has_id("fix", "notch") and lmp.has_id("fix", "imp")     # no notch fix
+        across, near = _intact_across_volume(lmp, x0, xn, ytip, dx)
+    # vinter = all partners (nothing cut): 1 - damage = intact far-side partners / all partners
+    assert n_straight[near].sum() > 0
+    assert np.allclose(across[near] * n_all[near], n_straight[near], atol=1e-6)
+
+
+def test_notch_cut_with_micro_cracks_run_damage_starts_at_zero(plugin, tmp_path):
+    """Two precut fixes (notch: damage ignore, mc: damage count): the run-damage quantities the
+    deck reads -- the dump column f_mc[2] and compute crack/tip's run damage (damage joined) --
+    are zero at the start, and damage/atom shows the micro-cracks but not the notch cut."""
+    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+    with _notch_deck(plugin, tmp_path, 0.002, mc="random", seed=2) as lmp:
+        x0 = x0_of(lmp)
+        run = np.ctypeslib.as_array(lmp.gather("f_mc", 1, 2)).reshape(-1, 2)[:, 1].copy()
+        dmg = np.ctypeslib.as_array(lmp.gather("c_dmg", 1, 1)).copy()
+        xn, ytip = lmp.extract_variable("xnotch"), lmp.extract_variable("ytip")
+        assert lmp.has_id("fix", "notch")
+        ncut = [lmp.extract_fix(f, LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, 0) for f in ("notch", "mc")]
+        tips = [[v for v in lmp.extract_compute(f"tip{s}", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)[:9]] for s in "LR"]
+    assert ncut[0] > 0 and ncut[1] > 0
+    assert np.all(run == 0.0)
+    assert all(t[6] == 0 and t[3] == 0.0 for t in tips)
+    assert dmg.max() > 0.2                                   # the micro-cracks' faces
+    # the slot faces, far from every micro-crack (zones end 15 mm from the tip; 1 mm off the slot
+    # at least): particles beside the slot more than 20 mm above its bottom carry no damage
+    beside = (np.abs(np.abs(x0[:, 0]) - xn) < 0.01) & (x0[:, 1] > ytip + 0.02)
+    assert beside.sum() > 0 and np.all(dmg[beside] == 0.0)
+
+
 def _population(plugin, tmp_path, name, **var):
     out = tmp_path / name
     out.mkdir()
@@ -189,6 +320,16 @@ def test_driver_runs_and_reports(coarse):
     key = {tuple(np.rint(p * 1e4).astype(int)): v for p, v in zip(d["x0"], d["damage"])}
     diff = [abs(v - key[(-k[0], k[1], k[2])]) for k, v in key.items()]
     assert max(d["damage"]) > 0.3 and np.mean(np.array(diff) > 0.05) < 0.02
+    assert np.array_equal(d["run_damage"], d["damage"])          # no micro-cracks: the same field
+    # with micro-cracks the run damage is precut's column 2 (it came back as zeros before issue 12):
+    # the running cracks show, the micro-cracks' own cut faces do not, never above the total
+    dm = np.load(res / "density_1.00_s1" / "damage_91.4us.npz")
+    assert dm["run_damage"].max() > 0.3 and np.all(dm["run_damage"] <= dm["damage"] + 1e-12)
+    assert np.any((dm["damage"] > 0.3) & (dm["run_damage"] == 0.0))
+    assert r["notch"]["notch"] == "cut" and r["notch"]["bonds_cut"] > 0
+    assert r["horizon"] == pytest.approx(3.015 * 0.004) and r["plate_x"] == pytest.approx([-0.1, 0.1])
+    for side in "LR":
+        assert m[side]["pd_initiation_us"] is not None and m[side]["pd_angle_deg"] is not None
     # the impactor slows down but keeps moving into the plate
     assert -32.0 < m["L"]["impactor_vy_end"] < 0.0
     assert all(b >= a - 1e-12 for a, b in zip(s["imp_vy"], s["imp_vy"][1:]))
