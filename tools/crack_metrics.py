@@ -23,7 +23,8 @@ and quotes sample times rounded to 0.1 us: its 91.4 us is the sample at 91.35 us
                     paper's samples 52.2 and 91.35 us); no interpolation
   speed             tip speed at sample k >= 1: |T_k - T_(k-1)| (in-plane) / (t_k - t_(k-1)); 0 at k=0
   max_speed_time_window, max_speed_window   first sample of the largest speed among k0..k1
-  max_speed_time, max_speed                 the same over the whole series
+                    (max_speed_times_window: every sample at that speed, to 1e-9 relative)
+  max_speed_time, max_speed                 the same over the whole series (max_speed_times)
   angle_deg, angle_time   angle between S->T_k and the notch axis (default (0, -1): -y, the
                     Kalthoff-Winkler notch) at the last sample at or before min(edge_time, t1)
 "At or before" / "at or after" allow 1e-6 of the sample interval for round-off of the times.
@@ -259,16 +260,17 @@ def paper_metrics(time, tx, ty, seed, horizon, side, window=WINDOW, edge_distanc
     res["speed"] = v.tolist()
 
     def first_max(lo, hi):
+        # ties (to 1e-9 relative) are common: lattice tips move by the same few offsets
         seg = v[lo:hi + 1]
-        j = lo + int(np.argmax(seg >= seg.max() - 1e-9 * abs(seg.max())))
-        return float(v[j]), float(t[j])
+        at = lo + np.nonzero(seg >= seg.max() - 1e-9 * abs(seg.max()))[0]
+        return float(v[at[0]]), float(t[at[0]]), [float(t[j]) for j in at]
     if inside:
-        res["max_speed_window"], res["max_speed_time_window"] = first_max(k0, k1)
+        res["max_speed_window"], res["max_speed_time_window"], res["max_speed_times_window"] = first_max(k0, k1)
     else:
-        res["max_speed_window"] = res["max_speed_time_window"] = None
-    res["max_speed"], res["max_speed_time"] = first_max(0, len(t) - 1)
+        res["max_speed_window"] = res["max_speed_time_window"] = res["max_speed_times_window"] = None
+    res["max_speed"], res["max_speed_time"], res["max_speed_times"] = first_max(0, len(t) - 1)
     if res["max_speed"] == 0.0:
-        res["max_speed_time"] = None
+        res["max_speed_time"], res["max_speed_times"] = None, []
 
     t_ang = min(res["edge_time"], t1) if res["edge_time"] is not None else t1
     res["angle_deg"], res["angle_time"] = crack_angle(t, x, y, seed, t_ang, axis)
@@ -334,10 +336,14 @@ def main(argv=None):
                         length=a.length, path_col=a.path_col, speed=a.speed, tedge=a.tedge, dt=a.dt,
                         tip=a.tip)
         init = a.init_length if a.init_length is not None else (a.horizon or 0.0)
-        res = metrics(s["time"], s["length"], s.get("speed"), s.get("path"), s.get("tedge"),
+        # beside the paper's definitions the project's are the driver's: the straight 3-D length
+        # (a path column is used only when asked for with --path, or without --horizon/--side)
+        both = a.horizon is not None or a.side is not None
+        path = s.get("path") if (a.path_col or not both) else None
+        res = metrics(s["time"], s["length"], s.get("speed"), path, s.get("tedge"),
                       init, a.edge_length, tuple(a.window))
         paper = None
-        if a.horizon is not None or a.side is not None:
+        if both:
             if a.horizon is None or a.side is None:
                 raise ValueError("the paper-definition metrics need both --horizon and --side")
             if "tx" not in s or "ty" not in s:

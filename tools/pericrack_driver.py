@@ -262,8 +262,22 @@ def worker(params, outdir):
               "peak_rss_mb_total": sum(rss_all), "seeds": seeds, "horizon": horizon, "plate_x": plate_x,
               "notch": notch_info, "microcracks": mc_info, "series": series}
     result["metrics"] = case_metrics(result)
+    tips_csv(outdir / "tips.txt", outdir / "tips.csv")
     _write_json(outdir / "result.json", result)
     return result
+
+
+def tips_csv(src, dst):
+    """The deck's tips.txt (fix ave/time) as CSV with the deck's column names (TimeStep, v_t,
+    c_tipL[1..9], c_tipR[1..9], f_imp[2], f_imp[5], f_imp[8]): tools/crack_metrics.py reads it
+    with --tip tipL / tipR."""
+    lines = pathlib.Path(src).read_text().splitlines()
+    names = [l for l in lines if l.startswith("#")][-1][1:].split()
+    rows = [l.split() for l in lines if l.strip() and not l.startswith("#")]
+    with open(dst, "w") as fh:
+        fh.write(",".join(names) + "\n")
+        for r in rows:
+            fh.write(",".join(r) + "\n")
 
 
 def _write_json(path, obj):
@@ -303,6 +317,7 @@ def crack_metrics_of(series, side, seed_xy, window=WINDOW, horizon=None, plate_x
         out.update({"pd_initiation_us": us(p["initiation_time"]), "pd_edge_us": us(p["edge_time"]),
                     "pd_avg_speed": p["average_speed"], "pd_window_speed": p["window_speed"],
                     "pd_t_max_speed_window_us": us(p["max_speed_time_window"]),
+                    "pd_t_max_speed_window_ties_us": [t_ * 1e6 for t_ in p["max_speed_times_window"] or []],
                     "pd_max_speed_window": p["max_speed_window"],
                     "pd_t_max_speed_us": us(p["max_speed_time"]), "pd_max_speed": p["max_speed"],
                     "pd_angle_deg": p["angle_deg"], "pd_length_at_edge_mm":
@@ -546,9 +561,9 @@ def write_tables(sweep, names, results, out=None):
              "| t of max speed [us] | angle [deg] | impactor v_y end [m/s] |",
              "|" + "---|" * 11]
     for r in rows:
-        lines.append(f"| {r['case']} | {r['crack']} | {runs(r)} | {cell(r, 'pd_initiation_us')} | "
-                     f"{cell(r, 'pd_edge_us')} | {cell(r, 'pd_avg_speed', 0)} | {cell(r, 'pd_window_speed', 0)} | "
-                     f"{cell(r, 'pd_t_max_speed_window_us')} | {cell(r, 'pd_t_max_speed_us', 1, False)} | "
+        lines.append(f"| {r['case']} | {r['crack']} | {runs(r)} | {cell(r, 'pd_initiation_us', 2)} | "
+                     f"{cell(r, 'pd_edge_us', 2)} | {cell(r, 'pd_avg_speed', 0)} | {cell(r, 'pd_window_speed', 0)} | "
+                     f"{cell(r, 'pd_t_max_speed_window_us', 2)} | {cell(r, 'pd_t_max_speed_us', 2, False)} | "
                      f"{cell(r, 'pd_angle_deg', 1, False)} | {cell(r, 'impactor_vy_end', 2, False)} |")
     lines += ["", "Initiation = first sample with the tip's in-plane distance from the seed above one horizon; "
               "edge = first sample with the tip within one horizon of a side boundary (x); avg speed init-edge = "
@@ -560,8 +575,8 @@ def write_tables(sweep, names, results, out=None):
               "| t of max speed [us] (paper) | max speed [m/s] | angle [deg] | impactor v_y end [m/s] |",
               "|" + "---|" * 10]
     for r in rows:
-        lines.append(f"| {r['case']} | {r['crack']} | {runs(r)} | {cell(r, 'initiation_us')} | {cell(r, 'edge_us')} | "
-                     f"{cell(r, 'avg_speed', 0)} | {cell(r, 't_max_speed_us')} | {cell(r, 'max_speed', 0, False)} | "
+        lines.append(f"| {r['case']} | {r['crack']} | {runs(r)} | {cell(r, 'initiation_us', 2)} | {cell(r, 'edge_us', 2)} | "
+                     f"{cell(r, 'avg_speed', 0)} | {cell(r, 't_max_speed_us', 2)} | {cell(r, 'max_speed', 0, False)} | "
                      f"{cell(r, 'angle_deg', 1, False)} | {cell(r, 'impactor_vy_end', 2, False)} |")
     lines.append("")
     lines.append("Mean ± sample std over seeds (and over both cracks in the 'both' rows); '-' = not reached "
@@ -690,12 +705,18 @@ def comparison_row(results, name="reference"):
     for r in rows:
         def c(k, nd=1):
             return f"{_fmt(r[k], nd=nd)} ({r['paper_' + k] or '-'})"
-        out.append(f"{r['case']:10s} {r['crack']:5s} {'paper':10s} {c('pd_initiation_us'):>13s} {c('pd_edge_us'):>13s} "
-                   f"{c('pd_avg_speed', 0):>12s} {c('pd_window_speed', 0):>13s} {c('pd_t_max_speed_window_us'):>13s} "
+        out.append(f"{r['case']:10s} {r['crack']:5s} {'paper':10s} {c('pd_initiation_us', 2):>13s} {c('pd_edge_us', 2):>13s} "
+                   f"{c('pd_avg_speed', 0):>12s} {c('pd_window_speed', 0):>13s} {c('pd_t_max_speed_window_us', 2):>13s} "
                    f"{_fmt(r['pd_angle_deg']):>6s} {_fmt(r['impactor_vy_end'], nd=2):>9s}")
-        out.append(f"{r['case']:10s} {r['crack']:5s} {'project':10s} {c('initiation_us'):>13s} {c('edge_us'):>13s} "
-                   f"{'-':>12s} {c('avg_speed', 0):>13s} {c('t_max_speed_us'):>13s} "
+        out.append(f"{r['case']:10s} {r['crack']:5s} {'project':10s} {c('initiation_us', 2):>13s} {c('edge_us', 2):>13s} "
+                   f"{'-':>12s} {c('avg_speed', 0):>13s} {c('t_max_speed_us', 2):>13s} "
                    f"{_fmt(r['angle_deg']):>6s} {_fmt(r['impactor_vy_end'], nd=2):>9s}")
+    res = load_results([name], results).get(canonical(name), {})
+    for side in "LR":
+        ties = res.get("metrics", {}).get(side, {}).get("pd_t_max_speed_window_ties_us") or []
+        if len(ties) > 1:
+            out.append(f"{name} {side}: the largest in-plane tip speed in 52.2-91.4 us is reached at "
+                       + ", ".join(f"{t_:.2f}" for t_ in ties) + " us (equal steps on the lattice)")
     out.append("paper: in-plane tip distance, initiation > 1 horizon, edge within 1 horizon of a side, avg = length "
                "at edge / (edge - initiation), 52.2-91.4 = sample difference, t_vmax in 52.2-91.4 us; project: "
                "3-D length, edge within 1.5 dx, interpolated window, t_vmax over the run (tools/crack_metrics.py)")

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The project's main job: the Kalthoff-Winkler reference case at the paper's resolution (dx = 1 mm,
-# 180,873 points, 1350 steps) on 2 MPI ranks, then its row next to the paper's. About 5 minutes on
-# 2 cores. A finished result of the same deck in results/kw-dx1mm/ is reused (delete that folder to
-# run again).
+# 180,873 points, 1350 steps, notch slots cut) on 2 MPI ranks with pair_style peri/pmb/fast (the
+# physics of stock peri/pmb, faster; PERICRACK_PAIR=peri/pmb for the stock one), then its rows next
+# to the paper's: the paper's metric definitions first, the project's below. About a minute of run
+# on 2 cores with peri/pmb/fast (4-5 min with stock). A finished result of the same deck in
+# results/kw-dx1mm-fast/ (results/kw-dx1mm/ with stock) is reused (delete it to run again).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 env_sh=$(bash "$root/tools/build.sh" | tail -n 1)
@@ -10,4 +12,5 @@ env_sh=$(bash "$root/tools/build.sh" | tail -n 1)
 . "$env_sh"
 export OMP_NUM_THREADS=1
 # --force: a result of an older deck is moved aside (kept) and the case run again
-exec /usr/bin/python3 "$root/tools/pericrack_driver.py" run reference --dx 0.001 --np 2 --jobs 1 --force
+exec /usr/bin/python3 "$root/tools/pericrack_driver.py" run reference --dx 0.001 --np 2 --jobs 1 --force \
+    --pair "${PERICRACK_PAIR:-peri/pmb/fast}"

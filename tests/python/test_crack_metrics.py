@@ -224,3 +224,18 @@ def test_cli_both_definitions_from_a_tips_file(tmp_path):
                           "--tip", "tipR", "--horizon", "3.015e-3", "--side", "-0.1", "0.1"],
                          capture_output=True, text=True).stdout
     assert "paper definition" in txt and "1231.53" in txt
+
+
+def test_paper_maximum_speed_ties_are_listed():
+    """Two samples with the same in-plane step (9 mm at 60.9 and 69.6 us): the first is the time
+    of the maximum, both are listed."""
+    l = list(L_MM)
+    l[16] = l[15] + 9          # sample 16 (69.6 us): 9 mm too; later samples move by 4 mm again
+    for k in range(17, 22):
+        l[k] = l[k - 1] + (4 if k < 21 else 2)
+    tx = SEED[0] + 0.96 * np.array(l) * 1e-3
+    ty = SEED[1] - 0.28 * np.array(l) * 1e-3
+    r = cm.paper_metrics(PT[:22], tx, ty, SEED, HORIZON, SIDE)
+    assert r["max_speed_time_window"] == pytest.approx(60.9e-6)
+    assert r["max_speed_times_window"] == pytest.approx([60.9e-6, 69.6e-6])
+    assert r["max_speed_times"] == pytest.approx([34.8e-6])

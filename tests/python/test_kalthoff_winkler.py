@@ -6,6 +6,7 @@ import json
 import math
 import os
 import pathlib
+import subprocess
 import sys
 
 import numpy as np
@@ -330,6 +331,14 @@ def test_driver_runs_and_reports(coarse):
     assert r["horizon"] == pytest.approx(3.015 * 0.004) and r["plate_x"] == pytest.approx([-0.1, 0.1])
     for side in "LR":
         assert m[side]["pd_initiation_us"] is not None and m[side]["pd_angle_deg"] is not None
+    # the tips as CSV, readable by tools/crack_metrics.py with the deck's compute IDs
+    proc = subprocess.run([sys.executable, str(ROOT / "tools" / "crack_metrics.py"),
+                           str(res / "reference" / "tips.csv"), "--tip", "tipR", "--horizon", repr(r["horizon"]),
+                           "--side", "-0.1", "0.1", "--json"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    cli = json.loads(proc.stdout)
+    assert cli["paper"]["initiation_time"] * 1e6 == pytest.approx(m["R"]["pd_initiation_us"])
+    assert cli["paper"]["angle_deg"] == pytest.approx(m["R"]["pd_angle_deg"], abs=0.05)
     # the impactor slows down but keeps moving into the plate
     assert -32.0 < m["L"]["impactor_vy_end"] < 0.0
     assert all(b >= a - 1e-12 for a, b in zip(s["imp_vy"], s["imp_vy"][1:]))
