@@ -47,6 +47,7 @@ add_library(pericrack_core STATIC
   src-plugin/geometry/crack_file.cpp
   src-plugin/geometry/cylinder.cpp
   src-plugin/geometry/crack_cluster.cpp
+  src-plugin/geometry/crack_path.cpp
   src-plugin/geometry/pmb_timestep.cpp)
 target_include_directories(pericrack_core PUBLIC src-plugin)
 set_target_properties(pericrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -83,6 +84,7 @@ add_executable(unit_tests
   tests/unit/test_crack_file.cpp
   tests/unit/test_cylinder.cpp
   tests/unit/test_crack_cluster.cpp
+  tests/unit/test_crack_path.cpp
   tests/unit/test_pmb_timestep.cpp)
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
 include(GoogleTest)

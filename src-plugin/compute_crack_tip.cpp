@@ -8,7 +8,9 @@
 #include "compute_crack_tip.h"
 
 #include "fix_peri_precut.h"
+#include "peri_bonds.h"
 #include "geometry/crack_cluster.h"
+#include "geometry/crack_path.h"
 #include "style_units.h"
 
 #include "atom.h"
@@ -26,6 +28,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <vector>
 
@@ -44,6 +47,9 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
   size_vector = NVALUES;
   extvector = 0;
   vector = new double[NVALUES];
+  local_flag = 1;    // the main branch as a polyline: x y z arc, one row per point (dump local)
+  size_local_cols = 4;
+  size_local_rows = 0;
 
   double scale[3];
   pericrack::units_scale(lmp, narg, arg, 7, "Compute crack/tip", scale);
@@ -115,6 +121,36 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
       if (!ok)
         error->all(FLERR, "Compute crack/tip faces must be a combination of x, y, z or none, not '{}'", f);
       iarg += 2;
+    } else if (key == "thickness") {
+      need(iarg, 1);
+      const std::string a = arg[iarg + 1];
+      if (a == "x" || a == "y" || a == "z") axis_ = a[0] - 'x';
+      else if (a == "none") axis_ = -1;
+      else error->all(FLERR, "Compute crack/tip thickness must be x, y, z or none, not '{}'", a);
+      iarg += 2;
+    } else if (key == "through") {
+      need(iarg, 1);
+      through_ = number(iarg + 1, narg, arg, "through");
+      if (!(through_ > 0.0 && through_ <= 1.0))
+        error->all(FLERR, "Compute crack/tip through must be in (0,1], not {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (key == "resample" || key == "branch") {
+      need(iarg, 1);
+      const double v = slen * number(iarg + 1, narg, arg, key.c_str());
+      if (!(v > 0.0)) error->all(FLERR, "Compute crack/tip {} must be positive, not {}", key, arg[iarg + 1]);
+      (key == "resample" ? resample_ : branch_) = v;
+      iarg += 2;
+    } else if (key == "jump") {
+      need(iarg, 1);
+      jump_ = number(iarg + 1, narg, arg, "jump");
+      if (!(jump_ > 0.0)) error->all(FLERR, "Compute crack/tip jump must be positive, not {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (key == "rayleigh") {
+      need(iarg, 1);
+      rayleigh_ = number(iarg + 1, narg, arg, "rayleigh");    // a speed: no lattice scaling
+      if (!(rayleigh_ > 0.0))
+        error->all(FLERR, "Compute crack/tip rayleigh must be a positive speed, not {}", arg[iarg + 1]);
+      iarg += 2;
     } else if (key == "units") {
       need(iarg, 1);
       iarg += 2;    // handled above
@@ -125,7 +161,7 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
     }
   }
 
-  cur_tip_ = base_tip_ = seed_;
+  cur_.tip = base_.tip = seed_;
   for (int k = 0; k < NVALUES; k++) vector[k] = 0.0;
 }
 
@@ -182,10 +218,20 @@ void ComputeCrackTip::init()
   if (group->count(igroup) == 0) error->all(FLERR, "Compute crack/tip group {} is empty", group->names[igroup]);
 
   const double spacing = std::cbrt(ghi[3]);    // particle spacing of a simple-cubic discretisation
+  spacing_ = spacing;
   if (!link_set_) link_ = 1.5 * spacing;
   if (!capture_set_) capture_ = link_;
   if (!edge_set_) edge_ = link_;
-  if (!init_set_) init_len_ = force->pair ? force->pair->cutforce : link_;    // the horizon
+  const double horizon = force->pair ? force->pair->cutforce : link_;
+  if (!init_set_) init_len_ = horizon;
+  if (resample_ < 0.0) resample_ = horizon;
+  if (branch_ < 0.0) branch_ = 2.0 * horizon;
+  through_n_ = 1;
+  if (axis_ >= 0) {
+    const int layers = 1 + static_cast<int>(std::lround((body_hi_[axis_] - body_lo_[axis_]) / spacing));
+    through_n_ = std::max(1, static_cast<int>(std::ceil(through_ * layers - 1e-9)));
+  }
+  if (rayleigh_ < 0.0) rayleigh_ = material_rayleigh();
 
   if (!warned_seed_) {
     bool outside = false;
@@ -223,10 +269,7 @@ void ComputeCrackTip::compute_vector()
   // same base (the result of the last earlier step), so it neither double counts the path nor
   // returns a stale answer after bonds were cut between two runs at the same step.
   if (update->ntimestep != step_) {
-    base_tip_ = cur_tip_;
-    base_path_ = cur_path_;
-    base_time_ = cur_time_;
-    base_timed_ = cur_timed_;
+    base_ = cur_;
     step_ = update->ntimestep;
   }
 
@@ -287,12 +330,44 @@ void ComputeCrackTip::compute_vector()
   // 4. tip, lengths, speed, events
   const Vec3 tip = cl.tip >= 0 ? pts[cl.tip] : seed_;
   const double length = pericrack::norm(tip - seed_);
-  const double step_len = pericrack::norm(tip - base_tip_);
-  cur_tip_ = tip;
-  cur_path_ = base_path_ + step_len;
-  cur_time_ = now;
-  cur_timed_ = true;
-  const double speed = (base_timed_ && now > base_time_) ? step_len / (now - base_time_) : 0.0;
+  const double step_len = pericrack::norm(tip - base_.tip);
+  const bool timed = base_.timed && now > base_.time;
+  cur_ = base_;
+  cur_.tip = tip;
+  cur_.path = base_.path + step_len;
+  cur_.time = now;
+  cur_.timed = true;
+  const double speed = timed ? step_len / (now - base_.time) : 0.0;
+
+  // 5. the path of the crack along its members: arc length of the main branch, branches; an arc
+  //    increment faster than jump x c_R is a jump (coalescence with a crack ahead), not propagation
+  pericrack::PathOptions po;
+  po.spacing = spacing_;
+  po.link = std::max(link_, spacing_);    // lattice neighbours are always linked
+  po.capture = capture_;
+  po.resample = resample_;
+  po.branch_min = branch_;
+  po.dir = have_dir_ ? &dir_ : nullptr;
+  po.axis = axis_;
+  po.through = through_n_;
+  std::vector<Vec3> members;
+  members.reserve(cl.members.size());
+  for (int k : cl.members) members.push_back(pts[k]);
+  const pericrack::PathResult path = pericrack::crack_path(members, seed_, po);
+  polyline_.clear();
+  for (size_t k = 0; k < path.polyline.size(); k++)
+    polyline_.insert(polyline_.end(), {path.polyline[k].x, path.polyline[k].y, path.polyline[k].z, path.arc[k]});
+  cur_.arc = path.length;
+  // the length found at the first invocation is neither propagation nor a jump
+  const double gain = base_.timed ? std::max(0.0, path.length - base_.arc) : 0.0;
+  const double veff = timed ? gain / (now - base_.time) : 0.0;
+  const bool jump = timed && rayleigh_ > 0.0 && veff > jump_ * rayleigh_;
+  if (jump) {
+    cur_.jump += gain;
+    cur_.njump++;
+  } else {
+    cur_.cont += gain;
+  }
 
   if (t_init_ < 0.0 && length > init_len_) t_init_ = now;
   if (t_edge_ < 0.0 && cl.tip >= 0) {
@@ -304,14 +379,53 @@ void ComputeCrackTip::compute_vector()
   vector[TIPY] = tip.y;
   vector[TIPZ] = tip.z;
   vector[LENGTH] = length;
-  vector[PATH] = cur_path_;
+  vector[PATH] = cur_.path;
   vector[SPEED] = speed;
   vector[NCRACK] = static_cast<double>(cl.members.size());
   vector[TINIT] = t_init_;
   vector[TEDGE] = t_edge_;
+  vector[ARC] = path.length;
+  vector[VCONT] = jump ? 0.0 : veff;
+  vector[VEFF] = veff;
+  vector[LCONT] = cur_.cont;
+  vector[LJUMP] = cur_.jump;
+  vector[NJUMP] = cur_.njump;
+  vector[NBRANCH] = path.branches;
+  vector[NBRANCHPT] = path.branch_points;
+  vector[CRAYLEIGH] = rayleigh_;
+}
+
+// c_R of the continuum the PMB bonds stand for (nu = 1/4, E = pi c delta^4 / 12), the smallest
+// over the group's particles; 0 (no jump detection) without a PMB pair style.
+double ComputeCrackTip::material_rayleigh()
+{
+  const pericrack::PmbCoeffs pmb = pericrack::pmb_coeffs(force->pair);
+  double mine = std::numeric_limits<double>::max(), all;
+  if (pmb.kspring)
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(atom->mask[i] & groupbit)) continue;
+      const int t = atom->type[i];
+      const double delta = pmb.cut[t][t];
+      const double young = M_PI * pmb.kspring[t][t] * delta * delta * delta * delta / 12.0;
+      mine = std::min(mine, pericrack::rayleigh_speed(young, 0.25, atom->rmass[i]));    // rmass: density
+    }
+  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_MIN, world);
+  return pmb.kspring && all < std::numeric_limits<double>::max() ? all : 0.0;
+}
+
+// The main branch of the latest invocation as local rows (on rank 0 only: every rank has it).
+void ComputeCrackTip::compute_local()
+{
+  invoked_local = update->ntimestep;
+  if (invoked_vector != update->ntimestep) compute_vector();
+  const int rows = comm->me == 0 ? static_cast<int>(polyline_.size() / 4) : 0;
+  size_local_rows = rows;
+  local_rows_.resize(std::max(rows, 1));
+  for (int k = 0; k < rows; k++) local_rows_[k] = &polyline_[4 * k];
+  array_local = local_rows_.data();
 }
 
 double ComputeCrackTip::memory_usage()
 {
-  return NVALUES * sizeof(double);
+  return NVALUES * sizeof(double) + polyline_.size() * sizeof(double);
 }

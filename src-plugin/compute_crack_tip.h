@@ -18,9 +18,11 @@ class ComputeCrackTip : public Compute {
   ~ComputeCrackTip() override;
   void init() override;
   void compute_vector() override;
+  void compute_local() override;
   double memory_usage() override;
 
-  enum { TIPX, TIPY, TIPZ, LENGTH, PATH, SPEED, NCRACK, TINIT, TEDGE, NVALUES };
+  enum { TIPX, TIPY, TIPZ, LENGTH, PATH, SPEED, NCRACK, TINIT, TEDGE,
+         ARC, VCONT, VEFF, LCONT, LJUMP, NJUMP, NBRANCH, NBRANCHPT, CRAYLEIGH, NVALUES };
 
  private:
   pericrack::Vec3 seed_;                 // box units
@@ -38,16 +40,29 @@ class ComputeCrackTip : public Compute {
   class FixPeriPrecut *precut_ = nullptr;    // owner of the pre-cut reference volume, if any
   double body_lo_[3], body_hi_[3];       // x0 bounding box of the group
   bool warned_seed_ = false;
+  double spacing_ = 0.0;                 // particle spacing, from the largest volume
+  // the crack path: main branch, its arc length, branches; jumps faster than jump_ x c_R
+  int axis_ = -1;                        // thickness axis (-1: plain 3-D path)
+  double through_ = 0.5;                 // fraction of the layers a path column must have cracked
+  int through_n_ = 1;                    // ... as a count of layers (init)
+  double resample_ = -1.0, branch_ = -1.0;    // < 0: default, resolved in init()
+  double jump_ = 0.9, rayleigh_ = -1.0;  // rayleigh_ < 0: from the material (init)
+  std::vector<double> polyline_;         // x y z arc of the main branch, for compute_local
+  std::vector<double *> local_rows_;
 
   // history; see "advance once per timestep" in compute_vector()
+  struct History {
+    pericrack::Vec3 tip;
+    double path = 0.0, time = 0.0, arc = 0.0, cont = 0.0, jump = 0.0;
+    int njump = 0;
+    bool timed = false;
+  };
   bigint step_ = -1;
-  pericrack::Vec3 cur_tip_, base_tip_;
-  double cur_path_ = 0.0, base_path_ = 0.0;
-  double cur_time_ = 0.0, base_time_ = 0.0;
-  bool cur_timed_ = false, base_timed_ = false;
+  History cur_, base_;
   double t_init_ = -1.0, t_edge_ = -1.0;
 
   double damage_of(int i, bool run_only) const;
+  double material_rayleigh();
   double number(int iarg, int narg, char **arg, const char *key);
 };
 

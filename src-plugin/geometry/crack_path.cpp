@@ -1,0 +1,238 @@
+// Crack path over a lattice point set: nodes keyed by lattice cell, links within `link`,
+// Dijkstra from the root, branches by their distance from the branches already found.
+#include "geometry/crack_path.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <unordered_map>
+#include <utility>
+
+namespace pericrack {
+
+namespace {
+
+const double INF = std::numeric_limits<double>::infinity();
+const int64_t OFF = int64_t(1) << 20;    // cell indices are offset into [0, 2^21) per axis
+
+uint64_t pack(const int64_t c[3])
+{
+  return (static_cast<uint64_t>(c[0] + OFF) << 42) | (static_cast<uint64_t>(c[1] + OFF) << 21) |
+      static_cast<uint64_t>(c[2] + OFF);
+}
+
+struct Graph {
+  std::vector<Vec3> node;
+  std::vector<std::vector<std::pair<int, double>>> adj;
+};
+
+// Multi-source Dijkstra: distance to the nearest source and the predecessor towards it. Ties are
+// settled by node index, so the answer depends only on the order of the nodes.
+void dijkstra(const Graph &g, const std::vector<int> &sources, std::vector<double> &dist,
+              std::vector<int> &parent)
+{
+  const int n = static_cast<int>(g.node.size());
+  dist.assign(n, INF);
+  parent.assign(n, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+  for (int s : sources) {
+    dist[s] = 0.0;
+    q.push({0.0, s});
+  }
+  while (!q.empty()) {
+    const Item it = q.top();
+    q.pop();
+    if (it.first > dist[it.second]) continue;
+    for (const auto &e : g.adj[it.second]) {
+      const double d = it.first + e.second;
+      if (d < dist[e.first] || (d == dist[e.first] && parent[e.first] > it.second)) {
+        const bool better = d < dist[e.first];
+        dist[e.first] = d;
+        parent[e.first] = it.second;
+        if (better) q.push({d, e.first});
+      }
+    }
+  }
+}
+
+}    // namespace
+
+PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const PathOptions &opt)
+{
+  PathResult r;
+  r.tip = seed;
+  const double h = opt.spacing;
+  if (points.empty() || !(h > 0.0) || !(opt.link >= h)) return r;
+
+  // 1. nodes: lattice cells, or in-plane columns holding enough cracked points
+  Graph g;
+  std::vector<int> count;
+  std::vector<std::array<int64_t, 3>> cells;
+  std::unordered_map<uint64_t, int> index;
+  for (const Vec3 &p : points) {
+    int64_t c[3];
+    for (int k = 0; k < 3; k++) c[k] = static_cast<int64_t>(std::llround((p[k] - seed[k]) / h));
+    if (opt.axis >= 0) c[opt.axis] = 0;
+    if (std::abs(c[0]) >= OFF || std::abs(c[1]) >= OFF || std::abs(c[2]) >= OFF) continue;
+    const auto ins = index.emplace(pack(c), static_cast<int>(g.node.size()));
+    if (ins.second) {
+      Vec3 q = p;
+      if (opt.axis == 0) q.x = seed.x;
+      if (opt.axis == 1) q.y = seed.y;
+      if (opt.axis == 2) q.z = seed.z;
+      g.node.push_back(q);
+      count.push_back(1);
+      cells.push_back({c[0], c[1], c[2]});
+    } else {
+      count[ins.first->second]++;
+    }
+  }
+  if (opt.axis >= 0) {    // drop the columns not cracked through enough of the thickness
+    Graph kept;
+    std::vector<std::array<int64_t, 3>> kcells;
+    index.clear();
+    for (size_t i = 0; i < g.node.size(); i++)
+      if (count[i] >= opt.through) {
+        index.emplace(pack(cells[i].data()), static_cast<int>(kept.node.size()));
+        kept.node.push_back(g.node[i]);
+        kcells.push_back(cells[i]);
+      }
+    g = kept;
+    cells = kcells;
+  }
+  // node order by lattice cell, so nothing below depends on the order of the input points
+  {
+    std::vector<int> ord(g.node.size());
+    for (size_t i = 0; i < ord.size(); i++) ord[i] = static_cast<int>(i);
+    std::sort(ord.begin(), ord.end(), [&](int a, int b) { return cells[a] < cells[b]; });
+    Graph sorted;
+    std::vector<std::array<int64_t, 3>> scells;
+    index.clear();
+    for (int i : ord) {
+      index.emplace(pack(cells[i].data()), static_cast<int>(sorted.node.size()));
+      sorted.node.push_back(g.node[i]);
+      scells.push_back(cells[i]);
+    }
+    g = sorted;
+    cells = scells;
+  }
+  const int n = static_cast<int>(g.node.size());
+  if (n == 0) return r;
+
+  // 2. the root: the node nearest the seed (the lower index on a tie)
+  int root = -1;
+  double best = INF;
+  for (int i = 0; i < n; i++) {
+    const double d = norm(g.node[i] - seed);
+    if (d < best) best = d, root = i;
+  }
+  if (best > opt.capture) return r;
+  r.found = true;
+
+  // 3. links between nodes within `link`, found through the cell keys
+  g.adj.assign(n, {});
+  const int64_t reach = static_cast<int64_t>(std::ceil(opt.link / h));
+  const double link2 = opt.link * opt.link;
+  for (int i = 0; i < n; i++) {
+    int64_t c[3];
+    for (int64_t a = -reach; a <= reach; a++)
+      for (int64_t b = -reach; b <= reach; b++)
+        for (int64_t e = -reach; e <= reach; e++) {
+          if (opt.axis == 0 && a) continue;
+          if (opt.axis == 1 && b) continue;
+          if (opt.axis == 2 && e) continue;
+          c[0] = cells[i][0] + a, c[1] = cells[i][1] + b, c[2] = cells[i][2] + e;
+          const auto it = index.find(pack(c));
+          if (it == index.end() || it->second == i) continue;
+          const Vec3 d = g.node[it->second] - g.node[i];
+          if (dot(d, d) <= link2) g.adj[i].push_back({it->second, norm(d)});
+        }
+  }
+
+  // 4. the component of the root and its tip
+  std::vector<double> dist;
+  std::vector<int> parent;
+  dijkstra(g, {root}, dist, parent);
+  int tip = root;
+  double tbest = -INF;
+  for (int i = 0; i < n; i++) {
+    if (dist[i] == INF) continue;
+    r.nodes++;
+    const double m = opt.dir ? dot(g.node[i] - seed, *opt.dir) : norm(g.node[i] - seed);
+    if (m > tbest) tbest = m, tip = i;
+  }
+  r.tip = g.node[tip];
+
+  // 5. the main branch, resampled: chords between nodes `resample` apart along the graph
+  std::vector<int> path;
+  for (int v = tip; v != -1; v = parent[v]) path.push_back(v);
+  std::reverse(path.begin(), path.end());
+  r.polyline.push_back(g.node[root]);
+  r.arc.push_back(0.0);
+  double last = 0.0;
+  for (size_t k = 1; k < path.size(); k++) {
+    const int v = path[k];
+    if (dist[v] - last >= opt.resample || k + 1 == path.size()) {
+      r.arc.push_back(r.arc.back() + norm(g.node[v] - r.polyline.back()));
+      r.polyline.push_back(g.node[v]);
+      last = dist[v];
+    }
+  }
+  r.length = r.arc.back();
+
+  // 6. branches: the node farthest (along the graph) from the branches found so far starts a new
+  //    one when it is at least branch_min away; its way back is the branch, where it meets them a
+  //    branch point. Bounded: at most 1 + nodes / branch_min-long branches, and 64.
+  r.branches = r.length >= opt.branch_min ? 1 : 0;
+  if (!(opt.branch_min > 0.0) || path.size() < 2) return r;
+  std::vector<int> found(path.begin(), path.end());
+  std::vector<char> junction(n, 0);
+  for (int iter = 0; iter < 64; iter++) {
+    std::vector<double> dfrom;
+    std::vector<int> back;
+    dijkstra(g, found, dfrom, back);
+    int far = -1;
+    double fbest = -1.0;
+    for (int i = 0; i < n; i++)
+      if (dist[i] != INF && dfrom[i] > fbest) fbest = dfrom[i], far = i;
+    if (far < 0 || fbest < opt.branch_min) break;
+    int v = far;
+    while (back[v] != -1) {
+      found.push_back(v);
+      v = back[v];
+    }
+    if (!junction[v]) r.branch_points++;
+    junction[v] = 1;
+    r.branches++;
+  }
+  return r;
+}
+
+double rayleigh_speed(double young, double poisson, double density)
+{
+  const double mu = young / (2.0 * (1.0 + poisson));
+  const double lambda = young * poisson / ((1.0 + poisson) * (1.0 - 2.0 * poisson));
+  const double cs = std::sqrt(mu / density);
+  const double k2 = mu / (lambda + 2.0 * mu);    // (c_s / c_p)^2
+  // R(xi) = (2 - xi^2)^2 - 4 sqrt(1 - xi^2) sqrt(1 - k2 xi^2): R(0+) = 0 with R > 0 just above
+  // (for nu in (-1, 0.5)), R(1) = 1 > 0 and one root in between with R < 0 left of it; bisect on
+  // R(xi) / xi^2, which is negative near 0 and positive at 1
+  auto f = [&](double xi) {
+    const double x2 = xi * xi;
+    return ((2.0 - x2) * (2.0 - x2) - 4.0 * std::sqrt(1.0 - x2) * std::sqrt(1.0 - k2 * x2)) / x2;
+  };
+  double lo = 1e-3, hi = 1.0;
+  if (!(f(lo) < 0.0)) return 0.0;
+  for (int it = 0; it < 200; it++) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) < 0.0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi) * cs;
+}
+
+}    // namespace pericrack

@@ -1,0 +1,47 @@
+// The path of a crack through its cracked particles: a skeleton graph over lattice points, the
+// main branch from the root (nearest the seed) to the tip followed along the graph, its arc length
+// after resampling (so lattice zig-zag does not count as length), and its branches.
+// Pure code (no LAMMPS); compute crack/tip runs it on the members of the seed cluster.
+#ifndef PERICRACK_CRACK_PATH_H
+#define PERICRACK_CRACK_PATH_H
+
+#include "geometry/vec3.h"
+
+#include <vector>
+
+namespace pericrack {
+
+struct PathOptions {
+  double spacing = 0.0;      // lattice spacing: points are keyed by their lattice cell
+  double link = 0.0;         // two nodes closer than this are joined (>= spacing)
+  double capture = 0.0;      // the root is the node nearest the seed, if within this distance
+  double resample = 0.0;     // arc length: chords between path nodes this far apart along the path
+  double branch_min = 0.0;   // a side branch counts when it is at least this long
+  const Vec3 *dir = nullptr; // tip: largest (p - seed).dir, else largest |p - seed| (in-plane)
+  // Through-thickness mode: axis (0, 1, 2) of the thickness, or -1 for plain 3-D points. A node is
+  // then an in-plane column of the lattice holding at least `through` cracked points (out of the
+  // body's layers); it sits at the seed's coordinate along the axis.
+  int axis = -1;
+  int through = 1;
+};
+
+struct PathResult {
+  std::vector<Vec3> polyline;   // the resampled main branch, root first, tip last
+  std::vector<double> arc;      // arc length at each polyline point (arc.back() = length)
+  Vec3 tip;                     // the tip node (seed when there is no path)
+  bool found = false;           // a root was found
+  double length = 0.0;          // arc length of the main branch
+  int nodes = 0;                // nodes of the root's component
+  int branches = 0;             // branches of length >= branch_min (a straight crack: 1)
+  int branch_points = 0;        // nodes where a crack splits into two or more such branches
+};
+
+PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const PathOptions &opt);
+
+// Rayleigh wave speed of an isotropic elastic solid: the root in (0, 1) of the Rayleigh
+// equation for xi = c_R / c_s, with c_s = sqrt(mu / rho), c_p = sqrt((lambda + 2 mu) / rho).
+double rayleigh_speed(double young, double poisson, double density);
+
+}    // namespace pericrack
+
+#endif

@@ -1,0 +1,159 @@
+#include <gtest/gtest.h>
+
+#include "geometry/crack_path.h"
+
+#include <algorithm>
+#include <cmath>
+
+using pericrack::crack_path;
+using pericrack::PathOptions;
+using pericrack::PathResult;
+using pericrack::rayleigh_speed;
+using pericrack::Vec3;
+
+namespace {
+
+PathOptions opts(double branch_min = 6.0)
+{
+  PathOptions o;
+  o.spacing = 1.0;
+  o.link = 1.5;
+  o.capture = 2.5;
+  o.resample = 3.0;
+  o.branch_min = branch_min;
+  return o;
+}
+
+// Lattice points within half-width w of the segment a-b (in the z = 0 plane), nz layers.
+std::vector<Vec3> band(Vec3 a, Vec3 b, double w, int nz = 1)
+{
+  std::vector<Vec3> p;
+  const Vec3 d = b - a;
+  const double L = norm(d);
+  for (int x = -60; x <= 60; x++)
+    for (int y = -60; y <= 60; y++) {
+      const Vec3 q(x, y, 0);
+      const double t = std::max(0.0, std::min(L, dot(q - a, (1.0 / L) * d)));
+      const Vec3 foot = a + (t / L) * d;
+      if (norm(q - foot) <= w)
+        for (int z = 0; z < nz; z++) p.emplace_back(x, y, z);
+    }
+  return p;
+}
+
+}    // namespace
+
+TEST(CrackPath, StraightBandAtAnAngleHasItsTrueLength)
+{
+  // a band three points wide at 30 degrees, 40 spacings long: a lattice path zig-zags (octile
+  // length about 8 % longer at this angle), the resampled one does not
+  const double L = 40.0, a = M_PI / 6;
+  const Vec3 end(L * std::cos(a), L * std::sin(a), 0);
+  const PathResult r = crack_path(band(Vec3(0, 0, 0), end, 1.0), Vec3(0, 0, 0), opts());
+  ASSERT_TRUE(r.found);
+  // the tip is a lattice point within one spacing of the band's end
+  EXPECT_LT(norm(r.tip - end), 1.5);
+  EXPECT_NEAR(r.length, norm(r.tip), 0.02 * L);
+  EXPECT_EQ(r.branches, 1);
+  EXPECT_EQ(r.branch_points, 0);
+}
+
+TEST(CrackPath, CurvedCrackIsLongerThanItsChord)
+{
+  // a quarter circle of radius 30 about (0, 30): arc 47.1, chord 42.4
+  std::vector<Vec3> p;
+  for (int x = -40; x <= 40; x++)
+    for (int y = -40; y <= 40; y++) {
+      const double rr = std::hypot(x, y - 30.0);
+      if (std::abs(rr - 30.0) <= 1.0 && x >= 0 && y <= 30) p.emplace_back(x, y, 0);
+    }
+  PathOptions o = opts();
+  const PathResult r = crack_path(p, Vec3(0, 0, 0), o);
+  ASSERT_TRUE(r.found);
+  EXPECT_NEAR(r.length, 0.5 * M_PI * 30.0, 0.03 * 47.1);
+  EXPECT_GT(r.length, 1.05 * norm(r.tip));
+}
+
+TEST(CrackPath, YShapeHasTwoBranchesAndOneBranchPoint)
+{
+  // stem from the seed to (20, 0), then two arms of 15 at +-35 degrees
+  std::vector<Vec3> p = band(Vec3(0, 0, 0), Vec3(20, 0, 0), 1.0);
+  const double a = 35.0 * M_PI / 180.0;
+  for (int s : {-1, 1}) {
+    auto arm = band(Vec3(20, 0, 0), Vec3(20 + 15 * std::cos(a), s * 15 * std::sin(a), 0), 1.0);
+    p.insert(p.end(), arm.begin(), arm.end());
+  }
+  const PathResult r = crack_path(p, Vec3(0, 0, 0), opts());
+  EXPECT_EQ(r.branches, 2);
+  EXPECT_EQ(r.branch_points, 1);
+  // without the arms: one branch, none from the band's own width
+  const PathResult s = crack_path(band(Vec3(0, 0, 0), Vec3(20, 0, 0), 1.5), Vec3(0, 0, 0), opts());
+  EXPECT_EQ(s.branches, 1);
+  EXPECT_EQ(s.branch_points, 0);
+}
+
+TEST(CrackPath, ShortSideTwigIsNotABranch)
+{
+  std::vector<Vec3> p = band(Vec3(0, 0, 0), Vec3(30, 0, 0), 1.0);
+  auto twig = band(Vec3(15, 0, 0), Vec3(15, 4, 0), 0.5);    // 3 spacings beyond the band
+  p.insert(p.end(), twig.begin(), twig.end());
+  EXPECT_EQ(crack_path(p, Vec3(0, 0, 0), opts()).branches, 1);
+  EXPECT_EQ(crack_path(p, Vec3(0, 0, 0), opts(2.5)).branches, 2);
+}
+
+TEST(CrackPath, ThroughThicknessIgnoresSurfaceOnlyDamage)
+{
+  // cracked through all 5 layers up to x = 10, then only the top and bottom layers up to x = 25
+  std::vector<Vec3> p = band(Vec3(0, 0, 0), Vec3(10, 0, 0), 0.5, 5);
+  for (int x = 11; x <= 25; x++)
+    for (int z : {0, 4}) p.emplace_back(x, 0, z);
+  PathOptions o = opts();
+  o.axis = 2;
+  o.through = 3;    // most of 5 layers
+  const Vec3 seed(0, 0, 2);
+  const PathResult r = crack_path(p, seed, o);
+  ASSERT_TRUE(r.found);
+  EXPECT_DOUBLE_EQ(r.tip.x, 10.0);
+  EXPECT_DOUBLE_EQ(r.tip.z, 2.0);    // in the seed's plane
+  EXPECT_NEAR(r.length, 10.0, 1e-12);
+  // as plain 3-D points the surface particles carry the tip to x = 25
+  o.axis = -1;
+  EXPECT_DOUBLE_EQ(crack_path(p, seed, o).tip.x, 25.0);
+}
+
+TEST(CrackPath, NoRootNearTheSeedMeansNoPath)
+{
+  const PathResult r = crack_path(band(Vec3(10, 0, 0), Vec3(20, 0, 0), 0.5), Vec3(0, 0, 0), opts());
+  EXPECT_FALSE(r.found);
+  EXPECT_EQ(r.length, 0.0);
+  EXPECT_EQ(r.branches, 0);
+}
+
+TEST(CrackPath, SameAnswerForAnyOrderOfEqualPoints)
+{
+  auto p = band(Vec3(0, 0, 0), Vec3(25, 10, 0), 1.2);
+  const PathResult a = crack_path(p, Vec3(0, 0, 0), opts());
+  std::reverse(p.begin(), p.end());
+  const PathResult b = crack_path(p, Vec3(0, 0, 0), opts());
+  EXPECT_DOUBLE_EQ(a.length, b.length);
+  EXPECT_EQ(a.branches, b.branches);
+}
+
+TEST(RayleighSpeed, PoissonSolidHasTheClosedForm)
+{
+  // nu = 1/4 (lambda = mu): c_R / c_s = sqrt(2 - 2 / sqrt(3)) (Rayleigh 1885)
+  const double E = 191e9, rho = 8000.0, nu = 0.25;
+  const double cs = std::sqrt(E / (2 * (1 + nu)) / rho);
+  EXPECT_NEAR(rayleigh_speed(E, nu, rho) / cs, std::sqrt(2.0 - 2.0 / std::sqrt(3.0)), 1e-9);
+  EXPECT_NEAR(rayleigh_speed(E, nu, rho), 2842.0, 2.0);
+}
+
+TEST(RayleighSpeed, TabulatedRatiosForOtherPoisson)
+{
+  // c_R / c_s from the literature's tables (e.g. Achenbach, Wave Propagation in Elastic Solids)
+  const double nu[] = {0.0, 0.3}, ratio[] = {0.8740, 0.9274};
+  for (int k = 0; k < 2; k++) {
+    const double cs = std::sqrt(1.0 / (2 * (1 + nu[k])));
+    EXPECT_NEAR(rayleigh_speed(1.0, nu[k], 1.0) / cs, ratio[k], 5e-4) << nu[k];
+  }
+}
