@@ -358,8 +358,9 @@ void ComputeCrackTip::compute_vector()
   for (size_t k = 0; k < path.polyline.size(); k++)
     polyline_.insert(polyline_.end(), {path.polyline[k].x, path.polyline[k].y, path.polyline[k].z, path.arc[k]});
   cur_.arc = path.length;
-  // the length found at the first invocation is neither propagation nor a jump
-  const double gain = base_.timed ? std::max(0.0, path.length - base_.arc) : 0.0;
+  // the length found at the first invocation, or when a path first appears (the columns of a
+  // crack that was not yet through the thickness appear at once), is neither propagation nor a jump
+  const double gain = base_.timed && base_.arc > 0.0 ? std::max(0.0, path.length - base_.arc) : 0.0;
   const double veff = timed ? gain / (now - base_.time) : 0.0;
   const bool jump = timed && rayleigh_ > 0.0 && veff > jump_ * rayleigh_;
   if (jump) {

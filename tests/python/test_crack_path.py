@@ -83,7 +83,9 @@ def test_coalescence_with_a_precut_crack_ahead(run, plugin):
     assert last["lcont"] >= 12 * DX                        # 13 spacings grown slowly before
     assert last["ljump"] == pytest.approx(12 * DX, abs=3 * DX)
     assert last["tipx"] >= 26 * DX                         # it reached the far end
-    assert last["lcont"] == pytest.approx(last["arc"] - last["ljump"], abs=1e-12)
+    # the length found when the path appeared is neither; every later gain is one or the other
+    first = next(r["arc"] for r in t if r["arc"] > 0)
+    assert last["lcont"] + last["ljump"] == pytest.approx(last["arc"] - first, abs=1e-12)
 
 
 def test_y_shaped_crack_has_two_branches(run, plugin):
