@@ -1,0 +1,155 @@
+#!/usr/bin/env python3
+"""Crack speed from compute crack/tip's path outputs (issue 13): continuous propagation apart from
+coalescence jumps, with the lattice's uncertainty, and seed statistics of random cases.
+
+Input: the Kalthoff-Winkler deck's path.txt (fix ave/time every `tipevery` steps of v_t and
+c_<tip>[10..17]: arc length, continuous speed, effective speed, continuous length, jump length,
+jumps, branches, branch points), or any file crack_metrics.py reads with those column names.
+
+Definitions (lengths in m, times in s; dx = lattice spacing):
+  continuous length Lc(t)  compute crack/tip value 13: the arc length of the main branch gained
+                    by propagation; increments faster than 0.9 c_R are jumps (value 14), not in Lc
+  speed(t_i)        least-squares slope of Lc over the samples whose Lc lies within +-advance/2
+                    of Lc(t_i) (default advance 5 mm; at least 3 samples, else none); its lattice
+                    uncertainty is dx / (duration of those samples): the lengths are resolved to
+                    one spacing
+  window_speed      least-squares slope of Lc over the samples inside the window (default
+                    52.2-91.4 us), lattice uncertainty dx / (window duration)
+  max_speed_window  largest speed(t_i) with t_i inside the window, and its time
+  jumps             (time, length) of every sample whose jump length grew
+Seeds (`seed_stats`): median and inter-quartile range (25 and 75 % of numpy's linear
+interpolation) and n; edge times of runs that never reach the edge are censored at the run's end
+and the median is the Kaplan-Meier one (`km_median`: None when fewer than half reached it).
+
+    /usr/bin/python3 tools/crack_speed.py RESULT/path.txt --tip tipR --dx 0.001
+"""
+import argparse
+import json
+import math
+import pathlib
+import sys
+
+import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from crack_metrics import WINDOW, _read  # noqa: E402
+
+FIELDS = ["arc", "vcont", "veff", "lcont", "ljump", "njump", "nbranch", "nbranchpt"]
+
+
+def load_path(path, tip):
+    """Arrays t and FIELDS of compute `tip` from a path.txt-like file."""
+    names, data = _read(path)
+    if names is None:
+        raise ValueError(f"{path}: no column names")
+    low = [n.lower() for n in names]
+
+    def col(name):
+        if name.lower() not in low:
+            raise ValueError(f"{path}: no column {name} (columns: {names})")
+        return data[:, low.index(name.lower())]
+    out = {"t": col("v_t")}
+    for k, f in enumerate(FIELDS):
+        out[f] = col(f"c_{tip}[{10 + k}]")
+    return out
+
+
+def _slope(t, y):
+    if len(t) < 3 or t[-1] <= t[0]:
+        return None
+    return float(np.polyfit(t, y, 1)[0])
+
+
+def continuous_speed(t, lcont, dx, advance=0.005):
+    """speed(t_i) and its lattice uncertainty at every sample (None where undefined)."""
+    t, lcont = np.asarray(t, float), np.asarray(lcont, float)
+    speed, unc = [], []
+    for i in range(len(t)):
+        sel = np.abs(lcont - lcont[i]) <= 0.5 * advance + 1e-12
+        # the samples of one stretch of advance: contiguous around i
+        idx = np.flatnonzero(sel)
+        idx = idx[(idx >= _run_start(sel, i)) & (idx <= _run_end(sel, i))]
+        v = _slope(t[idx], lcont[idx])
+        speed.append(v)
+        unc.append(dx / (t[idx[-1]] - t[idx[0]]) if v is not None else None)
+    return speed, unc
+
+
+def _run_start(sel, i):
+    while i > 0 and sel[i - 1]:
+        i -= 1
+    return i
+
+
+def _run_end(sel, i):
+    while i + 1 < len(sel) and sel[i + 1]:
+        i += 1
+    return i
+
+
+def speed_metrics(series, dx, window=WINDOW, advance=0.005):
+    t, lc = np.asarray(series["t"]), np.asarray(series["lcont"])
+    inw = (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12)
+    res = {"window": list(window), "advance": advance, "dx": dx}
+    ws = _slope(t[inw], lc[inw])
+    res["window_speed"] = ws
+    res["window_speed_lattice_unc"] = dx / (t[inw][-1] - t[inw][0]) if ws is not None else None
+    sp, un = continuous_speed(t, lc, dx, advance)
+    best = [(s, ti, u) for s, ti, u, w in zip(sp, t, un, inw) if w and s is not None]
+    if best:
+        s, ti, u = max(best)
+        res.update(max_speed_window=s, max_speed_window_time=float(ti), max_speed_window_unc=u)
+    allv = [s for s in sp if s is not None]
+    res["max_speed_run"] = max(allv) if allv else None
+    lj = np.asarray(series["ljump"])
+    res["jumps"] = [(float(t[k]), float(lj[k] - lj[k - 1])) for k in range(1, len(t)) if lj[k] > lj[k - 1]]
+    res["jump_length"] = float(lj[-1])
+    res["continuous_length"] = float(lc[-1])
+    res["branches"] = int(np.max(series["nbranch"]))
+    res["branch_points"] = int(np.max(series["nbranchpt"]))
+    return res
+
+
+def seed_stats(values):
+    """Median, 25 and 75 % quantiles and n of the finite values."""
+    v = np.array([x for x in values if x is not None and math.isfinite(x)], float)
+    if len(v) == 0:
+        return {"n": 0, "median": None, "q25": None, "q75": None}
+    return {"n": int(len(v)), "median": float(np.median(v)), "q25": float(np.percentile(v, 25)),
+            "q75": float(np.percentile(v, 75))}
+
+
+def km_median(times, censored):
+    """Kaplan-Meier median of event times, censored[i] = True when run i ended (at times[i])
+    without the event. None when the survival never falls to one half."""
+    order = sorted(zip(times, censored), key=lambda p: (p[0], p[1]))
+    at_risk, surv = len(order), 1.0
+    k = 0
+    while k < len(order):
+        t = order[k][0]
+        events = sum(1 for tt, c in order if tt == t and not c)
+        total = sum(1 for tt, c in order if tt == t)
+        if events:
+            surv *= 1.0 - events / at_risk
+            if surv <= 0.5 + 1e-12:
+                return float(t)
+        at_risk -= total
+        k += total
+    return None
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("file", help="path.txt of a Kalthoff-Winkler run (or a CSV with the same names)")
+    ap.add_argument("--tip", default="tipR", help="compute ID whose columns to read (default tipR)")
+    ap.add_argument("--dx", type=float, required=True, help="lattice spacing [m]")
+    ap.add_argument("--advance", type=float, default=0.005, help="length of advance of the speed fit [m]")
+    ap.add_argument("--window", type=float, nargs=2, default=[w * 1e6 for w in WINDOW], metavar=("T0", "T1"),
+                    help="window [us] (default 52.2 91.4)")
+    a = ap.parse_args(argv)
+    res = speed_metrics(load_path(a.file, a.tip), a.dx, (a.window[0] * 1e-6, a.window[1] * 1e-6), a.advance)
+    print(json.dumps(res, indent=1))
+
+
+if __name__ == "__main__":
+    main()
