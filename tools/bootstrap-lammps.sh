@@ -22,7 +22,7 @@ CACHE=${PERICRACK_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/pericrack}
 JOBS=${PERICRACK_JOBS:-$(nproc)}
 DEBIAN_VERSION="20220106.git7586adbb6a+ds1-2"   # LAMMPS 29Sep2021 update 2, Debian bookworm
 APT_PACKAGES="build-essential cmake dpkg-dev openmpi-bin libopenmpi-dev python3-dev python3-numpy
-  python3-pytest python3-matplotlib python3-mpi4py libpng-dev libjpeg-dev libgtest-dev zlib1g-dev"
+  python3-pytest python3-matplotlib python3-mpi4py python3-ase libpng-dev libjpeg-dev libgtest-dev zlib1g-dev"
 CMAKE_OPTIONS="-DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=on -DBUILD_MPI=on -DBUILD_OMP=on
   -DPKG_PERI=on -DPKG_PLUGIN=on -DPKG_OPENMP=on -DPKG_PYTHON=on -DLAMMPS_EXCEPTIONS=on
   -DWITH_PNG=on -DWITH_JPEG=on -DWITH_FFMPEG=off -DWITH_GZIP=on -DLAMMPS_SIZES=smallbig
