@@ -19,6 +19,7 @@
 #include "error.h"
 #include "force.h"
 #include "group.h"
+#include "memory.h"
 #include "modify.h"
 #include "pair.h"
 #include "region.h"
@@ -47,6 +48,8 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
   size_vector = NVALUES;
   extvector = 0;
   vector = new double[NVALUES];
+  peratom_flag = 1;    // 1 for the particles of the tracked crack, 0 else (colour it in OVITO)
+  size_peratom_cols = 0;
   local_flag = 1;    // the main branch as a polyline: x y z arc, one row per point (dump local)
   size_local_cols = 4;
   size_local_rows = 0;
@@ -168,6 +171,7 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
 ComputeCrackTip::~ComputeCrackTip()
 {
   delete[] vector;
+  memory->destroy(flag_);
 }
 
 // A number for keyword `key`; the error names the keyword (utils::numeric alone would not).
@@ -352,7 +356,11 @@ void ComputeCrackTip::compute_vector()
   po.through = through_n_;
   std::vector<Vec3> members;
   members.reserve(cl.members.size());
-  for (int k : cl.members) members.push_back(pts[k]);
+  member_tags_.clear();
+  for (int k : cl.members) {
+    members.push_back(pts[k]);
+    member_tags_.push_back(static_cast<tagint>(all[W * order[k]]));
+  }
   const pericrack::PathResult path = pericrack::crack_path(members, seed_, po);
   polyline_.clear();
   for (size_t k = 0; k < path.polyline.size(); k++)
@@ -412,6 +420,25 @@ double ComputeCrackTip::material_rayleigh()
     }
   MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_MIN, world);
   return pmb.kspring && all < std::numeric_limits<double>::max() ? all : 0.0;
+}
+
+// Membership of the tracked crack, per local atom, as of the latest invocation.
+void ComputeCrackTip::compute_peratom()
+{
+  invoked_peratom = update->ntimestep;
+  if (invoked_vector != update->ntimestep) compute_vector();
+  if (atom->nmax > nmax_) {
+    memory->destroy(flag_);
+    nmax_ = atom->nmax;
+    memory->create(flag_, nmax_, "crack/tip:flag");
+    vector_atom = flag_;
+  }
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) flag_[i] = 0.0;
+  for (tagint t : member_tags_) {
+    const int i = atom->map(t);
+    if (i >= 0 && i < nlocal) flag_[i] = 1.0;
+  }
 }
 
 // The main branch of the latest invocation as local rows (on rank 0 only: every rank has it).

@@ -19,6 +19,7 @@ class ComputeCrackTip : public Compute {
   void init() override;
   void compute_vector() override;
   void compute_local() override;
+  void compute_peratom() override;
   double memory_usage() override;
 
   enum { TIPX, TIPY, TIPZ, LENGTH, PATH, SPEED, NCRACK, TINIT, TEDGE,
@@ -49,6 +50,9 @@ class ComputeCrackTip : public Compute {
   double jump_ = 0.9, rayleigh_ = -1.0;  // rayleigh_ < 0: from the material (init)
   std::vector<double> polyline_;         // x y z arc of the main branch, for compute_local
   std::vector<double *> local_rows_;
+  std::vector<tagint> member_tags_;      // IDs of the crack's members (latest invocation)
+  double *flag_ = nullptr;               // per atom: 1 for a member of the tracked crack
+  int nmax_ = 0;
 
   // history; see "advance once per timestep" in compute_vector()
   struct History {

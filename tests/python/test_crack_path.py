@@ -124,3 +124,18 @@ BAD = [("thickness w", "thickness must be x, y, z or none"), ("through 0", "thro
 def test_bad_input(fails, plugin, args, msg):
     err = fails(block(8, 6, 3, dx=DX, plugin=plugin) + f"compute t all crack/tip seed 1 1 1 {args}\nrun 0\n")
     assert msg in err
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_per_atom_membership_flags_the_crack(run, plugin, nprocs):
+    s = prescribed(plugin, 0.4, 10)
+    s += ("compute nflag all reduce sum c_tip\nthermo_style custom step c_tip[7] c_nflag\n"
+          "dump m all custom 10 members.txt id x y z c_tip\ndump_modify m sort id\nrun 0\n")
+    log, wd = run(s, nprocs=nprocs)
+    row = re.findall(r"^\s+\d+\s+(\S+)\s+(\S+)\s*$", log, re.M)[-1]
+    assert float(row[0]) > 20 and float(row[0]) == float(row[1])
+    last = (wd / "members.txt").read_text().split("ITEM: TIMESTEP")[-1].splitlines()[9:]
+    m = np.array([list(map(float, l.split())) for l in last])
+    flagged = m[m[:, 4] == 1]
+    # the members are the particles next to the cut line y = YC (one row each side, damage > 0.3)
+    assert np.all(np.abs(flagged[:, 2] / DX - YC) < 1.0)
