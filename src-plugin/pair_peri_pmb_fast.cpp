@@ -312,14 +312,14 @@ void PairPeriPMBFast::init_style()
   // orientation the neighbour list gives the pair. Only with one vfrac for all atoms can the list
   // be cut at the contact range (its own bins orient pairs differently); otherwise use the
   // full-horizon list of peri/pmb and copy the close pairs out of it.
-  double vlo = DBL_MAX, vhi = -DBL_MAX, mine[2] = {DBL_MAX, -DBL_MAX}, all[2];
+  // smallest and (as minus the smallest of -vfrac) largest vfrac, in one MPI_MIN reduction
+  double mine[2] = {DBL_MAX, DBL_MAX}, all[2];
   for (int i = 0; i < atom->nlocal; i++) {
     mine[0] = std::min(mine[0], atom->vfrac[i]);
-    mine[1] = std::max(mine[1], -atom->vfrac[i]);
+    mine[1] = std::min(mine[1], -atom->vfrac[i]);
   }
   MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MIN, world);
-  vlo = all[0];
-  vhi = -all[1];
+  const double vlo = all[0], vhi = -all[1];
   const double contact = std::min(1.35 * lc_, cutmax);
   short_list_ = (vlo == vhi || vlo > vhi) && contact < cutmax;
 

@@ -141,6 +141,34 @@ def test_nonuniform_volume_and_periodic(run, plugin):
     assert_close(a, b, rel=1e-8)
 
 
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_nonuniform_volume_without_periodic_images(run, plugin, nprocs):
+    """Two particle volumes (30 % apart) in a non-periodic body of one type: peri/pmb/fast must
+    give the forces of stock peri/pmb (each bond with the volume of its far end), not those of
+    one volume for all bonds. Half the block kicked, forces after each of 20 steps."""
+    body = f"""
+variable vv atom {DX ** 3}*(1.0+0.3*(x>{9.5 * DX}))
+set group all volume v_vv
+region kick block INF 9.5 INF INF INF INF units lattice
+group kick region kick
+velocity kick set 30 0 0 units box
+fix 1 all nve
+timestep 5e-8
+dump d all custom 1 dump.txt id x y z vx vy vz fx fy fz
+dump_modify d sort id format float %.17g
+run 20
+"""
+    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, body, nprocs=nprocs, nx=20, ny=15, nz=6)
+    ss, sf = snapshots(wd_s), snapshots(wd_f)
+    assert len(ss) == len(sf) == 21
+    fmax = max(np.abs(a[:, 7:10]).max() for a in ss)
+    assert fmax > 0
+    worst = max(np.abs(a[:, 7:10] - b[:, 7:10]).max() for a, b in zip(ss, sf)) / fmax
+    assert worst < 1e-10, f"forces differ from stock by {worst:.3g} of the largest force"
+    for a, b in zip(ss, sf):
+        assert_close(a, b, rel=1e-10)
+
+
 def by_initial_position(snap):
     """Rows ordered by the lattice point each atom started on (IDs depend on the rank count);
     the ID column is replaced by that order so that assert_close can compare."""
