@@ -20,8 +20,19 @@
 #include <climits>
 #include <cstdlib>
 #include <cstring>
-#include <immintrin.h>
 #include <limits>
+
+// The lattice-grid kernel is written in AVX-512 intrinsics and the bond kernels are cloned for
+// AVX-512 and AVX2: x86-64 only. Elsewhere the plugin builds the generic kernels and never takes
+// the lattice-grid path (the bond cache serves the uniform case).
+#if defined(__x86_64__) || defined(_M_X64)
+#define PERICRACK_X86 1
+#include <immintrin.h>
+#define PERICRACK_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define PERICRACK_X86 0
+#define PERICRACK_CLONES
+#endif
 
 using namespace LAMMPS_NS;
 
@@ -87,18 +98,18 @@ inline __attribute__((always_inline)) void bond_body(
   }
 }
 
-// Built for AVX-512 and AVX2 next to the baseline, picked at load time; never contracted into
+// Built for AVX-512 and AVX2 next to the baseline, picked at load time (x86-64); never contracted into
 // FMAs (CMakeLists.txt: -ffp-contract=off), so every lane rounds like the scalar stock code.
 #define PERICRACK_BOND_ARGS                                                                    \
   int n, const double *dx, const double *dy, const double *dz, const double *r0,              \
       const double *vfj, const double *kk, const double *delta, double k1, double delta1,      \
       double vfi, double half_lc, double *st, double *dr, double *rki, double *rkj, double *fi, \
       double *fj
-__attribute__((target_clones("avx512f", "avx2", "default"))) void bond_kernel_one(PERICRACK_BOND_ARGS)
+PERICRACK_CLONES void bond_kernel_one(PERICRACK_BOND_ARGS)
 {
   bond_body<true>(n, dx, dy, dz, r0, vfj, kk, delta, k1, delta1, vfi, half_lc, st, dr, rki, rkj, fi, fj);
 }
-__attribute__((target_clones("avx512f", "avx2", "default"))) void bond_kernel_any(PERICRACK_BOND_ARGS)
+PERICRACK_CLONES void bond_kernel_any(PERICRACK_BOND_ARGS)
 {
   bond_body<false>(n, dx, dy, dz, r0, vfj, kk, delta, k1, delta1, vfi, half_lc, st, dr, rki, rkj, fi, fj);
 }
@@ -108,7 +119,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void bond_kernel_an
 // kspring * vfrac[j] equals kspring * vfrac[i] bit for bit and both halves of a bond get the same
 // force factor, so one division by r serves both. Over all cached slots of the atom, broken or
 // not (the caller skips broken ones), so that it vectorises without compaction.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void uniform_kernel(
+PERICRACK_CLONES void uniform_kernel(
     int n, const double *__restrict dx, const double *__restrict dy, const double *__restrict dz,
     const double *__restrict r0, double kv, double delta, double half_lc,
     double *__restrict fb_out, double *__restrict stretch_out, double *__restrict rk_out,
@@ -157,6 +168,7 @@ struct GridArgs {
 // negated differences, so the same r, stretch and force factor bit for bit), applied with masked
 // vector updates. Sites g and g + off of one block may overlap for small offsets; each update
 // is a separate load-modify-store in program order, so that only changes the order of a sum.
+#if PERICRACK_X86
 // (GCC 12 warns about its own _mm512_reduce_* helpers, which start from an undefined vector)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -278,6 +290,7 @@ __attribute__((target("avx512f,avx512vl"))) void grid_kernel(GridArgs &a, std::v
   for (int c = 0; c < 6; c++) a.vsum[c] = a.vir ? _mm512_reduce_add_pd(vv[c]) : 0.0;
 }
 #pragma GCC diagnostic pop
+#endif    // PERICRACK_X86
 
 }    // namespace
 
@@ -353,8 +366,12 @@ void PairPeriPMBFast::init_style()
   grid_maxcls_ = G_NCLS;
   if (const char *v = getenv("PERICRACK_PMB_FAST_GRID_MAXCLASSES")) grid_maxcls_ = std::max(0, std::min(G_NCLS, atoi(v)));
   grid_allowed_ = uniform_ok_ && !domain->xperiodic && !domain->yperiodic &&
-      !domain->zperiodic && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-      getenv("PERICRACK_PMB_FAST_NOGRID") == nullptr;
+      !domain->zperiodic && getenv("PERICRACK_PMB_FAST_NOGRID") == nullptr;
+#if PERICRACK_X86
+  grid_allowed_ = grid_allowed_ && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+#else
+  grid_allowed_ = false;
+#endif
 }
 
 PairPeriPMBFast::~PairPeriPMBFast()
@@ -1171,8 +1188,12 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   a.eng = evflag && !scalar_ev && eflag_global && eflag;
   a.vir = evflag && !scalar_ev && vflag_global;
   gbreaks_.clear();
+#if PERICRACK_X86
   if (*std::max_element(gncls_.begin(), gncls_.end()) <= 32 && !grid_gather_) grid_kernel<true>(a, gbreaks_);
   else grid_kernel<false>(a, gbreaks_);
+#else
+  error->one(FLERR, "Pair style peri/pmb/fast: the lattice grid needs x86-64 (never enabled here)");
+#endif
   if (scalar_ev) grid_tally_scalar(eflag);
   eng_vdwl += a.esum;
   for (int c = 0; c < 6; c++) virial[c] += a.vsum[c];

@@ -1,4 +1,5 @@
 """pair_style peri/pmb/fast against stock peri/pmb: forces, bond breaking, precut, MPI, restart, errors."""
+import os
 import re
 
 import numpy as np
@@ -7,6 +8,23 @@ import pytest
 from peri_setup import block
 
 DX = 0.002
+
+
+def cpu_flags():
+    """The flags of the first CPU in /proc/cpuinfo (or in the file PERICRACK_TEST_CPUINFO names,
+    to try the skips on another machine's listing); empty where there is no flags line (ARM)."""
+    try:
+        text = open(os.environ.get("PERICRACK_TEST_CPUINFO", "/proc/cpuinfo")).read()
+    except OSError:
+        return set()
+    m = re.search(r"^flags\s*:(.*)$", text, re.M)
+    return set(m.group(1).split()) if m else set()
+
+
+# the lattice-grid path runs only on CPUs with these (pair_peri_pmb_fast.cpp, init_style)
+needs_avx512 = pytest.mark.skipif(not {"avx512f", "avx512vl"} <= cpu_flags(),
+                                  reason="the lattice-grid path needs a CPU with avx512f and "
+                                         "avx512vl (not among the /proc/cpuinfo flags)")
 
 
 def deck(plugin, style="peri/pmb/fast", nx=16, ny=8, nz=4, **kw):
@@ -265,8 +283,8 @@ def test_requires_cubic_lattice(fails, plugin):
 
 
 @pytest.mark.parametrize("path, env", [
-    ("lattice grid", {}),
-    ("lattice grid", {"PERICRACK_PMB_FAST_GRID_GATHER": "1"}),          # classes by gathers
+    pytest.param("lattice grid", {}, marks=needs_avx512),
+    pytest.param("lattice grid", {"PERICRACK_PMB_FAST_GRID_GATHER": "1"}, marks=needs_avx512),    # gathers
     ("bond cache", {"PERICRACK_PMB_FAST_NOGRID": "1"}),
     ("bond cache", {"PERICRACK_PMB_FAST_GRID_MAXCLASSES": "0"}),         # grid given up: fallback
 ])
@@ -303,6 +321,7 @@ def test_per_atom_energy_and_stress(run, plugin):
         assert ts[c] == pytest.approx(tf[c], rel=1e-10, abs=1e-3)
 
 
+@needs_avx512
 def test_grid_updates_on_two_ranks(run, plugin, monkeypatch):
     """On 2 ranks atoms migrate at re-neighbourings: the grid is updated in place (not rebuilt)
     and the run still matches stock on 2 ranks."""
