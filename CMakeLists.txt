@@ -57,6 +57,7 @@ add_library(pericrackplugin MODULE
   src-plugin/pericrack_plugin.cpp
   src-plugin/peri_bonds.cpp
   src-plugin/style_units.cpp
+  src-plugin/style_args.cpp
   src-plugin/fix_peri_precut.cpp
   src-plugin/fix_peri_impactor.cpp
   src-plugin/fix_peri_timestep.cpp

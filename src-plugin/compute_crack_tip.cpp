@@ -9,6 +9,7 @@
 
 #include "fix_peri_precut.h"
 #include "geometry/crack_cluster.h"
+#include "style_args.h"
 #include "style_units.h"
 
 #include "atom.h"
@@ -57,9 +58,12 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
     if (iarg + n >= narg)
       error->all(FLERR, "Compute crack/tip: keyword {} needs {} value(s)", arg[iarg], n);
   };
+  pericrack::KeywordOnce once(lmp, "Compute crack/tip");
+  once.see("seed");
   int iarg = 7;
   while (iarg < narg) {
     const std::string key = arg[iarg];
+    once.see(key);
     if (key == "threshold") {
       need(iarg, 1);
       threshold_ = number(iarg + 1, narg, arg, "threshold");
@@ -118,8 +122,6 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
     } else if (key == "units") {
       need(iarg, 1);
       iarg += 2;    // handled above
-    } else if (key == "seed") {
-      error->all(FLERR, "Compute crack/tip: keyword seed given twice");
     } else {
       error->all(FLERR, "Unknown compute crack/tip keyword '{}'", key);
     }

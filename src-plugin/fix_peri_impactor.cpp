@@ -11,6 +11,7 @@
      total force in its own half kicks (initial_integrate / final_integrate), i.e. the same
      velocity Verlet as the particles with the same forces at the same instants. */
 #include "fix_peri_impactor.h"
+#include "style_args.h"
 #include "style_units.h"
 
 #include "atom.h"
@@ -68,9 +69,11 @@ FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   mass = 0.0;
   vel[0] = vel[1] = vel[2] = 0.0;
 
+  pericrack::KeywordOnce once(lmp, "Fix peri/impactor");
   int iarg = 4;
   while (iarg < narg) {
     const std::string key = arg[iarg];
+    once.see(key);
     if (key == "axis") {
       need(iarg, 1);
       const std::string a = arg[iarg + 1];

@@ -6,6 +6,7 @@
 #include "geometry/crack_grid.h"
 #include "geometry/crack_population.h"
 #include "peri_bonds.h"
+#include "style_args.h"
 #include "style_units.h"
 
 #include "atom.h"
@@ -69,9 +70,11 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
   std::vector<std::string> writes;
 
+  pericrack::KeywordOnce once(lmp, "Fix peri/precut");    // damage, units, every: once each
   int iarg = 3;
   while (iarg < narg) {
     const std::string key = arg[iarg];
+    if (key == "damage" || key == "units" || key == "every") once.see(key);
     if (key == "plane") {
       need(iarg, 11);
       double v[11];

@@ -1,6 +1,7 @@
 #include "pair_peri_pmb_fast.h"
 
 #include "geometry/pmb_timestep.h"
+#include "style_args.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -304,7 +305,9 @@ void PairPeriPMBFast::init_style()
   if (!atom->peri_flag) error->all(FLERR, "Pair style peri/pmb/fast requires atom style peri");
   if (atom->map_style == Atom::MAP_NONE)
     error->all(FLERR, "Pair style peri/pmb/fast requires an atom map, see atom_modify");
-  if (domain->lattice == nullptr || domain->lattice->xlattice != domain->lattice->ylattice ||
+  const std::string why = pericrack::lattice_problem(lmp);
+  if (!why.empty()) error->all(FLERR, "Pair style peri/pmb/fast requires {}", why);
+  if (domain->lattice->xlattice != domain->lattice->ylattice ||
       domain->lattice->xlattice != domain->lattice->zlattice)
     error->all(FLERR, "Pair style peri/pmb/fast requires a lattice identical in x, y, and z");
 

@@ -331,6 +331,10 @@ BASE_BAD = [
     ("compute t all crack/tip seed 1 2 1 units cm", "units must be box or lattice"),
     ("compute t all crack/tip seed 1 2 1 faces xq", "faces must be a combination"),
     ("compute t all crack/tip seed 1 2 1 bogus 3", "Unknown compute crack/tip keyword 'bogus'"),
+    ("compute t all crack/tip seed 1 2 1 threshold 0.2 threshold 0.4", "keyword threshold given twice"),
+    ("compute t all crack/tip seed 1 2 1 seed 2 2 1", "keyword seed given twice"),
+    ("compute t all crack/tip seed 1 2 1 faces x link 2 faces y", "keyword faces given twice"),
+    ("compute t all crack/tip seed 1 2 1 units box units lattice", "keyword units given twice"),
 ]
 
 

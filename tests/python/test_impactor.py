@@ -286,6 +286,10 @@ GOOD = "cylinder axis x center -0.02 0.003 0.003 radius 0.004 length 0.02 mass 1
     (GOOD.replace("units box", "units meters"), r"units must be box or lattice.*'meters'"),
     (GOOD + " spin 3", r"Unknown fix peri/impactor keyword 'spin'"),
     ("", r"geometry keyword missing"),
+    (GOOD.replace("axis x", "axis x axis y"), r"keyword axis given twice"),
+    (GOOD + " contact kinematic contact penalty 1e16", r"keyword contact given twice"),
+    (GOOD.replace("mass 1", "mass 1 mass 2"), r"keyword mass given twice"),
+    (GOOD + " units lattice", r"keyword units given twice"),
 ])
 def test_bad_input(fails, plugin, args, pattern):
     assert re.search(pattern, fails(bad(plugin, args)), re.IGNORECASE)

@@ -277,6 +277,16 @@ run 0
 """)
 
 
+def test_refuses_lattice_none(fails, plugin):
+    """lattice none 1.0 (also LAMMPS' default before any lattice command) would make PERI's
+    lattice constant 1 m: the partial-volume factor and contact distance of a 2 mm body would be
+    wrong by that scale. Refused, naming what is needed."""
+    for lat in ("lattice none 1.0", f"lattice none {DX}"):
+        msg = fails(deck(plugin) + lat + "\nrun 0\n")
+        assert "Pair style peri/pmb/fast requires a lattice command giving the particle spacing" in msg
+        assert "not lattice style none" in msg
+
+
 def test_requires_cubic_lattice(fails, plugin):
     text = deck(plugin) + "lattice custom 0.002 a1 1 0 0 a2 0 1.5 0 a3 0 0 1 basis 0 0 0\nrun 0\n"
     assert "lattice identical in x, y, and z" in fails(text)

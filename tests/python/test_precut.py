@@ -259,6 +259,9 @@ BAD = [
     ("fix cut all peri/precut file does-not-exist.txt", "cannot open crack file does-not-exist.txt"),
     ("fix cut all peri/precut damage maybe segment 1 1 2 2 0 1", "damage must be count or ignore"),
     ("fix cut all peri/precut units meters segment 1 1 2 2 0 1", "units must be box or lattice"),
+    ("fix cut all peri/precut damage count segment 1 1 2 2 0 1 damage ignore", "keyword damage given twice"),
+    ("fix cut all peri/precut every 5 segment 1 1 2 2 0 1 every 1", "keyword every given twice"),
+    ("fix cut all peri/precut units lattice segment 1 1 2 2 0 1 units box", "keyword units given twice"),
 ]
 
 

@@ -201,9 +201,19 @@ run 5
     ("set 1.5", "above its own limit"),
     ("set", "needs a value"),
     ("every 3", "Unknown fix peri/timestep keyword 'every'"),
+    ("set 0.5 set 0.4", "keyword set given twice"),
+    ("limit 2 action warn limit 3", "keyword limit given twice"),
+    ("action warn action error", "keyword action given twice"),
 ])
 def test_bad_input(fails, plugin, args, message):
     assert message in fails(deck(plugin, fix=args) + "run 0\n")
+
+
+def test_refuses_lattice_none(fails, plugin):
+    """With lattice none 1.0 the bound would take a 1 m lattice constant (partial volumes of
+    every bond wrong, a far too large step): refused, naming what is needed."""
+    msg = fails(deck(plugin) + "lattice none 1.0\nrun 0\n")
+    assert "Fix peri/timestep requires a lattice command giving the particle spacing" in msg
 
 
 def test_requires_a_pmb_pair_style(fails, plugin):
