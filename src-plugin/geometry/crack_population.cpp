@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <unordered_map>
 
 namespace pericrack {
@@ -62,17 +64,55 @@ class CentreHash {
 
 }    // namespace
 
+double population_capacity(const PopulationSpec &spec)
+{
+  const double s = spec.spacing;
+  if (!(s > 0.0)) return std::numeric_limits<double>::infinity();
+  const double grow = spec.len_hi + s;
+  const double w = spec.box_hi[0] - spec.box_lo[0] + grow, h = spec.box_hi[1] - spec.box_lo[1] + grow;
+  return w * h / (spec.len_lo * s + 0.25 * std::acos(-1.0) * s * s);
+}
+
+std::string population_bounds_error(const PopulationSpec &spec)
+{
+  const std::string count = std::to_string(spec.count);
+  if (spec.count <= 0) return "count " + count + " must be positive";
+  if (spec.count > POPULATION_MAX_COUNT)
+    return "count " + count + " is above the most micro-cracks one population may have, " +
+        std::to_string(POPULATION_MAX_COUNT) + " (split it into several random keywords)";
+  if (spec.max_attempts > POPULATION_MAX_ATTEMPTS)
+    return "attempts " + std::to_string(spec.max_attempts) + " is above the cap of " +
+        std::to_string(POPULATION_MAX_ATTEMPTS) + " candidate draws per population";
+  if (spec.max_attempts > 0 && spec.max_attempts < spec.count)
+    return "attempts " + std::to_string(spec.max_attempts) + " cannot place count " + count +
+        " micro-cracks (one draw places at most one)";
+  const double cap = population_capacity(spec);
+  if (static_cast<double>(spec.count) > cap) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%.6g", spec.spacing);
+    return "count " + count + " cannot fit: at most " + std::to_string(static_cast<long>(cap)) +
+        " micro-cracks of that length at spacing " + buf +
+        " fit in the region's bounding box (lower the count or the spacing)";
+  }
+  return "";
+}
+
 PopulationResult place_population(const PopulationSpec &spec, const std::vector<CrackRect> &existing,
                                   const PointTest &inside, const PointTest &excluded)
 {
   PopulationResult res;
+  res.error = population_bounds_error(spec);
+  if (!res.error.empty()) return res;
   SplitMix64 rng(spec.seed);
   const double zmid = 0.5 * (spec.zlo + spec.zhi);
-  const long max_attempts = spec.max_attempts > 0 ? spec.max_attempts : 1000 * std::max(1L, spec.count);
+  const long max_attempts = spec.max_attempts > 0 ? spec.max_attempts
+                                                  : std::min(POPULATION_MAX_ATTEMPTS, 1000 * spec.count);
   CentreHash placed(std::max(spec.len_hi + spec.spacing, 1.0e-12));
   const double deg = std::acos(-1.0) / 180.0;
 
-  while (static_cast<long>(res.cracks.size()) < spec.count && res.attempts < max_attempts) {
+  // the work of an attempt grows with the cracks near the candidate: the pairwise checks count
+  while (static_cast<long>(res.cracks.size()) < spec.count && res.attempts < max_attempts &&
+         res.checks < POPULATION_MAX_CHECKS) {
     res.attempts++;
     // always draw all four numbers so one rejection does not shift the stream differently
     const double x = rng.uniform(spec.box_lo[0], spec.box_hi[0]);
@@ -90,16 +130,29 @@ PopulationResult place_population(const PopulationSpec &spec, const std::vector<
       const double t = static_cast<double>(s) / nsample;
       if (excluded(x - hx + 2 * t * hx, y - hy + 2 * t * hy, zmid)) ok = false;
     }
-    for (size_t e = 0; e < existing.size() && ok; e++) ok = compatible(spec, cand, existing[e]);
-    if (ok) ok = placed.all_near(cand, [&](int id) { return compatible(spec, cand, res.cracks[id]); });
+    auto check = [&](const CrackRect &other) {
+      res.checks++;
+      return compatible(spec, cand, other);
+    };
+    for (size_t e = 0; e < existing.size() && ok; e++) ok = check(existing[e]);
+    if (ok) ok = placed.all_near(cand, [&](int id) { return check(res.cracks[id]); });
     if (!ok) continue;
     placed.add(cand, static_cast<int>(res.cracks.size()));
     res.cracks.push_back(cand);
   }
+  if (static_cast<long>(res.cracks.size()) < spec.count && res.checks >= POPULATION_MAX_CHECKS) {
+    res.error = "gave up after " + std::to_string(res.checks) +
+        " crack-to-crack checks (the cap on the work of one population) with " +
+        std::to_string(res.cracks.size()) + " of count " + std::to_string(spec.count) +
+        " micro-cracks placed in " + std::to_string(res.attempts) +
+        " attempts: too many or too crowded (lower the count, length or spacing)";
+    return res;
+  }
   if (static_cast<long>(res.cracks.size()) < spec.count)
     res.error = "placed " + std::to_string(res.cracks.size()) + " of " + std::to_string(spec.count) +
         " micro-cracks in " + std::to_string(res.attempts) +
-        " attempts (lower the count or spacing, or raise attempts)";
+        (res.attempts >= POPULATION_MAX_ATTEMPTS ? " attempts, the cap (lower the count or spacing)"
+                                                 : " attempts (lower the count or spacing, or raise attempts)");
   return res;
 }
 

@@ -43,10 +43,31 @@ using PointTest = std::function<bool(double, double, double)>;
 struct PopulationResult {
   std::vector<CrackRect> cracks;
   long attempts = 0;
+  long long checks = 0;    // crack-to-crack compatibility checks made
   std::string error;    // non-empty when the population could not be placed
 };
 
+// Bounds on the work of one population, so that a mistyped count or attempts fails (at once or
+// within seconds) instead of running for hours: at most this many micro-cracks, this many
+// candidate draws (0.02-2 us each; the default of 1000 per crack is capped at it), and this many
+// crack-to-crack checks (about 0.3 us each; the work of a draw grows with the cracks already
+// placed near it). The same on every MPI rank: counts, no clock.
+constexpr long POPULATION_MAX_COUNT = 1000000;
+constexpr long POPULATION_MAX_ATTEMPTS = 5000000;
+constexpr long long POPULATION_MAX_CHECKS = 10000000;
+
+// Most segments of length >= len_lo that fit at pairwise xy distance >= spacing > 0 with their
+// centres in the spec's xy box: their open spacing/2 neighbourhoods (area L s + pi s^2 / 4 each)
+// are disjoint and lie in the box grown by (len_hi + spacing) / 2 on every side. A rigorous upper
+// bound (random placement jams well below it); infinite when spacing is 0.
+double population_capacity(const PopulationSpec &spec);
+
+// Empty when the spec asks for bounded, possible work; else why not, naming the keyword
+// (count, attempts, spacing) as fix peri/precut random spells it.
+std::string population_bounds_error(const PopulationSpec &spec);
+
 // existing: cracks already defined (checked for crossing and spacing); not modified.
+// Checks population_bounds_error first (res.error, no attempt made).
 PopulationResult place_population(const PopulationSpec &spec, const std::vector<CrackRect> &existing,
                                   const PointTest &inside, const PointTest &excluded);
 

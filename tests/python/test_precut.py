@@ -1,5 +1,6 @@
 """fix peri/precut at the LAMMPS level: exact cut sets, load transfer, MPI, restart, errors."""
 import re
+import time
 
 import numpy as np
 import pytest
@@ -255,6 +256,9 @@ BAD = [
      "fix cut all peri/precut random count 3 region r z 0 1 seed 1", "needs length, z and seed"),
     ("region r block 0 5 0 5 INF INF units lattice\n"
      "fix cut all peri/precut random count 500 region r length 2 z 0 1 seed 1 spacing 2 attempts 2000",
+     "count 500 cannot fit"),
+    ("region r block 0 5 0 5 INF INF units lattice\n"    # fits the packing bound (11), not at random
+     "fix cut all peri/precut random count 11 region r length 2 z 0 1 seed 1 spacing 2 attempts 2000",
      "placed"),
     ("fix cut all peri/precut file does-not-exist.txt", "cannot open crack file does-not-exist.txt"),
     ("fix cut all peri/precut damage maybe segment 1 1 2 2 0 1", "damage must be count or ignore"),
@@ -269,6 +273,32 @@ BAD = [
 def test_bad_input(fails, plugin, command, message):
     err = fails(block(8, 6, 3, DX, plugin=plugin) + command + "\nrun 0\n")
     assert message in err
+
+
+@pytest.mark.parametrize("random, message", [
+    ("count 100000000", "count 100000000 is above the most micro-cracks one population may have"),
+    ("count 50 attempts 2000000000", "attempts 2000000000 is above the cap"),
+    ("density 1e9", "is above the most micro-cracks one population may have"),
+    ("count 0", "count must be positive"),
+])
+def test_unbounded_population_errors_at_once(fails, plugin, random, message):
+    """A mistyped count or attempts used to run for hours without output; it now stops at once
+    with an error naming the keyword (bounds in geometry/crack_population.h)."""
+    t0 = time.monotonic()
+    err = fails(block(8, 6, 3, DX, plugin=plugin) + "region r block 0 7 0 5 INF INF units lattice\n"
+                f"fix cut all peri/precut random {random} region r length 1 z -1 3 seed 4\nrun 0\n")
+    assert message in err
+    assert time.monotonic() - t0 < 20.0
+
+
+def test_crowded_population_gives_up_within_seconds(fails, plugin):
+    """Long cracks that may not cross, far more than fit (no spacing, so no area bound): the cap
+    on crack-to-crack checks ends it with an error within seconds."""
+    t0 = time.monotonic()
+    err = fails(block(8, 6, 3, DX, plugin=plugin) + "region r block 0 7 0 5 INF INF units lattice\n"
+                "fix cut all peri/precut random count 1000000 region r length 6 z -1 3 seed 4\nrun 0\n")
+    assert "gave up after" in err and "count 1000000" in err
+    assert time.monotonic() - t0 < 30.0
 
 
 def test_malformed_file_names_file_and_line(fails, plugin, tmp_path):

@@ -81,13 +81,73 @@ TEST(Population, SpacingAndExclusionAndExisting)
 
 TEST(Population, ImpossibleRequestReportsError)
 {
-  PopulationSpec s = box_spec(10000, 1);
+  // below the packing bound (72 at this spacing), above what random placement reaches (30)
+  PopulationSpec s = box_spec(60, 1);
   s.spacing = 2.0;
   s.max_attempts = 20000;
+  ASSERT_GT(population_capacity(s), 60.0);
   auto r = place_population(s, {}, in_box, nothing);
   EXPECT_NE(r.error.find("placed"), std::string::npos);
-  EXPECT_LT(r.cracks.size(), 10000u);
+  EXPECT_LT(r.cracks.size(), 60u);
   EXPECT_EQ(r.attempts, 20000);
+}
+
+// A request beyond the bounds fails before any attempt, naming the keyword.
+TEST(Population, UnboundedRequestsRefusedAtOnce)
+{
+  struct Case {
+    long count, attempts;
+    double spacing;
+    const char *word;
+  };
+  for (const Case &c : {Case{100000000, 0, 0.0, "count 100000000"}, Case{50, 2000000000, 0.0, "attempts 2000000000"},
+                        Case{0, 0, 0.0, "count 0"}, Case{-3, 0, 0.0, "count -3"},
+                        Case{100, 10, 0.0, "attempts 10"}, Case{10000, 0, 2.0, "count 10000 cannot fit"}}) {
+    PopulationSpec s = box_spec(c.count, 1);
+    s.max_attempts = c.attempts;
+    s.spacing = c.spacing;
+    auto r = place_population(s, {}, in_box, nothing);
+    EXPECT_NE(r.error.find(c.word), std::string::npos) << r.error;
+    EXPECT_EQ(r.attempts, 0) << c.word;
+    EXPECT_TRUE(r.cracks.empty());
+  }
+  // the largest count and attempts allowed are accepted (as far as the bounds go)
+  PopulationSpec s = box_spec(POPULATION_MAX_COUNT, 1);
+  s.max_attempts = POPULATION_MAX_ATTEMPTS;
+  EXPECT_EQ(population_bounds_error(s), "");
+}
+
+// The capacity bounds every arrangement, not only random ones: a hand-built dense array of
+// parallel segments (columns L + s apart, rows s apart, centres in the box) never exceeds it.
+TEST(Population, CapacityBoundsADenseArray)
+{
+  for (double sp : {0.1, 0.5, 2.0})
+    for (double len : {0.5, 1.0, 3.0}) {
+      PopulationSpec s = box_spec(1, 1);
+      s.len_lo = s.len_hi = len;
+      s.spacing = sp;
+      const long cols = static_cast<long>(std::floor(20.0 / (len + sp))) + 1;
+      const long rows = static_cast<long>(std::floor(10.0 / sp)) + 1;
+      EXPECT_LE(static_cast<double>(cols * rows), population_capacity(s)) << sp << " " << len;
+      EXPECT_GT(static_cast<double>(cols * rows), 0.1 * population_capacity(s)) << sp << " " << len;
+    }
+  PopulationSpec s = box_spec(1, 1);
+  EXPECT_TRUE(std::isinf(population_capacity(s)));    // no spacing: no area bound
+}
+
+// Long cracks that may not cross, far more than fit: the work cap ends the placement within
+// seconds (the same count on every rank) with an error instead of running for hours.
+TEST(Population, WorkCapEndsACrowdedRequest)
+{
+  PopulationSpec s = box_spec(POPULATION_MAX_COUNT, 1);
+  s.len_lo = s.len_hi = 5.0;
+  auto r = place_population(s, {}, in_box, nothing);
+  EXPECT_NE(r.error.find("gave up after"), std::string::npos) << r.error;
+  EXPECT_GE(r.checks, POPULATION_MAX_CHECKS);
+  EXPECT_LT(r.checks, POPULATION_MAX_CHECKS + 100000);
+  EXPECT_LT(r.attempts, POPULATION_MAX_ATTEMPTS);
+  for (size_t i = 1; i < r.cracks.size(); i += 37)    // what was placed is still valid
+    EXPECT_GT(segment_distance_2d(r.cracks[i].seg(), r.cracks[i - 1].seg()), 0.0);
 }
 
 TEST(Population, RegionArea)
