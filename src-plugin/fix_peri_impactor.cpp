@@ -24,6 +24,7 @@
 #include "update.h"
 #include "utils.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -36,6 +37,11 @@ namespace {
 const int RESTART_VERSION = 1;
 const int RESTART_SIZE = 17;
 const double DT_SAFETY = 0.5;    // fraction of the penalty's own stability limit that dt may use
+// the impactor's travel per step, in particle spacings: above STEP_WARN a warning, above
+// STEP_ERROR an error (measured: the momentum given to a block falls short by 0.6 % at 0.1,
+// 4 % at 0.25, 9 % at 0.5, 55 % at 1 and 78 % at 1.5 spacings per step; doc/fix_peri_impactor.md)
+const double STEP_WARN = 0.1;
+const double STEP_ERROR = 0.5;
 }    // namespace
 
 FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
@@ -168,13 +174,44 @@ void FixPeriImpactor::init()
     error->all(FLERR, "Fix peri/impactor does not support run_style respa");
   if (group->count(igroup) == 0)
     error->all(FLERR, "Fix peri/impactor group {} has no atoms", group->names[igroup]);
+  // the particle spacing: cube root of the smallest particle volume of the group
+  double vmin = 1e300, all = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) vmin = std::min(vmin, atom->vfrac[i]);
+  MPI_Allreduce(&vmin, &all, 1, MPI_DOUBLE, MPI_MIN, world);
+  spacing = all > 0.0 ? std::cbrt(all) : 0.0;
   reset_dt();
+}
+
+// An impactor that moves a large part of a particle spacing per step skips layers of particles
+// (they end up deep inside it, even nearer its far side): it tunnels and transfers too little
+// momentum. Checked at every run's init and whenever dt changes, with the current velocity.
+void FixPeriImpactor::check_step_length()
+{
+  if (!(spacing > 0.0)) return;
+  const double speed = std::hypot(std::hypot(vel[0], vel[1]), vel[2]);
+  if (!std::isfinite(speed)) check_finite("time step check");
+  const double per_step = speed * update->dt / spacing;
+  if (!(per_step > STEP_WARN)) return;
+  const std::string what = fmt::format(
+      "Fix peri/impactor: the impactor moves {:.3g} particle spacings per step (speed {:.6g} x "
+      "timestep {:.6g}; spacing {:.6g}, the cube root of the smallest particle volume of group {})",
+      per_step, speed, update->dt, spacing, group->names[igroup]);
+  if (per_step > STEP_ERROR)
+    error->all(FLERR, "{}: above {} it tunnels through layers of particles and gives the body far "
+               "too little momentum; use timestep {:.6g} or less", what, STEP_ERROR,
+               STEP_WARN * spacing / speed);
+  if (comm->me == 0)
+    error->warning(FLERR, "{}: above {} the momentum it gives the body falls short (about 1 % at "
+                   "0.1, 9 % at 0.5); timestep {:.6g} or less avoids that", what, STEP_WARN,
+                   STEP_WARN * spacing / speed);
 }
 
 void FixPeriImpactor::reset_dt()
 {
   dtv = update->dt;
   dtf = 0.5 * update->dt * force->ftm2v;
+  check_step_length();
   // checked again whenever the time step changes (fix peri/timestep set, fix dt/reset)
   if (penalty) {
     // A particle pressed into the surface is a spring K*vfrac on a mass rmass*vfrac, coupled to

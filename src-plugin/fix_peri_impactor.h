@@ -36,6 +36,7 @@ class FixPeriImpactor : public Fix {
   double kpenalty = 0.0;        // force density per penetration depth (force/length^4 in 3-D)
   double dtv = 0.0, dtf = 0.0;
   bool overlap_checked = false;
+  double spacing = 0.0;         // particle spacing of the group (init)
   std::vector<int> touched;     // kinematic: local atoms with an approaching normal velocity
   std::vector<double> normals;  // their outward normals, 3 per atom
 
@@ -44,6 +45,7 @@ class FixPeriImpactor : public Fix {
   void contact_penalty();
   void check_finite(const char *where) const;
   void check_overlap();
+  void check_step_length();
 };
 
 }    // namespace LAMMPS_NS

@@ -316,10 +316,16 @@ def test_penalty_timestep_guard(fails, plugin):
 
 
 def test_non_finite_state_names_step(fails, plugin):
-    # a position of 1.7e308 drifting by 1.7e308 per step overflows on the first step
-    args = GOOD.replace("center -0.02", "center 1.7e308").replace("velocity 10", "velocity 1.7e308")
-    msg = fails(bad(plugin, args, pre="timestep 1.0\n", post="run 3\n"))
+    # particles of density 1e300 rushing at 1e20 m/s into the impactor on the first step: their
+    # momentum overflows the impactor's balance (a position drifting by 1.7e308 per step, the
+    # older form of this test, now stops earlier at the step-length guard, see
+    # test_tunnelling_impactor_is_refused)
+    args = GOOD.replace("center -0.02", "center -0.0095")
+    pre = "timestep 1e-30\nset group all density 1e300\nvelocity all set -1e20 0 0 units box\n"
+    msg = fails(bad(plugin, args, pre=pre, post="run 3\n"))
     assert re.search(r"non-finite impactor .* at step 1\b", msg)
+    msg = fails(bad(plugin, GOOD.replace("velocity 10", "velocity 1.7e308"), pre="timestep 1.0\n"))
+    assert "particle spacings per step" in msg
 
 
 def test_overlap_warning_and_lattice_units(run, plugin):
@@ -342,3 +348,52 @@ def test_overlap_warning_and_lattice_units(run, plugin):
     log, _ = run(s.replace("center -7", "center -9.75"))
     w = [x for x in warnings_of(log) if "overlapping" in x]
     assert w and float(re.search(r"overlapping the body by ([0-9.e+-]+)", w[0]).group(1)) == pytest.approx(0.25 * DX)
+
+
+def through_block(plugin, v, dt, steps, pre="", post=""):
+    """The small impactor of GOOD (radius 2 spacings) thrown along x into an 8-spacing block."""
+    s = block(8, 8, 8, dx=DX, plugin=plugin) + f"fix 1 all nve\ntimestep {dt}\n" + pre
+    s += (f"fix imp all peri/impactor cylinder axis x center -0.012 0.007 0.007 radius 0.004 length 0.02 "
+          f"mass 0.05 velocity {v} 0 0 units box\n")
+    s += f"thermo_style custom step f_imp[4]\nthermo_modify format float %.15g\n{post}run {steps}\n"
+    return s
+
+
+def test_tunnelling_impactor_is_refused(fails, plugin):
+    """30000 m/s at dt 1e-7 moves 1.5 spacings per step: it used to pass through the block losing
+    35 m/s (momentum transfer 78 % short of a converged run); now an error at setup."""
+    msg = fails(through_block(plugin, 30000.0, 1e-7, 10))
+    assert "moves 1.5 particle spacings per step" in msg and "tunnels" in msg
+    m = re.search(r"use timestep ([0-9.e+-]+) or less", msg)
+    assert m and float(m.group(1)) * 30000.0 == pytest.approx(0.1 * DX, rel=1e-5)
+
+
+def test_time_step_change_is_checked_too(fails, run, plugin):
+    """A typed step fine for the impactor (0.005 spacings) that fix peri/timestep then raises to
+    0.9 x the PMB limit: at 10 km/s that is more than a spacing per step, refused at the change."""
+    ok = through_block(plugin, 10000.0, 1e-9, 2)
+    run(ok)
+    msg = fails(ok.replace("fix 1 all nve\n", "fix 1 all nve\nfix dtc all peri/timestep set 0.9\n"))
+    assert "particle spacings per step" in msg and "tunnels" in msg
+
+
+def final_speed(log):
+    return thermo_rows(log)[-1]["f_imp[4]"]
+
+
+def test_step_length_warning_marks_where_momentum_transfer_degrades(run, plugin):
+    """3000 m/s through the block, the same 20 us at three time steps. At 0.05 spacings per step
+    (no warning) the impactor's speed loss is within 1 % of a run at 0.02; at 0.4 spacings per
+    step (warned, still run) it falls short by more than 5 %."""
+    v, span = 3000.0, 30 * DX / 3000.0
+    losses, warned = {}, {}
+    for frac in (0.02, 0.05, 0.4):
+        dt = frac * DX / v
+        log, _ = run(through_block(plugin, v, dt, int(round(span / dt))))
+        losses[frac] = v - final_speed(log)
+        warned[frac] = [w for w in warnings_of(log) if "particle spacings per step" in w]
+    assert losses[0.02] > 100.0    # the block did slow it down
+    assert not warned[0.02] and not warned[0.05]
+    assert abs(losses[0.05] / losses[0.02] - 1) < 0.01
+    assert warned[0.4] and "0.4 particle spacings per step" in warned[0.4][0]
+    assert losses[0.4] < 0.95 * losses[0.02]
