@@ -11,6 +11,7 @@
 #include "peri_bonds.h"
 #include "geometry/crack_cluster.h"
 #include "geometry/crack_path.h"
+#include "style_args.h"
 #include "style_units.h"
 
 #include "atom.h"
@@ -66,9 +67,12 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
     if (iarg + n >= narg)
       error->all(FLERR, "Compute crack/tip: keyword {} needs {} value(s)", arg[iarg], n);
   };
+  pericrack::KeywordOnce once(lmp, "Compute crack/tip");
+  once.see("seed");
   int iarg = 7;
   while (iarg < narg) {
     const std::string key = arg[iarg];
+    once.see(key);
     if (key == "threshold") {
       need(iarg, 1);
       threshold_ = number(iarg + 1, narg, arg, "threshold");
@@ -157,8 +161,6 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
     } else if (key == "units") {
       need(iarg, 1);
       iarg += 2;    // handled above
-    } else if (key == "seed") {
-      error->all(FLERR, "Compute crack/tip: keyword seed given twice");
     } else {
       error->all(FLERR, "Unknown compute crack/tip keyword '{}'", key);
     }

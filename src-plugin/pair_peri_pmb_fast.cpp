@@ -1,6 +1,7 @@
 #include "pair_peri_pmb_fast.h"
 
 #include "geometry/pmb_timestep.h"
+#include "style_args.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -20,8 +21,19 @@
 #include <climits>
 #include <cstdlib>
 #include <cstring>
-#include <immintrin.h>
 #include <limits>
+
+// The lattice-grid kernel is written in AVX-512 intrinsics and the bond kernels are cloned for
+// AVX-512 and AVX2: x86-64 only. Elsewhere the plugin builds the generic kernels and never takes
+// the lattice-grid path (the bond cache serves the uniform case).
+#if defined(__x86_64__) || defined(_M_X64)
+#define PERICRACK_X86 1
+#include <immintrin.h>
+#define PERICRACK_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define PERICRACK_X86 0
+#define PERICRACK_CLONES
+#endif
 
 using namespace LAMMPS_NS;
 
@@ -87,18 +99,18 @@ inline __attribute__((always_inline)) void bond_body(
   }
 }
 
-// Built for AVX-512 and AVX2 next to the baseline, picked at load time; never contracted into
+// Built for AVX-512 and AVX2 next to the baseline, picked at load time (x86-64); never contracted into
 // FMAs (CMakeLists.txt: -ffp-contract=off), so every lane rounds like the scalar stock code.
 #define PERICRACK_BOND_ARGS                                                                    \
   int n, const double *dx, const double *dy, const double *dz, const double *r0,              \
       const double *vfj, const double *kk, const double *delta, double k1, double delta1,      \
       double vfi, double half_lc, double *st, double *dr, double *rki, double *rkj, double *fi, \
       double *fj
-__attribute__((target_clones("avx512f", "avx2", "default"))) void bond_kernel_one(PERICRACK_BOND_ARGS)
+PERICRACK_CLONES void bond_kernel_one(PERICRACK_BOND_ARGS)
 {
   bond_body<true>(n, dx, dy, dz, r0, vfj, kk, delta, k1, delta1, vfi, half_lc, st, dr, rki, rkj, fi, fj);
 }
-__attribute__((target_clones("avx512f", "avx2", "default"))) void bond_kernel_any(PERICRACK_BOND_ARGS)
+PERICRACK_CLONES void bond_kernel_any(PERICRACK_BOND_ARGS)
 {
   bond_body<false>(n, dx, dy, dz, r0, vfj, kk, delta, k1, delta1, vfi, half_lc, st, dr, rki, rkj, fi, fj);
 }
@@ -108,7 +120,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void bond_kernel_an
 // kspring * vfrac[j] equals kspring * vfrac[i] bit for bit and both halves of a bond get the same
 // force factor, so one division by r serves both. Over all cached slots of the atom, broken or
 // not (the caller skips broken ones), so that it vectorises without compaction.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void uniform_kernel(
+PERICRACK_CLONES void uniform_kernel(
     int n, const double *__restrict dx, const double *__restrict dy, const double *__restrict dz,
     const double *__restrict r0, double kv, double delta, double half_lc,
     double *__restrict fb_out, double *__restrict stretch_out, double *__restrict rk_out,
@@ -157,6 +169,7 @@ struct GridArgs {
 // negated differences, so the same r, stretch and force factor bit for bit), applied with masked
 // vector updates. Sites g and g + off of one block may overlap for small offsets; each update
 // is a separate load-modify-store in program order, so that only changes the order of a sum.
+#if PERICRACK_X86
 // (GCC 12 warns about its own _mm512_reduce_* helpers, which start from an undefined vector)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -278,6 +291,7 @@ __attribute__((target("avx512f,avx512vl"))) void grid_kernel(GridArgs &a, std::v
   for (int c = 0; c < 6; c++) a.vsum[c] = a.vir ? _mm512_reduce_add_pd(vv[c]) : 0.0;
 }
 #pragma GCC diagnostic pop
+#endif    // PERICRACK_X86
 
 }    // namespace
 
@@ -291,7 +305,9 @@ void PairPeriPMBFast::init_style()
   if (!atom->peri_flag) error->all(FLERR, "Pair style peri/pmb/fast requires atom style peri");
   if (atom->map_style == Atom::MAP_NONE)
     error->all(FLERR, "Pair style peri/pmb/fast requires an atom map, see atom_modify");
-  if (domain->lattice == nullptr || domain->lattice->xlattice != domain->lattice->ylattice ||
+  const std::string why = pericrack::lattice_problem(lmp);
+  if (!why.empty()) error->all(FLERR, "Pair style peri/pmb/fast requires {}", why);
+  if (domain->lattice->xlattice != domain->lattice->ylattice ||
       domain->lattice->xlattice != domain->lattice->zlattice)
     error->all(FLERR, "Pair style peri/pmb/fast requires a lattice identical in x, y, and z");
 
@@ -312,14 +328,14 @@ void PairPeriPMBFast::init_style()
   // orientation the neighbour list gives the pair. Only with one vfrac for all atoms can the list
   // be cut at the contact range (its own bins orient pairs differently); otherwise use the
   // full-horizon list of peri/pmb and copy the close pairs out of it.
-  double vlo = DBL_MAX, vhi = -DBL_MAX, mine[2] = {DBL_MAX, -DBL_MAX}, all[2];
+  // smallest and (as minus the smallest of -vfrac) largest vfrac, in one MPI_MIN reduction
+  double mine[2] = {DBL_MAX, DBL_MAX}, all[2];
   for (int i = 0; i < atom->nlocal; i++) {
     mine[0] = std::min(mine[0], atom->vfrac[i]);
-    mine[1] = std::max(mine[1], -atom->vfrac[i]);
+    mine[1] = std::min(mine[1], -atom->vfrac[i]);
   }
   MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MIN, world);
-  vlo = all[0];
-  vhi = -all[1];
+  const double vlo = all[0], vhi = -all[1];
   const double contact = std::min(1.35 * lc_, cutmax);
   short_list_ = (vlo == vhi || vlo > vhi) && contact < cutmax;
 
@@ -353,8 +369,12 @@ void PairPeriPMBFast::init_style()
   grid_maxcls_ = G_NCLS;
   if (const char *v = getenv("PERICRACK_PMB_FAST_GRID_MAXCLASSES")) grid_maxcls_ = std::max(0, std::min(G_NCLS, atoi(v)));
   grid_allowed_ = uniform_ok_ && !domain->xperiodic && !domain->yperiodic &&
-      !domain->zperiodic && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-      getenv("PERICRACK_PMB_FAST_NOGRID") == nullptr;
+      !domain->zperiodic && getenv("PERICRACK_PMB_FAST_NOGRID") == nullptr;
+#if PERICRACK_X86
+  grid_allowed_ = grid_allowed_ && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+#else
+  grid_allowed_ = false;
+#endif
 }
 
 PairPeriPMBFast::~PairPeriPMBFast()
@@ -1171,8 +1191,12 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   a.eng = evflag && !scalar_ev && eflag_global && eflag;
   a.vir = evflag && !scalar_ev && vflag_global;
   gbreaks_.clear();
+#if PERICRACK_X86
   if (*std::max_element(gncls_.begin(), gncls_.end()) <= 32 && !grid_gather_) grid_kernel<true>(a, gbreaks_);
   else grid_kernel<false>(a, gbreaks_);
+#else
+  error->one(FLERR, "Pair style peri/pmb/fast: the lattice grid needs x86-64 (never enabled here)");
+#endif
   if (scalar_ev) grid_tally_scalar(eflag);
   eng_vdwl += a.esum;
   for (int c = 0; c < 6; c++) virial[c] += a.vsum[c];

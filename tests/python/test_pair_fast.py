@@ -1,4 +1,5 @@
 """pair_style peri/pmb/fast against stock peri/pmb: forces, bond breaking, precut, MPI, restart, errors."""
+import os
 import re
 
 import numpy as np
@@ -7,6 +8,23 @@ import pytest
 from peri_setup import block
 
 DX = 0.002
+
+
+def cpu_flags():
+    """The flags of the first CPU in /proc/cpuinfo (or in the file PERICRACK_TEST_CPUINFO names,
+    to try the skips on another machine's listing); empty where there is no flags line (ARM)."""
+    try:
+        text = open(os.environ.get("PERICRACK_TEST_CPUINFO", "/proc/cpuinfo")).read()
+    except OSError:
+        return set()
+    m = re.search(r"^flags\s*:(.*)$", text, re.M)
+    return set(m.group(1).split()) if m else set()
+
+
+# the lattice-grid path runs only on CPUs with these (pair_peri_pmb_fast.cpp, init_style)
+needs_avx512 = pytest.mark.skipif(not {"avx512f", "avx512vl"} <= cpu_flags(),
+                                  reason="the lattice-grid path needs a CPU with avx512f and "
+                                         "avx512vl (not among the /proc/cpuinfo flags)")
 
 
 def deck(plugin, style="peri/pmb/fast", nx=16, ny=8, nz=4, **kw):
@@ -141,6 +159,34 @@ def test_nonuniform_volume_and_periodic(run, plugin):
     assert_close(a, b, rel=1e-8)
 
 
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_nonuniform_volume_without_periodic_images(run, plugin, nprocs):
+    """Two particle volumes (30 % apart) in a non-periodic body of one type: peri/pmb/fast must
+    give the forces of stock peri/pmb (each bond with the volume of its far end), not those of
+    one volume for all bonds. Half the block kicked, forces after each of 20 steps."""
+    body = f"""
+variable vv atom {DX ** 3}*(1.0+0.3*(x>{9.5 * DX}))
+set group all volume v_vv
+region kick block INF 9.5 INF INF INF INF units lattice
+group kick region kick
+velocity kick set 30 0 0 units box
+fix 1 all nve
+timestep 5e-8
+dump d all custom 1 dump.txt id x y z vx vy vz fx fy fz
+dump_modify d sort id format float %.17g
+run 20
+"""
+    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, body, nprocs=nprocs, nx=20, ny=15, nz=6)
+    ss, sf = snapshots(wd_s), snapshots(wd_f)
+    assert len(ss) == len(sf) == 21
+    fmax = max(np.abs(a[:, 7:10]).max() for a in ss)
+    assert fmax > 0
+    worst = max(np.abs(a[:, 7:10] - b[:, 7:10]).max() for a, b in zip(ss, sf)) / fmax
+    assert worst < 1e-10, f"forces differ from stock by {worst:.3g} of the largest force"
+    for a, b in zip(ss, sf):
+        assert_close(a, b, rel=1e-10)
+
+
 def by_initial_position(snap):
     """Rows ordered by the lattice point each atom started on (IDs depend on the rank count);
     the ID column is replaced by that order so that assert_close can compare."""
@@ -231,14 +277,24 @@ run 0
 """)
 
 
+def test_refuses_lattice_none(fails, plugin):
+    """lattice none 1.0 (also LAMMPS' default before any lattice command) would make PERI's
+    lattice constant 1 m: the partial-volume factor and contact distance of a 2 mm body would be
+    wrong by that scale. Refused, naming what is needed."""
+    for lat in ("lattice none 1.0", f"lattice none {DX}"):
+        msg = fails(deck(plugin) + lat + "\nrun 0\n")
+        assert "Pair style peri/pmb/fast requires a lattice command giving the particle spacing" in msg
+        assert "not lattice style none" in msg
+
+
 def test_requires_cubic_lattice(fails, plugin):
     text = deck(plugin) + "lattice custom 0.002 a1 1 0 0 a2 0 1.5 0 a3 0 0 1 basis 0 0 0\nrun 0\n"
     assert "lattice identical in x, y, and z" in fails(text)
 
 
 @pytest.mark.parametrize("path, env", [
-    ("lattice grid", {}),
-    ("lattice grid", {"PERICRACK_PMB_FAST_GRID_GATHER": "1"}),          # classes by gathers
+    pytest.param("lattice grid", {}, marks=needs_avx512),
+    pytest.param("lattice grid", {"PERICRACK_PMB_FAST_GRID_GATHER": "1"}, marks=needs_avx512),    # gathers
     ("bond cache", {"PERICRACK_PMB_FAST_NOGRID": "1"}),
     ("bond cache", {"PERICRACK_PMB_FAST_GRID_MAXCLASSES": "0"}),         # grid given up: fallback
 ])
@@ -275,6 +331,7 @@ def test_per_atom_energy_and_stress(run, plugin):
         assert ts[c] == pytest.approx(tf[c], rel=1e-10, abs=1e-3)
 
 
+@needs_avx512
 def test_grid_updates_on_two_ranks(run, plugin, monkeypatch):
     """On 2 ranks atoms migrate at re-neighbourings: the grid is updated in place (not rebuilt)
     and the run still matches stock on 2 ranks."""
