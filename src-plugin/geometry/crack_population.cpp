@@ -55,9 +55,14 @@ class CentreHash {
  private:
   long cx(const CrackRect &k) const { return static_cast<long>(std::floor(k.c.x / cell_)); }
   long cy(const CrackRect &k) const { return static_cast<long>(std::floor(k.c.y / cell_)); }
-  static long long key(long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL); }
+  // cell indices are negative left of / below the origin: shift them as unsigned (a left shift of a
+  // negative signed value is undefined behaviour)
+  static uint64_t key(long x, long y)
+  {
+    return (static_cast<uint64_t>(x) << 32) ^ (static_cast<uint64_t>(y) & 0xffffffffULL);
+  }
   double cell_;
-  std::unordered_map<long long, std::vector<int>> map_;
+  std::unordered_map<uint64_t, std::vector<int>> map_;
 };
 
 }    // namespace

@@ -79,6 +79,25 @@ TEST(Population, SpacingAndExclusionAndExisting)
   }
 }
 
+TEST(Population, CentresLeftOfAndBelowTheOriginHonourSpacing)
+{
+  // the neighbour hash keys negative cell indices: under UBSan (tools/sanitize.sh) a signed left
+  // shift of them aborts this test; the spacing is checked over all pairs, not through the hash
+  PopulationSpec s = box_spec(40, 11);
+  s.spacing = 0.6;
+  s.box_lo[0] = -10; s.box_hi[0] = 10; s.box_lo[1] = -5; s.box_hi[1] = 5;
+  auto centred = [](double x, double y, double) { return std::fabs(x) <= 10 && std::fabs(y) <= 5; };
+  auto r = place_population(s, {}, centred, nothing);
+  ASSERT_EQ(r.error, "");
+  int left_below = 0;
+  for (size_t i = 0; i < r.cracks.size(); i++) {
+    const double *a = r.cracks[i].seg();
+    if (a[0] + a[2] < 0 && a[1] + a[3] < 0) left_below++;
+    for (size_t j = 0; j < i; j++) EXPECT_GE(segment_distance_2d(a, r.cracks[j].seg()), 0.6);
+  }
+  EXPECT_GT(left_below, 0);
+}
+
 TEST(Population, ImpossibleRequestReportsError)
 {
   PopulationSpec s = box_spec(10000, 1);
