@@ -90,7 +90,7 @@ def test_momentum_conserved_every_step(run, plugin, contact, geom):
                   f"((x-f_imp[1])^2+(y-f_imp[2])^2<({r}-1e-12)^2)\n")
     inside += "compute ins all reduce sum v_ins\n"
     s = oblique_script(plugin, contact, extra_out=inside, geom=g)
-    s += ("thermo_style custom step v_Px v_Py v_Pz c_px[1] c_px[2] f_imp[4] f_imp[10] c_ins f_imp[11] "
+    s += ("thermo_style custom step v_Px v_Py v_Pz c_px[1] c_px[2] c_px[3] f_imp[4] f_imp[10] c_ins f_imp[11] "
           "f_imp[12] f_imp[13] f_imp[14] f_imp[5] f_imp[6]\n"
           "thermo_modify format float %20.15g\nthermo 1\nrun 300\n")
     log, _ = run(s)
@@ -111,12 +111,16 @@ def test_momentum_conserved_every_step(run, plugin, contact, geom):
         # the axis (y = 4 mm) is below the block's mid-height (7 mm): most contact normals point
         # to +y, so the block is pushed towards +y while the impactor itself had vy > 0 already
         assert rows[-1]["c_px[2]"] > 0.005 * p0[0]
-    # kinetic energy and impulse are those of the impactor's own state
-    for row in rows[::50]:
-        v = (row["f_imp[4]"], row["f_imp[5]"], row["f_imp[6]"])
-        assert row["f_imp[11]"] == pytest.approx(0.5 * m * sum(x * x for x in v), rel=1e-12)
+    # kinetic energy and impulse against the body, not the fix's own state: the body's momentum
+    # from its particles' velocities and masses rho V (c_px) is what the impactor lost, so the
+    # impulse it took is minus that, and its kinetic energy is |p0 - P_body|^2 / 2M
+    assert rows[-1]["f_imp[11]"] < 0.9 * 0.5 * m * sum(v * v for v in v0)    # it did slow down
+    for row in rows[::25]:
+        pb = (row["c_px[1]"], row["c_px[2]"], row["c_px[3]"])
+        left = [p0[k] - pb[k] for k in range(3)]
+        assert row["f_imp[11]"] == pytest.approx(sum(x * x for x in left) / (2 * m), rel=1e-9)
         for k in range(3):
-            assert row[f"f_imp[{12 + k}]"] == pytest.approx(m * (v[k] - v0[k]), abs=1e-12 * pscale)
+            assert row[f"f_imp[{12 + k}]"] == pytest.approx(-pb[k], rel=0, abs=1e-11 * pscale)
     if contact == "kinematic":
         assert all(row["c_ins"] == 0 for row in rows)
     else:

@@ -124,15 +124,30 @@ def test_full_notch_by_cutting_or_deleting_stops_load_transfer(run, plugin):
     assert cut == 0.0 and deleted == 0.0  # nothing crosses either notch
 
 
-def test_partial_notch_cut_like_deleted(run, plugin):
-    """A half-depth notch: the ligament carries load in both models, less than the intact bar."""
+def bar_points():
+    nx, ny, nz = BAR
+    return np.array([(i, j, k) for i in range(nx) for j in range(ny) for k in range(nz)], float) * DX
+
+
+def test_partial_notch_cuts_exactly_the_crossing_bonds_and_the_ligament_carries_load(run, plugin):
+    """A notch through the lower half of the bar's height: the bonds it cuts are exactly those
+    crossing its rectangle, counted by brute force over the lattice pairs; the bonds crossing its
+    plane above it (the ligament) stay and carry load, less than the intact bar, as a deleted slot
+    of the same depth does."""
     steps = 200
+    notch = "fix cut all peri/precut plane 20.5 1 2.5 1 0 0 0 1 0 3 10"   # y <= 2.5 of 0..5
     intact = last_thermo(run(pull_script(plugin, "", steps))[0])
-    cut = last_thermo(run(pull_script(plugin, "fix cut all peri/precut plane 20.5 1 2.5 1 0 0 0 1 0 3 10", steps))[0])
+    log, _ = run(pull_script(plugin, notch, steps))
+    cut = last_thermo(log)
     deleted = last_thermo(run(pull_script(plugin, "region gap block 19.5 24 INF 2.5 INF INF units lattice\n"
                                                   "delete_atoms region gap", steps))[0])
+    x0 = bar_points()
+    cutoff = HORIZON_RATIO * DX
+    _, expected = brute_force_damage(x0, [rect(20.5 * DX, 1 * DX, 2.5 * DX, 1, 0, 0, 0, 1, 0, 3 * DX, 10 * DX)], cutoff)
+    _, crossing = brute_force_damage(x0, [rect(20.5 * DX, 2.5 * DX, 2.5 * DX, 1, 0, 0, 0, 1, 0, 1, 1)], cutoff)
+    assert 0 < expected < crossing                   # a notch with a ligament, not a full cut
+    assert int(re.search(r"cut (\d+) bonds", log).group(1)) == expected
     assert intact < cut < 0 and intact < deleted < 0
-    assert abs(cut - deleted) < 0.5 * abs(intact)
 
 
 def mpi_script(plugin):

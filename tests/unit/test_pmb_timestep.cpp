@@ -17,16 +17,51 @@ TEST(PmbTimestep, HorizonScaleIsOneInsideAndFallsLinearlyToZero)
   EXPECT_NEAR(pmb_horizon_scale(2.75, delta, half_lc), 0.75, 1e-15);
 }
 
-TEST(PmbTimestep, OneSpringMatchesTheHarmonicOscillator)
+namespace {
+// Two free PMB points of density rho and volume v joined by one bond of rest length r0 (inside the
+// horizon), integrated with velocity Verlet straight from the PMB force law: each end feels the
+// force density c s v of the other along the bond, s = stretch. Starting stretched by u0 at rest,
+// does |stretch| stay within twice its start over n steps?
+bool two_points_stay_bounded(double c, double v, double r0, double rho, double dt, int n)
 {
-  // a single bond of stiffness k on a point of density rho: omega^2 = k / rho, and velocity
-  // Verlet is stable for dt < 2 / omega = sqrt(4 rho / k); Silling-Askari's bound is the
-  // factor-2-safer sqrt(2 rho / k)
+  const double u0 = 1e-6 * r0;
+  double x[2] = {0.0, r0 + u0}, vel[2] = {0.0, 0.0}, a[2];
+  auto accel = [&]() {
+    const double s = (std::fabs(x[1] - x[0]) - r0) / r0;
+    const double dir = x[1] > x[0] ? 1.0 : -1.0;    // unit vector from point 0 to point 1
+    a[0] = c * s * v * dir / rho;
+    a[1] = -a[0];
+  };
+  accel();
+  for (int k = 0; k < n; k++) {
+    for (int p = 0; p < 2; p++) {
+      vel[p] += 0.5 * dt * a[p];
+      x[p] += dt * vel[p];
+    }
+    accel();
+    for (int p = 0; p < 2; p++) vel[p] += 0.5 * dt * a[p];
+    if (!(std::fabs(std::fabs(x[1] - x[0]) - r0) < 2.0 * u0)) return false;
+  }
+  return true;
+}
+}    // namespace
+
+TEST(PmbTimestep, TwoPointSpringGoesUnstableAtTheSillingAskariStep)
+{
+  // The bound is independent of this integration: two free points moving against each other are
+  // the worst case of Silling-Askari's analysis, so velocity Verlet on them turns unstable exactly
+  // at sqrt(2 rho / k). The edge is found by bisection on the integrated motion (on the stable side
+  // Verlet keeps this start's amplitude exactly; past it the amplitude grows like cosh).
   const double c = 3.0e20, v = 1e-9, r0 = 1e-3, rho = 8000.0;
-  const double k = pmb_bond_stiffness(c, v, r0, 3.0e-3, 1e-3);
-  EXPECT_DOUBLE_EQ(k, c * v / r0);
-  EXPECT_NEAR(critical_timestep(rho, k), std::sqrt(2.0 * rho / k), 1e-25);
-  EXPECT_NEAR(critical_timestep(rho, k) * std::sqrt(2.0), 2.0 / std::sqrt(k / rho), 1e-22);
+  const double bound = critical_timestep(rho, pmb_bond_stiffness(c, v, r0, 3.0e-3, 1e-3));
+  double lo = 0.5 * bound, hi = 2.0 * bound;
+  ASSERT_TRUE(two_points_stay_bounded(c, v, r0, rho, lo, 20000));
+  ASSERT_FALSE(two_points_stay_bounded(c, v, r0, rho, hi, 20000));
+  for (int it = 0; it < 40; it++) {
+    const double mid = 0.5 * (lo + hi);
+    (two_points_stay_bounded(c, v, r0, rho, mid, 20000) ? lo : hi) = mid;
+  }
+  EXPECT_NEAR(lo / bound, 1.0, 1e-5);
 }
 
 TEST(PmbTimestep, SimpleCubicFamilySumScalesWithSpacing)
