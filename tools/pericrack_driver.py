@@ -11,18 +11,30 @@ Commands (see --help of each):
 Each case runs in its own process (`mpirun -np N` when N > 1; the worker uses mpi4py), several cases
 side by side when the cores allow (--jobs). A case folder holding a finished result.json is never
 run again (resume); if its parameters differ from the requested ones the driver stops, unless
---force, which moves the old folder aside (never deletes it). The worker reads the crack tips and
-the impactor through the LAMMPS library interface every sample (50 paper steps), not from logs.
+--force, which moves the old folder aside (never deletes it). A result records the build that made
+it (sha256 of the plugin's bytes, the host LAMMPS version); one of another build is not reused
+either: the driver stops, --force runs it again, --accept-build keeps it as it is. The worker reads
+the crack tips and the impactor through the LAMMPS library interface every sample (50 paper
+steps), not from logs.
+
+A worker dies with its driver (the kernel signals it when the driver dies, even by kill -9), and
+holds the lock of its case folder (worker.lock, fcntl.flock) while it runs: a second worker in the
+same folder refuses to start, and a driver leaves a locked folder alone. The worker writes only
+relative to its folder (its working directory), so a folder renamed under it keeps its writer.
 
 Importable: CASES/sweep_cases(), run_cases(), case_metrics(), write_tables(), make_figures()."""
 import argparse
 import csv
+import ctypes
+import fcntl
+import functools
 import hashlib
 import json
 import math
 import os
 import pathlib
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -109,6 +121,109 @@ def case_params(name, dx, nsample=27, s0_rule="energy", pair="peri/pmb", deck_va
             "mc": s["mc"], "area": s["area"], "mult": s["mult"], "seed": s["seed"], "deck": deck_hash()}
 
 
+# ------------------------------------------------------------------------------------- build --
+def plugin_sha256(path=None):
+    """sha256 of the plugin file's bytes (any rebuild with other code changes it); None when
+    there is no such file (LAMMPS then reports the failed load)."""
+    path = pathlib.Path(path or PLUGIN)
+    if not path.is_file():
+        return None
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+@functools.lru_cache(maxsize=None)
+def lammps_version():
+    """The host LAMMPS' version number (e.g. 20210929), asked in a child process: LAMMPS would
+    initialise MPI in the driver itself, whose children then inherit that."""
+    code = ("from lammps import lammps\nl = lammps(cmdargs=['-log', 'none', '-screen', 'none', '-nocite'])\n"
+            "print(l.version())\nl.close()\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         env=dict(os.environ, OMP_NUM_THREADS="1"))
+    if out.returncode != 0:
+        raise RuntimeError(f"cannot ask the host LAMMPS its version: {out.stderr.strip()[-500:]}")
+    return int(out.stdout.split()[-1])
+
+
+def build_id():
+    """What a reused result must have been made with."""
+    return {"plugin_sha256": plugin_sha256(), "lammps_version": lammps_version()}
+
+
+def build_difference(recorded, current):
+    """'' when the recorded build is the current one, else what differs, in words."""
+    if not recorded:
+        return "none recorded"
+    diff = []
+    if recorded.get("plugin_sha256") != current["plugin_sha256"]:
+        diff.append(f"plugin sha256 {str(recorded.get('plugin_sha256'))[:12]} (now {str(current['plugin_sha256'])[:12]})")
+    if recorded.get("lammps_version") != current["lammps_version"]:
+        diff.append(f"LAMMPS {recorded.get('lammps_version')} (now {current['lammps_version']})")
+    return ", ".join(diff)
+
+
+# --------------------------------------------------------------------------- one writer --
+LOCK = "worker.lock"
+PR_SET_PDEATHSIG = 1
+
+
+def _set_pdeathsig(prctl, parent_pid):
+    """Ask the kernel for SIGTERM when the parent dies; exit now if it died already."""
+    if prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0) != 0:
+        os._exit(125)
+    if os.getppid() != parent_pid:
+        os._exit(125)
+
+
+def _libc_prctl():
+    prctl = ctypes.CDLL(None, use_errno=True).prctl
+    prctl.restype = ctypes.c_int
+    prctl.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong]
+    return prctl
+
+
+def die_with_parent_preexec():
+    """preexec_fn of a child: it dies with this process (the function is looked up before fork,
+    so the child only makes the system call)."""
+    prctl, me = _libc_prctl(), os.getpid()
+    return lambda: _set_pdeathsig(prctl, me)
+
+
+def lock_folder(d):
+    """Take the folder's writer lock (held until the file is closed or this process exits);
+    returns the open file, or raises RuntimeError naming the holder."""
+    fh = open(pathlib.Path(d) / LOCK, "a+")
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        fh.seek(0)
+        holder = fh.read().strip() or "unknown"
+        fh.close()
+        raise RuntimeError(f"its {LOCK} is held by pid {holder}")
+    fh.seek(0)
+    fh.truncate()
+    fh.write(f"{os.getpid()}\n")
+    fh.flush()
+    return fh
+
+
+def lock_holder(d):
+    """The pid (as written) of a live worker holding folder d's lock, else None."""
+    p = pathlib.Path(d) / LOCK
+    if not p.exists():
+        return None
+    with open(p, "r") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return fh.read().strip() or "unknown"
+        fcntl.flock(fh, fcntl.LOCK_UN)
+    return None
+
+
 # ---------------------------------------------------------------------------------- crescent --
 def crescent_segments(theta_c=-20.0):
     """Tangential 3 mm micro-cracks on three arcs (8, 16, 24 mm) about the right notch tip,
@@ -161,7 +276,13 @@ def _peak_rss_mb():
 
 
 def worker(params, outdir):
-    """Run one case in this process (all MPI ranks of COMM_WORLD); rank 0 writes the result."""
+    """Run one case in this process (all MPI ranks of COMM_WORLD); rank 0 writes the result.
+
+    Every rank dies with its parent (the driver, or mpirun). Rank 0 holds the folder's lock; all
+    files are written relative to the folder, the working directory of every rank."""
+    global PLUGIN
+    _set_pdeathsig(_libc_prctl(), os.getppid())
+    PLUGIN = PLUGIN.resolve()    # before the worker moves into its folder
     import numpy as np
     comm = None
     try:
@@ -169,19 +290,35 @@ def worker(params, outdir):
         comm = MPI.COMM_WORLD if MPI.COMM_WORLD.Get_size() > 1 else None
     except ImportError:
         pass
-    from lammps import lammps, LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
     rank = comm.Get_rank() if comm else 0
     nranks = comm.Get_size() if comm else 1
-    outdir = pathlib.Path(outdir)
+    folder = outdir
+    os.chdir(folder)
+    outdir = pathlib.Path(".")
+    lock, refused = None, None
+    if rank == 0:
+        try:
+            lock = lock_folder(outdir)
+        except RuntimeError as e:
+            refused = f"worker: {folder}: {e}: another worker writes into this folder; not started"
+    if comm:
+        refused = comm.bcast(refused, root=0)
+    if refused:
+        if rank == 0:
+            print(refused, file=sys.stderr, flush=True)
+        return {"status": "refused"}
+    from lammps import lammps, LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
     t0 = time.time()
-    args = ["-log", str(outdir / "log.lammps"), "-screen", "none", "-nocite"] + _lmp_vars(params, outdir)
+    build = {"plugin_sha256": plugin_sha256(), "lammps_version": None}    # the bytes it loads
+    args = ["-log", "log.lammps", "-screen", "none", "-nocite"] + _lmp_vars(params, outdir)
     lmp = lammps(cmdargs=args, comm=comm) if comm else lammps(cmdargs=args)
+    build["lammps_version"] = lmp.version()
     lmp.file(str(DECK))
     ne = int(lmp.extract_variable("ne"))
     natoms = int(lmp.get_natoms())
     dt = float(lmp.extract_variable("dtpd"))
     seeds = {}
-    series = {"time": [], "imp_y": [], "imp_vy": [], "imp_fy": [], "contacts": []}
+    series = {"time": [], "imp_y": [], "imp_vy": [], "imp_fy": [], "contacts": [], "body_py": []}
     for s in "LR":
         for f in TIP_FIELDS:
             series[f"{s}_{f}"] = []
@@ -198,6 +335,10 @@ def worker(params, outdir):
         series["imp_vy"].append(imp[4])
         series["imp_fy"].append(imp[7])
         series["contacts"].append(imp[9])
+        # the plate's momentum along y from its particles (mass rho V each), for the momentum
+        # balance with the impactor (gather_atoms hands every rank all atoms, ordered by ID)
+        vel = np.ctypeslib.as_array(lmp.gather_atoms("v", 1, 3)).reshape(-1, 3)
+        series["body_py"].append(float(np.dot(pmass, vel[:, 1])))
 
     def progress(k):
         if rank == 0:
@@ -208,6 +349,8 @@ def worker(params, outdir):
             os.replace(tmp, outdir / "progress.json")
 
     lmp.command("run 0 post no")     # set up: bonds, cuts, first sample at t = 0
+    pmass = (np.ctypeslib.as_array(lmp.gather_atoms("rmass", 1, 1)) *
+             np.ctypeslib.as_array(lmp.gather_atoms("vfrac", 1, 1))).copy()
     for s in "LR":
         vec = lmp.extract_compute(f"tip{s}", LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR)
         seeds[s] = [float(vec[0]), float(vec[1])]
@@ -242,9 +385,10 @@ def worker(params, outdir):
     result = {"status": "ok", "params": params, "natoms": natoms, "dt": dt, "steps_per_sample": ne,
               "nranks": nranks, "wall_s": wall, "peak_rss_mb_per_rank": max(rss_all),
               "peak_rss_mb_total": sum(rss_all), "seeds": seeds, "microcracks": mc_info,
-              "series": series}
+              "build": build, "series": series}
     result["metrics"] = case_metrics(result)
     _write_json(outdir / "result.json", result)
+    lock.close()
     return result
 
 
@@ -288,14 +432,23 @@ def case_dir(results, name):
     return pathlib.Path(results) / canonical(name)
 
 
-def state_of(results, name, params):
-    """'done', 'failed', 'running?', 'new' or 'mismatch' for a case folder."""
+def state_of(results, name, params, build=None):
+    """'done', 'failed', 'partial', 'new', 'mismatch' (other parameters) or 'rebuilt' (a result
+    of another build than build: build_id() or a function returning it, asked only for a result to
+    reuse; not checked when None) of a case folder. A folder whose worker still runs (holds its
+    lock) is 'running'."""
     d = case_dir(results, name)
+    if lock_holder(d):
+        return "running"
     r = d / "result.json"
     if r.exists():
         res = json.loads(r.read_text())
         if res.get("status") == "ok":
-            return "done" if res.get("params") == params else "mismatch"
+            if res.get("params") != params:
+                return "mismatch"
+            if build is None:
+                return "done"
+            return "rebuilt" if build_difference(res.get("build"), build() if callable(build) else build) else "done"
         return "failed"
     return "partial" if d.exists() else "new"
 
@@ -312,6 +465,7 @@ def _move_aside(d):
 
 
 def _worker_cmd(np_, params, outdir):
+    # the worker runs in outdir (its working directory); the path is passed for its messages
     py = [sys.executable, str(pathlib.Path(__file__).resolve()), "_worker", json.dumps(params), str(outdir)]
     if np_ <= 1:
         return py
@@ -319,21 +473,39 @@ def _worker_cmd(np_, params, outdir):
 
 
 def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_rule="energy",
-              force=False, echo=print, poll=2.0, pair="peri/pmb", deck_vars=None):
+              force=False, echo=print, poll=2.0, pair="peri/pmb", deck_vars=None, accept_build=False):
     """Run the cases not finished yet; returns {canonical name: state} ('done', 'ran', 'failed').
-    A finished result with other parameters raises RuntimeError unless force (moved aside)."""
+    A finished result with other parameters, or of another build (plugin bytes, host LAMMPS
+    version), raises RuntimeError unless force (moved aside and run again); accept_build keeps a
+    result of another build as done. A folder whose worker still runs raises RuntimeError."""
     # absolute: each worker runs inside its case folder
     results = pathlib.Path(results or default_results(dx, pair)).resolve()
     results.mkdir(parents=True, exist_ok=True)
     names = list(dict.fromkeys(canonical(n) for n in names))
     todo, states = [], {}
+    build = functools.lru_cache(maxsize=None)(build_id)     # asked once, and only to reuse a result
     for n in names:
         p = case_params(n, dx, nsample, s0_rule, pair, deck_vars)
-        st = state_of(results, n, p)
+        d = case_dir(results, n)
+        st = state_of(results, n, p, build)
+        if st == "running":
+            raise RuntimeError(f"{d}: a worker (pid {lock_holder(d)}) still writes into it (it holds "
+                               f"{d / LOCK}): not touched; stop that worker or let it finish first")
         if st == "done":
             states[n] = "done"
             continue
-        if st == "mismatch":
+        if st == "rebuilt":
+            why = build_difference(json.loads((d / "result.json").read_text()).get("build"), build())
+            if accept_build:
+                echo(f"[driver] {n}: finished result of another build ({why}) kept, as accepted")
+                states[n] = "done"
+                continue
+            if not force:
+                raise RuntimeError(f"{d} holds a finished result of another build: {why}; not reused; "
+                                   f"use --force to move it aside and run it again with this build, or "
+                                   f"--accept-build to keep it as it is")
+            echo(f"[driver] {n}: finished result of another build ({why}) moved to {_move_aside(d)}")
+        elif st == "mismatch":
             if not force:
                 raise RuntimeError(f"{case_dir(results, n)} holds a finished result with other parameters "
                                    f"(dx, steps, deck or case differ): not overwritten; use --force to move "
@@ -347,7 +519,7 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
     echo(f"[driver] {len(names)} case(s) in {results}: {len(names) - len(todo)} finished, {len(todo)} to run, "
          f"{np_} rank(s) each, {jobs} side by side")
     running = {}
-    env = dict(os.environ, OMP_NUM_THREADS="1", PERICRACK_PLUGIN=str(PLUGIN))
+    env = dict(os.environ, OMP_NUM_THREADS="1", PERICRACK_PLUGIN=str(PLUGIN.resolve()))
     t_start = time.time()
     last = {}
     while todo or running:
@@ -357,7 +529,8 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
             d.mkdir(parents=True)
             (d / "params.json").write_text(json.dumps(p, indent=1))
             fh = open(d / "worker.out", "w")
-            proc = subprocess.Popen(_worker_cmd(np_, p, d), stdout=fh, stderr=subprocess.STDOUT, env=env, cwd=d)
+            proc = subprocess.Popen(_worker_cmd(np_, p, d), stdout=fh, stderr=subprocess.STDOUT, env=env, cwd=d,
+                                    preexec_fn=die_with_parent_preexec())
             running[n] = (proc, fh, time.time())
             echo(f"[driver] start {n}")
         time.sleep(poll)
@@ -383,6 +556,9 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
             if ok:
                 states[n] = "ran"
                 echo(f"[driver] done  {n} in {time.time() - ts:.0f} s")
+            elif proc.returncode == 3:     # another worker holds the folder: it is not ours to write
+                states[n] = "failed"
+                echo(f"[driver] FAILED {n}: {(d / 'worker.out').read_text().strip()[-300:]}")
             else:
                 tail = (d / "worker.out").read_text()[-1500:]
                 _write_json(d / "result.json", {"status": "failed", "params": case_params(n, dx, nsample, s0_rule, pair, deck_vars),
@@ -629,6 +805,8 @@ def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == "_worker":
         res = worker(json.loads(argv[1]), argv[2])
+        if res is not None and res.get("status") == "refused":
+            return 3
         return 0 if res is None or res.get("status") == "ok" else 1
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -645,7 +823,10 @@ def main(argv=None):
     common.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                         help="a further deck variable, e.g. --var dtfrac 0.25 (time step as a "
                              "fraction of the stable one); repeatable")
-    common.add_argument("--force", action="store_true", help="move aside finished results with other parameters")
+    common.add_argument("--force", action="store_true",
+                        help="move aside finished results with other parameters or of another build, and run again")
+    common.add_argument("--accept-build", action="store_true",
+                        help="reuse finished results of another build (plugin or host LAMMPS) as they are")
     common.add_argument("--out", help="folder for tables and figures (default: the results folder)")
     p = sub.add_parser("run", parents=[common])
     p.add_argument("cases", nargs="+")
@@ -671,12 +852,12 @@ def main(argv=None):
         if a.cmd == "list":
             for n in names:
                 print(f"{n:22s} {canonical(n):22s} "
-                      f"{state_of(results, n, case_params(n, a.dx, a.nsample, a.s0_rule, a.pair, dict(a.var)))}")
+                      f"{state_of(results, n, case_params(n, a.dx, a.nsample, a.s0_rule, a.pair, dict(a.var)), build_id)}")
             return 0
         states = {}
         if a.cmd in ("run", "sweep"):
             states = run_cases(names, a.dx, results, a.np_, a.jobs, a.nsample, a.s0_rule, a.force,
-                               pair=a.pair, deck_vars=dict(a.var))
+                               pair=a.pair, deck_vars=dict(a.var), accept_build=a.accept_build)
     except (ValueError, RuntimeError) as e:
         print(f"pericrack_driver: {e}", file=sys.stderr)
         return 2

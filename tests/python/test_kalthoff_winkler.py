@@ -189,9 +189,15 @@ def test_driver_runs_and_reports(coarse):
     key = {tuple(np.rint(p * 1e4).astype(int)): v for p, v in zip(d["x0"], d["damage"])}
     diff = [abs(v - key[(-k[0], k[1], k[2])]) for k, v in key.items()]
     assert max(d["damage"]) > 0.3 and np.mean(np.array(diff) > 0.05) < 0.02
-    # the impactor slows down but keeps moving into the plate
-    assert -32.0 < m["L"]["impactor_vy_end"] < 0.0
-    assert all(b >= a - 1e-12 for a, b in zip(s["imp_vy"], s["imp_vy"][1:]))
+    # the impactor's velocity against the plate's momentum from its particles' velocities and
+    # masses: what the plate gained the impactor (the deck's 1.57 kg at -32 m/s) lost, every sample
+    mass, p0 = 1.57, 1.57 * -32.0
+    assert s["imp_vy"][0] == -32.0 and s["body_py"][0] == 0.0
+    for vy, pb in zip(s["imp_vy"], s["body_py"]):
+        assert mass * vy == pytest.approx(p0 - pb, rel=0, abs=1e-10 * abs(p0))
+    assert m["L"]["impactor_vy_end"] == s["imp_vy"][-1]
+    assert s["body_py"][-1] < 0.05 * p0            # a real share went into the plate
+    assert all(b >= a - 1e-12 for a, b in zip(s["imp_vy"], s["imp_vy"][1:]))     # it only slows
     csv_p, md_p = drv.write_tables("t", ["reference", "density_1.00_s1"], res)
     rows = list(csv.DictReader(open(csv_p)))
     ref = [x for x in rows if x["case"] == "reference" and x["crack"] == "both"][0]
