@@ -339,9 +339,15 @@ def test_driver_runs_and_reports(coarse):
     cli = json.loads(proc.stdout)
     assert cli["paper"]["initiation_time"] * 1e6 == pytest.approx(m["R"]["pd_initiation_us"])
     assert cli["paper"]["angle_deg"] == pytest.approx(m["R"]["pd_angle_deg"], abs=0.05)
-    # the impactor slows down but keeps moving into the plate
-    assert -32.0 < m["L"]["impactor_vy_end"] < 0.0
-    assert all(b >= a - 1e-12 for a, b in zip(s["imp_vy"], s["imp_vy"][1:]))
+    # the impactor's velocity against the plate's momentum from its particles' velocities and
+    # masses: what the plate gained the impactor (the deck's 1.57 kg at -32 m/s) lost, every sample
+    mass, p0 = 1.57, 1.57 * -32.0
+    assert s["imp_vy"][0] == -32.0 and s["body_py"][0] == 0.0
+    for vy, pb in zip(s["imp_vy"], s["body_py"]):
+        assert mass * vy == pytest.approx(p0 - pb, rel=0, abs=1e-10 * abs(p0))
+    assert m["L"]["impactor_vy_end"] == s["imp_vy"][-1]
+    assert s["body_py"][-1] < 0.05 * p0            # a real share went into the plate
+    assert all(b >= a - 1e-12 for a, b in zip(s["imp_vy"], s["imp_vy"][1:]))     # it only slows
     csv_p, md_p = drv.write_tables("t", ["reference", "density_1.00_s1"], res)
     rows = list(csv.DictReader(open(csv_p)))
     ref = [x for x in rows if x["case"] == "reference" and x["crack"] == "both"][0]
