@@ -621,7 +621,11 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
                 states[n] = "failed"
                 echo(f"[driver] FAILED {n}: {(d / 'worker.out').read_text().strip()[-300:]}")
             else:
+                # the worker's own output, then the end of the LAMMPS log (where a deck's own
+                # check prints why it stopped)
                 tail = (d / "worker.out").read_text()[-1500:]
+                if (d / "log.lammps").exists():
+                    tail += "\n[log.lammps]\n" + (d / "log.lammps").read_text()[-1500:]
                 _write_json(d / "result.json", {"status": "failed", "params": case_params(n, dx, nsample, s0_rule, pair, deck_vars),
                                                 "returncode": proc.returncode, "output_tail": tail})
                 states[n] = "failed"

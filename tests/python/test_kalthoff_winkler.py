@@ -389,7 +389,7 @@ def test_failed_case_is_reported(tmp_path, monkeypatch):
     assert states == {"reference": "failed"}
     assert any("FAILED reference" in l for l in log)
     r = json.loads((tmp_path / "reference" / "result.json").read_text())
-    assert r["status"] == "failed" and "Unrecognized fix style 'peri/" in r["output_tail"]
+    assert r["status"] == "failed" and "kw.in: no plugin at " + str(tmp_path / "missing-plugin.so") in r["output_tail"]
     _, md = drv.write_tables("f", ["reference"], tmp_path)
     assert "FAILED: reference" in md.read_text()
     # a failed attempt is not a finished result: the next call retries it (and keeps the old one)
