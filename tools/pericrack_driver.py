@@ -46,6 +46,7 @@ PAPER_CSV = KWDIR / "paper_results.csv"
 PLUGIN = pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "pericrackplugin.so"))
 sys.path.insert(0, str(ROOT / "tools"))
 import crack_metrics  # noqa: E402
+import crack_speed  # noqa: E402
 
 SAMPLE_US = 50 * 8.7e-8 * 1e6      # the paper's output interval, 4.35 us
 MAP_SAMPLE = 21                    # 21 x 4.35 = 91.35 us: the paper's damage-map time
@@ -657,7 +658,56 @@ def load_results(names, results):
         out[n] = json.loads(r.read_text()) if r.exists() else {"status": "missing"}
         if out[n].get("status") == "ok":
             out[n]["metrics"] = case_metrics(out[n])
+            out[n]["path_metrics"] = path_metrics(case_dir(results, n), out[n])
     return out
+
+
+def path_metrics(d, result):
+    """tools/crack_speed.py's metrics of both cracks from the case's path.txt (compute crack/tip's
+    path outputs every `tipevery` steps), or None for results made before it existed."""
+    f = pathlib.Path(d) / "path.txt"
+    if not f.exists():
+        return None
+    dx = result["params"]["dx"]
+    out = {}
+    for s in "LR":
+        m = crack_speed.speed_metrics(crack_speed.load_path(f, "tip" + s), dx, WINDOW, advance=5 * dx)
+        m["edge_us"] = result["metrics"][s].get("pd_edge_us")
+        m["t_end_us"] = result["series"]["time"][-1] * 1e6
+        out[s] = m
+    return out
+
+
+def path_rows(names, results):
+    """Median and quartiles over seeds and both cracks of the path metrics (issue 13), per group;
+    edge times of runs that never reached the edge are censored at the run's end (Kaplan-Meier)."""
+    res = load_results(names, results)
+    groups = {}
+    for n in dict.fromkeys(names):
+        groups.setdefault(group_of(n), []).append(canonical(n))
+    rows = []
+    for g, members in groups.items():
+        pm = [res[m]["path_metrics"] for m in members if res[m].get("status") == "ok" and res[m].get("path_metrics")]
+        per = [p[s] for p in pm for s in "LR"]
+        if not per:
+            continue
+        row = {"case": g, "runs": len(pm), "cracks": len(per)}
+        for k in ("window_speed", "max_speed_window", "max_speed_run", "jump_length", "continuous_length"):
+            row[k] = crack_speed.seed_stats([m.get(k) for m in per])
+        row["jumps"] = crack_speed.seed_stats([len(m["jumps"]) for m in per])
+        row["unc"] = max((m["window_speed_lattice_unc"] or 0.0) for m in per)
+        row["edge_km_us"] = crack_speed.km_median([m["edge_us"] if m["edge_us"] is not None else m["t_end_us"]
+                                                   for m in per], [m["edge_us"] is None for m in per])
+        row["edge_reached"] = sum(m["edge_us"] is not None for m in per)
+        row["std_window_speed"] = _stats([m.get("window_speed") for m in per])[1]
+        rows.append(row)
+    return rows
+
+
+def _mq(st, scale=1.0, nd=0):
+    if not st or st["median"] is None:
+        return "-"
+    return f"{st['median'] * scale:.{nd}f} [{st['q25'] * scale:.{nd}f}, {st['q75'] * scale:.{nd}f}]"
 
 
 def _stats(vals):
@@ -758,6 +808,23 @@ def write_tables(sweep, names, results, out=None):
         lines.append(f"| {r['case']} | {r['crack']} | {runs(r)} | {cell(r, 'initiation_us', 2)} | {cell(r, 'edge_us', 2)} | "
                      f"{cell(r, 'avg_speed', 0)} | {cell(r, 't_max_speed_us', 2)} | {cell(r, 'max_speed', 0, False)} | "
                      f"{cell(r, 'angle_deg', 1, False)} | {cell(r, 'impactor_vy_end', 2, False)} |")
+    prow = path_rows(names, results)
+    if prow:
+        lines += ["", "Crack path (compute crack/tip values 10-17, tools/crack_speed.py; issue 13): continuous "
+                  "propagation apart from jumps (arc increments faster than 0.9 c_R = 2558 m/s):", "",
+                  "| case | runs (cracks) | continuous speed 52.2-91.4 us [m/s] | its std [m/s] | max continuous "
+                  "speed in window [m/s] | max over the run [m/s] | jumps | length by jumps [mm] | edge [us] "
+                  "(KM median, reached) |", "|" + "---|" * 9]
+        for r in prow:
+            lines.append(f"| {r['case']} | {r['runs']} ({r['cracks']}) | {_mq(r['window_speed'])} ± {r['unc']:.0f} | "
+                         f"{_fmt(r['std_window_speed'], nd=0)} | {_mq(r['max_speed_window'])} | "
+                         f"{_mq(r['max_speed_run'])} | {_mq(r['jumps'])} | {_mq(r['jump_length'], 1e3, 1)} | "
+                         f"{_fmt(r['edge_km_us'], nd=2)} ({r['edge_reached']}/{r['cracks']}) |")
+        lines += ["", "Median [25 %, 75 %] over seeds and both cracks; ± = the lattice uncertainty of a window "
+                  "speed (one spacing over the window); std = sample standard deviation of the window speeds; "
+                  "continuous speed = least-squares slope of the continuous length (value 13); max = the "
+                  "largest local slope over 5 spacings of advance; edge = Kaplan-Meier median of the paper-definition "
+                  "edge time, runs that never reach the edge censored at their end."]
     lines.append("")
     lines.append("Mean ± sample std over seeds (and over both cracks in the 'both' rows); '-' = not reached "
                  "in the run or not reported; paper values in parentheses. Project: initiation = 3-D seed-to-tip "
