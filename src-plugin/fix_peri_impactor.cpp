@@ -66,7 +66,6 @@ FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
     if (iarg + n >= narg)
       error->all(FLERR, "Illegal fix peri/impactor command: keyword {} needs {} value(s)", arg[iarg], n);
   };
-  auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
 
   int axis = -1;
   double center[3] = {0, 0, 0}, radius = 0.0, length = 0.0;
@@ -77,6 +76,13 @@ FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
 
   pericrack::KeywordOnce once(lmp, "Fix peri/impactor");
   int iarg = 4;
+  // a number of the keyword at arg[iarg]; 1e400 reads as inf: every number must be finite
+  auto num = [&](int k) {
+    const double v = utils::numeric(FLERR, arg[k], false, lmp);
+    if (!std::isfinite(v))
+      error->all(FLERR, "Fix peri/impactor {} value {} is not finite", arg[iarg], arg[k]);
+    return v;
+  };
   while (iarg < narg) {
     const std::string key = arg[iarg];
     once.see(key);

@@ -69,6 +69,8 @@ FixPeriTimestep::FixPeriTimestep(LAMMPS *lmp, int narg, char **arg) :
   }
   if (set_fraction > limit)
     error->all(FLERR, "Fix peri/timestep set {} is above its own limit {}", set_fraction, limit);
+  if (speed_limit > 0.0 && finite_every == 0)
+    error->all(FLERR, "Fix peri/timestep speed is checked on the steps of finite N: it needs N > 0, not finite 0");
 }
 
 int FixPeriTimestep::setmask()

@@ -300,6 +300,22 @@ PairPeriPMBFast::PairPeriPMBFast(LAMMPS *lmp) : PairPeriPMB(lmp)
   time_[0] = time_[1] = time_[2] = 0.0;
 }
 
+// The coefficients of peri/pmb (c, horizon, s00, alpha), which that style takes as they come: a
+// non-positive c, horizon or s00 or a non-finite value gives a body without meaning.
+void PairPeriPMBFast::coeff(int narg, char **arg)
+{
+  if (narg == 6) {
+    const char *what[4] = {"micromodulus c", "horizon delta", "critical stretch s00", "alpha"};
+    for (int k = 0; k < 4; k++) {
+      const double v = utils::numeric(FLERR, arg[2 + k], false, lmp);
+      if (!std::isfinite(v) || (k < 3 && !(v > 0.0)))
+        error->all(FLERR, "Pair style peri/pmb/fast: {} must be {}, not {}", what[k],
+                   k < 3 ? "positive and finite" : "finite", arg[2 + k]);
+    }
+  }
+  PairPeriPMB::coeff(narg, arg);
+}
+
 void PairPeriPMBFast::init_style()
 {
   if (!atom->peri_flag) error->all(FLERR, "Pair style peri/pmb/fast requires atom style peri");
@@ -336,6 +352,19 @@ void PairPeriPMBFast::init_style()
   }
   MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MIN, world);
   const double vlo = all[0], vhi = -all[1];
+  // two silent ways to a body without meaning: no particle within the horizon of another (no
+  // bonds), and volumes that are not those of the lattice (atom_style peri starts every particle
+  // at volume 1 until 'set ... volume')
+  if (comm->me == 0) {
+    if (cutmax < lc_)
+      error->warning(FLERR, "Pair style peri/pmb/fast: horizon {} is below the lattice spacing {}: "
+                     "particles on the lattice get no bond", cutmax, lc_);
+    const double v3 = lc_ * lc_ * lc_;
+    if (vlo <= vhi && (vhi > 8.0 * v3 || vlo < v3 / 64.0))
+      error->warning(FLERR, "Pair style peri/pmb/fast: particle volumes {} to {} do not fit the "
+                     "lattice spacing {} (spacing^3 = {}); forgot 'set ... volume'? (atom_style peri "
+                     "starts every particle at volume 1)", vlo, vhi, lc_, v3);
+  }
   const double contact = std::min(1.35 * lc_, cutmax);
   short_list_ = (vlo == vhi || vlo > vhi) && contact < cutmax;
 

@@ -19,6 +19,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   PairPeriPMBFast(class LAMMPS *);
   ~PairPeriPMBFast() override;
   void compute(int, int) override;
+  void coeff(int, char **) override;
   void init_style() override;
   double memory_usage() override;
 

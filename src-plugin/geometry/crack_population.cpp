@@ -77,6 +77,11 @@ std::string population_bounds_error(const PopulationSpec &spec)
 {
   const std::string count = std::to_string(spec.count);
   if (spec.count <= 0) return "count " + count + " must be positive";
+  // 1e400 reads as inf: such a value gives no candidate at all
+  const double values[] = {spec.len_lo, spec.len_hi, spec.ang_lo, spec.ang_hi, spec.zlo, spec.zhi, spec.spacing};
+  const char *names[] = {"length", "length", "angle", "angle", "z", "z", "spacing"};
+  for (int k = 0; k < 7; k++)
+    if (!std::isfinite(values[k])) return std::string(names[k]) + " value is not finite";
   if (spec.count > POPULATION_MAX_COUNT)
     return "count " + count + " is above the most micro-cracks one population may have, " +
         std::to_string(POPULATION_MAX_COUNT) + " (split it into several random keywords)";

@@ -62,8 +62,8 @@ constexpr long long POPULATION_MAX_CHECKS = 10000000;
 // bound (random placement jams well below it); infinite when spacing is 0.
 double population_capacity(const PopulationSpec &spec);
 
-// Empty when the spec asks for bounded, possible work; else why not, naming the keyword
-// (count, attempts, spacing) as fix peri/precut random spells it.
+// Empty when the spec asks for bounded, possible work with finite values; else why not, naming
+// the keyword (count, attempts, length, angle, z, spacing) as fix peri/precut random spells it.
 std::string population_bounds_error(const PopulationSpec &spec);
 
 // existing: cracks already defined (checked for crossing and spacing); not modified.

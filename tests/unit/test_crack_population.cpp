@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 using namespace pericrack;
 
@@ -110,6 +111,14 @@ TEST(Population, UnboundedRequestsRefusedAtOnce)
     EXPECT_NE(r.error.find(c.word), std::string::npos) << r.error;
     EXPECT_EQ(r.attempts, 0) << c.word;
     EXPECT_TRUE(r.cracks.empty());
+  }
+  // non-finite values (1e400 reads as inf) are named too
+  for (int k = 0; k < 3; k++) {
+    PopulationSpec s = box_spec(5, 1);
+    (k == 0 ? s.len_hi : k == 1 ? s.zhi : s.ang_hi) = std::numeric_limits<double>::infinity();
+    const std::string err = place_population(s, {}, in_box, nothing).error;
+    EXPECT_NE(err.find(k == 0 ? "length" : k == 1 ? "z" : "angle"), std::string::npos) << err;
+    EXPECT_NE(err.find("not finite"), std::string::npos) << err;
   }
   // the largest count and attempts allowed are accepted (as far as the bounds go)
   PopulationSpec s = box_spec(POPULATION_MAX_COUNT, 1);

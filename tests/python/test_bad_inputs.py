@@ -1,0 +1,35 @@
+"""tools/bad_inputs.py: every bad input of the list gets what it must (an error, or at least a
+warning: never silent acceptance of garbage), the controls run, and nothing crashes or hangs."""
+import pathlib
+import sys
+import time
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
+import bad_inputs  # noqa: E402
+
+
+def test_no_bad_input_is_accepted_silently(plugin):
+    cases = bad_inputs.cases()
+    assert len(cases) >= 130
+    styles = {c.style for c in cases}
+    assert styles == {"fix peri/precut", "fix peri/impactor", "compute crack/tip", "fix peri/timestep",
+                      "pair_style peri/pmb/fast"}
+    t0 = time.monotonic()
+    results = bad_inputs.run_cases(cases, plugin, timeout=20.0)
+    problems = [f"{c.style}: {c.name}: {bad_inputs.problem(c, r)}" for c, r in zip(cases, results)
+                if bad_inputs.problem(c, r)]
+    assert not problems, "\n".join(problems)
+    assert time.monotonic() - t0 < 60.0
+
+
+def test_the_runner_reports_a_hang_and_a_crash(plugin):
+    """The per-case limit and a worker killed by a signal are caught; the next case still runs."""
+    def py(code):    # LAMMPS' python command runs the code (at once) in the worker's interpreter
+        return f'python now here "{code}"\n'
+    deck = bad_inputs.body()
+    cases = [bad_inputs.Case("any", "hang", "", deck + py("import time; time.sleep(30)"), "accept", None),
+             bad_inputs.Case("any", "crash", "", deck + py("import os; os.kill(os.getpid(), 11)"), "accept", None),
+             bad_inputs.Case("any", "fine", "", deck + "run 0\n", "accept", None)]
+    results = bad_inputs.run_cases(cases, plugin, timeout=3.0)
+    assert [r["outcome"] for r in results] == ["HANG", "CRASH", "ACCEPTED"]
+    assert all(bad_inputs.problem(c, r) for c, r in zip(cases[:2], results[:2]))
