@@ -173,6 +173,7 @@ def test_restart_keeps_the_limit_of_the_intact_families(run, plugin):
     delta = 3.015 * DX
     again = f"""plugin load {plugin}
 read_restart {d / 'r.bin'}
+lattice sc {DX}
 pair_coeff * * {micromodulus(delta):.10e} {delta:.10e} 0.01 0.0
 region corner block INF 1.5 INF 1.5 INF 1.5 units lattice
 group corner region corner
