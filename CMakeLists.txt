@@ -8,6 +8,16 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# AddressSanitizer + UndefinedBehaviorSanitizer for the plugin and the unit tests (tools/sanitize.sh
+# builds with it into build-asan/). Every finding is fatal (no recovery). The plugin then needs the
+# ASan runtime loaded first into the unsanitized host: LD_PRELOAD of libasan.so (the script does it).
+option(PERICRACK_SANITIZE "build with -fsanitize=address,undefined (see tools/sanitize.sh)" OFF)
+if(PERICRACK_SANITIZE)
+  set(_pericrack_san -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${_pericrack_san})
+  add_link_options(${_pericrack_san})
+endif()
+
 # ---- host LAMMPS -------------------------------------------------------------------------------
 # The plugin is compiled against the host's full source tree. Either name it (and its build) or let
 # tools/bootstrap-lammps.sh build/reuse the cached host. See README.md, "Using your own LAMMPS".

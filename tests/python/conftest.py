@@ -66,6 +66,8 @@ def lammps_error(script, workdir, nprocs=1):
     m = re.search(r"ERROR.*", out)
     assert proc.returncode != 0 and m, f"expected a LAMMPS error, got rc={proc.returncode}:\n{out[-2000:]}"
     assert "Segmentation" not in out and "signal" not in out.lower(), out[-2000:]
+    # under tools/sanitize.sh: a sanitizer finding is no expected failure
+    assert "runtime error:" not in out and "Sanitizer" not in out, out[-2000:]
     return m.group(0)
 
 
