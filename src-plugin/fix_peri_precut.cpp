@@ -261,9 +261,9 @@ int FixPeriPrecut::parse_random(int iarg, int narg, char **arg, double scale)
     const double area = pericrack::region_area_2d(spec, inside, 0.5 * (spec.zlo + spec.zhi));
     // bounded before the conversion: a huge density would overflow the count
     if (!(density * area <= static_cast<double>(pericrack::POPULATION_MAX_COUNT)))
-      error->all(FLERR, "Fix peri/precut random density {:.6g} gives {:.6g} micro-cracks in region {}, more "
-                 "than the {} allowed", density * scale * scale, density * area, region->id,
-                 pericrack::POPULATION_MAX_COUNT);
+      error->all(FLERR, "Fix peri/precut random density {:.6g} gives {:.6g} micro-cracks in region {}, which "
+                 "is above the most micro-cracks one population may have ({})", density * scale * scale,
+                 density * area, region->id, pericrack::POPULATION_MAX_COUNT);
     spec.count = std::lround(density * area);
     if (comm->me == 0)
       utils::logmesg(lmp, "fix peri/precut: region {} xy area {:.6g}, density {:.6g} -> {} micro-cracks\n",

@@ -148,8 +148,8 @@ def precut_cases():
         words="count 100000000", pre=reg)
     add("random: count 1.5", "random count 1.5 region r length 1 z -1 4 seed 3", pre=reg)
     add("random: density 0", "random density 0 region r length 1 z -1 4 seed 3", words="density", pre=reg)
-    add("random: density 1e9", "random density 1e9 region r length 1 z -1 4 seed 3", words="more than the", pre=reg)
-    add("random: density 1e300", "random density 1e300 region r length 1 z -1 4 seed 3", words="more than the",
+    add("random: density 1e9", "random density 1e9 region r length 1 z -1 4 seed 3", words="is above the most micro-cracks", pre=reg)
+    add("random: density 1e300", "random density 1e300 region r length 1 z -1 4 seed 3", words="is above the most micro-cracks",
         pre=reg)
     add("random: density too low for one crack", "random density 1e-6 region r length 1 z -1 4 seed 3",
         "report", words="defines no crack", pre=reg)

@@ -138,6 +138,52 @@ def km_median(times, censored):
     return None
 
 
+def plot_speeds(cases, out, c_r=None, window=WINDOW):
+    """One panel per case: the continuous speed (median over its runs, band = 25-75 % over the runs,
+    dashed = the median lattice uncertainty) against time, jumps as markers, the window shaded.
+    cases: {label: [(series, dx), ...]} with series from load_path."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    n = len(cases)
+    cols = min(n, 4)
+    rows = (n + cols - 1) // cols
+    fig, axs = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False, sharey=True)
+    for ax, (label, runs) in zip(axs.flat, cases.items()):
+        t = np.asarray(runs[0][0]["t"]) * 1e6
+        speeds, uncs = [], []
+        for series, dx in runs:
+            sp, un = continuous_speed(series["t"], series["lcont"], dx, advance=5 * dx)
+            speeds.append([np.nan if v is None else v for v in sp][:len(t)])
+            uncs.append([np.nan if u is None else u for u in un][:len(t)])
+            for tj, _ in speed_metrics(series, dx, window, 5 * dx)["jumps"]:
+                ax.plot(tj * 1e6, 0.02, marker="v", color="C3", ms=4, transform=ax.get_xaxis_transform())
+        S, U = np.array(speeds, float), np.array(uncs, float)
+        with np.errstate(all="ignore"):
+            import warnings
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                med, q25, q75 = np.nanmedian(S, 0), np.nanpercentile(S, 25, 0), np.nanpercentile(S, 75, 0)
+                um = np.nanmedian(U, 0)
+        ax.axvspan(window[0] * 1e6, window[1] * 1e6, color="0.92", zorder=0)
+        ax.fill_between(t, q25, q75, color="C0", alpha=0.3, lw=0, label="25-75 % of runs")
+        ax.plot(t, med, color="C0", lw=1.2, label="median")
+        ax.plot(t, med + um, color="C0", lw=0.6, ls="--", label="+- lattice unc.")
+        ax.plot(t, med - um, color="C0", lw=0.6, ls="--")
+        if c_r:
+            ax.axhline(c_r, color="k", lw=0.6, ls=":", label="c_R")
+        ax.set_title(f"{label} ({len(runs)} runs)", fontsize=8)
+        ax.set_xlabel("time [us]", fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in axs.flat[n:]:
+        ax.axis("off")
+    axs[0][0].set_ylabel("continuous speed [m/s]", fontsize=8)
+    axs[0][0].legend(fontsize=6, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(out, dpi=130)
+    plt.close(fig)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("file", help="path.txt of a Kalthoff-Winkler run (or a CSV with the same names)")

@@ -51,6 +51,8 @@ import crack_speed  # noqa: E402
 SAMPLE_US = 50 * 8.7e-8 * 1e6      # the paper's output interval, 4.35 us
 MAP_SAMPLE = 21                    # 21 x 4.35 = 91.35 us: the paper's damage-map time
 WINDOW = (52.2e-6, 91.4e-6)
+# Rayleigh speed of the decks' steel (E 191 GPa, nu 1/4, rho 8000): compute crack/tip's value 18
+RAYLEIGH_STEEL = 2842.0
 DENSITIES = (0.75, 1.00, 1.25)
 AREAS = ("A1", "A0", "A2")
 TIP_FIELDS = ["tx", "ty", "tz", "length", "path", "speed", "n", "tinit", "tedge"]
@@ -940,6 +942,19 @@ def make_figures(sweep, names, results, out=None):
     ax.set_ylabel("impactor v_y [m/s]")
     ax.legend(fontsize=7)
     save(fig, "impactor")
+
+    # continuous crack speed from the crack path (issue 13): median and quartiles over the runs
+    # and both cracks, lattice uncertainty, jumps as markers; cases with a path.txt only
+    path_cases = {}
+    for g, members in groups.items():
+        runs = [(crack_speed.load_path(case_dir(results, m) / "path.txt", "tip" + side), res[m]["params"]["dx"])
+                for m in members if (case_dir(results, m) / "path.txt").exists() for side in "LR"]
+        if runs:
+            path_cases[g] = runs
+    if path_cases:
+        p = out / f"{sweep}_path_speed.png"
+        crack_speed.plot_speeds(path_cases, p, c_r=RAYLEIGH_STEEL)
+        paths.append(p)
     return paths
 
 
