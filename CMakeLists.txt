@@ -61,6 +61,7 @@ add_library(pericrackplugin MODULE
   src-plugin/fix_peri_precut.cpp
   src-plugin/fix_peri_impactor.cpp
   src-plugin/fix_peri_timestep.cpp
+  src-plugin/fix_peri_energy.cpp
   src-plugin/compute_crack_tip.cpp
   src-plugin/pair_peri_pmb_fast.cpp)
 target_include_directories(pericrackplugin PRIVATE src-plugin ${LMP_SRC} ${LMP_SRC}/PERI ${LMP_SRC}/OPENMP)
@@ -85,7 +86,8 @@ add_executable(unit_tests
   tests/unit/test_cylinder.cpp
   tests/unit/test_crack_cluster.cpp
   tests/unit/test_crack_path.cpp
-  tests/unit/test_pmb_timestep.cpp)
+  tests/unit/test_pmb_timestep.cpp
+  tests/unit/test_pmb_energy.cpp)
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(unit_tests)

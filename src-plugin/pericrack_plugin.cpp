@@ -3,6 +3,7 @@
 #include "version.h"
 
 #include "compute_crack_tip.h"
+#include "fix_peri_energy.h"
 #include "fix_peri_impactor.h"
 #include "fix_peri_precut.h"
 #include "fix_peri_timestep.h"
@@ -59,6 +60,8 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
       &create<FixPeriImpactor>);
   add(lmp, handle, regfunc, "fix", "peri/timestep", "stable PMB time step: set, guard, non-finite stop",
       &create<FixPeriTimestep>);
+  add(lmp, handle, regfunc, "fix", "peri/energy", "energy budget: kinetic, strain, dissipated by breaking, contact",
+      &create<FixPeriEnergy>);
   add(lmp, handle, regfunc, "compute", "crack/tip", "macro-crack tip, length and speed from a seed",
       &create<ComputeCrackTip>);
   add_pair(lmp, handle, regfunc, "peri/pmb/fast",

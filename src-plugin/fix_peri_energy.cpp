@@ -1,0 +1,423 @@
+/* fix peri/energy: energy budget of a bond-based PMB run. Bonds that break are found from the
+   partner lists of PERI's bond fix (through PeriBonds) at the end of the step in which the pair
+   style broke them, and their energy at that step is added to the dissipated energy. */
+#include "fix_peri_energy.h"
+
+#include "geometry/pmb_energy.h"
+#include "peri_bonds.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "lattice.h"
+#include "memory.h"
+#include "modify.h"
+#include "update.h"
+#include "utils.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <set>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+const int RESTART_VERSION = 1;
+const int NRESTART = 8;
+}    // namespace
+
+FixPeriEnergy::FixPeriEnergy(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+{
+  if (!atom->peri_flag || !atom->vfrac_flag || !atom->rmass_flag)
+    error->all(FLERR, "Fix peri/energy requires atom_style peri");
+
+  vector_flag = 1;
+  size_vector = NVEC;
+  extvector = 1;
+  nevery = 1;
+  restart_global = 1;
+  restart_peratom = 1;
+  maxexchange_dynamic = 1;    // the snapshot's width is known once the bond families exist
+  maxexchange = 3;
+  for (double &v : vec) v = 0.0;
+
+  std::set<std::string> seen;
+  int iarg = 3;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key != "every" && key != "impactor" && key != "peratom")
+      error->all(FLERR, "Unknown fix peri/energy keyword '{}'", key);
+    if (!seen.insert(key).second)
+      error->all(FLERR, "Fix peri/energy keyword {} given twice", key);
+    if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix peri/energy command: keyword {} needs a value", key);
+    const char *val = arg[iarg + 1];
+    if (key == "every") {
+      nevery = utils::inumeric(FLERR, val, false, lmp);
+      if (nevery <= 0) error->all(FLERR, "Fix peri/energy every must be a positive integer, not {}", val);
+    } else if (key == "impactor") {
+      impactor_id = val;
+    } else {
+      peratom_every = utils::inumeric(FLERR, val, false, lmp);
+      if (peratom_every <= 0)
+        error->all(FLERR, "Fix peri/energy peratom must be a positive integer, not {}", val);
+    }
+    iarg += 2;
+  }
+  if (peratom_every > 0 && peratom_every % nevery != 0)
+    error->all(FLERR, "Fix peri/energy peratom {} must be a multiple of every {}", peratom_every, nevery);
+  global_freq = nevery;
+  if (peratom_every > 0) {
+    peratom_flag = 1;
+    size_peratom_cols = NOUT;
+    peratom_freq = peratom_every;
+  }
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nlocal; i++) {
+    for (int k = 0; k < NOUT; k++) out[i][k] = 0.0;
+    nsnap[i] = 0;
+  }
+}
+
+FixPeriEnergy::~FixPeriEnergy()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(out);
+  memory->destroy(snap);
+  memory->destroy(nsnap);
+}
+
+int FixPeriEnergy::setmask()
+{
+  return END_OF_STEP;
+}
+
+void FixPeriEnergy::init()
+{
+  const pericrack::PmbCoeffs pc = pericrack::pmb_coeffs(force->pair);
+  if (pc.kspring == nullptr || pc.cut == nullptr)
+    error->all(FLERR, "Fix peri/energy requires pair_style peri/pmb, peri/pmb/omp or peri/pmb/fast");
+  kspring = pc.kspring;
+  cut = pc.cut;
+  if (domain->lattice == nullptr || !(domain->lattice->xlattice > 0.0))
+    error->all(FLERR, "Fix peri/energy needs the lattice of the peri pair style (repeat the lattice "
+                      "command after read_restart)");
+  half_lc = 0.5 * domain->lattice->xlattice;
+  bonds = pericrack::PeriBonds::find(lmp);
+  if (!bonds.valid())
+    error->all(FLERR, "Fix peri/energy found no PERI_NEIGH fix (the peri pair style adds it)");
+  if (snap_valid && !bonds.built()) {
+    if (comm->me == 0)
+      error->warning(FLERR, "Fix peri/energy {}: the bond families were rebuilt (pair_style "
+                            "redefined): the bonds broken so far are intact again; the dissipated "
+                            "energy and the reference energy are kept", id);
+    snap_valid = false;
+  }
+
+  impactor = nullptr;
+  if (!impactor_id.empty()) {
+    const int ifix = modify->find_fix(impactor_id);
+    if (ifix < 0) error->all(FLERR, "Fix peri/energy impactor: fix {} does not exist", impactor_id);
+    impactor = modify->fix[ifix];
+    if (strcmp(impactor->style, "peri/impactor") != 0)
+      error->all(FLERR, "Fix peri/energy impactor: fix {} is {}, not peri/impactor", impactor_id,
+                 impactor->style);
+    if (!impactor->vector_flag || impactor->size_vector < 15)
+      error->all(FLERR, "Fix peri/energy impactor: fix {} has no 15-value vector", impactor_id);
+  }
+}
+
+void FixPeriEnergy::setup(int vflag)
+{
+  // on the first run PERI's bond fix builds the families in its own setup, after ours
+  if (!bonds.built()) bonds.build(vflag);
+  ensure_width();
+  take_snapshot();
+  compute_energies(peratom_flag != 0);
+  if (!ref_set) {
+    ref_set = true;
+    body_ref = vec[KE] + vec[STRAIN] + vec[DISSIPATED];
+    e_ref = vec[TOTAL];
+    vec[BODY_WORK] = 0.0;
+    vec[RESIDUAL] = 0.0;
+    vec[E_REF] = e_ref;
+    if (comm->me == 0)
+      utils::logmesg(lmp, "fix peri/energy: reference energy {:.10g} (body {:.10g}, impactor {:.10g}, "
+                          "contact {:.10g})\n", e_ref, body_ref, vec[IMP_KE], vec[CONTACT_E]);
+  }
+}
+
+void FixPeriEnergy::end_of_step()
+{
+  detect_broken();
+  if (peratom_every > 0 && update->ntimestep % peratom_every == 0) compute_energies(true);
+}
+
+// The snapshot holds, per atom, the sorted IDs of its intact partners, in as many columns as
+// PERI's partner rows have (fixed once the families are built or read from a restart).
+void FixPeriEnergy::ensure_width()
+{
+  const int w = std::max(1, bonds.maxpartner());
+  if (snap != nullptr && w <= width) return;
+  memory->destroy(snap);
+  width = w;
+  memory->create(snap, std::max(1, atom->nmax), width, "peri/energy:snap");
+  maxexchange = 3 + width;
+  snap_valid = false;
+}
+
+void FixPeriEnergy::take_snapshot()
+{
+  const int nlocal = atom->nlocal;
+  const int *npartner = bonds.npartner();
+  tagint **partner = bonds.partner();
+  double removed = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    const tagint *p = partner[i];
+    tagint *s = snap[i];
+    int n = 0;
+    for (int jj = 0; jj < npartner[i]; jj++)
+      if (p[jj] != 0) s[n++] = p[jj];
+    std::sort(s, s + n);
+    if (snap_valid && n < nsnap[i] && (atom->mask[i] & groupbit)) removed += 0.5 * (nsnap[i] - n);
+    nsnap[i] = n;
+  }
+  if (snap_valid) {
+    double all = 0.0;
+    MPI_Allreduce(&removed, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+    if (all > 0.0 && comm->me == 0)
+      utils::logmesg(lmp, "fix peri/energy: {:.1f} bonds were cut or broken between runs (in a new "
+                          "fix's cuts or the setup's force evaluation): their energy is not counted "
+                          "as dissipated (it shows in the residual)\n", all);
+  }
+  snap_valid = true;
+}
+
+// Energy density at i of the half-bond i->j with reference length r0, at the current positions,
+// exactly as peri/pmb sees it (its minimum-image convention included).
+double FixPeriEnergy::half_bond_density(int i, int j, double r0) const
+{
+  double **x = atom->x;
+  double delx = x[i][0] - x[j][0], dely = x[i][1] - x[j][1], delz = x[i][2] - x[j][2];
+  if (domain->xperiodic || domain->yperiodic || domain->zperiodic) domain->minimum_image(delx, dely, delz);
+  const double r = sqrt(delx * delx + dely * dely + delz * delz);
+  const int it = atom->type[i], jt = atom->type[j];
+  return pericrack::pmb_half_bond_energy_density(kspring[it][jt], atom->vfrac[j], r, r0, cut[it][jt],
+                                                 half_lc);
+}
+
+// Bonds only go from intact to broken, so an atom with as many intact partners as in its
+// snapshot has lost none: only the atoms whose count dropped are compared with the snapshot.
+void FixPeriEnergy::detect_broken()
+{
+  if (!snap_valid) return;
+  const int nlocal = atom->nlocal;
+  const int *npartner = bonds.npartner();
+  tagint **partner = bonds.partner();
+  double **x0 = atom->x0;
+  const double *vfrac = atom->vfrac;
+  const int *mask = atom->mask;
+  const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  for (int i = 0; i < nlocal; i++) {
+    const tagint *p = partner[i];
+    const int np = npartner[i];
+    int n = 0;
+    for (int jj = 0; jj < np; jj++) n += p[jj] != 0;
+    if (n == nsnap[i]) continue;
+    scratch.clear();
+    for (int jj = 0; jj < np; jj++)
+      if (p[jj] != 0) scratch.push_back(p[jj]);
+    std::sort(scratch.begin(), scratch.end());
+    if (n < nsnap[i]) {
+      const bool in_group = (mask[i] & groupbit) != 0;
+      size_t k = 0;
+      for (int m = 0; m < nsnap[i]; m++) {
+        const tagint t = snap[i][m];
+        while (k < scratch.size() && scratch[k] < t) k++;
+        if (k < scratch.size() && scratch[k] == t) continue;    // still intact
+        const int j = atom->map(t);
+        if (j < 0) {    // the pair drops a partner it no longer sees, without an energy
+          if (in_group) lost_pending += 0.5;
+          continue;
+        }
+        // r0 of the bond: its reference length from the reference positions, as PERI built it
+        double d[3] = {x0[i][0] - x0[j][0], x0[i][1] - x0[j][1], x0[i][2] - x0[j][2]};
+        if (periodic) domain->minimum_image(d[0], d[1], d[2]);
+        const double r0 = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        const double e = half_bond_density(i, j, r0);
+        out[i][DISS_D] += e;
+        if (in_group) {
+          diss_pending += e * vfrac[i];
+          broken_pending += 0.5;
+        }
+      }
+    }
+    // n > nsnap[i] only when the families were rebuilt: start again from them
+    std::copy(scratch.begin(), scratch.end(), snap[i]);
+    nsnap[i] = n;
+  }
+}
+
+// Sums this rank's pending dissipation into the totals every rank holds (collective).
+void FixPeriEnergy::commit()
+{
+  double loc[3] = {diss_pending, broken_pending, lost_pending}, all[3];
+  MPI_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_SUM, world);
+  diss_all += all[0];
+  broken_all += all[1];
+  lost_all += all[2];
+  diss_pending = broken_pending = lost_pending = 0.0;
+}
+
+// Kinetic and strain energy of the group now, and the derived budget (collective). Each local
+// end of a bond adds its half, so bonds to ghosts are counted once over all ranks.
+void FixPeriEnergy::compute_energies(bool peratom)
+{
+  const int nlocal = atom->nlocal;
+  const int *npartner = bonds.npartner();
+  tagint **partner = bonds.partner();
+  double **r0 = bonds.r0();
+  double **v = atom->v;
+  const double *rmass = atom->rmass, *vfrac = atom->vfrac;
+  const int *mask = atom->mask;
+  double ke = 0.0, strain = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) {
+      if (peratom) out[i][STRAIN_D] = 0.0;
+      continue;
+    }
+    ke += 0.5 * rmass[i] * vfrac[i] * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    double w = 0.0;
+    for (int jj = 0; jj < npartner[i]; jj++) {
+      if (partner[i][jj] == 0) continue;
+      const int j = atom->map(partner[i][jj]);
+      if (j < 0) continue;
+      w += half_bond_density(i, j, r0[i][jj]);
+    }
+    strain += w * vfrac[i];
+    if (peratom) out[i][STRAIN_D] = w;
+  }
+  double loc[5] = {ke, strain, diss_pending, broken_pending, lost_pending}, all[5];
+  MPI_Allreduce(loc, all, 5, MPI_DOUBLE, MPI_SUM, world);
+  diss_all += all[2];
+  broken_all += all[3];
+  lost_all += all[4];
+  diss_pending = broken_pending = lost_pending = 0.0;
+
+  vec[KE] = all[0];
+  vec[STRAIN] = all[1];
+  vec[DISSIPATED] = diss_all;
+  vec[IMP_KE] = impactor ? impactor->compute_vector(10) : 0.0;
+  vec[CONTACT_E] = impactor ? impactor->compute_vector(14) : 0.0;
+  vec[TOTAL] = vec[KE] + vec[STRAIN] + vec[DISSIPATED] + vec[IMP_KE] + vec[CONTACT_E];
+  vec[BODY_WORK] = vec[KE] + vec[STRAIN] + vec[DISSIPATED] - body_ref;
+  vec[RESIDUAL] = vec[TOTAL] - e_ref;
+  vec[NBROKEN] = broken_all;
+  vec[E_REF] = e_ref;
+  vec[NLOST] = lost_all;
+  stamp = update->ntimestep;
+}
+
+// Evaluated on demand (thermo, variables and fix ave/time ask on every rank): the strain energy
+// is a loop over all bonds, paid only on the steps that print it.
+double FixPeriEnergy::compute_vector(int n)
+{
+  if (!ref_set || !snap_valid) return 0.0;
+  if (stamp != update->ntimestep) compute_energies(false);
+  return vec[n];
+}
+
+void FixPeriEnergy::write_restart(FILE *fp)
+{
+  commit();    // every rank writes fix info: the pending sums can be reduced here
+  if (comm->me != 0) return;
+  double list[NRESTART] = {static_cast<double>(RESTART_VERSION), ref_set ? 1.0 : 0.0, e_ref, body_ref,
+                           diss_all, broken_all, lost_all, static_cast<double>(nevery)};
+  int size = sizeof(list);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), NRESTART, fp);
+}
+
+void FixPeriEnergy::restart(char *buf)
+{
+  auto *list = reinterpret_cast<double *>(buf);
+  if (static_cast<int>(list[0]) != RESTART_VERSION)
+    error->all(FLERR, "Fix peri/energy: restart data of another version ({})", list[0]);
+  ref_set = list[1] != 0.0;
+  e_ref = list[2];
+  body_ref = list[3];
+  diss_all = list[4];
+  broken_all = list[5];
+  lost_all = list[6];
+  diss_pending = broken_pending = lost_pending = 0.0;
+}
+
+double FixPeriEnergy::memory_usage()
+{
+  return static_cast<double>(atom->nmax) * (NOUT * sizeof(double) + sizeof(int) + width * sizeof(tagint));
+}
+
+void FixPeriEnergy::grow_arrays(int nmax)
+{
+  memory->grow(out, nmax, NOUT, "peri/energy:out");
+  memory->grow(nsnap, nmax, "peri/energy:nsnap");
+  if (snap != nullptr) memory->grow(snap, nmax, width, "peri/energy:snap");
+  array_atom = out;
+}
+
+void FixPeriEnergy::copy_arrays(int i, int j, int)
+{
+  for (int k = 0; k < NOUT; k++) out[j][k] = out[i][k];
+  nsnap[j] = nsnap[i];
+  if (snap != nullptr) std::copy(snap[i], snap[i] + nsnap[i], snap[j]);
+}
+
+int FixPeriEnergy::pack_exchange(int i, double *buf)
+{
+  buf[0] = out[i][STRAIN_D];
+  buf[1] = out[i][DISS_D];
+  const int n = snap != nullptr ? nsnap[i] : 0;
+  buf[2] = n;
+  for (int m = 0; m < n; m++) buf[3 + m] = ubuf(snap[i][m]).d;
+  return 3 + n;
+}
+
+int FixPeriEnergy::unpack_exchange(int nlocal, double *buf)
+{
+  out[nlocal][STRAIN_D] = buf[0];
+  out[nlocal][DISS_D] = buf[1];
+  const int n = static_cast<int>(buf[2]);
+  if (snap != nullptr && n <= width) {
+    nsnap[nlocal] = n;
+    for (int m = 0; m < n; m++) snap[nlocal][m] = static_cast<tagint>(ubuf(buf[3 + m]).i);
+  } else {
+    nsnap[nlocal] = 0;
+  }
+  return 3 + n;
+}
+
+// per atom in restart files: the dissipated energy density (the snapshot is taken again at setup
+// from the partner lists, which PERI's fix restores)
+int FixPeriEnergy::pack_restart(int i, double *buf)
+{
+  buf[0] = 2;    // LAMMPS convention: count of values including this one
+  buf[1] = out[i][DISS_D];
+  return 2;
+}
+
+void FixPeriEnergy::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  out[nlocal][DISS_D] = extra[nlocal][m + 1];
+  out[nlocal][STRAIN_D] = 0.0;
+  nsnap[nlocal] = 0;
+}
