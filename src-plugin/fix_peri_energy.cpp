@@ -27,7 +27,7 @@ using namespace FixConst;
 
 namespace {
 const int RESTART_VERSION = 1;
-const int NRESTART = 8;
+const int NRESTART = 9;
 }    // namespace
 
 FixPeriEnergy::FixPeriEnergy(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
@@ -138,12 +138,15 @@ void FixPeriEnergy::setup(int vflag)
 {
   // on the first run PERI's bond fix builds the families in its own setup, after ours
   if (!bonds.built()) bonds.build(vflag);
+  // the setup's force evaluation no longer has the bonds broken in the last step of the previous
+  // run: their force does not act in the next half kick
+  step_next = 0.0;
   ensure_width();
   take_snapshot();
   compute_energies(peratom_flag != 0);
   if (!ref_set) {
     ref_set = true;
-    body_ref = vec[KE] + vec[STRAIN] + vec[DISSIPATED];
+    body_ref = vec[KE] + vec[STRAIN] + vec[DISSIPATED] + vec[BREAK_STEP];
     e_ref = vec[TOTAL];
     vec[BODY_WORK] = 0.0;
     vec[RESIDUAL] = 0.0;
@@ -201,16 +204,26 @@ void FixPeriEnergy::take_snapshot()
 }
 
 // Energy density at i of the half-bond i->j with reference length r0, at the current positions,
-// exactly as peri/pmb sees it (its minimum-image convention included).
-double FixPeriEnergy::half_bond_density(int i, int j, double r0) const
+// exactly as peri/pmb sees it (its minimum-image convention included); with fdens, also the
+// bond's force density on i (peri/pmb's delx * fbond).
+double FixPeriEnergy::half_bond_density(int i, int j, double r0, double *fdens) const
 {
   double **x = atom->x;
   double delx = x[i][0] - x[j][0], dely = x[i][1] - x[j][1], delz = x[i][2] - x[j][2];
   if (domain->xperiodic || domain->yperiodic || domain->zperiodic) domain->minimum_image(delx, dely, delz);
   const double r = sqrt(delx * delx + dely * dely + delz * delz);
   const int it = atom->type[i], jt = atom->type[j];
-  return pericrack::pmb_half_bond_energy_density(kspring[it][jt], atom->vfrac[j], r, r0, cut[it][jt],
-                                                 half_lc);
+  const double c = kspring[it][jt], delta = cut[it][jt], vj = atom->vfrac[j];
+  if (fdens) {
+    double dr = r - r0;
+    if (fabs(dr) < 2.2204e-016) dr = 0.0;
+    const double rk = (c * vj) * pericrack::pmb_horizon_scale(r0, delta, half_lc) * (dr / r0);
+    const double fbond = r > 0.0 ? -(rk / r) : 0.0;
+    fdens[0] = delx * fbond;
+    fdens[1] = dely * fbond;
+    fdens[2] = delz * fbond;
+  }
+  return pericrack::pmb_half_bond_energy_density(c, vj, r, r0, delta, half_lc);
 }
 
 // Bonds only go from intact to broken, so an atom with as many intact partners as in its
@@ -222,9 +235,16 @@ void FixPeriEnergy::detect_broken()
   const int *npartner = bonds.npartner();
   tagint **partner = bonds.partner();
   double **x0 = atom->x0;
-  const double *vfrac = atom->vfrac;
+  const double *vfrac = atom->vfrac, *rmass = atom->rmass;
+  double **v = atom->v, **f = atom->f;
   const int *mask = atom->mask;
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  // the step's drift of a particle under velocity Verlet (fix nve): x(n+1) - x(n)
+  const double dt = update->dt, dtf = 0.5 * update->dt * force->ftm2v;
+  const bool exact_step = nevery == 1;
+  // the drift of the step just done carried the force of the bonds broken in the step before
+  step_pending += step_next;
+  step_next = 0.0;
   for (int i = 0; i < nlocal; i++) {
     const tagint *p = partner[i];
     const int np = npartner[i];
@@ -251,11 +271,19 @@ void FixPeriEnergy::detect_broken()
         double d[3] = {x0[i][0] - x0[j][0], x0[i][1] - x0[j][1], x0[i][2] - x0[j][2]};
         if (periodic) domain->minimum_image(d[0], d[1], d[2]);
         const double r0 = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        const double e = half_bond_density(i, j, r0);
+        double fb[3];
+        const double e = half_bond_density(i, j, r0, fb);
         out[i][DISS_D] += e;
         if (in_group) {
           diss_pending += e * vfrac[i];
           broken_pending += 0.5;
+          if (exact_step) {
+            // the half-bond's force of this step still acts in the next half kick: its work over
+            // the next drift (trapezoid rule of velocity Verlet) is lost from the kinetic energy
+            double w = 0.0;
+            for (int k = 0; k < 3; k++) w += fb[k] * dt * (v[i][k] + dtf * f[i][k] / rmass[i]);
+            step_next -= 0.5 * w * vfrac[i];
+          }
         }
       }
     }
@@ -268,12 +296,13 @@ void FixPeriEnergy::detect_broken()
 // Sums this rank's pending dissipation into the totals every rank holds (collective).
 void FixPeriEnergy::commit()
 {
-  double loc[3] = {diss_pending, broken_pending, lost_pending}, all[3];
-  MPI_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_SUM, world);
+  double loc[4] = {diss_pending, broken_pending, lost_pending, step_pending}, all[4];
+  MPI_Allreduce(loc, all, 4, MPI_DOUBLE, MPI_SUM, world);
   diss_all += all[0];
   broken_all += all[1];
   lost_all += all[2];
-  diss_pending = broken_pending = lost_pending = 0.0;
+  step_all += all[3];
+  diss_pending = broken_pending = lost_pending = step_pending = 0.0;
 }
 
 // Kinetic and strain energy of the group now, and the derived budget (collective). Each local
@@ -304,20 +333,22 @@ void FixPeriEnergy::compute_energies(bool peratom)
     strain += w * vfrac[i];
     if (peratom) out[i][STRAIN_D] = w;
   }
-  double loc[5] = {ke, strain, diss_pending, broken_pending, lost_pending}, all[5];
-  MPI_Allreduce(loc, all, 5, MPI_DOUBLE, MPI_SUM, world);
+  double loc[6] = {ke, strain, diss_pending, broken_pending, lost_pending, step_pending}, all[6];
+  MPI_Allreduce(loc, all, 6, MPI_DOUBLE, MPI_SUM, world);
   diss_all += all[2];
   broken_all += all[3];
   lost_all += all[4];
-  diss_pending = broken_pending = lost_pending = 0.0;
+  step_all += all[5];
+  diss_pending = broken_pending = lost_pending = step_pending = 0.0;
 
   vec[KE] = all[0];
   vec[STRAIN] = all[1];
   vec[DISSIPATED] = diss_all;
   vec[IMP_KE] = impactor ? impactor->compute_vector(10) : 0.0;
   vec[CONTACT_E] = impactor ? impactor->compute_vector(14) : 0.0;
-  vec[TOTAL] = vec[KE] + vec[STRAIN] + vec[DISSIPATED] + vec[IMP_KE] + vec[CONTACT_E];
-  vec[BODY_WORK] = vec[KE] + vec[STRAIN] + vec[DISSIPATED] - body_ref;
+  vec[BREAK_STEP] = step_all;
+  vec[TOTAL] = vec[KE] + vec[STRAIN] + vec[DISSIPATED] + vec[BREAK_STEP] + vec[IMP_KE] + vec[CONTACT_E];
+  vec[BODY_WORK] = vec[KE] + vec[STRAIN] + vec[DISSIPATED] + vec[BREAK_STEP] - body_ref;
   vec[RESIDUAL] = vec[TOTAL] - e_ref;
   vec[NBROKEN] = broken_all;
   vec[E_REF] = e_ref;
@@ -339,7 +370,7 @@ void FixPeriEnergy::write_restart(FILE *fp)
   commit();    // every rank writes fix info: the pending sums can be reduced here
   if (comm->me != 0) return;
   double list[NRESTART] = {static_cast<double>(RESTART_VERSION), ref_set ? 1.0 : 0.0, e_ref, body_ref,
-                           diss_all, broken_all, lost_all, static_cast<double>(nevery)};
+                           diss_all, broken_all, lost_all, static_cast<double>(nevery), step_all};
   int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list, sizeof(double), NRESTART, fp);
@@ -356,7 +387,8 @@ void FixPeriEnergy::restart(char *buf)
   diss_all = list[4];
   broken_all = list[5];
   lost_all = list[6];
-  diss_pending = broken_pending = lost_pending = 0.0;
+  step_all = list[8];
+  diss_pending = broken_pending = lost_pending = step_pending = 0.0;
 }
 
 double FixPeriEnergy::memory_usage()

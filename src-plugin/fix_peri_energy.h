@@ -37,7 +37,7 @@ class FixPeriEnergy : public Fix {
   // the global vector, 0-based
   enum {
     KE = 0, STRAIN, DISSIPATED, IMP_KE, CONTACT_E, TOTAL, BODY_WORK, RESIDUAL, NBROKEN, E_REF,
-    NLOST, NVEC
+    NLOST, BREAK_STEP, NVEC
   };
 
  private:
@@ -52,6 +52,8 @@ class FixPeriEnergy : public Fix {
   double diss_all = 0.0, diss_pending = 0.0;
   double broken_all = 0.0, broken_pending = 0.0;    // in bonds: each broken half counts 1/2
   double lost_all = 0.0, lost_pending = 0.0;        // halves whose partner was out of sight
+  double step_all = 0.0, step_pending = 0.0;        // breaking-step work (see the doc page)
+  double step_next = 0.0;             // this rank's part of it due in the next step's drift
   bool ref_set = false;               // the reference energies of the first run are set
   double e_ref = 0.0, body_ref = 0.0;
 
@@ -73,7 +75,7 @@ class FixPeriEnergy : public Fix {
   void detect_broken();
   void compute_energies(bool peratom);
   void commit();
-  double half_bond_density(int i, int j, double r0) const;
+  double half_bond_density(int i, int j, double r0, double *fdens = nullptr) const;
 };
 
 }    // namespace LAMMPS_NS
