@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from peri_setup import E, HORIZON_RATIO, RHO, micromodulus
-from test_impactor import impactor_cmd, thermo_rows
+from test_impactor import OBLIQUE, impactor_cmd, thermo_rows
 from test_pair_fast import deck, snapshots
 
 DX = 0.002
@@ -254,3 +254,145 @@ def test_precut_bonds_are_not_dissipation(run, plugin):
     assert rows[-1]["f_cut[1]"] >= 70 * SPLIT_N[1] * SPLIT_N[2]
     assert all(r["f_en[3]"] == 0 and r["f_en[9]"] == 0 for r in rows)
     assert max(abs(r["f_en[8]"]) for r in rows) < 1e-6 * rows[0]["f_en[6]"]
+
+
+def test_every_n_finds_the_same_bonds_later(run, plugin):
+    """every 5: the bonds broken in the last 5 steps are found at the next multiple of 5 and taken
+    at that step's stretch (larger: the faces keep opening); no breaking-step work."""
+    rows = {}
+    for every in (1, 5):
+        s = split_bar(plugin, "peri/pmb", dump=0, steps=60)
+        s = s.replace("peri/energy peratom 1", f"peri/energy every {every} peratom {every}")
+        s = s.replace("thermo 1\n", "thermo 5\n")
+        log, _ = run(s)
+        rows[every] = thermo_rows(log)
+    for r1, r5 in zip(rows[1], rows[5]):
+        assert r1["Step"] == r5["Step"]
+        assert r5["f_en[9]"] == r1["f_en[9]"]
+        assert r1["f_en[3]"] <= r5["f_en[3]"] <= 1.5 * r1["f_en[3]"] + 1e-12
+    assert rows[1][-1]["f_en[9]"] > 3000
+    assert rows[5][-1]["f_en[3]"] > 1.01 * rows[1][-1]["f_en[3]"]   # measured: 1.14
+    assert all(r["f_en[12]"] == 0 for r in rows[5])
+
+
+# ---- 3. impactor: the energy lost by the impactor is the energy gained by the body --------------
+
+def impact(plugin, contact, s0, dt, steps):
+    """test_impactor's oblique hit of an 8 x 8 x 8 block, with the energy budget every 1/40 of it."""
+    s = body(plugin, "peri/pmb", 8, 8, 8, s0=s0)
+    s += f"timestep {dt}\nfix 1 all nve\n" + impactor_cmd(contact, **OBLIQUE)
+    s += "fix en all peri/energy impactor imp\n"
+    s += ("thermo_style custom step " + " ".join(f"f_en[{k}]" for k in range(1, 13)) +
+          f" f_imp[10] f_imp[11] f_imp[15]\nthermo_modify format float %.17g\nthermo {steps // 40}\n"
+          f"run {steps}\n")
+    return s
+
+
+IMP_E0 = 0.5 * OBLIQUE["mass"] * sum(v * v for v in OBLIQUE["velocity"])
+
+
+def test_penalty_contact_balance(run, plugin):
+    """Penalty contact with bonds breaking: impactor kinetic energy lost = body energy gained
+    (kinetic + strain + dissipated + breaking-step work) + penalty energy, to Verlet's dt^2."""
+    worst, step_work = [], []
+    for dt, steps in ((5e-8, 1200), (2.5e-8, 2400)):
+        s = impact(plugin, "penalty", 0.003, dt, steps)
+        rows = thermo_rows(run(s)[0])
+        assert rows[0]["f_en[6]"] == pytest.approx(IMP_E0, rel=1e-12)
+        for r in rows:
+            assert r["f_en[4]"] == r["f_imp[11]"] and r["f_en[5]"] == r["f_imp[15]"]
+            lost = IMP_E0 - r["f_en[4]"]
+            assert lost == pytest.approx(r["f_en[7]"] + r["f_en[5]"] - r["f_en[8]"], abs=1e-12 * IMP_E0)
+        worst.append(max(abs(r["f_en[8]"]) for r in rows) / IMP_E0)
+        # not vacuous: most of the energy went into the body, a tenth of it dissipated by breaking
+        assert IMP_E0 - rows[-1]["f_en[4]"] > 0.7 * IMP_E0
+        assert rows[-1]["f_en[3]"] > 0.05 * IMP_E0
+        assert max(r["f_en[5]"] for r in rows) > 1e-3 * IMP_E0
+        # the breaking-step work is needed: without it the balance would be off by far more
+        assert rows[-1]["f_en[12]"] > 10 * worst[-1] * IMP_E0
+        step_work.append(rows[-1]["f_en[12]"] / IMP_E0)
+    # measured: residual 1.55e-4 and 5.7e-5 of the impactor's energy (without breaking 1.79e-4
+    # and 3.7e-5: dt^2; with breaking other bonds break at another dt); the breaking-step work
+    # is first order in dt: 4.46e-3 and 2.23e-3
+    assert worst[0] < 3e-4 and worst[0] / worst[1] > 2.0, worst
+    assert 1.6 < step_work[0] / step_work[1] < 2.5, step_work
+
+
+def test_kinematic_contact_loss(run, plugin):
+    """Kinematic contact is perfectly inelastic: the residual is negative, the energy the contact
+    removed (the normal relative velocity of the particles it stops). It does not vanish with dt
+    (it is no integration error): measured -1.96 % of the impactor's energy at dt = 5e-8 s and
+    -2.22 % at 2.5e-8 s, without breaking."""
+    loss = []
+    for dt, steps in ((5e-8, 1200), (2.5e-8, 2400)):
+        rows = thermo_rows(run(impact(plugin, "kinematic", 1.0, dt, steps))[0])
+        res = np.array([r["f_en[8]"] for r in rows])
+        assert res[-1] < 0
+        assert all(r["f_en[5]"] == 0 for r in rows)
+        # once the contact has ended (the impactor bounced off), the loss stays put
+        late = [r for r in rows if r["Step"] >= steps // 2]
+        assert all(r["f_imp[10]"] == 0 for r in late)
+        assert max(res[len(res) // 2:]) - min(res[len(res) // 2:]) < 2e-4 * IMP_E0
+        loss.append(-res[-1] / IMP_E0)
+    assert 0.01 < loss[0] < 0.03 and 0.01 < loss[1] < 0.03, loss
+    assert loss[1] / loss[0] > 0.8, loss
+
+
+# ---- 4. restart onto another rank count keeps the accumulated dissipation ----------------------
+
+def test_restart_keeps_dissipation_and_reference(run, plugin):
+    first = split_bar(plugin, "peri/pmb", dump=0, tail="run 30\nwrite_restart r.bin\nrun 60\n")
+    ref, wd = run(first)
+    ref_rows = thermo_rows(ref)
+    at30 = [r for r in ref_rows if r["Step"] == 30]
+    coeff = next(line for line in first.splitlines() if line.startswith("pair_coeff"))
+    thermo = next(line for line in first.splitlines() if line.startswith("thermo_style"))
+    cont = (f"units si\natom_style peri\nplugin load {plugin}\nread_restart {wd / 'r.bin'}\n"
+            f"lattice sc {DX}\npair_style peri/pmb\n{coeff}\nneighbor 0.0001 bin\nfix 1 all nve\n"
+            "fix dtc all peri/timestep set 0.25\nfix en all peri/energy peratom 1\n"
+            f"compute dsum all reduce sum f_en[2]\n{thermo}\nthermo_modify format float %.17g\n"
+            "thermo 1\nrun 60\n")
+    log, _ = run(cont, nprocs=2)
+    rows = thermo_rows(log)
+    assert rows[0]["Step"] == 30
+    # the split without a restart: its first part ends at step 30, its second part's setup too
+    mid = at30[-1]
+    assert mid["f_en[3]"] > 0.1 * mid["f_en[6]"]          # bonds had broken before the restart
+    for key in ("f_en[3]", "f_en[9]", "f_en[10]", "f_en[12]", "f_en[6]", "f_en[8]"):
+        assert rows[0][key] == pytest.approx(mid[key], rel=1e-12, abs=1e-12 * mid["f_en[6]"]), key
+    assert rows[0]["c_dsum"] * VOL == pytest.approx(mid["f_en[3]"], rel=1e-10)
+    # and it goes on as the same split without a restart would
+    last = ref_rows[-1]
+    assert rows[-1]["Step"] == last["Step"] == 90
+    for key in ("f_en[3]", "f_en[9]", "f_en[1]", "f_en[2]", "f_en[8]"):
+        assert rows[-1][key] == pytest.approx(last[key], rel=1e-9, abs=1e-9 * last["f_en[6]"]), key
+
+
+# ---- 5. bad input ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("args,message", [
+    ("every 2 every 3", "keyword every given twice"),
+    ("impactor imp peratom 2 impactor imp", "keyword impactor given twice"),
+    ("foo 1", "Unknown fix peri/energy keyword 'foo'"),
+    ("every 0", "every must be a positive integer"),
+    ("peratom -1", "peratom must be a positive integer"),
+    ("every 2 peratom 3", "peratom 3 must be a multiple of every 2"),
+    ("impactor", "keyword impactor needs a value"),
+    ("impactor nope", "fix nope does not exist"),
+    ("impactor 1", "fix 1 is nve, not peri/impactor"),
+])
+def test_bad_input(fails, plugin, args, message):
+    s = body(plugin, "peri/pmb", 6, 6, 6) + "fix 1 all nve\n" + f"fix en all peri/energy {args}\nrun 0\n"
+    assert message in fails(s)
+
+
+def test_wrong_styles(fails, plugin):
+    s = body(plugin, "peri/pmb", 6, 6, 6)
+    lps = s.replace("pair_style peri/pmb", "pair_style peri/lps")
+    lps = "\n".join(f"pair_coeff * * 1.0e11 5.0e10 {DELTA} 0.01 0.0" if line.startswith("pair_coeff")
+                    else line for line in lps.splitlines()) + "\n"
+    assert "requires pair_style peri/pmb, peri/pmb/omp or peri/pmb/fast" in \
+        fails(lps + "fix en all peri/energy\nrun 0\n")
+    atomic = (f"plugin load {plugin}\nunits si\natom_style atomic\nlattice sc {DX}\n"
+              "region b block 0 2 0 2 0 2\ncreate_box 1 b\nfix en all peri/energy\n")
+    assert "requires atom_style peri" in fails(atomic)
