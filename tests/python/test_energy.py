@@ -245,12 +245,17 @@ def test_g0_formulas_and_the_split_bar(run, plugin):
     assert 1.0 < g_run / g_lat < 1.12, g_run / g_lat
 
 
-def test_precut_bonds_are_not_dissipation(run, plugin):
-    """The middle plane pre-cut: the halves fly apart without any bond breaking."""
+@pytest.mark.parametrize("order", ["precut first", "precut last"])
+def test_precut_bonds_are_not_dissipation(run, plugin, order):
+    """The middle plane pre-cut: the halves fly apart without any bond breaking, whichever fix
+    comes first (the cuts are made in the setup, before the bond snapshot)."""
     cut = f"fix cut all peri/precut plane {SPLIT_N[0] / 2 - 0.5} 3 3 1 0 0 0 1 0 100 100\n"
-    log, _ = run(split_bar(plugin, "peri/pmb", dump=0, extra=cut, steps=60,
-                           tail="thermo_style custom step f_en[3] f_en[9] f_cut[1] f_en[6] f_en[8]\nrun 60\n"))
-    rows = thermo_rows(log)
+    out = "thermo_style custom step f_en[3] f_en[9] f_cut[1] f_en[6] f_en[8]\nrun 60\n"
+    if order == "precut first":
+        s = split_bar(plugin, "peri/pmb", dump=0, extra=cut, tail=out)
+    else:
+        s = split_bar(plugin, "peri/pmb", dump=0, tail=cut + out)
+    rows = thermo_rows(run(s)[0])
     assert rows[-1]["f_cut[1]"] >= 70 * SPLIT_N[1] * SPLIT_N[2]
     assert all(r["f_en[3]"] == 0 and r["f_en[9]"] == 0 for r in rows)
     assert max(abs(r["f_en[8]"]) for r in rows) < 1e-6 * rows[0]["f_en[6]"]
