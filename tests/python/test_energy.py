@@ -401,3 +401,21 @@ def test_wrong_styles(fails, plugin):
     atomic = (f"plugin load {plugin}\nunits si\natom_style atomic\nlattice sc {DX}\n"
               "region b block 0 2 0 2 0 2\ncreate_box 1 b\nfix en all peri/energy\n")
     assert "requires atom_style peri" in fails(atomic)
+
+
+def test_budget_plot_tool(run, plugin):
+    """tools/energy_budget.py plot reads a fix ave/time file of the fix's values."""
+    import subprocess
+    import sys
+    from conftest import ROOT
+    tail = "variable t equal time\nfix eb all ave/time 10 1 10 v_t f_en[*] file budget.txt\nrun 40\n"
+    _, wd = run(split_bar(plugin, "peri/pmb", dump=0, tail=tail))
+    out = subprocess.run([sys.executable, str(ROOT / "tools" / "energy_budget.py"), "plot",
+                          str(wd / "budget.txt")], capture_output=True, text=True, check=True).stdout
+    assert (wd / "budget.png").stat().st_size > 10000
+    header, _, row = (line.split("|")[1:-1] for line in out.splitlines()[:3])
+    assert header[0].strip() == "time [us]" and len(row) == 8
+    last = np.loadtxt(wd / "budget.txt")[-1]
+    assert float(row[1]) == pytest.approx(last[2], rel=1e-4)      # kinetic
+    assert float(row[3]) == pytest.approx(last[4], rel=1e-4)      # dissipated
+    assert last[4] > 0
