@@ -293,16 +293,19 @@ void FixPeriEnergy::detect_broken()
   }
 }
 
-// Sums this rank's pending dissipation into the totals every rank holds (collective).
-void FixPeriEnergy::commit()
+// Sums this rank's pending dissipation into the totals every rank holds, and n more values of the
+// caller's over all ranks, in one reduction (collective).
+void FixPeriEnergy::commit(double *more, int n)
 {
-  double loc[4] = {diss_pending, broken_pending, lost_pending, step_pending}, all[4];
-  MPI_Allreduce(loc, all, 4, MPI_DOUBLE, MPI_SUM, world);
+  double loc[4 + NMORE] = {diss_pending, broken_pending, lost_pending, step_pending}, all[4 + NMORE];
+  for (int k = 0; k < n; k++) loc[4 + k] = more[k];
+  MPI_Allreduce(loc, all, 4 + n, MPI_DOUBLE, MPI_SUM, world);
   diss_all += all[0];
   broken_all += all[1];
   lost_all += all[2];
   step_all += all[3];
   diss_pending = broken_pending = lost_pending = step_pending = 0.0;
+  for (int k = 0; k < n; k++) more[k] = all[4 + k];
 }
 
 // Kinetic and strain energy of the group now, and the derived budget (collective). Each local
@@ -333,16 +336,11 @@ void FixPeriEnergy::compute_energies(bool peratom)
     strain += w * vfrac[i];
     if (peratom) out[i][STRAIN_D] = w;
   }
-  double loc[6] = {ke, strain, diss_pending, broken_pending, lost_pending, step_pending}, all[6];
-  MPI_Allreduce(loc, all, 6, MPI_DOUBLE, MPI_SUM, world);
-  diss_all += all[2];
-  broken_all += all[3];
-  lost_all += all[4];
-  step_all += all[5];
-  diss_pending = broken_pending = lost_pending = step_pending = 0.0;
+  double sums[NMORE] = {ke, strain};
+  commit(sums, NMORE);
 
-  vec[KE] = all[0];
-  vec[STRAIN] = all[1];
+  vec[KE] = sums[0];
+  vec[STRAIN] = sums[1];
   vec[DISSIPATED] = diss_all;
   vec[IMP_KE] = impactor ? impactor->compute_vector(10) : 0.0;
   vec[CONTACT_E] = impactor ? impactor->compute_vector(14) : 0.0;

@@ -74,7 +74,8 @@ class FixPeriEnergy : public Fix {
   void take_snapshot();
   void detect_broken();
   void compute_energies(bool peratom);
-  void commit();
+  enum { NMORE = 2 };    // values a compute_energies() reduces beside the pending sums
+  void commit(double *more = nullptr, int n = 0);
   double half_bond_density(int i, int j, double r0, double *fdens = nullptr) const;
 };
 
