@@ -281,7 +281,7 @@ void FixPeriEnergy::detect_broken()
             // the half-bond's force of this step still acts in the next half kick: its work over
             // the next drift (trapezoid rule of velocity Verlet) is lost from the kinetic energy
             double w = 0.0;
-            for (int k = 0; k < 3; k++) w += fb[k] * dt * (v[i][k] + dtf * f[i][k] / rmass[i]);
+            for (int a = 0; a < 3; a++) w += fb[a] * dt * (v[i][a] + dtf * f[i][a] / rmass[i]);
             step_next -= 0.5 * w * vfrac[i];
           }
         }
