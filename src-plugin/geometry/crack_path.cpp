@@ -92,20 +92,10 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
       count[ins.first->second]++;
     }
   }
-  if (opt.axis >= 0) {    // drop the columns not cracked through enough of the thickness
-    Graph kept;
-    std::vector<std::array<int64_t, 3>> kcells;
-    index.clear();
-    for (size_t i = 0; i < g.node.size(); i++)
-      if (count[i] >= opt.through) {
-        index.emplace(pack(cells[i].data()), static_cast<int>(kept.node.size()));
-        kept.node.push_back(g.node[i]);
-        kcells.push_back(cells[i]);
-      }
-    g = kept;
-    cells = kcells;
-  }
-  // node order by lattice cell, so nothing below depends on the order of the input points
+  // node order by lattice cell, so nothing below depends on the order of the input points; a
+  // node is `eligible` (may be the root, the tip or a branch's end) when cracked through enough
+  // of the thickness; the path may pass through the other nodes (a front not yet through)
+  std::vector<char> eligible;
   {
     std::vector<int> ord(g.node.size());
     for (size_t i = 0; i < ord.size(); i++) ord[i] = static_cast<int>(i);
@@ -117,6 +107,7 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
       index.emplace(pack(cells[i].data()), static_cast<int>(sorted.node.size()));
       sorted.node.push_back(g.node[i]);
       scells.push_back(cells[i]);
+      eligible.push_back(opt.axis < 0 || count[i] >= opt.through);
     }
     g = sorted;
     cells = scells;
@@ -124,14 +115,15 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
   const int n = static_cast<int>(g.node.size());
   if (n == 0) return r;
 
-  // 2. the root: the node nearest the seed (the lower index on a tie)
+  // 2. the root: the eligible node nearest the seed (the lower index on a tie), within capture
+  //    and one link (the first column cracked through lies next to the captured particles)
   int root = -1;
   double best = INF;
   for (int i = 0; i < n; i++) {
     const double d = norm(g.node[i] - seed);
-    if (d < best) best = d, root = i;
+    if (eligible[i] && d < best) best = d, root = i;
   }
-  if (best > opt.capture) return r;
+  if (root < 0 || best > opt.capture + opt.link) return r;
   r.found = true;
 
   // 3. links between nodes within `link`, found through the cell keys
@@ -163,6 +155,7 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
   for (int i = 0; i < n; i++) {
     if (dist[i] == INF) continue;
     r.nodes++;
+    if (!eligible[i]) continue;
     const double m = opt.dir ? dot(g.node[i] - seed, *opt.dir) : norm(g.node[i] - seed);
     if (m > tbest) tbest = m, tip = i;
   }
@@ -199,7 +192,7 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
     int far = -1;
     double fbest = -1.0;
     for (int i = 0; i < n; i++)
-      if (dist[i] != INF && dfrom[i] > fbest) fbest = dfrom[i], far = i;
+      if (eligible[i] && dist[i] != INF && dfrom[i] > fbest) fbest = dfrom[i], far = i;
     if (far < 0 || fbest < opt.branch_min) break;
     int v = far;
     while (back[v] != -1) {

@@ -19,8 +19,10 @@ struct PathOptions {
   double branch_min = 0.0;   // a side branch counts when it is at least this long
   const Vec3 *dir = nullptr; // tip: largest (p - seed).dir, else largest |p - seed| (in-plane)
   // Through-thickness mode: axis (0, 1, 2) of the thickness, or -1 for plain 3-D points. A node is
-  // then an in-plane column of the lattice holding at least `through` cracked points (out of the
-  // body's layers); it sits at the seed's coordinate along the axis.
+  // then an in-plane column of the lattice holding cracked points; it sits at the seed's
+  // coordinate along the axis. Only columns with at least `through` of them (out of the body's
+  // layers) may be the root (within capture + link of the seed), the tip or a branch's end; the
+  // path may pass through the others.
   int axis = -1;
   int through = 1;
 };

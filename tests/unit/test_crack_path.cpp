@@ -121,6 +121,26 @@ TEST(CrackPath, ThroughThicknessIgnoresSurfaceOnlyDamage)
   EXPECT_DOUBLE_EQ(crack_path(p, seed, o).tip.x, 25.0);
 }
 
+TEST(CrackPath, PathPassesColumnsNotYetThroughAndStartsNextToTheCapture)
+{
+  // through all 5 layers from x = 3 to 10 and from 14 to 30; x = 11..13 only in 2 layers (a front
+  // that is not through there yet, e.g. where it joined a crack ahead): the tip is at x = 30
+  std::vector<Vec3> p = band(Vec3(3, 0, 0), Vec3(10, 0, 0), 0.5, 5);
+  auto far = band(Vec3(14, 0, 0), Vec3(30, 0, 0), 0.5, 5);
+  p.insert(p.end(), far.begin(), far.end());
+  for (int x = 0; x <= 13; x++)
+    if (x < 3 || x > 10)
+      for (int z : {1, 2}) p.emplace_back(x, 0, z);
+  PathOptions o = opts();
+  o.axis = 2;
+  o.through = 3;
+  const PathResult r = crack_path(p, Vec3(0, 0, 2), o);
+  ASSERT_TRUE(r.found);    // root at x = 3: beyond capture 2.5, within capture + link
+  EXPECT_DOUBLE_EQ(r.tip.x, 30.0);
+  EXPECT_NEAR(r.length, 27.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r.polyline.front().x, 3.0);
+}
+
 TEST(CrackPath, NoRootNearTheSeedMeansNoPath)
 {
   const PathResult r = crack_path(band(Vec3(10, 0, 0), Vec3(20, 0, 0), 0.5), Vec3(0, 0, 0), opts());
