@@ -169,6 +169,8 @@ def kw(args):
     cmd = ["lmp", "-in", str(wrapper), "-var", "dx", str(args.dx), "-var", "out", str(out),
            "-var", "norun", "1", "-var", "kwdir", str(ROOT / "examples/kalthoff-winkler"),
            "-var", "plugin", str(te_plugin()), "-var", "pair", args.pair, "-log", str(out / "log.lammps"), "-nocite"]
+    for name, value in args.var or []:
+        cmd += ["-var", name, value]
     if args.np > 1:
         cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(args.np)] + cmd
     subprocess.run(cmd, check=True, cwd=ROOT, stdout=subprocess.DEVNULL,
@@ -192,6 +194,20 @@ def kw(args):
         g = diss / (thick * length)
         print(f"G = D / (B L) = {g:.4g} J/m^2 = {g / g0:.3f} G0 (G0 = {g0:.4g} J/m^2); D includes "
               "the damage under the impactor")
+    # the effective energy release rate over time: dissipated energy / (thickness x continuous
+    # crack length of both cracks), where the cracks have grown by at least one horizon
+    t = data[:, names.index("v_t")]
+    L = data[:, names.index("c_tipL[13]")] + data[:, names.index("c_tipR[13]")]
+    D = data[:, names.index("f_en[3]")]
+    res = data[:, names.index("f_en[8]")]
+    e0 = data[-1, names.index("f_en[10]")]
+    with open(out / "g_t.csv", "w") as fh:
+        fh.write("time_us,dissipated_J,length_m,G_over_G0,residual_J,residual_over_E0\n")
+        for ti, Li, Di, ri in zip(t, L, D, res):
+            g = Di / (thick * Li) / g0 if Li > 2 * delta else float("nan")
+            fh.write(f"{ti * 1e6:.4f},{Di:.6g},{Li:.6g},{g:.4g},{ri:.6g},{ri / e0:.4g}\n")
+    print(f"residual at the end {res[-1]:.4g} J = {res[-1] / e0:.4%} of the initial energy {e0:.4g} J; "
+          f"largest |residual| {np.abs(res).max() / e0:.4%}; G(t) in {out / 'g_t.csv'}")
 
 
 def main():
@@ -211,6 +227,8 @@ def main():
     k.add_argument("--np", type=int, default=2)
     k.add_argument("--out", default="/tmp/pericrack-kw-energy")
     k.add_argument("--pair", default="peri/pmb/fast")
+    k.add_argument("--var", nargs=2, action="append", metavar=("NAME", "VALUE"),
+                   help="a further deck variable, e.g. --var mc random (repeatable)")
     k.set_defaults(func=kw)
     args = ap.parse_args()
     args.func(args)
