@@ -1,53 +1,161 @@
 #!/usr/bin/env python3
-"""Error against run time: the Kalthoff-Winkler reference case at several spacings.
+"""Error against run time: the Kalthoff-Winkler reference case at several spacings, horizon ratios
+or time steps.
 
-Reads the finished reference results of tools/pericrack_driver.py (one folder per spacing, as
-`run reference --dx DX --np 2 --pair peri/pmb/fast` leaves them), takes the finest spacing as the
-reference, and writes a markdown table (metrics, error against the finest, paper, wall time,
-memory) and a plot of each metric's error against wall time.
+Reads the finished reference results of tools/pericrack_driver.py (one folder per level, as
+`run reference --dx DX --np 2 --pair peri/pmb/fast --results FOLDER` leaves them), recomputes the
+crack metrics from each result's tip series with the driver's definitions (both: the paper's,
+tools/crack_metrics.py paper_metrics, and the project's, the compute's own values), takes the
+finest level as the reference, and writes
 
-    /usr/bin/python3 tools/accuracy_study.py RESULTS_DIR... [--by dx|dt] --out docs/accuracy  (.md, .png)
+  OUT.md    two markdown tables (paper definitions, project definitions): metrics, error against
+            the finest level, paper, wall time, memory; with --agree-with, whether each level
+            agrees with that one (initiation and edge within one 4.35 us sample, average speed
+            within 5 %) and what the first agreeing level saves in wall time
+  OUT.csv   every number of both tables
+  OUT.png   each metric's relative error against wall time, one panel per definition
+  TIPS/<folder name>_tips.csv   (with --tips TIPS) the tip series behind each row (the deck's
+            tips.txt as CSV: time, both computes' 9 values, impactor y, v_y, F_y)
+
+    /usr/bin/python3 tools/accuracy_study.py RESULTS_DIR... [--by dx|dt|m] [--agree-with 0.001] \
+        [--tips docs/figures/accuracy/resolution_tips] --out docs/figures/accuracy/resolution
 """
 import argparse
+import csv
 import json
+import math
 import pathlib
+import shutil
+import sys
 
-QUANTITIES = [("initiation_us", "initiation [us]", 30.5), ("edge_us", "edge [us]", 91.4),
-              ("avg_speed", "avg speed [m/s]", 1345.0), ("angle_deg", "angle [deg]", None),
-              ("impactor_vy_end", "impactor v_y end [m/s]", None)]
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import pericrack_driver  # noqa: E402  (metric definitions; imports no LAMMPS)
+
+SAMPLE_US = pericrack_driver.SAMPLE_US
+# (key, label, paper value, kind): kind t = a sample time [us], v = a speed (error also in %), a = other
+PAPER_Q = [("pd_initiation_us", "initiation [us]", 30.5, "t"), ("pd_edge_us", "edge [us]", 91.4, "t"),
+           ("pd_avg_speed", "avg speed init-edge [m/s]", 1345.0, "v"),
+           ("pd_window_speed", "avg speed 52.2-91.4 us [m/s]", 1345.0, "v"),
+           ("pd_t_max_speed_window_us", "t of max speed in 52.2-91.4 us [us]", 60.9, "t"),
+           ("pd_angle_deg", "angle [deg]", None, "a"), ("impactor_vy_end", "impactor v_y end [m/s]", None, "a")]
+PROJECT_Q = [("initiation_us", "initiation [us]", 30.5, "t"), ("edge_us", "edge [us]", 91.4, "t"),
+             ("avg_speed", "avg speed 52.2-91.4 us [m/s]", 1345.0, "v"),
+             ("t_max_speed_us", "t of max speed [us]", 60.9, "t"), ("max_speed", "max speed [m/s]", None, "v"),
+             ("angle_deg", "angle [deg]", None, "a")]
+DEFS = {"paper": (PAPER_Q, ("pd_initiation_us", "pd_edge_us", "pd_avg_speed")),
+        "project": (PROJECT_Q, ("initiation_us", "edge_us", "avg_speed"))}
 
 
 def load(folders, by="dx"):
+    """One row per folder, sorted so that the finest (reference) level is last."""
     rows = []
     for f in folders:
         r = json.loads((pathlib.Path(f) / "reference" / "result.json").read_text())
-        m = r["metrics"]["R"]
-        rows.append(dict(dx=r["params"]["dx"], natoms=r["natoms"], dt=r["dt"], ranks=r["nranks"],
-                         wall=r["wall_s"], mem=r["peak_rss_mb_per_rank"], **{q: m.get(q) for q, _, _ in QUANTITIES}))
-    return sorted(rows, key=lambda r: -r[by])    # the finest (reference) level last
+        if r.get("status") != "ok":
+            raise SystemExit(f"{f}: no finished reference result")
+        m = pericrack_driver.case_metrics(r)["R"]       # the left crack is its mirror image
+        horizon, _ = pericrack_driver.plate_geometry(r)
+        dx = r["params"]["dx"]
+        rows.append(dict(folder=str(f), name=pathlib.Path(f).name, dx=dx, m=horizon / dx, delta=horizon,
+                         natoms=r["natoms"], dt=r["dt"], ranks=r["nranks"], wall=r["wall_s"],
+                         mem=r["peak_rss_mb_per_rank"], vars=r["params"].get("vars", {}),
+                         ties=m.get("pd_t_max_speed_window_ties_us") or [],
+                         **{q: m.get(q) for q, _, _, _ in PAPER_Q + PROJECT_Q}))
+    key = {"dx": lambda r: -r["dx"], "dt": lambda r: -r["dt"], "m": lambda r: r["m"]}[by]
+    return sorted(rows, key=key)
 
 
-def table(rows, by="dx"):
+def agrees(r, ref, keys):
+    """Initiation and edge within one sample of ref's, average speed within 5 % of ref's."""
+    (ki, ke, kv) = keys
+    tol = SAMPLE_US * (1 + 1e-6)
+    for k in (ki, ke):
+        if (r[k] is None) != (ref[k] is None):
+            return False
+        if r[k] is not None and abs(r[k] - ref[k]) > tol:
+            return False
+    if r[kv] is None or ref[kv] is None:
+        return r[kv] is None and ref[kv] is None
+    return abs(r[kv] - ref[kv]) <= 0.05 * abs(ref[kv])
+
+
+def _ref_label(fine, by):
+    if by == "dt":
+        return f"dt {fine['dt']:.3g} s"
+    if by == "m":
+        return f"m {fine['m']:.3g}"
+    return f"{fine['dx'] * 1e3:g} mm"
+
+
+def _cell(v, f, kind):
+    if v is None:
+        return "not reached"
+    nd = {"t": ".2f", "v": ".0f", "a": ".2f"}[kind]
+    if f is None:
+        return f"{v:{nd}}"
+    if kind == "v":
+        return f"{v:.0f} ({100 * (v - f) / f:+.1f} %)" if f else f"{v:.0f}"
+    d = round(v - f, 2) + 0.0          # no "-0.00"
+    return f"{v:{nd}} ({d:+.2f})"
+
+
+def table(rows, defn, by="dx", agree_with=None):
+    quants, keys = DEFS[defn]
     fine = rows[-1]
-    ref = f"{fine['dx'] * 1e3:g} mm" if by == "dx" else f"dt {fine['dt']:.3g} s"
-    head = "| dx [mm] | points | dt [s] | ranks | wall [s] | MB/rank | " + " | ".join(
-        f"{label} (err vs {ref})" for _, label, _ in QUANTITIES) + " |"
-    lines = [head, "|" + "---|" * (6 + len(QUANTITIES))]
+    ref = _ref_label(fine, by)
+    agree_ref = None
+    if agree_with is not None:
+        agree_ref = min(rows, key=lambda r: abs(r["dx"] - agree_with) if by == "dx" else
+                        abs(r["dt"] - agree_with) if by == "dt" else abs(r["m"] - agree_with))
+    head = "| dx [mm] | m | delta [mm] | points | dt [s] | ranks | wall [s] | MB/rank | " + " | ".join(
+        f"{label} (err vs {ref})" for _, label, _, _ in quants) + " |"
+    ncol = 8 + len(quants)
+    if agree_ref is not None:
+        head += (f" agrees with {_ref_label(agree_ref, by)} (initiation, edge within one sample; "
+                 f"{'avg speed init-edge' if defn == 'paper' else 'avg speed 52.2-91.4 us'} within 5 %) |")
+        ncol += 1
+    lines = [head, "|" + "---|" * ncol]
     for r in rows:
-        cells = []
-        for q, _, _ in QUANTITIES:
-            v, f = r[q], fine[q]
-            if v is None:
-                cells.append("not reached")
-            elif f is None:
-                cells.append(f"{v:.4g}")
+        cells = [_cell(r[q], fine[q], kind) for q, _, _, kind in quants]
+        line = (f"| {r['dx'] * 1e3:g} | {r['m']:.4g} | {r['delta'] * 1e3:.4g} | {r['natoms']} | {r['dt']:.3g} | "
+                f"{r['ranks']} | {r['wall']:.1f} | {r['mem']:.0f} | " + " | ".join(cells) + " |")
+        if agree_ref is not None:
+            line += (" (itself) |" if r is agree_ref else (" yes |" if agrees(r, agree_ref, keys) else " no |"))
+        lines.append(line)
+    lines.append("| paper (1 mm) | 3.015 | 3.015 | 180873 | 8.7e-08 | | | | " + " | ".join(
+        "-" if p is None else f"{p:g}" for _, _, p, _ in quants) + (" |" if agree_ref is None else " | |"))
+    notes = []
+    if defn == "paper":
+        for r in rows:
+            if len(r["ties"]) > 1:
+                notes.append(f"{r['name']}: the largest in-plane tip step in 52.2-91.4 us is at "
+                             + ", ".join(f"{t:.2f}" for t in r["ties"]) + " us (a tie; the table gives the first)")
+    if agree_ref is not None:
+        ok = [r for r in rows if r is not agree_ref and agrees(r, agree_ref, keys)]
+        coarse = [r for r in rows if r["dx"] > agree_ref["dx"]] if by == "dx" else []
+        first = next((r for r in coarse if agrees(r, agree_ref, keys)), None) if by == "dx" else None
+        if by == "dx":
+            if first is None:
+                notes.append(f"No level coarser than {_ref_label(agree_ref, by)} agrees with it (initiation and "
+                             f"edge within one {SAMPLE_US:.2f} us sample, average speed within 5 %).")
             else:
-                cells.append(f"{v:.4g} ({v - f:+.3g})")
-        lines.append(f"| {r['dx'] * 1e3:g} | {r['natoms']} | {r['dt']:.3g} | {r['ranks']} | {r['wall']:.1f} | "
-                     f"{r['mem']:.0f} | " + " | ".join(cells) + " |")
-    lines.append("| paper (1 mm) | 180873 | 8.7e-08 | | | | " + " | ".join(
-        "-" if p is None else f"{p:g}" for _, _, p in QUANTITIES) + " |")
-    return "\n".join(lines)
+                notes.append(f"Coarsest level that agrees with {_ref_label(agree_ref, by)}: {_ref_label(first, by)}, "
+                             f"{first['wall']:.1f} s against {agree_ref['wall']:.1f} s of wall time "
+                             f"({100 * (1 - first['wall'] / agree_ref['wall']):.0f} % saved), "
+                             f"{first['mem']:.0f} against {agree_ref['mem']:.0f} MB per rank.")
+        elif ok:
+            notes.append("Agree with " + _ref_label(agree_ref, by) + ": " + ", ".join(_ref_label(r, by) for r in ok))
+    return "\n".join(lines + ([""] + notes if notes else []))
+
+
+def write_csv(rows, path):
+    keys = ["name", "dx", "m", "delta", "natoms", "dt", "ranks", "wall", "mem"] + \
+        [q for q, _, _, _ in PAPER_Q] + [q for q, _, _, _ in PROJECT_Q if q not in ("impactor_vy_end",)]
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, keys, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if r[k] is None else r[k]) for k in keys})
 
 
 def plot(rows, path, by="dx"):
@@ -55,33 +163,57 @@ def plot(rows, path, by="dx"):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fine = rows[-1]
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for q, label, _ in QUANTITIES:
-        pts = [(r["wall"], abs(r[q] - fine[q]) / abs(fine[q])) for r in rows[:-1]
-               if r[q] is not None and fine[q] not in (None, 0)]
-        if pts:
-            ax.plot(*zip(*pts), "o-", label=label)
-            for (w, e), r in zip(pts, [r for r in rows[:-1] if r[q] is not None]):
-                ax.annotate(f"{r['dx'] * 1e3:g}" if by == "dx" else f"{r['dt']:.2g}", (w, e), fontsize=6)
-    ax.set_xscale("log")
-    ax.set_xlabel("wall time of the case [s] (2 ranks)")
-    ax.set_ylabel(f"relative error vs dx = {fine['dx'] * 1e3:g} mm" if by == "dx" else
-                  f"relative error vs dt = {fine['dt']:.3g} s")
-    ax.legend(fontsize=7)
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    for ax, defn in zip(axs, ("paper", "project")):
+        quants, _ = DEFS[defn]
+        for q, label, _, _ in quants:
+            pts = [(r["wall"], 100 * abs(r[q] - fine[q]) / abs(fine[q]), r) for r in rows[:-1]
+                   if r[q] is not None and fine[q] not in (None, 0)]
+            if not pts:
+                continue
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", ms=4, label=label)
+            for w, e, r in pts:
+                tag = {"dx": f"{r['dx'] * 1e3:g}", "dt": f"{r['dt']:.2g}", "m": f"m{r['m']:.3g}"}[by]
+                ax.annotate(tag, (w, e), fontsize=6)
+        # levels where the finest level's event is reached but this one's is not
+        miss = [r for r in rows[:-1] if any(r[q] is None and fine[q] is not None for q, _, _, _ in quants)]
+        for r in miss:
+            ax.axvline(r["wall"], color="grey", lw=0.6, ls=":")
+        ax.set_xscale("log")
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.set_xlabel(f"wall time of the case [s] ({rows[0]['ranks']} ranks)")
+        ax.set_title(f"{defn} definitions (dotted: an event not reached)", fontsize=9)
+        ax.legend(fontsize=6)
+    axs[0].set_ylabel(f"|error| vs {_ref_label(fine, by)} [% of its value]")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", nargs="+")
-    ap.add_argument("--out", default="accuracy")
-    ap.add_argument("--by", choices=["dx", "dt"], default="dx", help="what the study varies")
+    ap.add_argument("--out", default="accuracy", help="prefix of OUT.md, OUT.csv, OUT.png")
+    ap.add_argument("--by", choices=["dx", "dt", "m"], default="dx", help="what the study varies")
+    ap.add_argument("--agree-with", type=float,
+                    help="the level (dx [m], dt [s] or m) against which agreement is judged")
+    ap.add_argument("--tips", help="folder for each level's tips CSV (<folder name>_tips.csv)")
     a = ap.parse_args()
     rows = load(a.folders, a.by)
-    pathlib.Path(a.out + ".md").write_text(table(rows, a.by) + "\n")
+    md = ("Paper definitions (tools/crack_metrics.py paper_metrics), right crack:\n\n"
+          + table(rows, "paper", a.by, a.agree_with)
+          + "\n\nProject definitions (the compute's own values), right crack:\n\n"
+          + table(rows, "project", a.by, a.agree_with) + "\n")
+    pathlib.Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+    pathlib.Path(a.out + ".md").write_text(md)
+    write_csv(rows, a.out + ".csv")
     plot(rows, a.out + ".png", a.by)
-    print(table(rows, a.by))
+    if a.tips:
+        d = pathlib.Path(a.tips)
+        d.mkdir(parents=True, exist_ok=True)
+        for r in rows:
+            shutil.copyfile(pathlib.Path(r["folder"]) / "reference" / "tips.csv", d / f"{r['name']}_tips.csv")
+    print(md)
 
 
 if __name__ == "__main__":

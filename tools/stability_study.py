@@ -5,12 +5,15 @@ Runs examples/kalthoff-winkler/kw.in (reference case, no micro-cracks) once per 
 setting changed -- impact speed, impactor-to-plate mass ratio, horizon ratio m, penalty contact
 stiffness relative to the impactor's own limit, time step relative to the Silling-Askari limit --
 and records what happened: completed, or stopped with which error; the warnings; whether any
-output (log, tips.txt, dumps) holds a non-finite number; the impactor's final velocity and the
-crack length at the end. Writes a markdown table.
+output (log, tips.txt, dumps) holds a non-finite number; the impactor's final velocity, the
+crack length at the end and the right crack's initiation and edge times defined the paper's way
+(tools/crack_metrics.py paper_metrics: in-plane distance from the notch tip above one horizon, tip
+within one horizon of a side). Writes a markdown table; with --tips DIR each case's tips.txt as
+DIR/<case>_tips.csv.
 
     . ~/.cache/pericrack/lammps-*/env.sh
     /usr/bin/python3 tools/stability_study.py [--dx 0.002] [--pair peri/pmb/fast] [--only NAME...] \
-        [--out docs/stability.md]
+        [--keep results/stability] [--tips docs/figures/stability] [--out docs/stability.md]
 
 With --out the table replaces the part of that file between the markers
 `<!-- stability-table -->` and `<!-- /stability-table -->`.
@@ -23,12 +26,15 @@ import re
 import shutil
 import subprocess
 import tempfile
+import sys
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DECK = ROOT / "examples" / "kalthoff-winkler" / "kw.in"
 PLUGIN = pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "pericrackplugin.so"))
 RHO = 8000.0
+sys.path.insert(0, str(ROOT / "tools"))
+import crack_metrics  # noqa: E402
 
 
 def penalty_allowed(dt, dx, mass):
@@ -107,7 +113,23 @@ def run_case(vars_, dx, pair, workdir, nprocs=1, timeout=900):
         last = rows[-1]
         # columns: step, time, tipL[1..9], tipR[1..9], imp y, imp vy, imp fy (kw.in)
         res.update(t_end=float(last[1]), vy_end=float(last[-2]), crack_mm=1e3 * float(last[2 + 9 + 3]))
+        # the right crack the paper's way: seed = the compute's tip before any crack (sample 0)
+        t = [float(r_[1]) for r_ in rows]
+        tx = [float(r_[2 + 9]) for r_ in rows]
+        ty = [float(r_[2 + 9 + 1]) for r_ in rows]
+        ratio = float(vars_.get("horizon_ratio", 3.015))
+        xs = math.floor((0.1 + 0.5 * dx) / dx * (1 + 1e-12)) * dx      # the side columns (kw.in)
+        p = crack_metrics.paper_metrics(t, tx, ty, (tx[0], ty[0]), ratio * dx, (-xs, xs))
+        res.update(pd_init=p["initiation_time"], pd_edge=p["edge_time"])
     return res
+
+
+def tips_csv(src, dst):
+    """tips.txt (fix ave/time) as CSV with the deck's column names (as tools/pericrack_driver.py)."""
+    lines = pathlib.Path(src).read_text().splitlines()
+    names = [l for l in lines if l.startswith("#")][-1][1:].split()
+    body = [",".join(l.split()) for l in lines if l.strip() and not l.startswith("#")]
+    pathlib.Path(dst).write_text(",".join(names) + "\n" + "".join(b + "\n" for b in body))
 
 
 def short(msg, n=150):
@@ -117,7 +139,8 @@ def short(msg, n=150):
 
 def table(results):
     head = ("| case | varied | setting | dt / dt_crit | outcome | warnings | non-finite in outputs | end time [us] | "
-            "impactor v_y end [m/s] | crack R length [mm] | wall [s] |\n|---|---|---|---|---|---|---|---|---|---|---|")
+            "impactor v_y end [m/s] | crack R length [mm] | R initiation [us] | R edge [us] | wall [s] |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     lines = [head]
     for (name, what, setting, _), r in results:
         outcome = "completed" if r["completed"] else f"stopped: {short(r['error'] or 'rc ' + str(r['rc']))}"
@@ -126,8 +149,10 @@ def table(results):
         fmt = lambda k, f: (f.format(r[k]) if r.get(k) is not None and math.isfinite(r[k]) else "-")
         t_end = f"{r['t_end'] * 1e6:.1f}" if r.get("t_end") is not None else "-"
         ratio = f"{r['dt'] / r['dt_crit']:.3f}" if r.get("dt") else "-"
+        us = lambda k: f"{r[k] * 1e6:.2f}" if r.get(k) is not None else "-"   # noqa: E731
         lines.append(f"| {name} | {what} | {setting} | {ratio} | {outcome} | {warns} | {nf} | {t_end} | "
-                     f"{fmt('vy_end', '{:.2f}')} | {fmt('crack_mm', '{:.1f}')} | {r['wall']:.0f} |")
+                     f"{fmt('vy_end', '{:.2f}')} | {fmt('crack_mm', '{:.1f}')} | {us('pd_init')} | {us('pd_edge')} | "
+                     f"{r['wall']:.0f} |")
     return "\n".join(lines)
 
 
@@ -139,6 +164,7 @@ def main():
     ap.add_argument("--only", nargs="*", help="case names to run")
     ap.add_argument("--keep", help="folder for the runs (default: a temporary one)")
     ap.add_argument("--out", help="markdown file whose stability-table section is replaced")
+    ap.add_argument("--tips", help="folder for each case's tips series as <case>_tips.csv")
     a = ap.parse_args()
     if not PLUGIN.exists():
         ap.error(f"{PLUGIN} not built (tools/build.sh)")
@@ -156,6 +182,10 @@ def main():
         print(f"{c[0]:18s} {'completed' if r['completed'] else 'stopped'}  {r['error'] or ''}  "
               f"non-finite: {r['nonfinite'] or 'none'}  {r['wall']:.0f} s", flush=True)
         results.append((c, r))
+        tips = base / c[0] / "tips.txt"
+        if a.tips and tips.exists():
+            pathlib.Path(a.tips).mkdir(parents=True, exist_ok=True)
+            tips_csv(tips, pathlib.Path(a.tips) / f"{c[0]}_tips.csv")
     md = table(results)
     print(md)
     if a.out:
@@ -164,7 +194,8 @@ def main():
         s, e = "<!-- stability-table -->", "<!-- /stability-table -->"
         i, j = text.index(s) + len(s), text.index(e)
         cmd = "    /usr/bin/python3 tools/stability_study.py " + \
-            f"--dx {a.dx:g} --pair {a.pair} --np {a.nprocs} --out {a.out}"
+            f"--dx {a.dx:g} --pair {a.pair} --np {a.nprocs}" + (f" --keep {a.keep}" if a.keep else "") + \
+            (f" --tips {a.tips}" if a.tips else "") + f" --out {a.out}"
         p.write_text(text[:i] + f"\n{cmd}\n\nplate: {ref['natoms']} points at dx = {a.dx * 1e3:g} mm, "
                      f"mass {plate_mass:.3f} kg, Silling-Askari limit {ref['dt_crit']:.4g} s, deck time step "
                      f"{ref['dt']:.4g} s; {a.pair}, {a.nprocs} rank(s)\n\n" + md + "\n" + text[j:])
