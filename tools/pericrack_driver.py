@@ -588,6 +588,24 @@ def write_tables(sweep, names, results, out=None):
     return csv_path, md_path
 
 
+def publish_tips(label, names, results, out):
+    """Copy the tip series behind a table next to it: one case -> OUT/<label>_tips.csv, several
+    -> OUT/<label>_tips/<case>_tips.csv (each case's tips.csv, the deck's tips.txt as CSV)."""
+    cases = [canonical(n) for n in dict.fromkeys(names)]
+    cases = [c for c in dict.fromkeys(cases) if (case_dir(results, c) / "tips.csv").exists()]
+    out = pathlib.Path(out)
+    paths = []
+    for c in cases:
+        if len(cases) == 1:
+            dst = out / f"{label}_tips.csv"
+        else:
+            (out / f"{label}_tips").mkdir(parents=True, exist_ok=True)
+            dst = out / f"{label}_tips" / f"{c}_tips.csv"
+        shutil.copyfile(case_dir(results, c) / "tips.csv", dst)
+        paths.append(dst)
+    return paths
+
+
 # ----------------------------------------------------------------------------------- figures --
 def make_figures(sweep, names, results, out=None):
     """Damage maps at 91.4 us, speed vs time, tip trajectories, impactor velocity; returns paths."""
@@ -745,7 +763,9 @@ def main(argv=None):
                         help="a further deck variable, e.g. --var dtfrac 0.25 (time step as a "
                              "fraction of the stable one); repeatable")
     common.add_argument("--force", action="store_true", help="move aside finished results with other parameters")
-    common.add_argument("--out", help="folder for tables and figures (default: the results folder)")
+    common.add_argument("--out", help="folder for tables and figures (default: the results folder); "
+                                      "with --out also each case's tips series (<label>_tips.csv, or "
+                                      "<label>_tips/<case>_tips.csv for several cases)")
     p = sub.add_parser("run", parents=[common])
     p.add_argument("cases", nargs="+")
     p = sub.add_parser("sweep", parents=[common])
@@ -781,6 +801,10 @@ def main(argv=None):
         return 2
     csv_p, md_p = write_tables(label, names, results, a.out)
     figs = make_figures(label, names, results, a.out)
+    if a.out:
+        tips = publish_tips(label, names, results, a.out)
+        if tips:
+            print(f"[driver] tips series: {len(tips)} file(s) in {tips[0].parent}")
     print(md_p.read_text())
     for g in dict.fromkeys(group_of(n) for n in names):
         if g in ("reference", "crescent"):
