@@ -8,7 +8,8 @@ crack metrics from each result's tip series with the driver's definitions (both:
 tools/crack_metrics.py paper_metrics, and the project's, the compute's own values), takes the
 finest level as the reference, and writes
 
-  OUT.md    two markdown tables (paper definitions, project definitions): metrics, error against
+  OUT.md    two markdown tables (paper definitions, project definitions; with --fixed-horizon H a
+            third: the paper's definitions with the thresholds fixed at H): metrics, error against
             the finest level, paper, wall time, memory; with --agree-with, whether each level
             agrees with that one (initiation and edge within one 4.35 us sample, average speed
             within 5 %) and what the first agreeing level saves in wall time
@@ -18,7 +19,8 @@ finest level as the reference, and writes
             tips.txt as CSV: time, both computes' 9 values, impactor y, v_y, F_y)
 
     /usr/bin/python3 tools/accuracy_study.py RESULTS_DIR... [--by dx|dt|m] [--agree-with 0.001] \
-        [--tips docs/figures/accuracy/resolution_tips] --out docs/figures/accuracy/resolution
+        [--tips docs/figures/accuracy/resolution_tips] [--fixed-horizon 3.015e-3] \
+        --out docs/figures/accuracy/resolution
 """
 import argparse
 import csv
@@ -42,11 +44,28 @@ PROJECT_Q = [("initiation_us", "initiation [us]", 30.5, "t"), ("edge_us", "edge 
              ("avg_speed", "avg speed 52.2-91.4 us [m/s]", 1345.0, "v"),
              ("t_max_speed_us", "t of max speed [us]", 60.9, "t"), ("max_speed", "max speed [m/s]", None, "v"),
              ("angle_deg", "angle [deg]", None, "a")]
+# the paper's definitions with thresholds fixed in millimetres (--fixed-horizon H): initiation
+# = in-plane length > H, edge = tip within H of a side, at every level (the paper's own thresholds
+# are the level's horizon, so they move with dx)
+FIXED_Q = [("fx_initiation_us", "initiation [us]", 30.5, "t"), ("fx_edge_us", "edge [us]", 91.4, "t"),
+           ("fx_avg_speed", "avg speed init-edge [m/s]", 1345.0, "v"), ("fx_angle_deg", "angle [deg]", None, "a")]
 DEFS = {"paper": (PAPER_Q, ("pd_initiation_us", "pd_edge_us", "pd_avg_speed")),
-        "project": (PROJECT_Q, ("initiation_us", "edge_us", "avg_speed"))}
+        "project": (PROJECT_Q, ("initiation_us", "edge_us", "avg_speed")),
+        "fixed": (FIXED_Q, ("fx_initiation_us", "fx_edge_us", "fx_avg_speed"))}
 
 
-def load(folders, by="dx"):
+def fixed_metrics(result, side, threshold):
+    """paper_metrics with the initiation and edge thresholds fixed at `threshold` [m]."""
+    s = result["series"]
+    _, plate_x = pericrack_driver.plate_geometry(result)
+    p = pericrack_driver.crack_metrics.paper_metrics(s["time"], s[f"{side}_tx"], s[f"{side}_ty"],
+                                                     result["seeds"][side], threshold, plate_x)
+    us = lambda v: None if v is None else v * 1e6   # noqa: E731
+    return {"fx_initiation_us": us(p["initiation_time"]), "fx_edge_us": us(p["edge_time"]),
+            "fx_avg_speed": p["average_speed"], "fx_angle_deg": p["angle_deg"]}
+
+
+def load(folders, by="dx", fixed=None):
     """One row per folder, sorted so that the finest (reference) level is last."""
     rows = []
     for f in folders:
@@ -54,13 +73,14 @@ def load(folders, by="dx"):
         if r.get("status") != "ok":
             raise SystemExit(f"{f}: no finished reference result")
         m = pericrack_driver.case_metrics(r)["R"]       # the left crack is its mirror image
+        m.update(fixed_metrics(r, "R", fixed) if fixed else {q: None for q, _, _, _ in FIXED_Q})
         horizon, _ = pericrack_driver.plate_geometry(r)
         dx = r["params"]["dx"]
         rows.append(dict(folder=str(f), name=pathlib.Path(f).name, dx=dx, m=horizon / dx, delta=horizon,
                          natoms=r["natoms"], dt=r["dt"], ranks=r["nranks"], wall=r["wall_s"],
                          mem=r["peak_rss_mb_per_rank"], vars=r["params"].get("vars", {}),
                          ties=m.get("pd_t_max_speed_window_ties_us") or [],
-                         **{q: m.get(q) for q, _, _, _ in PAPER_Q + PROJECT_Q}))
+                         **{q: m.get(q) for q, _, _, _ in PAPER_Q + PROJECT_Q + FIXED_Q}))
     key = {"dx": lambda r: -r["dx"], "dt": lambda r: -r["dt"], "m": lambda r: r["m"]}[by]
     return sorted(rows, key=key)
 
@@ -112,7 +132,7 @@ def table(rows, defn, by="dx", agree_with=None):
     ncol = 8 + len(quants)
     if agree_ref is not None:
         head += (f" agrees with {_ref_label(agree_ref, by)} (initiation, edge within one sample; "
-                 f"{'avg speed init-edge' if defn == 'paper' else 'avg speed 52.2-91.4 us'} within 5 %) |")
+                 f"{'avg speed 52.2-91.4 us' if defn == 'project' else 'avg speed init-edge'} within 5 %) |")
         ncol += 1
     lines = [head, "|" + "---|" * ncol]
     for r in rows:
@@ -150,7 +170,7 @@ def table(rows, defn, by="dx", agree_with=None):
 
 def write_csv(rows, path):
     keys = ["name", "dx", "m", "delta", "natoms", "dt", "ranks", "wall", "mem"] + \
-        [q for q, _, _, _ in PAPER_Q] + [q for q, _, _, _ in PROJECT_Q if q not in ("impactor_vy_end",)]
+        [q for q, _, _, _ in PAPER_Q] + [q for q, _, _, _ in PROJECT_Q + FIXED_Q]
     with open(path, "w", newline="") as fh:
         w = csv.DictWriter(fh, keys, extrasaction="ignore")
         w.writeheader()
@@ -198,12 +218,19 @@ def main():
     ap.add_argument("--agree-with", type=float,
                     help="the level (dx [m], dt [s] or m) against which agreement is judged")
     ap.add_argument("--tips", help="folder for each level's tips CSV (<folder name>_tips.csv)")
+    ap.add_argument("--fixed-horizon", type=float,
+                    help="a third table: the paper's definitions with initiation and edge thresholds "
+                         "fixed at this length [m] (e.g. 3.015e-3, the 1 mm horizon) at every level")
     a = ap.parse_args()
-    rows = load(a.folders, a.by)
+    rows = load(a.folders, a.by, a.fixed_horizon)
     md = ("Paper definitions (tools/crack_metrics.py paper_metrics), right crack:\n\n"
           + table(rows, "paper", a.by, a.agree_with)
           + "\n\nProject definitions (the compute's own values), right crack:\n\n"
           + table(rows, "project", a.by, a.agree_with) + "\n")
+    if a.fixed_horizon:
+        md += (f"\nPaper definitions with the thresholds fixed at {a.fixed_horizon * 1e3:g} mm at every level "
+               "(initiation: in-plane length above it; edge: tip within it of a side), right crack:\n\n"
+               + table(rows, "fixed", a.by, a.agree_with) + "\n")
     pathlib.Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     pathlib.Path(a.out + ".md").write_text(md)
     write_csv(rows, a.out + ".csv")
