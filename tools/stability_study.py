@@ -168,7 +168,8 @@ def main():
     a = ap.parse_args()
     if not PLUGIN.exists():
         ap.error(f"{PLUGIN} not built (tools/build.sh)")
-    base = pathlib.Path(a.keep) if a.keep else pathlib.Path(tempfile.mkdtemp(prefix="pericrack-stability-"))
+    # absolute: each case runs inside its own folder
+    base = (pathlib.Path(a.keep) if a.keep else pathlib.Path(tempfile.mkdtemp(prefix="pericrack-stability-"))).resolve()
     # the plate's mass and time step from the reference run
     ref = run_case({}, a.dx, a.pair, base / "reference", a.nprocs)
     if not ref.get("natoms"):
