@@ -14,7 +14,8 @@ finest level as the reference, and writes
             agrees with that one (initiation and edge within one 4.35 us sample, average speed
             within 5 %) and what the first agreeing level saves in wall time
   OUT.csv   every number of both tables
-  OUT.png   each metric's relative error against wall time, one panel per definition
+  OUT.png   each metric's relative error against wall time, one panel per definition (and one
+            for the fixed thresholds)
   TIPS/<folder name>_tips.csv   (with --tips TIPS) the tip series behind each row (the deck's
             tips.txt as CSV: time, both computes' 9 values, impactor y, v_y, F_y)
 
@@ -183,8 +184,9 @@ def plot(rows, path, by="dx"):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fine = rows[-1]
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
-    for ax, defn in zip(axs, ("paper", "project")):
+    defns = ["paper", "project"] + (["fixed"] if any(r["fx_initiation_us"] is not None for r in rows) else [])
+    fig, axs = plt.subplots(1, len(defns), figsize=(5.5 * len(defns), 4.2), sharey=True)
+    for ax, defn in zip(axs, defns):
         quants, _ = DEFS[defn]
         for q, label, _, _ in quants:
             pts = [(r["wall"], 100 * abs(r[q] - fine[q]) / abs(fine[q]), r) for r in rows[:-1]
@@ -202,7 +204,9 @@ def plot(rows, path, by="dx"):
         ax.set_xscale("log")
         ax.set_yscale("symlog", linthresh=1.0)
         ax.set_xlabel(f"wall time of the case [s] ({rows[0]['ranks']} ranks)")
-        ax.set_title(f"{defn} definitions (dotted: an event not reached)", fontsize=9)
+        ax.set_title({"paper": "paper definitions", "project": "project definitions",
+                      "fixed": "paper definitions, thresholds fixed in mm"}[defn]
+                     + " (dotted: an event not reached)", fontsize=9)
         ax.legend(fontsize=6)
     axs[0].set_ylabel(f"|error| vs {_ref_label(fine, by)} [% of its value]")
     fig.tight_layout()
