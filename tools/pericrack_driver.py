@@ -548,6 +548,10 @@ def write_tables(sweep, names, results, out=None):
 
     def cell(r, k, nd=1, paper=True):
         txt = _fmt(r[k], r[k + "_std"], r[k + "_n"], nd)
+        # an event not reached in every run: the mean is over those that reached it; say how many
+        full = r["runs"] * (2 if r["crack"] == "both" else 1)
+        if k != "impactor_vy_end" and r[k + "_n"] and r[k + "_n"] < full:
+            txt += f" [{r[k + '_n']}/{full}]"
         if paper:
             txt += f" ({r['paper_' + k] or '-'})"
         return txt
@@ -579,7 +583,8 @@ def write_tables(sweep, names, results, out=None):
                      f"{cell(r, 'avg_speed', 0)} | {cell(r, 't_max_speed_us', 2)} | {cell(r, 'max_speed', 0, False)} | "
                      f"{cell(r, 'angle_deg', 1, False)} | {cell(r, 'impactor_vy_end', 2, False)} |")
     lines.append("")
-    lines.append("Mean ± sample std over seeds (and over both cracks in the 'both' rows); '-' = not reached "
+    lines.append("Mean ± sample std over seeds (and over both cracks in the 'both' rows); [k/n] = the mean is "
+                 "over the k of n cracks that reached the event (the others did not within the run); '-' = not reached "
                  "in the run or not reported; paper values in parentheses. Project: initiation = 3-D seed-to-tip "
                  "length above one horizon; edge = tip within 1.5 dx of the plate's x or y faces; avg speed = "
                  "3-D length interpolated at 52.2 and 91.4 us; max speed = the compute's 3-D tip speed; "
