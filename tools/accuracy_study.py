@@ -104,7 +104,7 @@ def _ref_label(fine, by):
     if by == "dt":
         return f"dt {fine['dt']:.3g} s"
     if by == "m":
-        return f"m {fine['m']:.3g}"
+        return f"m {fine['m']:.4g}"
     return f"{fine['dx'] * 1e3:g} mm"
 
 
@@ -195,7 +195,7 @@ def plot(rows, path, by="dx"):
                 continue
             ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", ms=4, label=label)
             for w, e, r in pts:
-                tag = {"dx": f"{r['dx'] * 1e3:g}", "dt": f"{r['dt']:.2g}", "m": f"m{r['m']:.3g}"}[by]
+                tag = {"dx": f"{r['dx'] * 1e3:g}", "dt": f"{r['dt']:.2g}", "m": f"m{r['m']:.4g}"}[by]
                 ax.annotate(tag, (w, e), fontsize=6)
         # levels where the finest level's event is reached but this one's is not
         miss = [r for r in rows[:-1] if any(r[q] is None and fine[q] is not None for q, _, _, _ in quants)]
