@@ -780,6 +780,10 @@ def write_tables(sweep, names, results, out=None):
 
     def cell(r, k, nd=1, paper=True):
         txt = _fmt(r[k], r[k + "_std"], r[k + "_n"], nd)
+        # an event not reached in every run: the mean is over those that reached it; say how many
+        full = r["runs"] * (2 if r["crack"] == "both" else 1)
+        if k != "impactor_vy_end" and r[k + "_n"] and r[k + "_n"] < full:
+            txt += f" [{r[k + '_n']}/{full}]"
         if paper:
             txt += f" ({r['paper_' + k] or '-'})"
         return txt
@@ -828,13 +832,32 @@ def write_tables(sweep, names, results, out=None):
                   "largest local slope over 5 spacings of advance; edge = Kaplan-Meier median of the paper-definition "
                   "edge time, runs that never reach the edge censored at their end."]
     lines.append("")
-    lines.append("Mean ± sample std over seeds (and over both cracks in the 'both' rows); '-' = not reached "
+    lines.append("Mean ± sample std over seeds (and over both cracks in the 'both' rows); [k/n] = the mean is "
+                 "over the k of n cracks that reached the event (the others did not within the run); '-' = not reached "
                  "in the run or not reported; paper values in parentheses. Project: initiation = 3-D seed-to-tip "
                  "length above one horizon; edge = tip within 1.5 dx of the plate's x or y faces; avg speed = "
                  "3-D length interpolated at 52.2 and 91.4 us; max speed = the compute's 3-D tip speed; "
                  "angle = seed-to-tip line vs the notch axis at the last sample at or before min(edge, 91.4 us).")
     md_path.write_text("\n".join(lines) + "\n")
     return csv_path, md_path
+
+
+def publish_tips(label, names, results, out):
+    """Copy the tip series behind a table next to it: one case -> OUT/<label>_tips.csv, several
+    -> OUT/<label>_tips/<case>_tips.csv (each case's tips.csv, the deck's tips.txt as CSV)."""
+    cases = [canonical(n) for n in dict.fromkeys(names)]
+    cases = [c for c in dict.fromkeys(cases) if (case_dir(results, c) / "tips.csv").exists()]
+    out = pathlib.Path(out)
+    paths = []
+    for c in cases:
+        if len(cases) == 1:
+            dst = out / f"{label}_tips.csv"
+        else:
+            (out / f"{label}_tips").mkdir(parents=True, exist_ok=True)
+            dst = out / f"{label}_tips" / f"{c}_tips.csv"
+        shutil.copyfile(case_dir(results, c) / "tips.csv", dst)
+        paths.append(dst)
+    return paths
 
 
 # ----------------------------------------------------------------------------------- figures --
@@ -1012,7 +1035,9 @@ def main(argv=None):
                         help="move aside finished results with other parameters or of another build, and run again")
     common.add_argument("--accept-build", action="store_true",
                         help="reuse finished results of another build (plugin or host LAMMPS) as they are")
-    common.add_argument("--out", help="folder for tables and figures (default: the results folder)")
+    common.add_argument("--out", help="folder for tables and figures (default: the results folder); "
+                                      "with --out also each case's tips series (<label>_tips.csv, or "
+                                      "<label>_tips/<case>_tips.csv for several cases)")
     p = sub.add_parser("run", parents=[common])
     p.add_argument("cases", nargs="+")
     p = sub.add_parser("sweep", parents=[common])
@@ -1048,6 +1073,10 @@ def main(argv=None):
         return 2
     csv_p, md_p = write_tables(label, names, results, a.out)
     figs = make_figures(label, names, results, a.out)
+    if a.out:
+        tips = publish_tips(label, names, results, a.out)
+        if tips:
+            print(f"[driver] tips series: {len(tips)} file(s) in {tips[0].parent}")
     print(md_p.read_text())
     for g in dict.fromkeys(group_of(n) for n in names):
         if g in ("reference", "crescent"):
