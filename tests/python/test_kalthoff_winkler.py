@@ -356,7 +356,10 @@ def test_driver_runs_and_reports(coarse):
     md = md_p.read_text()
     assert "(1345)" in md and "(1284)" in md
     figs = drv.make_figures("t", ["reference", "density_1.00_s1"], res)
-    assert len(figs) == 4 and all(f.stat().st_size > 1000 for f in figs)
+    assert len(figs) == 5 and all(f.stat().st_size > 1000 for f in figs)
+    assert figs[-1].name == "t_path_speed.png"              # the continuous speed of the crack path
+    # the crack-path table (issue 13) from the cases' path.txt
+    assert "Crack path (compute crack/tip values 10-17" in md and "| reference | 1 (2) |" in md
 
 
 def test_driver_resumes_without_rerunning(coarse):
