@@ -680,13 +680,19 @@ def path_metrics(d, result):
     return out
 
 
+def case_groups(names):
+    """{paper case: [its case names]}, in the order of names."""
+    groups = {}
+    for n in dict.fromkeys(names):
+        groups.setdefault(group_of(n), []).append(canonical(n))
+    return groups
+
+
 def path_rows(names, results):
     """Median and quartiles over seeds and both cracks of the path metrics (issue 13), per group;
     edge times of runs that never reached the edge are censored at the run's end (Kaplan-Meier)."""
     res = load_results(names, results)
-    groups = {}
-    for n in dict.fromkeys(names):
-        groups.setdefault(group_of(n), []).append(canonical(n))
+    groups = case_groups(names)
     rows = []
     for g, members in groups.items():
         pm = [res[m]["path_metrics"] for m in members if res[m].get("status") == "ok" and res[m].get("path_metrics")]
@@ -725,9 +731,7 @@ def table_rows(names, results):
     """One row per (paper case, crack L/R, and both), mean/std over seeds, with the paper's values."""
     paper = load_paper()
     res = load_results(names, results)
-    groups = {}
-    for n in dict.fromkeys(names):
-        groups.setdefault(group_of(n), []).append(canonical(n))
+    groups = case_groups(names)
     rows = []
     for g, members in groups.items():
         ok = [res[m] for m in members if res[m].get("status") == "ok"]
