@@ -28,7 +28,7 @@ def test_the_runner_reports_a_hang_and_a_crash(plugin):
         return f'python now here "{code}"\n'
     deck = bad_inputs.body()
     cases = [bad_inputs.Case("any", "hang", "", deck + py("import time; time.sleep(30)"), "accept", None),
-             bad_inputs.Case("any", "crash", "", deck + py("import os; os.kill(os.getpid(), 11)"), "accept", None),
+             bad_inputs.Case("any", "crash", "", deck + py("import os; os.kill(os.getpid(), 9)"), "accept", None),
              bad_inputs.Case("any", "fine", "", deck + "run 0\n", "accept", None)]
     results = bad_inputs.run_cases(cases, plugin, timeout=3.0)
     assert [r["outcome"] for r in results] == ["HANG", "CRASH", "ACCEPTED"]

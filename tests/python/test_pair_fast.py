@@ -165,8 +165,8 @@ def test_nonuniform_volume_without_periodic_images(run, plugin, nprocs):
     give the forces of stock peri/pmb (each bond with the volume of its far end), not those of
     one volume for all bonds. Half the block kicked, forces after each of 20 steps."""
     body = f"""
-variable vv atom {DX ** 3}*(1.0+0.3*(x>{9.5 * DX}))
-set group all volume v_vv
+region heavy block 9.5 INF INF INF INF INF units lattice
+set region heavy volume {1.3 * DX ** 3}
 region kick block INF 9.5 INF INF INF INF units lattice
 group kick region kick
 velocity kick set 30 0 0 units box
