@@ -8,7 +8,6 @@
 #include "compute_crack_tip.h"
 
 #include "fix_peri_precut.h"
-#include "peri_bonds.h"
 #include "geometry/crack_cluster.h"
 #include "geometry/crack_path.h"
 #include "style_args.h"

@@ -65,26 +65,12 @@ def continuous_speed(t, lcont, dx, advance=0.005):
     t, lcont = np.asarray(t, float), np.asarray(lcont, float)
     speed, unc = [], []
     for i in range(len(t)):
-        sel = np.abs(lcont - lcont[i]) <= 0.5 * advance + 1e-12
-        # the samples of one stretch of advance: contiguous around i
-        idx = np.flatnonzero(sel)
-        idx = idx[(idx >= _run_start(sel, i)) & (idx <= _run_end(sel, i))]
+        # Lc only grows, so the samples within +-advance/2 of Lc(t_i) are one stretch around i
+        idx = np.flatnonzero(np.abs(lcont - lcont[i]) <= 0.5 * advance + 1e-12)
         v = _slope(t[idx], lcont[idx])
         speed.append(v)
         unc.append(dx / (t[idx[-1]] - t[idx[0]]) if v is not None else None)
     return speed, unc
-
-
-def _run_start(sel, i):
-    while i > 0 and sel[i - 1]:
-        i -= 1
-    return i
-
-
-def _run_end(sel, i):
-    while i + 1 < len(sel) and sel[i + 1]:
-        i += 1
-    return i
 
 
 def speed_metrics(series, dx, window=WINDOW, advance=0.005):
