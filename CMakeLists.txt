@@ -124,8 +124,15 @@ add_library(pericrack_core STATIC
   src-plugin/geometry/cylinder.cpp
   src-plugin/geometry/crack_cluster.cpp
   src-plugin/geometry/crack_path.cpp
-  src-plugin/geometry/pmb_timestep.cpp)
+  src-plugin/geometry/pmb_timestep.cpp
+  src-plugin/fastpair/cache_kernel.cpp
+  src-plugin/fastpair/grid_kernel.cpp)
 target_include_directories(pericrack_core PUBLIC src-plugin)
+# the fast pair's double kernels must round like the scalar stock code (no FMA contraction; the
+# mixed kernel asks for its FMAs explicitly); sqrt of a squared length never sets errno, so let it
+# vectorise
+set_source_files_properties(src-plugin/fastpair/cache_kernel.cpp src-plugin/fastpair/grid_kernel.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fopenmp-simd")
 set_target_properties(pericrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(pericrack_core PRIVATE -Wall -Wextra)
 
@@ -147,8 +154,7 @@ target_compile_definitions(pericrackplugin PRIVATE ${PERICRACK_HOST_DEFINES})
 target_link_libraries(pericrackplugin PRIVATE pericrack_core MPI::MPI_CXX OpenMP::OpenMP_CXX)
 set_target_properties(pericrackplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_compile_options(pericrackplugin PRIVATE -Wall)
-# the fast PMB kernel must round like the scalar stock code (no FMA contraction); sqrt of a
-# squared length never sets errno, so let it vectorise
+# the scalar tallies of the fast pair round like the stock code too
 set_source_files_properties(src-plugin/pair_peri_pmb_fast.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 
 # ---- unit tests of the pure code --------------------------------------------------------------
@@ -163,7 +169,8 @@ add_executable(unit_tests
   tests/unit/test_crack_cluster.cpp
   tests/unit/test_crack_path.cpp
   tests/unit/test_pmb_timestep.cpp
-  tests/unit/test_pmb_energy.cpp)
+  tests/unit/test_pmb_energy.cpp
+  tests/unit/test_fastpair.cpp)
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(unit_tests)

@@ -8,7 +8,7 @@ velocity field so that bonds stretch (no bond breaks in these few steps).
 Each case runs `run 1` first (bond families, the fast style's cache and the memory report), then
 `run STEPS`, whose "Loop time" / STEPS is the time per step (its final step computes energies in
 both styles, as a thermo step does). The fast style's cache is rebuilt only on re-neighbouring
-steps; its cost per rebuild is measured apart from the steps (PERICRACK_PMB_FAST_TIMES) and
+steps; its cost per rebuild is measured apart from the steps (keyword `timing yes`) and
 printed. Peak memory is the max of LAMMPS' "Per MPI rank memory allocation" lines. Cases are
 interleaved over the repeats (stock, fast, stock, fast, ...) so that drifts of a noisy machine hit
 both alike; medians are reported, and the ratio is of the medians.
@@ -27,7 +27,12 @@ import statistics
 import sys
 
 from plate import plate_deck, run_lmp
-STYLES = {"stock": "peri/pmb", "fast": "peri/pmb/fast"}
+# the stock pair and each path and precision of the fast one (its pair_style keywords)
+VARIANTS = {"stock": "peri/pmb",
+            "cache": "peri/pmb/fast path cache",
+            "grid-unblocked": "peri/pmb/fast path grid block 1048576",
+            "grid": "peri/pmb/fast path grid",
+            "mixed": "peri/pmb/fast path grid precision mixed"}
 # memory-traffic estimate of the issue: one pass over ~10 M bonds, "a few tens of ms per step
 # per core"; taken as 30 ms for the ~9.4 M bonds of this plate
 ESTIMATE_S_PER_STEP_CORE = 0.030
@@ -47,7 +52,9 @@ run {steps}
 
 
 def run(style, steps, nprocs, energy):
-    log, stdout = run_lmp(deck(style, steps, energy), nprocs, env={"PERICRACK_PMB_FAST_TIMES": "1"})
+    if style.startswith("peri/pmb/fast"):
+        style += " timing yes"
+    log, stdout = run_lmp(deck(style, steps, energy), nprocs)
     loops = re.findall(r"Loop time of (\S+) on \d+ procs for (\d+) steps", log)
     loop, n = float(loops[-1][0]), int(loops[-1][1])
     mem = max(float(m) for m in
@@ -65,11 +72,16 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--steps", type=int, default=30)
     ap.add_argument("--out", default=None, help="also write the table to this markdown file")
+    ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS),
+                    help="pair styles to compare, the first is the base of the speed-up "
+                         "(default: all: " + ", ".join(f"{k} = {v}" for k, v in VARIANTS.items()) + ")")
+    ap.add_argument("--thermo", nargs="+", default=["step", "energy"], choices=["step", "energy"],
+                    help="thermo settings: step = 'step time' (no energy), energy = LAMMPS' default")
     ap.add_argument("--print-deck", type=int, metavar="STEPS", default=None,
                     help="print the fast style's deck with STEPS steps (thermo 'step time') and exit")
     a = ap.parse_args()
     if a.print_deck is not None:
-        print(deck(STYLES["fast"], a.print_deck, False))
+        print(deck(VARIANTS["grid"], a.print_deck, False))
         return
     command = "/usr/bin/python3 bench/bench_pair.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])
     lines = [f"Full Kalthoff-Winkler plate, 201 x 101 x 9 points (dx = 1 mm, 182,709 points, "
@@ -78,27 +90,29 @@ def main():
              "| ranks | thermo | style | s/step | peak MB/rank | cache build (s) | speed-up | "
              "step / traffic estimate |",
              "|---|---|---|---|---|---|---|---|"]
-    for nprocs, energy in [(n, e) for n in a.np for e in (False, True)]:
-        rows = {k: [] for k in STYLES}
+    styles = {k: VARIANTS[k] for k in a.variants}
+    base = a.variants[0]
+    for nprocs, energy in [(n, e == "energy") for n in a.np for e in a.thermo]:
+        rows = {k: [] for k in styles}
         for _ in range(a.repeats):
-            for k, style in STYLES.items():
+            for k, style in styles.items():
                 rows[k].append(run(style, a.steps, nprocs, energy))
         med = {k: {q: statistics.median(r[q] for r in v) for q in ("step", "mem")} for k, v in rows.items()}
-        reb = [r["rebuild"] for r in rows["fast"] if r["rebuild"] is not None]
         est = ESTIMATE_S_PER_STEP_CORE / nprocs
-        for k in STYLES:
-            sp = med["stock"]["step"] / med[k]["step"]
-            rb = f"{statistics.median(reb):.3f}" if (k == "fast" and reb) else "-"
+        for k in styles:
+            reb = [r["rebuild"] for r in rows[k] if r["rebuild"] is not None]
+            sp = med[base]["step"] / med[k]["step"]
+            rb = f"{statistics.median(reb):.3f}" if reb else "-"
             th = "pe, press" if energy else "step time"
-            lines.append(f"| {nprocs} | {th} | {STYLES[k]} | {med[k]['step']:.4f} | {med[k]['mem']:.1f} | {rb} | "
+            lines.append(f"| {nprocs} | {th} | {styles[k]} | {med[k]['step']:.4f} | {med[k]['mem']:.1f} | {rb} | "
                          f"{sp:.2f}x | {med[k]['step'] / est:.1f}x |")
-        print(lines[-2], lines[-1], sep="\n", flush=True)
+            print(lines[-1], flush=True)
     lines += ["", "thermo 'step time' (as in the Kalthoff-Winkler deck): no step computes energies; "
               "'pe, press' (LAMMPS' default thermo style): the last step of the run computes energy "
               "and virial. cache build = the fast style's cache time per build (mean over the run's "
               "builds: the first full one, which lays out the lattice grid or reorders the partner rows, "
               "costs most; later ones, on re-neighbouring steps, are included in s/step).", "",
-              f"speed-up = stock median / this median; step / traffic estimate = s/step over "
+              f"speed-up = {a.variants[0]} median / this median; step / traffic estimate = s/step over "
               f"{ESTIMATE_S_PER_STEP_CORE * 1000:.0f} ms / ranks (the issue's memory-traffic estimate for "
               f"one pass over ~10 M bonds per core).", "", f"Command: `{command}`"]
     text = "\n".join(lines) + "\n"

@@ -411,13 +411,21 @@ double ComputeCrackTip::material_rayleigh()
 {
   const pericrack::PmbCoeffs pmb = pericrack::pmb_coeffs(force->pair);
   double mine = std::numeric_limits<double>::max(), all;
+  // (a plate has one material: solved again only when type or density changes from one atom to the next)
+  int last_t = -1;
+  double last_rho = 0.0, last_c = 0.0;
   if (pmb.kspring)
     for (int i = 0; i < atom->nlocal; i++) {
       if (!(atom->mask[i] & groupbit)) continue;
       const int t = atom->type[i];
-      const double delta = pmb.cut[t][t];
-      const double young = M_PI * pmb.kspring[t][t] * delta * delta * delta * delta / 12.0;
-      mine = std::min(mine, pericrack::rayleigh_speed(young, 0.25, atom->rmass[i]));    // rmass: density
+      if (t != last_t || atom->rmass[i] != last_rho) {
+        const double delta = pmb.cut[t][t];
+        const double young = M_PI * pmb.kspring[t][t] * delta * delta * delta * delta / 12.0;
+        last_c = pericrack::rayleigh_speed(young, 0.25, atom->rmass[i]);    // rmass: density
+        last_t = t;
+        last_rho = atom->rmass[i];
+      }
+      mine = std::min(mine, last_c);
     }
   MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_MIN, world);
   return pmb.kspring && all < std::numeric_limits<double>::max() ? all : 0.0;

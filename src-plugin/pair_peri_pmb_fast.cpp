@@ -1,5 +1,8 @@
 #include "pair_peri_pmb_fast.h"
 
+#include "fastpair/cache_kernel.h"
+#include "fastpair/grid_kernel.h"
+#include "fastpair/pmb_bond.h"
 #include "geometry/pmb_timestep.h"
 #include "style_args.h"
 
@@ -23,19 +26,8 @@
 #include <cstring>
 #include <limits>
 
-// The lattice-grid kernel is written in AVX-512 intrinsics and the bond kernels are cloned for
-// AVX-512 and AVX2: x86-64 only. Elsewhere the plugin builds the generic kernels and never takes
-// the lattice-grid path (the bond cache serves the uniform case).
-#if defined(__x86_64__) || defined(_M_X64)
-#define PERICRACK_X86 1
-#include <immintrin.h>
-#define PERICRACK_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define PERICRACK_X86 0
-#define PERICRACK_CLONES
-#endif
-
 using namespace LAMMPS_NS;
+using namespace pericrack::fastpair;
 
 namespace {
 
@@ -53,7 +45,6 @@ inline void prefetch_rows(const double *r0row, const tagint *prow, int n)
   for (int b = 0; b < n * static_cast<int>(sizeof(tagint)); b += 64) __builtin_prefetch(pp + b);
 }
 
-constexpr double DR_ROUNDOFF = 2.2204e-016;    // peri/pmb zeroes |r - r0| below this
 
 // order-independent fingerprint of the bond (a, b): equal sums over the halves seen from the
 // lower and from the higher index mean the local-local bonds are intact on both sides
@@ -66,238 +57,110 @@ uint64_t bond_hash(tagint a, tagint b)
 }
 
 
-// The bond arithmetic of peri/pmb for the n intact bonds of one atom, in its order of
-// operations, over contiguous arrays so that it vectorises (sqrt and three divisions per bond
-// dominate). ONE: a single atom type, so kspring and delta are scalars.
-template <bool ONE>
-inline __attribute__((always_inline)) void bond_body(
-    int n, const double *__restrict dx, const double *__restrict dy, const double *__restrict dz,
-    const double *__restrict r0, const double *__restrict vfj, const double *__restrict kk,
-    const double *__restrict delta, double k1, double delta1, double vfi, double half_lc,
-    double *__restrict stretch_out, double *__restrict dr_out, double *__restrict rki_out,
-    double *__restrict rkj_out, double *__restrict fi_out, double *__restrict fj_out)
-{
-#pragma omp simd
-  for (int k = 0; k < n; k++) {
-    const double K = ONE ? k1 : kk[k];
-    const double D = ONE ? delta1 : delta[k];
-    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-    const double r = sqrt(rsq);
-    double dr = r - r0[k];
-    dr = std::fabs(dr) < DR_ROUNDOFF ? 0.0 : dr;
-    const double scale = pericrack::pmb_horizon_scale(r0[k], D, half_lc);
-    const double stretch = dr / r0[k];
-    const double rki = ((K * vfj[k]) * scale) * stretch;
-    const double rkj = ((K * vfi) * scale) * stretch;
-    const double rs = r > 0.0 ? r : 1.0;    // r == 0 gives no force, as in peri/pmb
-    fi_out[k] = r > 0.0 ? -(rki / rs) : 0.0;
-    fj_out[k] = r > 0.0 ? -(rkj / rs) : 0.0;
-    stretch_out[k] = stretch;
-    dr_out[k] = dr;
-    rki_out[k] = rki;
-    rkj_out[k] = rkj;
-  }
-}
-
-// Built for AVX-512 and AVX2 next to the baseline, picked at load time (x86-64); never contracted into
-// FMAs (CMakeLists.txt: -ffp-contract=off), so every lane rounds like the scalar stock code.
-#define PERICRACK_BOND_ARGS                                                                    \
-  int n, const double *dx, const double *dy, const double *dz, const double *r0,              \
-      const double *vfj, const double *kk, const double *delta, double k1, double delta1,      \
-      double vfi, double half_lc, double *st, double *dr, double *rki, double *rkj, double *fi, \
-      double *fj
-PERICRACK_CLONES void bond_kernel_one(PERICRACK_BOND_ARGS)
-{
-  bond_body<true>(n, dx, dy, dz, r0, vfj, kk, delta, k1, delta1, vfi, half_lc, st, dr, rki, rkj, fi, fj);
-}
-PERICRACK_CLONES void bond_kernel_any(PERICRACK_BOND_ARGS)
-{
-  bond_body<false>(n, dx, dy, dz, r0, vfj, kk, delta, k1, delta1, vfi, half_lc, st, dr, rki, rkj, fi, fj);
-}
-#undef PERICRACK_BOND_ARGS
-
-// The bond arithmetic for one atom type and one vfrac for all atoms (the common case): then
-// kspring * vfrac[j] equals kspring * vfrac[i] bit for bit and both halves of a bond get the same
-// force factor, so one division by r serves both. Over all cached slots of the atom, broken or
-// not (the caller skips broken ones), so that it vectorises without compaction.
-PERICRACK_CLONES void uniform_kernel(
-    int n, const double *__restrict dx, const double *__restrict dy, const double *__restrict dz,
-    const double *__restrict r0, double kv, double delta, double half_lc,
-    double *__restrict fb_out, double *__restrict stretch_out, double *__restrict rk_out,
-    double *__restrict dr_out)
-{
-#pragma omp simd
-  for (int k = 0; k < n; k++) {
-    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-    const double r = sqrt(rsq);
-    double dr = r - r0[k];
-    dr = std::fabs(dr) < DR_ROUNDOFF ? 0.0 : dr;
-    const double scale = pericrack::pmb_horizon_scale(r0[k], delta, half_lc);
-    const double stretch = dr / r0[k];
-    const double rk = (kv * scale) * stretch;
-    const double rs = r > 0.0 ? r : 1.0;    // r == 0 gives no force, as in peri/pmb
-    fb_out[k] = r > 0.0 ? -(rk / rs) : 0.0;
-    stretch_out[k] = stretch;
-    rk_out[k] = rk;    // for the energy tally
-    dr_out[k] = dr;
-  }
-}
-
-
-// ---- lattice path ------------------------------------------------------------------------------
-constexpr uint8_t G_LO = 0x40;     // slot flag: the lower end is local and evaluates this half
-constexpr uint8_t G_HI = 0x80;     // slot flag: the upper end is local and evaluates this half
-constexpr uint8_t G_CLS = 0x3F;    // slot bits: index of r0 in the direction's table
-constexpr int G_NCLS = 64;
 constexpr int GRID_MARGIN = 8;    // sites beyond this rank's atoms along a split axis
-constexpr int G_HASH = 128;    // per direction: open-addressed table of its r0 bit patterns
-
-struct GridArgs {
-  int gn, ndir;
-  const int *goff;
-  const uint8_t *slot;
-  const double *tab;
-  const double *x, *y, *z, *s0;
-  double *fx, *fy, *fz, *smax;
-  double s00, alpha, vf;
-  bool eng, vir;          // global energy / virial sums wanted
-  double esum, vsum[6];   // out
-};
-
-// For each direction, 8 sites at a time: the bond between site g and g + off in the same
-// floating-point operations as peri/pmb for each local end (the two halves of a bond see
-// negated differences, so the same r, stretch and force factor bit for bit), applied with masked
-// vector updates. Sites g and g + off of one block may overlap for small offsets; each update
-// is a separate load-modify-store in program order, so that only changes the order of a sum.
-#if PERICRACK_X86
-// (GCC 12 warns about its own _mm512_reduce_* helpers, which start from an undefined vector)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// SMALL: every direction has at most 32 classes, looked up by permutes of four registers
-// instead of gathers from the table
-template <bool SMALL>
-__attribute__((target("avx512f,avx512vl"))) void grid_kernel(GridArgs &a, std::vector<long> &breaks)
-{
-  const int gn = a.gn;
-  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5);
-  const __m512i signbit = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ULL));
-  const __m512i absmask = _mm512_set1_epi64(0x7FFFFFFFFFFFFFFFLL);
-  const __m512i vlo = _mm512_set1_epi64(G_LO), vhi = _mm512_set1_epi64(G_HI), vcls = _mm512_set1_epi64(G_CLS);
-  const __m512d eps = _mm512_set1_pd(DR_ROUNDOFF);
-  const __m512d vs00 = _mm512_set1_pd(a.s00), valpha = _mm512_set1_pd(a.alpha), vvf = _mm512_set1_pd(a.vf);
-  const bool alpha0 = a.alpha == 0.0, ev = a.eng || a.vir;
-  __m512d esum = zero, v0 = zero, v1 = zero, v2 = zero, v3 = zero, v4 = zero, v5 = zero;
-  double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz, *__restrict sm = a.smax;
-  const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z, *__restrict s0 = a.s0;
-
-  for (int d = 0; d < a.ndir; d++) {
-    const int off = a.goff[d];
-    const uint8_t *sl = a.slot + static_cast<size_t>(d) * gn;
-    const double *t = a.tab + 2 * G_NCLS * d;
-    __m512d tr[4], tk[4];
-    for (int q = 0; q < 4; q++) {
-      tr[q] = _mm512_loadu_pd(t + 8 * q);
-      tk[q] = _mm512_loadu_pd(t + G_NCLS + 8 * q);
-    }
-    const __m512i bit16 = _mm512_set1_epi64(16);
-    const int gend = gn - off;    // no bond starts at or after this site
-    for (int g = 0; g < gend; g += 8) {
-      uint64_t bytes;
-      std::memcpy(&bytes, sl + g, sizeof bytes);
-      if (bytes == 0) continue;
-      if (gend - g < 8) bytes &= (uint64_t(1) << (8 * (gend - g))) - 1;
-      const __m512i s = _mm512_cvtepu8_epi64(_mm_cvtsi64_si128(static_cast<long long>(bytes)));
-      const __mmask8 mlo = _mm512_test_epi64_mask(s, vlo), mhi = _mm512_test_epi64_mask(s, vhi);
-      const __mmask8 m = mlo | mhi;
-      if (!m) continue;
-      const __m512i cls = _mm512_and_si512(s, vcls);
-      __m512d r0, ks;
-      if (SMALL) {
-        const __mmask8 upper = _mm512_test_epi64_mask(cls, bit16);
-        r0 = _mm512_mask_mov_pd(_mm512_permutex2var_pd(tr[0], cls, tr[1]), upper,
-                                _mm512_permutex2var_pd(tr[2], cls, tr[3]));
-        ks = _mm512_mask_mov_pd(_mm512_permutex2var_pd(tk[0], cls, tk[1]), upper,
-                                _mm512_permutex2var_pd(tk[2], cls, tk[3]));
-      } else {
-        r0 = _mm512_mask_i64gather_pd(one, m, cls, t, 8);
-        ks = _mm512_mask_i64gather_pd(zero, m, cls, t + G_NCLS, 8);
-      }
-      const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off));
-      const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off));
-      const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off));
-      const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                        _mm512_mul_pd(dz, dz));
-      const __m512d r = _mm512_sqrt_pd(rsq);
-      __m512d dr = _mm512_sub_pd(r, r0);
-      const __m512d adr = _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(dr), absmask));
-      dr = _mm512_mask_mov_pd(dr, _mm512_cmp_pd_mask(adr, eps, _CMP_LT_OQ), zero);
-      const __m512d stretch = _mm512_div_pd(dr, r0);
-      const __m512d rk = _mm512_mul_pd(ks, stretch);
-      const __mmask8 rpos = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
-      const __m512d q = _mm512_div_pd(rk, _mm512_mask_mov_pd(one, rpos, r));
-      // -(rk / r) where r > 0, else 0, as in peri/pmb
-      const __m512d fb = _mm512_castsi512_pd(_mm512_maskz_xor_epi64(rpos, _mm512_castpd_si512(q), signbit));
-      const __m512d ddx = _mm512_mul_pd(dx, fb), ddy = _mm512_mul_pd(dy, fb), ddz = _mm512_mul_pd(dz, fb);
-      // the lower end: + (x_lo - x_hi) fbond; the upper end: + (x_hi - x_lo) fbond = - ddx
-      __m512d o = _mm512_loadu_pd(fx + g);
-      _mm512_storeu_pd(fx + g, _mm512_mask_add_pd(o, mlo, o, ddx));
-      o = _mm512_loadu_pd(fy + g);
-      _mm512_storeu_pd(fy + g, _mm512_mask_add_pd(o, mlo, o, ddy));
-      o = _mm512_loadu_pd(fz + g);
-      _mm512_storeu_pd(fz + g, _mm512_mask_add_pd(o, mlo, o, ddz));
-      o = _mm512_loadu_pd(fx + g + off);
-      _mm512_storeu_pd(fx + g + off, _mm512_mask_sub_pd(o, mhi, o, ddx));
-      o = _mm512_loadu_pd(fy + g + off);
-      _mm512_storeu_pd(fy + g + off, _mm512_mask_sub_pd(o, mhi, o, ddy));
-      o = _mm512_loadu_pd(fz + g + off);
-      _mm512_storeu_pd(fz + g + off, _mm512_mask_sub_pd(o, mhi, o, ddz));
-      // s0 of the next step: max over the bonds intact now, at each local end
-      const __m512d cand = alpha0 ? vs00 : _mm512_sub_pd(vs00, _mm512_mul_pd(valpha, stretch));
-      o = _mm512_loadu_pd(sm + g);
-      _mm512_storeu_pd(sm + g, _mm512_mask_max_pd(o, mlo, o, cand));
-      o = _mm512_loadu_pd(sm + g + off);
-      _mm512_storeu_pd(sm + g + off, _mm512_mask_max_pd(o, mhi, o, cand));
-      // breaking against s0 of the previous step at both ends
-      const __m512d mn = _mm512_min_pd(_mm512_loadu_pd(s0 + g), _mm512_loadu_pd(s0 + g + off));
-      const __mmask8 brk = _mm512_mask_cmp_pd_mask(m, stretch, mn, _CMP_GT_OQ);
-      if (brk) {
-        unsigned mk = brk;
-        while (mk) {
-          const int l = __builtin_ctz(mk);
-          mk &= mk - 1;
-          breaks.push_back(static_cast<long>(d) * gn + g + l);
-        }
-      }
-      if (ev) {
-        // per local half, as peri/pmb tallies it: energy 0.5 * (0.5 rk dr), virial with
-        // fpair = 0.5 fbond vfrac (both halves alike: the products of two differences agree)
-        const __m512d e = _mm512_mul_pd(half, _mm512_mul_pd(_mm512_mul_pd(half, rk), dr));
-        esum = _mm512_mask_add_pd(esum, mlo, esum, e);
-        esum = _mm512_mask_add_pd(esum, mhi, esum, e);
-        const __m512d fp = _mm512_mul_pd(_mm512_mul_pd(half, fb), vvf);
-        const __m512d w[6] = {_mm512_mul_pd(_mm512_mul_pd(dx, dx), fp), _mm512_mul_pd(_mm512_mul_pd(dy, dy), fp),
-                              _mm512_mul_pd(_mm512_mul_pd(dz, dz), fp), _mm512_mul_pd(_mm512_mul_pd(dx, dy), fp),
-                              _mm512_mul_pd(_mm512_mul_pd(dx, dz), fp), _mm512_mul_pd(_mm512_mul_pd(dy, dz), fp)};
-        __m512d *acc[6] = {&v0, &v1, &v2, &v3, &v4, &v5};
-        for (int c = 0; c < 6; c++) {
-          *acc[c] = _mm512_mask_add_pd(*acc[c], mlo, *acc[c], w[c]);
-          *acc[c] = _mm512_mask_add_pd(*acc[c], mhi, *acc[c], w[c]);
-        }
-      }
-    }
-  }
-  a.esum = a.eng ? _mm512_reduce_add_pd(esum) : 0.0;
-  const __m512d vv[6] = {v0, v1, v2, v3, v4, v5};
-  for (int c = 0; c < 6; c++) a.vsum[c] = a.vir ? _mm512_reduce_add_pd(vv[c]) : 0.0;
-}
-#pragma GCC diagnostic pop
-#endif    // PERICRACK_X86
+constexpr int G_HASH = 128;       // per direction: open-addressed table of its r0 bit patterns
 
 }    // namespace
 
 PairPeriPMBFast::PairPeriPMBFast(LAMMPS *lmp) : PairPeriPMB(lmp)
 {
   time_[0] = time_[1] = time_[2] = 0.0;
+}
+
+// pair_style peri/pmb/fast [path auto|grid|cache|generic] [precision double|mixed]
+//                          [timing yes|no] [prefetch yes|no] [lookup permute|gather]
+//                          [classes N] [block N]
+void PairPeriPMBFast::settings(int narg, char **arg)
+{
+  pericrack::KeywordOnce once(lmp, "Pair style peri/pmb/fast");
+  path_ = PATH_AUTO;
+  precision_ = PREC_DOUBLE;
+  timing_ = false;
+  prefetch_ = true;
+  grid_gather_ = false;
+  grid_maxcls_ = G_NCLS;
+  block_ = 4096;
+  auto choice = [&](int iarg, std::initializer_list<const char *> words) {
+    if (iarg + 1 >= narg) error->all(FLERR, "Pair style peri/pmb/fast: keyword {} needs a value", arg[iarg]);
+    int k = 0;
+    std::string list;
+    for (const char *w : words) {
+      if (strcmp(arg[iarg + 1], w) == 0) return k;
+      list += (k ? ", " : "") + std::string(w);
+      k++;
+    }
+    error->all(FLERR, "Pair style peri/pmb/fast: {} must be one of {}, not {}", arg[iarg], list, arg[iarg + 1]);
+    return -1;
+  };
+  for (int iarg = 0; iarg < narg; iarg += 2) {
+    const std::string key = arg[iarg];
+    once.see(key);
+    if (key == "path") path_ = choice(iarg, {"auto", "grid", "cache", "generic"});
+    else if (key == "precision") precision_ = choice(iarg, {"double", "mixed"});
+    else if (key == "timing") timing_ = choice(iarg, {"no", "yes"}) == 1;
+    else if (key == "prefetch") prefetch_ = choice(iarg, {"no", "yes"}) == 1;
+    else if (key == "lookup") grid_gather_ = choice(iarg, {"permute", "gather"}) == 1;
+    else if (key == "classes" || key == "block") {
+      if (iarg + 1 >= narg) error->all(FLERR, "Pair style peri/pmb/fast: keyword {} needs a value", key);
+      const int v = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (key == "classes") {
+        if (v < 0 || v > G_NCLS)
+          error->all(FLERR, "Pair style peri/pmb/fast: classes must be 0 to {}, not {}", G_NCLS, v);
+        grid_maxcls_ = v;
+      } else {
+        if (v < 16 || v % 16)
+          error->all(FLERR, "Pair style peri/pmb/fast: block must be a positive multiple of 16, not {}", v);
+        block_ = v;
+      }
+    } else
+      error->all(FLERR, "Pair style peri/pmb/fast: unknown keyword {} (path, precision, timing, prefetch, "
+                 "lookup, classes, block)", key);
+  }
+  if (precision_ == PREC_MIXED && (path_ == PATH_CACHE || path_ == PATH_GENERIC))
+    error->all(FLERR, "Pair style peri/pmb/fast: precision mixed needs the lattice-grid path (path auto or grid)");
+  have_cache_ = false;
+}
+
+// peri/pmb's coefficients, then this style's keywords, so that a restart continues on the same
+// path and precision
+void PairPeriPMBFast::write_restart(FILE *fp)
+{
+  PairPeriPMB::write_restart(fp);
+  const int v[7] = {0x70706d66, path_, precision_, timing_, prefetch_, grid_gather_ | (grid_maxcls_ << 1), block_};
+  fwrite(v, sizeof(int), 7, fp);
+}
+
+void PairPeriPMBFast::read_restart(FILE *fp)
+{
+  PairPeriPMB::read_restart(fp);
+  int v[7] = {0, 0, 0, 0, 0, 0, 0};
+  if (comm->me == 0) utils::sfread(FLERR, v, sizeof(int), 7, fp, nullptr, error);
+  MPI_Bcast(v, 7, MPI_INT, 0, world);
+  if (v[0] != 0x70706d66)
+    error->all(FLERR, "Pair style peri/pmb/fast: the restart file holds no settings of this style "
+               "(written by an older pericrack?)");
+  path_ = v[1];
+  precision_ = v[2];
+  timing_ = v[3] != 0;
+  prefetch_ = v[4] != 0;
+  grid_gather_ = (v[5] & 1) != 0;
+  grid_maxcls_ = v[5] >> 1;
+  block_ = v[6];
+}
+
+// the path and precision this run takes, in the log at init (before the run's thermo output)
+void PairPeriPMBFast::log_path()
+{
+  const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  std::string what;
+  if (grid_allowed_)
+    what = fmt::format("lattice grid{}, precision {}", path_ == PATH_AUTO ? " (bond cache on a rank where it does not fit)" : "",
+                       precision_ == PREC_MIXED ? "mixed (double on steps that sum energy or virial)" : "double");
+  else if (uniform_ok_ && !periodic)
+    what = "bond cache (one type, one volume), precision double";
+  else
+    what = "general bond cache (types, volumes or periodic images), precision double";
+  if (comm->me == 0) utils::logmesg(lmp, "peri/pmb/fast: {}\n", what);
 }
 
 // The coefficients of peri/pmb (c, horizon, s00, alpha), which that style takes as they come: a
@@ -378,8 +241,7 @@ void PairPeriPMBFast::init_style()
     for (int i = 1; i <= atom->ntypes; i++)
       for (int j = i; j <= atom->ntypes; j++)
         if (setflag[i][j] && !(alpha[i][j] >= 0.0)) lean_rule = false;
-  uniform_ok_ = short_list_ && lean_rule && atom->ntypes == 1 && getenv("PERICRACK_PMB_FAST_GENERIC") == nullptr;
-  prefetch_ = getenv("PERICRACK_PMB_FAST_NOPREFETCH") == nullptr;
+  uniform_ok_ = short_list_ && lean_rule && atom->ntypes == 1 && path_ != PATH_GENERIC;
   // the lattice path's common reference: the lowest reference position in each axis, and the
   // highest lattice coordinate
   {
@@ -396,25 +258,35 @@ void PairPeriPMBFast::init_style()
     }
   }
   release_grid();
-  // tests: PERICRACK_PMB_FAST_GRID_GATHER=1 looks r0 classes up by gathers (as with more than 32
-  // per direction); PERICRACK_PMB_FAST_GRID_MAXCLASSES=n gives up the grid beyond n per direction
-  grid_gather_ = getenv("PERICRACK_PMB_FAST_GRID_GATHER") != nullptr;
-  grid_maxcls_ = G_NCLS;
-  if (const char *v = getenv("PERICRACK_PMB_FAST_GRID_MAXCLASSES")) grid_maxcls_ = std::max(0, std::min(G_NCLS, atoi(v)));
-  grid_allowed_ = uniform_ok_ && !domain->xperiodic && !domain->yperiodic &&
-      !domain->zperiodic && getenv("PERICRACK_PMB_FAST_NOGRID") == nullptr;
-#if PERICRACK_X86
-  grid_allowed_ = grid_allowed_ && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-#else
-  grid_allowed_ = false;
-#endif
+  // 'lookup gather' looks r0 classes up by gathers (as with more than 32 per direction);
+  // 'classes N' gives up the grid beyond N per direction (tests of the fallback)
+  const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  grid_allowed_ = uniform_ok_ && !periodic && (path_ == PATH_AUTO || path_ == PATH_GRID) &&
+      grid_kernels_available() && grid_maxcls_ > 0;
+  if (path_ == PATH_GRID && !grid_allowed_)
+    error->all(FLERR, "Pair style peri/pmb/fast: path grid needs {}",
+               !grid_kernels_available() ? "a CPU with AVX-512 (F and VL)"
+               : grid_maxcls_ == 0 ? "classes above 0"
+               : periodic ? "a box without periodic directions"
+               : "one atom type, one particle volume and a bond-breaking rule with alpha >= 0");
+  if (precision_ == PREC_MIXED && !grid_allowed_ && comm->me == 0)
+    error->warning(FLERR, "Pair style peri/pmb/fast: precision mixed needs the lattice-grid path, which "
+                   "this run cannot take ({}): the bonds are evaluated in double precision",
+                   !grid_kernels_available() ? "no AVX-512" : periodic ? "periodic box" : "several types or volumes");
+  // the mixed kernel tracks the smallest stretch per atom: max(s00 - alpha s) = s00 - alpha min(s)
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++)
+      if (precision_ == PREC_MIXED && setflag[i][j] && !(alpha[i][j] >= 0.0))
+        error->all(FLERR, "Pair style peri/pmb/fast: precision mixed needs alpha >= 0, not {}", alpha[i][j]);
+  log_path();
 }
 
 PairPeriPMBFast::~PairPeriPMBFast()
 {
-  if (getenv("PERICRACK_PMB_FAST_TIMES") && comm->me == 0)
-    utils::logmesg(lmp, "peri/pmb/fast times: cache {:.4f} s ({} builds), contact {:.4f} s, bonds {:.4f} s\n",
-                   time_[0], nbuilds_, time_[1], time_[2]);
+  if (timing_ && comm->me == 0)
+    utils::logmesg(lmp, "peri/pmb/fast times: cache {:.4f} s ({} builds), contact {:.4f} s, bonds {:.4f} s; "
+                   "lattice-grid steps: {} double, {} mixed\n", time_[0], nbuilds_, time_[1], time_[2],
+                   nsteps_[0], nsteps_[1]);
 }
 
 bool PairPeriPMBFast::cache_stale() const
@@ -430,7 +302,7 @@ void PairPeriPMBFast::rebuild_cache()
   // check fails is the slower classification needed
   nreordered_ = 0;
   if (grid_allowed_ && grid_update()) {
-    if (getenv("PERICRACK_PMB_FAST_TIMES")) utils::logmesg(lmp, "peri/pmb/fast cache: lattice grid updated\n");
+    if (timing_) utils::logmesg(lmp, "peri/pmb/fast cache: lattice grid updated\n");
     rebuild_contacts();
     return;
   }
@@ -441,11 +313,22 @@ void PairPeriPMBFast::rebuild_cache()
     rebuild_contacts();
     return;
   }
+  if (grid_allowed_ && path_ == PATH_AUTO && bonds_.built() && atom->nlocal > 0 && !warned_fallback_) {
+    warned_fallback_ = true;
+    error->warning(FLERR, "Pair style peri/pmb/fast: the lattice grid does not fit the atoms of rank {} "
+                   "(not on the sites of one simple cubic lattice, or more than {} bond lengths in a "
+                   "direction): its bonds take the bond cache", comm->me, grid_maxcls_);
+  }
+  // (before the bond family exists, at the setup of the first run, there are no bonds to lay out)
+  if (path_ == PATH_GRID && bonds_.built() && atom->nlocal > 0)
+    error->one(FLERR, "Pair style peri/pmb/fast: path grid: the atoms of this rank are not on the sites of one "
+               "simple cubic lattice, or a direction has more than {} bond lengths (path auto falls back "
+               "to the bond cache)", grid_maxcls_);
   if (!cache_pass(true)) {
     nasym_++;
     cache_pass(false);
   }
-  if (getenv("PERICRACK_PMB_FAST_TIMES"))
+  if (timing_)
     utils::logmesg(lmp, "peri/pmb/fast cache: {} rows reordered, {} asymmetric builds\n", nreordered_, nasym_);
   rebuild_contacts();
 }
@@ -575,7 +458,7 @@ void PairPeriPMBFast::rebuild_contacts()
       }
       coff_[ii + 1] = static_cast<int>(cj_.size());
     }
-    if (getenv("PERICRACK_PMB_FAST_TIMES"))
+    if (timing_)
       utils::logmesg(lmp, "peri/pmb/fast contacts: {} candidate pairs copied from the full list\n", cj_.size());
   }
 
@@ -628,6 +511,9 @@ void PairPeriPMBFast::contact_forces(int eflag)
       double delx0 = x0[i][0] - x0[j][0], dely0 = x0[i][1] - x0[j][1], delz0 = x0[i][2] - x0[j][2];
       if (periodic) pericrack::minimum_image(domain, delx0, dely0, delz0);
       const double rsq0 = delx0 * delx0 + dely0 * dely0 + delz0 * delz0;
+      // r < 0.9 |x0_i - x0_j| needs r^2 below 0.81 r0^2 (with room for rounding): most pairs,
+      // not in contact, leave here without a square root
+      if (rsq >= 0.81 * rsq0 * (1.0 + 1e-10)) continue;
       const int jtype = type[j];
       const double r = sqrt(rsq);
       const double d_ij = MIN(0.9 * sqrt(rsq0), 1.35 * lc_);
@@ -664,7 +550,7 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
   double t0 = MPI_Wtime();
   if (cache_stale()) {
     rebuild_cache();
-    if (getenv("PERICRACK_PMB_FAST_TIMES"))
+    if (timing_)
       utils::logmesg(lmp, "peri/pmb/fast cache: built in {:.4f} s\n", MPI_Wtime() - t0);
   }
   double t1 = MPI_Wtime();
@@ -803,8 +689,8 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
     }
     if (n == 0) continue;
 
-    (one ? bond_kernel_one : bond_kernel_any)(n, kdx, kdy, kdz, kr0, kvj, kK, kD, k1, d1, vfrac[i],
-                                              half_lc, kst, kdr, kri, krj, kfi, kfj);
+    const CacheBonds cb{n, kdx, kdy, kdz, kr0, kvj, kK, kD, k1, d1, vfrac[i], half_lc, kst, kdr, kri, krj, kfi, kfj};
+    cache_bonds(cb, one);
 
     // apply, break, and update s0
     double fx = 0.0, fy = 0.0, fz = 0.0, s0i = s0_new[i];
@@ -918,7 +804,7 @@ template <bool EV> void PairPeriPMBFast::bond_forces_uniform(int eflag)
       kdy[k] = yi - xb[3 * j + 1];
       kdz[k] = zi - xb[3 * j + 2];
     }
-    uniform_kernel(n, kdx, kdy, kdz, r0[i], kv, delta, half_lc, kfb, kst, krk, kdr);
+    cache_bonds_uniform(n, kdx, kdy, kdz, r0[i], kv, delta, half_lc, kfb, kst, krk, kdr);
 
     // two partial sums per component, so that the adds into them do not wait on each other
     double fx[2] = {0.0, 0.0}, fy[2] = {0.0, 0.0}, fz[2] = {0.0, 0.0};
@@ -977,7 +863,8 @@ void PairPeriPMBFast::release_grid()
   std::vector<uint8_t>().swap(gslot_);
   std::vector<uint8_t>().swap(gkcls_);
   std::vector<uint64_t>().swap(gkeys_);
-  for (auto *v : {&gtab_, &gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) std::vector<double>().swap(*v);
+  for (auto *v : {&gtab_, &gxi_, &gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) std::vector<double>().swap(*v);
+  for (auto *v : {&gthr_hi_, &gthr_lo_, &gsmin_}) std::vector<float>().swap(*v);
 }
 
 // Lattice coordinates of a reference position relative to gxref_; false when it is not within
@@ -1026,6 +913,7 @@ int PairPeriPMBFast::grid_scan_atom(int i, bool fill)
     if (d < 0) {
       d = dirmap_[key] = static_cast<int>(goff_.size());
       goff_.push_back(static_cast<int>(std::labs(o)));
+      for (int c = 0; c < 3; c++) gxi_.push_back(-sgn * dl[c] * lc_);    // x0_lo - x0_hi
       gtab_.resize(gtab_.size() + 2 * G_NCLS, 1.0);
       gkeys_.resize(gkeys_.size() + G_HASH, 0);
       gkcls_.resize(gkcls_.size() + G_HASH, 0);
@@ -1122,6 +1010,7 @@ bool PairPeriPMBFast::build_grid()
   if (gn != gn_ || R != gR_ || !std::equal(stride, stride + 3, gstride_)) {
     for (auto *v : {&goff_, &gncls_}) v->clear();
     gtab_.clear();
+    gxi_.clear();
     gkeys_.clear();
     gkcls_.clear();
     dirmap_.assign(W * W * W, -1);
@@ -1139,7 +1028,7 @@ bool PairPeriPMBFast::build_grid()
   }
   if (goff_.empty()) return release_grid(), false;    // no bonds
   for (int tries = 0;; tries++) {
-    gslot_.assign(goff_.size() * gn + 8, 0);
+    gslot_.assign(goff_.size() * gn + G_PAD, 0);
     ghalves_ = 0;
     int added = 0;
     // in site order, so that the slots written move along each direction's row
@@ -1158,10 +1047,11 @@ bool PairPeriPMBFast::build_grid()
       t[G_NCLS + c] = kv * pericrack::pmb_horizon_scale(t[c], cut[1][1], 0.5 * lc_);
     most = std::max(most, gncls_[d]);
   }
-  for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) v->resize(gn + 8, 0.0);
+  for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) v->resize(gn + G_PAD, 0.0);
+  for (auto *v : {&gthr_hi_, &gthr_lo_, &gsmin_}) v->resize(gn + G_PAD, 0.0f);
   grid_ok_ = true;
   g_nlocal_ = nlocal;
-  if (getenv("PERICRACK_PMB_FAST_TIMES"))
+  if (timing_)
     utils::logmesg(lmp, "peri/pmb/fast cache: lattice grid of {} sites, {} directions, at most {} r0 per direction\n",
                    gn, goff_.size(), most);
   return true;
@@ -1230,25 +1120,31 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   double **f = atom->f;
   const double *s0 = thr_ptr_;    // the breaking thresholds (see compute)
   const int *gof = g_of_.data();
+  // per-atom tallies or tally computes: the force pass without, then a scalar tally pass
+  const bool scalar_ev = evflag && (eflag_atom || vflag_atom || num_tally_compute > 0);
+  // a step that sums energy or virial takes the double kernel: its energy is peri/pmb's
+  const bool mixed = precision_ == PREC_MIXED && !evflag;
   double *gx = gx_.data(), *gy = gy_.data(), *gz = gz_.data(), *gs0 = gs0_.data();
+  float *th = gthr_hi_.data(), *tl = gthr_lo_.data();
   for (int a = 0; a < nall; a++) {
     const int g = gof[a];
     gx[g] = x[a][0];
     gy[g] = x[a][1];
     gz[g] = x[a][2];
-    gs0[g] = s0[a];
+    if (mixed) split_threshold(s0[a], th[g], tl[g]);
+    else gs0[g] = s0[a];
   }
   std::fill(gfx_.begin(), gfx_.end(), 0.0);
   std::fill(gfy_.begin(), gfy_.end(), 0.0);
   std::fill(gfz_.begin(), gfz_.end(), 0.0);
-  std::fill(gsm_.begin(), gsm_.end(), -std::numeric_limits<double>::infinity());
+  if (mixed) std::fill(gsmin_.begin(), gsmin_.end(), std::numeric_limits<float>::infinity());
+  else std::fill(gsm_.begin(), gsm_.end(), -std::numeric_limits<double>::infinity());
 
-  // per-atom tallies or tally computes: the force pass without, then a scalar tally pass
-  const bool scalar_ev = evflag && (eflag_atom || vflag_atom || num_tally_compute > 0);
   GridArgs a;
   a.gn = gn_;
   a.ndir = static_cast<int>(goff_.size());
   a.goff = goff_.data();
+  a.ncls = gncls_.data();
   a.slot = gslot_.data();
   a.tab = gtab_.data();
   a.x = gx;
@@ -1259,28 +1155,36 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   a.fy = gfy_.data();
   a.fz = gfz_.data();
   a.smax = gsm_.data();
+  a.smin = gsmin_.data();
+  a.xi_d = gxi_.data();
+  a.thr_hi = th;
+  a.thr_lo = tl;
   a.s00 = tr_s00_;
   a.alpha = tr_alpha_;
   a.vf = atom->vfrac[0];
   a.eng = evflag && !scalar_ev && eflag_global && eflag;
   a.vir = evflag && !scalar_ev && vflag_global;
+  a.block = block_;
+  a.gather = grid_gather_;
   gbreaks_.clear();
-#if PERICRACK_X86
-  if (*std::max_element(gncls_.begin(), gncls_.end()) <= 32 && !grid_gather_) grid_kernel<true>(a, gbreaks_);
-  else grid_kernel<false>(a, gbreaks_);
-#else
-  error->one(FLERR, "Pair style peri/pmb/fast: the lattice grid needs x86-64 (never enabled here)");
-#endif
+  if (mixed) grid_forces_mixed(a, gbreaks_);
+  else grid_forces_double(a, gbreaks_);
+  nsteps_[mixed ? 1 : 0]++;
   if (scalar_ev) grid_tally_scalar(eflag);
   eng_vdwl += a.esum;
   for (int c = 0; c < 6; c++) virial[c] += a.vsum[c];
 
+  // the threshold statistic: the largest s00 - alpha * stretch over the intact bonds, which for
+  // alpha >= 0 (init_style) is s00 - alpha * (the smallest stretch)
+  const double inf = std::numeric_limits<double>::infinity();
   for (int i = 0; i < nlocal; i++) {
     const int g = gof[i];
     f[i][0] += gfx_[g];
     f[i][1] += gfy_[g];
     f[i][2] += gfz_[g];
-    s0_new[i] = gsm_[g];
+    if (!mixed) s0_new[i] = gsm_[g];
+    else if (std::isinf(gsmin_[g]) && gsmin_[g] > 0) s0_new[i] = -inf;
+    else s0_new[i] = tr_alpha_ == 0.0 ? tr_s00_ : tr_s00_ - tr_alpha_ * static_cast<double>(gsmin_[g]);
   }
 
   // bonds that broke: both local halves in the partner rows, and the slot
@@ -1297,7 +1201,7 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
 }
 
 // energy and virial through ev_tally for each local half (per-atom tallies, tally computes):
-// the bond arithmetic of the kernel, scalar
+// the bond arithmetic of the kernel, scalar (fastpair/pmb_bond.h)
 void PairPeriPMBFast::grid_tally_scalar(int eflag)
 {
   const int nlocal = atom->nlocal;
@@ -1308,21 +1212,16 @@ void PairPeriPMBFast::grid_tally_scalar(int eflag)
     const uint8_t *sl = &gslot_[d * gn_];
     for (int g = 0; g + off < gn_; g++) {
       if (!(sl[g] & (G_LO | G_HI))) continue;
-      const double r0 = t[sl[g] & G_CLS], ks = t[G_NCLS + (sl[g] & G_CLS)];
       const double dx = gx_[g] - gx_[g + off], dy = gy_[g] - gy_[g + off], dz = gz_[g] - gz_[g + off];
-      const double r = sqrt(dx * dx + dy * dy + dz * dz);
-      double dr = r - r0;
-      if (std::fabs(dr) < DR_ROUNDOFF) dr = 0.0;
-      const double rk = ks * (dr / r0);
-      const double fbond = r > 0.0 ? -(rk / r) : 0.0;
-      const double evdwl = eflag ? 0.5 * rk * dr : 0.0;
+      const PmbBond b = pmb_bond(dx * dx + dy * dy + dz * dz, t[sl[g] & G_CLS], t[G_NCLS + (sl[g] & G_CLS)]);
+      const double evdwl = eflag ? 0.5 * b.rk * b.dr : 0.0;
       if (sl[g] & G_LO) {
         const int i = atom_of_[g];
-        ev_tally(i, i, nlocal, 0, 0.5 * evdwl, 0.0, 0.5 * fbond * vf, dx, dy, dz);
+        ev_tally(i, i, nlocal, 0, 0.5 * evdwl, 0.0, 0.5 * b.fbond * vf, dx, dy, dz);
       }
       if (sl[g] & G_HI) {
         const int i = atom_of_[g + off];
-        ev_tally(i, i, nlocal, 0, 0.5 * evdwl, 0.0, 0.5 * fbond * vf, -dx, -dy, -dz);
+        ev_tally(i, i, nlocal, 0, 0.5 * evdwl, 0.0, 0.5 * b.fbond * vf, -dx, -dy, -dz);
       }
     }
   }
@@ -1337,6 +1236,7 @@ double PairPeriPMBFast::memory_usage()
   bytes += (double) (g_of_.capacity() + atom_of_.capacity() + goff_.capacity() + gncls_.capacity() +
                      dirmap_.capacity() + glat_.capacity()) * sizeof(int) + (double) gtag_.capacity() * sizeof(tagint) + (double) gkeys_.capacity() * sizeof(uint64_t);
   bytes += (double) gslot_.capacity() + (double) gkcls_.capacity() + (double) gbreaks_.capacity() * sizeof(long);
-  for (auto *v : {&gtab_, &gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) bytes += (double) v->capacity() * sizeof(double);
+  for (auto *v : {&gtab_, &gxi_, &gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) bytes += (double) v->capacity() * sizeof(double);
+  for (auto *v : {&gthr_hi_, &gthr_lo_, &gsmin_}) bytes += (double) v->capacity() * sizeof(float);
   return bytes;
 }

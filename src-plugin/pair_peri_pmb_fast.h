@@ -1,8 +1,10 @@
 // pair_style peri/pmb/fast: the physics of LAMMPS' peri/pmb, evaluated on a lattice grid of bond slots
 // (uniform case) or from a bond cache.
 //
-// Reuses PairPeriPMB's coefficients, init_one, restart and single(); replaces compute() and the
-// neighbour request. See doc/pair_peri_pmb_fast.md for the design and its exactness argument.
+// Reuses PairPeriPMB's coefficients, init_one and single(); replaces compute() and the neighbour
+// request. The bond arithmetic is in fastpair/ (no LAMMPS headers); this class is the glue:
+// keywords, the choice of path, the caches' layout from LAMMPS' atoms and bond arrays. See
+// doc/pair_peri_pmb_fast.md for the design and its exactness argument.
 #ifndef PERICRACK_PAIR_PERI_PMB_FAST_H
 #define PERICRACK_PAIR_PERI_PMB_FAST_H
 
@@ -10,6 +12,7 @@
 #include "peri_bonds.h"
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -19,7 +22,10 @@ class PairPeriPMBFast : public PairPeriPMB {
   PairPeriPMBFast(class LAMMPS *);
   ~PairPeriPMBFast() override;
   void compute(int, int) override;
+  void settings(int, char **) override;
   void coeff(int, char **) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
   void init_style() override;
   void init_list(int id, class NeighList *ptr) override
   {
@@ -48,12 +54,22 @@ class PairPeriPMBFast : public PairPeriPMB {
   void bond_forces_grid(int eflag);
   void grid_tally_scalar(int eflag);
 
+  // pair_style keywords (settings): path, precision, and diagnostics
+  enum Path { PATH_AUTO = 0, PATH_GRID, PATH_CACHE, PATH_GENERIC };
+  enum Precision { PREC_DOUBLE = 0, PREC_MIXED };
+  int path_ = PATH_AUTO;
+  int precision_ = PREC_DOUBLE;
+  bool timing_ = false;        // 'timing yes': cache builds and time per part in the log
+  int block_ = 4096;           // lattice grid: sites per block
+  void log_path();
+  bool warned_fallback_ = false;    // path auto: warned that the grid did not fit here
+
   pericrack::PeriBonds bonds_;
   double lc_ = 0.0;
   bool short_list_ = false;    // neighbour list cut at the contact range (uniform vfrac only)
   bool trim_contacts_ = false; // ... which the host cannot cut: copied out of the full one
   bool uniform_ok_ = false;    // one type and one vfrac: the lean path
-  bool prefetch_ = true;       // prefetch later atoms' bond rows (PERICRACK_PMB_FAST_NOPREFETCH=1: off)
+  bool prefetch_ = true;       // prefetch later atoms' bond rows ('prefetch no': off)
 
   // bond cache (when the lattice grid below does not apply), valid between two re-neighbourings:
   // for each local atom i, the bonds it evaluates (each bond between two local atoms once, at its
@@ -66,9 +82,9 @@ class PairPeriPMBFast : public PairPeriPMB {
   // local and ghost atoms, thinnest extent fastest; bonds as (direction, site of the lower end)
   // slots, so that a step runs over contiguous arrays without gathers. See doc/pair_peri_pmb_fast.md.
   bool grid_ok_ = false;          // the current cache is the grid one
-  bool grid_allowed_ = false;     // init_style: uniform, not periodic, AVX-512 (PERICRACK_PMB_FAST_NOGRID=1: off)
-  bool grid_gather_ = false;      // look classes up by gathers even when permutes would do (tests)
-  int grid_maxcls_ = 64;          // most r0 classes per direction
+  bool grid_allowed_ = false;     // init_style: uniform, not periodic, AVX-512, path auto or grid
+  bool grid_gather_ = false;      // 'lookup gather': classes by gathers even when permutes would do
+  int grid_maxcls_ = 64;          // 'classes N': most r0 classes per direction (0: no grid)
   int gn_ = 0;                    // grid sites
   std::vector<int> g_of_;         // site of each local and ghost atom
   std::vector<int> atom_of_;      // atom on each site, -1 none
@@ -89,6 +105,8 @@ class PairPeriPMBFast : public PairPeriPMB {
   long ghalves_ = 0;              // bond halves in the slots (intact partner entries)
   std::vector<uint8_t> gslot_;    // per direction and site: r0 class (bits 0-5), which ends are local
   std::vector<double> gtab_;      // per direction: 64 r0 classes, then 64 kspring*vfrac*scale(r0)
+  std::vector<double> gxi_;       // per direction: reference vector x0_lo - x0_hi
+  std::vector<float> gthr_hi_, gthr_lo_, gsmin_;    // per site, mixed precision (see fastpair/grid_kernel.h)
   std::vector<double> gx_, gy_, gz_, gs0_, gfx_, gfy_, gfz_, gsm_;    // per site, refilled each step
   std::vector<long> gbreaks_;     // slots that broke this step: direction * sites + site
   // contact pairs when the neighbour list is the full-horizon one (non-uniform vfrac)
@@ -102,6 +120,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   bool c_built_ = false;
   bigint nbuilds_ = 0, nreordered_ = 0, nasym_ = 0;
   double time_[3];    // cache, contact, bonds (seconds, this rank)
+  bigint nsteps_[2] = {0, 0};    // lattice-grid steps in double and in mixed precision
 
   // per-atom scratch of the bond kernel
   std::vector<int> kj_, ks_, kt_;

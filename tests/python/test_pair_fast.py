@@ -75,7 +75,8 @@ def snapshots(workdir):
 def thermo_rows(log):
     """The thermo lines (after the column header, up to the run's "Loop time") as floats."""
     block = log.split("Step ")[-1].split("Loop time")[0].splitlines()[1:]
-    return [tuple(float(v) for v in line.split()[1:]) for line in block if line.strip()]
+    # (lines of the log between them, such as `timing yes` messages, are not thermo rows)
+    return [tuple(float(v) for v in line.split()[1:]) for line in block if line.split() and line.split()[0].isdigit()]
 
 
 def assert_close(a, b, rel=1e-9):
@@ -171,7 +172,7 @@ def test_breaking_rule_of_the_host(run, plugin, alpha):
         assert_close(a, b, rel=1e-12)
 
 
-def test_contact_list_is_short(lmp, run, plugin, monkeypatch):
+def test_contact_list_is_short(lmp, run, plugin):
     """The fast pair's contacts are looked for only within the contact range (1.35 lattice spacings
     plus the skin), not the horizon as stock's: on 512 atoms 13x fewer pairs. 29Sep2021 and
     4Jul2026 cut the pair's neighbour list there (4Jul2026 drops a custom cutoff that is the
@@ -188,8 +189,7 @@ def test_contact_list_is_short(lmp, run, plugin, monkeypatch):
     # neighbours of each atom towards +x, +y, +z are contact candidates
     contacts = 3 * 7 * 8 * 8
     assert pairs["peri/pmb"] > 10 * contacts, pairs
-    monkeypatch.setenv("PERICRACK_PMB_FAST_TIMES", "1")
-    log, _ = run(deck(plugin, nx=8, ny=8, nz=8) + "fix 1 all nve\ntimestep 1e-7\nrun 2\n")
+    log, _ = run(deck(plugin, "peri/pmb/fast timing yes", nx=8, ny=8, nz=8) + "fix 1 all nve\ntimestep 1e-7\nrun 2\n")
     copied = [int(n) for n in re.findall(r"peri/pmb/fast contacts: (\d+) candidate pairs", log)]
     if host()["cuts_short_lists"]:
         assert pairs["peri/pmb/fast"] == contacts and not copied, (pairs, copied)
@@ -274,6 +274,33 @@ def test_one_and_two_ranks_agree(run, plugin):
     assert_close(by_initial_position(last_snapshot(wds)), b, rel=1e-8)
 
 
+@needs_avx512
+@pytest.mark.parametrize("nprocs", [2, 4])
+def test_mixed_precision_on_more_ranks(run, plugin, nprocs):
+    """precision mixed on 2 and 4 ranks against serial: the same crack and motion within single
+    precision (atoms matched by their starting lattice point)."""
+    body = impact(50, v=-150.0).replace(
+        "fix 1 all nve", "fix start all store/state 0 x y z\nfix 1 all nve").replace(
+        "c_dmg\ndump_modify", "c_dmg f_start[1] f_start[2] f_start[3]\ndump_modify")
+    style = "peri/pmb/fast precision mixed"
+    _, wd1 = run(deck(plugin, style, s0=0.0015) + body, nprocs=1)
+    _, wdn = run(deck(plugin, style, s0=0.0015) + body, nprocs=nprocs)
+    a, b = by_initial_position(last_snapshot(wd1)), by_initial_position(last_snapshot(wdn))
+    assert a[:, 10].sum() > 1.0
+    assert np.abs(a[:, 10] - b[:, 10]).sum() <= 0.02 * a[:, 10].sum()
+    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() < 1e-6 * DX
+
+
+@needs_avx512
+def test_restart_keeps_the_keywords(run, plugin):
+    """A restart written with precision mixed continues with it (the style's keywords are in the
+    restart file), onto another rank count."""
+    pre = "velocity all set -20 0 0 units box\nfix 1 all nve\ntimestep 1.5e-7\n"
+    _, wd = run(deck(plugin, "peri/pmb/fast precision mixed path grid", s0=0.0015) + pre + "run 5\nwrite_restart r.bin\n")
+    log, _ = run(f"plugin load {plugin}\nread_restart {wd / 'r.bin'}\nlattice sc {DX}\n" + pre + "run 5\n", nprocs=2)
+    assert "peri/pmb/fast: lattice grid, precision mixed" in log
+
+
 def test_reneighbouring_every_step(run, plugin):
     """The cache is rebuilt on every re-neighbouring; forcing one each step changes nothing."""
     body = impact(40, v=-150.0)
@@ -311,7 +338,7 @@ run 30
 
 
 @pytest.mark.parametrize("change, message", [
-    ("pair_style peri/pmb/fast 1.0", "Illegal pair_style command"),
+    ("pair_style peri/pmb/fast 1.0", "unknown keyword 1.0"),
     ("pair_coeff * * 1.0 0.006 0.01", "Incorrect args for pair coefficients"),
 ])
 def test_bad_input(fails, plugin, change, message):
@@ -353,27 +380,79 @@ def test_requires_cubic_lattice(fails, plugin):
     assert "lattice identical in x, y, and z" in fails(text)
 
 
-@pytest.mark.parametrize("path, env", [
-    pytest.param("lattice grid", {}, marks=needs_avx512),
-    pytest.param("lattice grid", {"PERICRACK_PMB_FAST_GRID_GATHER": "1"}, marks=needs_avx512),    # gathers
-    ("bond cache", {"PERICRACK_PMB_FAST_NOGRID": "1"}),
-    ("bond cache", {"PERICRACK_PMB_FAST_GRID_MAXCLASSES": "0"}),         # grid given up: fallback
+@pytest.mark.parametrize("path, keywords", [
+    pytest.param("lattice grid", "", marks=needs_avx512),
+    pytest.param("lattice grid", "path grid lookup gather", marks=needs_avx512),    # gathers
+    ("bond cache", "path cache"),
+    ("bond cache", "classes 0"),         # grid given up: the fallback of path auto
+    ("general", "path generic"),
 ])
-def test_both_uniform_paths_agree_with_stock(run, plugin, monkeypatch, path, env):
+def test_every_path_agrees_with_stock(run, plugin, path, keywords):
     """The lattice-grid path (default on a lattice with one volume, AVX-512; r0 classes looked up
-    by permutes or, beyond 32 per direction, gathers) and the bond-cache path (without AVX-512,
-    with PERICRACK_PMB_FAST_NOGRID=1, or when the grid does not fit) against stock, every step,
-    with breaking."""
-    monkeypatch.setenv("PERICRACK_PMB_FAST_TIMES", "1")
-    for k, v in env.items():
-        monkeypatch.setenv(k, v)
-    (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, impact(30, v=-150.0, dump_every=1), s0=0.0015)
+    by permutes or, beyond 32 per direction, gathers), the bond-cache path (without AVX-512, with
+    `path cache`, or when the grid does not fit) and the general path against stock, every step,
+    with breaking; the log names the path taken."""
+    (log_s, wd_s) = run(deck(plugin, "peri/pmb", s0=0.0015) + impact(30, v=-150.0, dump_every=1))
+    (log_f, wd_f) = run(deck(plugin, f"peri/pmb/fast {keywords} timing yes", s0=0.0015) +
+                        impact(30, v=-150.0, dump_every=1))
     assert ("peri/pmb/fast cache: lattice grid of" in log_f) == (path == "lattice grid")
+    assert f"peri/pmb/fast: {path}" in log_f
     ss, sf = snapshots(wd_s), snapshots(wd_f)
     assert ss[-1][:, 10].sum() > 1.0    # bonds broke
     for a, b in zip(ss, sf):
         assert_close(a, b, rel=1e-10)    # sums in another order, 30 steps of a hard impact
         assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+
+
+@needs_avx512
+def test_mixed_precision_is_the_same_physics(run, plugin):
+    """precision mixed (single-precision bonds, double sums) against the double path on a hard
+    impact with breaking: positions and velocities within single precision of the motion, the same
+    bonds broken (up to a handful decided within rounding of the threshold), momentum and total
+    energy as the double path (energy steps run the double kernel: its energy is peri/pmb's)."""
+    body = impact(60, v=-150.0).replace("thermo 60", "thermo 10")
+    log_d, wd_d = run(deck(plugin, "peri/pmb/fast", s0=0.0015) + body)
+    log_m, wd_m = run(deck(plugin, "peri/pmb/fast precision mixed timing yes", s0=0.0015) + body)
+    assert "precision mixed" in log_m
+    steps = re.search(r"lattice-grid steps: (\d+) double, (\d+) mixed", log_m)
+    assert steps and int(steps.group(2)) >= 50, log_m[-2000:]
+    a, b = last_snapshot(wd_d), last_snapshot(wd_m)
+    broken_d, broken_m = a[:, 10].sum(), b[:, 10].sum()
+    assert broken_d > 1.0
+    assert abs(broken_m - broken_d) <= 0.02 * broken_d
+    # positions: to 1e-6 of the displacement scale; velocities to 1e-3 of their range
+    disp = np.abs(a[:, 1:4] - np.round(a[:, 1:4] / DX) * DX).max()
+    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() < 1e-3 * disp + 1e-12
+    assert np.abs(a[:, 4:7] - b[:, 4:7]).max() < 1e-2 * np.abs(a[:, 4:7]).max()
+    # total energy and (nve, no walls) momentum: the thermo rows pe, ke as the double path's
+    td, tm = thermo_rows(log_d), thermo_rows(log_m)
+    for rd, rm in zip(td, tm):
+        assert rm[0] + rm[1] == pytest.approx(rd[0] + rd[1], rel=1e-3)
+    mom = lambda snap: snap[:, 4:7].sum(axis=0)
+    assert np.abs(mom(b) - mom(a)).max() < 1e-6 * np.abs(a[:, 4:7]).sum()
+
+
+@pytest.mark.parametrize("change, message", [
+    ("path fastest", "path must be one of auto, grid, cache, generic, not fastest"),
+    ("precision half", "precision must be one of double, mixed, not half"),
+    ("precision", "keyword precision needs a value"),
+    ("path cache precision mixed", "precision mixed needs the lattice-grid path"),
+    ("block 100", "block must be a positive multiple of 16, not 100"),
+    ("classes 65", "classes must be 0 to 64, not 65"),
+    ("speed max", "unknown keyword speed"),
+    ("precision mixed precision double", "precision"),
+])
+def test_bad_keywords(fails, plugin, change, message):
+    text = deck(plugin, f"peri/pmb/fast {change}")
+    assert message in fails(text + "run 0\n")
+
+
+def test_path_grid_refuses_what_it_cannot_do(fails, plugin):
+    """path grid where only the general path applies (two volumes) stops with the reason."""
+    body = "set group all volume 7.9e-9\nregion odd block INF INF 2.5 4.5 INF INF units lattice\n" \
+           "set region odd volume 8.1e-9\nrun 0\n"
+    msg = fails(deck(plugin, "peri/pmb/fast path grid") + body)
+    assert "path grid needs" in msg
 
 
 def test_per_atom_energy_and_stress(run, plugin):
@@ -393,12 +472,11 @@ def test_per_atom_energy_and_stress(run, plugin):
 
 
 @needs_avx512
-def test_grid_updates_on_two_ranks(run, plugin, monkeypatch):
+def test_grid_updates_on_two_ranks(run, plugin):
     """On 2 ranks atoms migrate at re-neighbourings: the grid is updated in place (not rebuilt)
     and the run still matches stock on 2 ranks."""
-    monkeypatch.setenv("PERICRACK_PMB_FAST_TIMES", "1")
     body = "neigh_modify every 1 delay 0 check no\n" + impact(40, v=-150.0)
-    log_f, wd_f = run(deck(plugin, s0=0.0015) + body, nprocs=2)
+    log_f, wd_f = run(deck(plugin, "peri/pmb/fast timing yes", s0=0.0015) + body, nprocs=2)
     log_s, wd_s = run(deck(plugin, "peri/pmb", s0=0.0015) + body, nprocs=2)
     assert "lattice grid updated" in log_f
     a, b = last_snapshot(wd_s), last_snapshot(wd_f)

@@ -1,0 +1,362 @@
+#include "fastpair/grid_kernel.h"
+
+#include "fastpair/pmb_bond.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+
+#if defined(__x86_64__) || defined(_M_X64)
+#define PERICRACK_X86 1
+#include <immintrin.h>
+#else
+#define PERICRACK_X86 0
+#endif
+
+namespace pericrack {
+namespace fastpair {
+
+bool grid_kernels_available()
+{
+#if PERICRACK_X86
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+#else
+  return false;
+#endif
+}
+
+void split_threshold(double s, float &hi, float &lo)
+{
+  if (!(std::fabs(s) <= static_cast<double>(FLT_MAX))) {    // beyond float (DBL_MAX: no bonds), NaN
+    hi = s > 0.0 ? INFINITY : -INFINITY;
+    lo = 0.0f;
+    return;
+  }
+  hi = static_cast<float>(s);
+  lo = static_cast<float>(s - static_cast<double>(hi));
+}
+
+#if PERICRACK_X86
+// (GCC 12 warns about its own _mm512_reduce_* helpers, which start from an undefined vector)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+namespace {
+
+// the slot bytes of sites g .. g + 7, those at or after gend cleared
+inline uint64_t slot_bytes8(const uint8_t *sl, int g, int gend)
+{
+  uint64_t bytes;
+  std::memcpy(&bytes, sl + g, sizeof bytes);
+  if (gend - g < 8) bytes &= (uint64_t(1) << (8 * (gend - g))) - 1;
+  return bytes;
+}
+
+// Double precision, 8 sites at a time: the bond between site g and g + off in the floating-point
+// operations of peri/pmb (fastpair/pmb_bond.h: the two halves of a bond see negated differences,
+// so the same r, stretch and force factor bit for bit), applied with masked vector updates. Sites
+// g and g + off of one vector may overlap for small offsets; each update is a separate
+// load-modify-store in program order, so that only changes the order of a sum. The sites are
+// taken in blocks (all directions of a block, then the next): a block and its upper ends stay in
+// the core's cache while the directions pass over it.
+// SMALL: every direction has at most 32 classes, looked up by permutes of four registers
+// instead of gathers from the table
+template <bool SMALL>
+__attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std::vector<long> &breaks)
+{
+  const int gn = a.gn;
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5);
+  const __m512i signbit = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ULL));
+  const __m512i absmask = _mm512_set1_epi64(0x7FFFFFFFFFFFFFFFLL);
+  const __m512i vlo = _mm512_set1_epi64(G_LO), vhi = _mm512_set1_epi64(G_HI), vcls = _mm512_set1_epi64(G_CLS);
+  const __m512d eps = _mm512_set1_pd(DR_ROUNDOFF);
+  const __m512d vs00 = _mm512_set1_pd(a.s00), valpha = _mm512_set1_pd(a.alpha), vvf = _mm512_set1_pd(a.vf);
+  const __m512i bit16 = _mm512_set1_epi64(16);
+  const bool alpha0 = a.alpha == 0.0, ev = a.eng || a.vir;
+  __m512d esum = zero, v0 = zero, v1 = zero, v2 = zero, v3 = zero, v4 = zero, v5 = zero;
+  double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz, *__restrict sm = a.smax;
+  const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z, *__restrict s0 = a.s0;
+  const int B = std::max(8, a.block / 8 * 8);
+
+  for (int g0 = 0; g0 < gn; g0 += B) {
+    for (int d = 0; d < a.ndir; d++) {
+      const int off = a.goff[d];
+      const int gend = std::min(g0 + B, gn - off);    // no bond starts at or after gn - off
+      if (gend <= g0) continue;
+      const uint8_t *sl = a.slot + static_cast<size_t>(d) * gn;
+      const double *t = a.tab + 2 * G_NCLS * d;
+      __m512d tr[4], tk[4];
+      if (SMALL)
+        for (int q = 0; q < 4; q++) {
+          tr[q] = _mm512_loadu_pd(t + 8 * q);
+          tk[q] = _mm512_loadu_pd(t + G_NCLS + 8 * q);
+        }
+      for (int g = g0; g < gend; g += 8) {
+        const uint64_t bytes = slot_bytes8(sl, g, gend);
+        if (bytes == 0) continue;
+        const __m512i s = _mm512_cvtepu8_epi64(_mm_cvtsi64_si128(static_cast<long long>(bytes)));
+        const __mmask8 mlo = _mm512_test_epi64_mask(s, vlo), mhi = _mm512_test_epi64_mask(s, vhi);
+        const __mmask8 m = mlo | mhi;
+        if (!m) continue;
+        const __m512i cls = _mm512_and_si512(s, vcls);
+        __m512d r0, ks;
+        if (SMALL) {
+          const __mmask8 upper = _mm512_test_epi64_mask(cls, bit16);
+          r0 = _mm512_mask_mov_pd(_mm512_permutex2var_pd(tr[0], cls, tr[1]), upper,
+                                  _mm512_permutex2var_pd(tr[2], cls, tr[3]));
+          ks = _mm512_mask_mov_pd(_mm512_permutex2var_pd(tk[0], cls, tk[1]), upper,
+                                  _mm512_permutex2var_pd(tk[2], cls, tk[3]));
+        } else {
+          r0 = _mm512_mask_i64gather_pd(one, m, cls, t, 8);
+          ks = _mm512_mask_i64gather_pd(zero, m, cls, t + G_NCLS, 8);
+        }
+        const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off));
+        const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off));
+        const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off));
+        const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                          _mm512_mul_pd(dz, dz));
+        // pmb_bond: r, the guarded extension, stretch, rk and -(rk / r) (0 at r = 0)
+        const __m512d r = _mm512_sqrt_pd(rsq);
+        __m512d dr = _mm512_sub_pd(r, r0);
+        const __m512d adr = _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(dr), absmask));
+        dr = _mm512_mask_mov_pd(dr, _mm512_cmp_pd_mask(adr, eps, _CMP_LT_OQ), zero);
+        const __m512d stretch = _mm512_div_pd(dr, r0);
+        const __m512d rk = _mm512_mul_pd(ks, stretch);
+        const __mmask8 rpos = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
+        const __m512d q = _mm512_div_pd(rk, _mm512_mask_mov_pd(one, rpos, r));
+        const __m512d fb = _mm512_castsi512_pd(_mm512_maskz_xor_epi64(rpos, _mm512_castpd_si512(q), signbit));
+        const __m512d ddx = _mm512_mul_pd(dx, fb), ddy = _mm512_mul_pd(dy, fb), ddz = _mm512_mul_pd(dz, fb);
+        // the lower end: + (x_lo - x_hi) fbond; the upper end: + (x_hi - x_lo) fbond = - ddx
+        __m512d o = _mm512_loadu_pd(fx + g);
+        _mm512_storeu_pd(fx + g, _mm512_mask_add_pd(o, mlo, o, ddx));
+        o = _mm512_loadu_pd(fy + g);
+        _mm512_storeu_pd(fy + g, _mm512_mask_add_pd(o, mlo, o, ddy));
+        o = _mm512_loadu_pd(fz + g);
+        _mm512_storeu_pd(fz + g, _mm512_mask_add_pd(o, mlo, o, ddz));
+        o = _mm512_loadu_pd(fx + g + off);
+        _mm512_storeu_pd(fx + g + off, _mm512_mask_sub_pd(o, mhi, o, ddx));
+        o = _mm512_loadu_pd(fy + g + off);
+        _mm512_storeu_pd(fy + g + off, _mm512_mask_sub_pd(o, mhi, o, ddy));
+        o = _mm512_loadu_pd(fz + g + off);
+        _mm512_storeu_pd(fz + g + off, _mm512_mask_sub_pd(o, mhi, o, ddz));
+        // the threshold statistic of the next step: max over the bonds intact now, at each local end
+        const __m512d cand = alpha0 ? vs00 : _mm512_sub_pd(vs00, _mm512_mul_pd(valpha, stretch));
+        o = _mm512_loadu_pd(sm + g);
+        _mm512_storeu_pd(sm + g, _mm512_mask_max_pd(o, mlo, o, cand));
+        o = _mm512_loadu_pd(sm + g + off);
+        _mm512_storeu_pd(sm + g + off, _mm512_mask_max_pd(o, mhi, o, cand));
+        // breaking against the thresholds of this step at both ends
+        const __m512d mn = _mm512_min_pd(_mm512_loadu_pd(s0 + g), _mm512_loadu_pd(s0 + g + off));
+        unsigned mk = _mm512_mask_cmp_pd_mask(m, stretch, mn, _CMP_GT_OQ);
+        while (mk) {
+          const int l = __builtin_ctz(mk);
+          mk &= mk - 1;
+          breaks.push_back(static_cast<long>(d) * gn + g + l);
+        }
+        if (ev) {
+          // per local half, as peri/pmb tallies it: energy pmb_half_energy, virial with
+          // fpair = 0.5 fbond vfrac (both halves alike: the products of two differences agree)
+          const __m512d e = _mm512_mul_pd(half, _mm512_mul_pd(_mm512_mul_pd(half, rk), dr));
+          esum = _mm512_mask_add_pd(esum, mlo, esum, e);
+          esum = _mm512_mask_add_pd(esum, mhi, esum, e);
+          const __m512d fp = _mm512_mul_pd(_mm512_mul_pd(half, fb), vvf);
+          const __m512d w[6] = {_mm512_mul_pd(_mm512_mul_pd(dx, dx), fp), _mm512_mul_pd(_mm512_mul_pd(dy, dy), fp),
+                                _mm512_mul_pd(_mm512_mul_pd(dz, dz), fp), _mm512_mul_pd(_mm512_mul_pd(dx, dy), fp),
+                                _mm512_mul_pd(_mm512_mul_pd(dx, dz), fp), _mm512_mul_pd(_mm512_mul_pd(dy, dz), fp)};
+          __m512d *acc[6] = {&v0, &v1, &v2, &v3, &v4, &v5};
+          for (int c = 0; c < 6; c++) {
+            *acc[c] = _mm512_mask_add_pd(*acc[c], mlo, *acc[c], w[c]);
+            *acc[c] = _mm512_mask_add_pd(*acc[c], mhi, *acc[c], w[c]);
+          }
+        }
+      }
+    }
+  }
+  a.esum = a.eng ? _mm512_reduce_add_pd(esum) : 0.0;
+  const __m512d vv[6] = {v0, v1, v2, v3, v4, v5};
+  for (int c = 0; c < 6; c++) a.vsum[c] = a.vir ? _mm512_reduce_add_pd(vv[c]) : 0.0;
+}
+
+// 16 doubles (two vectors) into 16 floats
+__attribute__((target("avx512f"))) inline __m512 to_float16(__m512d lo, __m512d hi)
+{
+  return _mm512_shuffle_f32x4(_mm512_castps256_ps512(_mm512_cvtpd_ps(lo)),
+                              _mm512_castps256_ps512(_mm512_cvtpd_ps(hi)), 0x44);
+}
+__attribute__((target("avx512f"))) inline __m512d lower8(__m512 v)
+{
+  return _mm512_cvtps_pd(_mm512_castps512_ps256(v));
+}
+__attribute__((target("avx512f"))) inline __m512d upper8(__m512 v)
+{
+  return _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)));
+}
+
+// += v (as doubles) at p[0..15] where m
+__attribute__((target("avx512f"))) inline void add16(double *p, __mmask16 m, __m512 v)
+{
+  const __mmask8 m0 = static_cast<__mmask8>(m & 0xFF), m1 = static_cast<__mmask8>(m >> 8);
+  if (m0) {
+    const __m512d o = _mm512_loadu_pd(p);
+    _mm512_storeu_pd(p, _mm512_mask_add_pd(o, m0, o, lower8(v)));
+  }
+  if (m1) {
+    const __m512d o = _mm512_loadu_pd(p + 8);
+    _mm512_storeu_pd(p + 8, _mm512_mask_add_pd(o, m1, o, upper8(v)));
+  }
+}
+
+// Mixed precision (see grid_kernel.h), 16 sites at a time, in blocks as the double kernel: the
+// bond from site g to g + off once, its force added at the local ends (in double).
+// SMALL: at most 32 classes per direction (permutes of two registers per table).
+template <bool SMALL>
+__attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::vector<long> &breaks)
+{
+  const int gn = a.gn, nd = a.ndir;
+  // per direction and class, in single precision: r0, ks, r0^2 and |xi|^2 - r0^2 (in double first)
+  std::vector<float> ft(static_cast<size_t>(nd) * 4 * G_NCLS, 1.0f);
+  for (int d = 0; d < nd; d++) {
+    const double *t = a.tab + 2 * G_NCLS * d, *xi = a.xi_d + 3 * d;
+    const double xx = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
+    float *f = &ft[static_cast<size_t>(d) * 4 * G_NCLS];
+    for (int c = 0; c < G_NCLS; c++) {
+      f[c] = static_cast<float>(t[c]);
+      f[G_NCLS + c] = static_cast<float>(t[G_NCLS + c]);
+      f[2 * G_NCLS + c] = static_cast<float>(t[c] * t[c]);
+      f[3 * G_NCLS + c] = static_cast<float>(xx - t[c] * t[c]);
+    }
+  }
+  const __m512i vlo = _mm512_set1_epi32(G_LO), vhi = _mm512_set1_epi32(G_HI), vcls = _mm512_set1_epi32(G_CLS);
+  const __m512 zero = _mm512_setzero_ps(), onehalf = _mm512_set1_ps(1.5f), half = _mm512_set1_ps(0.5f),
+               two = _mm512_set1_ps(2.0f), onef = _mm512_set1_ps(1.0f);
+  double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz;
+  float *__restrict smn = a.smin;
+  const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
+  const float *__restrict th = a.thr_hi, *__restrict tl = a.thr_lo;
+  const int B = std::max(16, a.block / 16 * 16);
+
+  for (int g0 = 0; g0 < gn; g0 += B) {
+    for (int d = 0; d < nd; d++) {
+      const int off = a.goff[d];
+      const int gend = std::min(g0 + B, gn - off);
+      if (gend <= g0) continue;
+      const uint8_t *sl = a.slot + static_cast<size_t>(d) * gn;
+      const float *f = &ft[static_cast<size_t>(d) * 4 * G_NCLS];
+      __m512 tb[4][2];
+      if (SMALL)
+        for (int q = 0; q < 4; q++) {
+          tb[q][0] = _mm512_loadu_ps(f + q * G_NCLS);
+          tb[q][1] = _mm512_loadu_ps(f + q * G_NCLS + 16);
+        }
+      const double *xid = a.xi_d + 3 * d;
+      const __m512d xi0 = _mm512_set1_pd(xid[0]), xi1 = _mm512_set1_pd(xid[1]), xi2 = _mm512_set1_pd(xid[2]);
+      const __m512 fxi0 = _mm512_set1_ps(static_cast<float>(xid[0])), fxi1 = _mm512_set1_ps(static_cast<float>(xid[1])),
+                   fxi2 = _mm512_set1_ps(static_cast<float>(xid[2]));
+      for (int g = g0; g < gend; g += 16) {
+        uint64_t b0, b1;
+        std::memcpy(&b0, sl + g, 8);
+        std::memcpy(&b1, sl + g + 8, 8);
+        if ((b0 | b1) == 0) continue;
+        const __m512i s = _mm512_cvtepu8_epi32(_mm_set_epi64x(static_cast<long long>(b1), static_cast<long long>(b0)));
+        const __mmask16 tail = gend - g >= 16 ? 0xFFFF : static_cast<__mmask16>((1u << (gend - g)) - 1);
+        const __mmask16 mlo = _mm512_mask_test_epi32_mask(tail, s, vlo), mhi = _mm512_mask_test_epi32_mask(tail, s, vhi);
+        const __mmask16 m = mlo | mhi;
+        if (!m) continue;
+        const __m512i cls = _mm512_and_si512(s, vcls);
+        __m512 r0, ks, r0sq, c0;
+        if (SMALL) {
+          r0 = _mm512_permutex2var_ps(tb[0][0], cls, tb[0][1]);
+          ks = _mm512_permutex2var_ps(tb[1][0], cls, tb[1][1]);
+          r0sq = _mm512_permutex2var_ps(tb[2][0], cls, tb[2][1]);
+          c0 = _mm512_permutex2var_ps(tb[3][0], cls, tb[3][1]);
+        } else {
+          r0 = _mm512_mask_i32gather_ps(onef, m, cls, f, 4);
+          ks = _mm512_mask_i32gather_ps(zero, m, cls, f + G_NCLS, 4);
+          r0sq = _mm512_mask_i32gather_ps(onef, m, cls, f + 2 * G_NCLS, 4);
+          c0 = _mm512_mask_i32gather_ps(zero, m, cls, f + 3 * G_NCLS, 4);
+        }
+        // eta = (x_lo - x_hi) - xi, in double, then rounded
+        const __m512 ex = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off)), xi0),
+                                     _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(x + g + 8), _mm512_loadu_pd(x + g + off + 8)), xi0));
+        const __m512 ey = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off)), xi1),
+                                     _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(y + g + 8), _mm512_loadu_pd(y + g + off + 8)), xi1));
+        const __m512 ez = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off)), xi2),
+                                     _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(z + g + 8), _mm512_loadu_pd(z + g + off + 8)), xi2));
+        // r^2 - r0^2 = eta . (2 xi + eta) + |xi|^2 - r0^2, without cancellation
+        __m512 q = _mm512_fmadd_ps(ex, _mm512_fmadd_ps(two, fxi0, ex), c0);
+        q = _mm512_fmadd_ps(ey, _mm512_fmadd_ps(two, fxi1, ey), q);
+        q = _mm512_fmadd_ps(ez, _mm512_fmadd_ps(two, fxi2, ez), q);
+        const __m512 rsq = _mm512_add_ps(r0sq, q);
+        const __mmask16 rpos = _mm512_cmp_ps_mask(rsq, zero, _CMP_GT_OQ);
+        __m512 w = _mm512_rsqrt14_ps(rsq);    // 1/r, then one Newton step
+        w = _mm512_mul_ps(w, _mm512_fnmadd_ps(_mm512_mul_ps(half, rsq), _mm512_mul_ps(w, w), onehalf));
+        const __m512 r = _mm512_mul_ps(rsq, w);
+        const __m512 den = _mm512_mul_ps(_mm512_add_ps(r, r0), r0);
+        __m512 v = _mm512_rcp14_ps(den);    // 1/((r + r0) r0), then one Newton step
+        v = _mm512_mul_ps(v, _mm512_fnmadd_ps(den, v, two));
+        const __m512 st = _mm512_mul_ps(q, v);
+        // -(rk / r) with rk = ks * stretch; 0 at r = 0
+        const __m512 fb = _mm512_maskz_sub_ps(rpos, zero, _mm512_mul_ps(_mm512_mul_ps(ks, st), w));
+        const __m512 ddx = _mm512_mul_ps(_mm512_add_ps(fxi0, ex), fb), ddy = _mm512_mul_ps(_mm512_add_ps(fxi1, ey), fb),
+                     ddz = _mm512_mul_ps(_mm512_add_ps(fxi2, ez), fb);
+        // the lower end: + (x_lo - x_hi) fbond; the upper end: the negated force
+        add16(fx + g, mlo, ddx);
+        add16(fy + g, mlo, ddy);
+        add16(fz + g, mlo, ddz);
+        add16(fx + g + off, mhi, _mm512_sub_ps(zero, ddx));
+        add16(fy + g + off, mhi, _mm512_sub_ps(zero, ddy));
+        add16(fz + g + off, mhi, _mm512_sub_ps(zero, ddz));
+        __m512 o = _mm512_loadu_ps(smn + g);
+        _mm512_storeu_ps(smn + g, _mm512_mask_min_ps(o, mlo, o, st));
+        o = _mm512_loadu_ps(smn + g + off);
+        _mm512_storeu_ps(smn + g + off, _mm512_mask_min_ps(o, mhi, o, st));
+        // stretch > hi + lo at either end, exactly: st - hi is exact where it decides (Sterbenz)
+        const __mmask16 b_lo = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g)),
+                                                       _mm512_loadu_ps(tl + g), _CMP_GT_OQ);
+        const __mmask16 b_hi = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g + off)),
+                                                       _mm512_loadu_ps(tl + g + off), _CMP_GT_OQ);
+        unsigned mk = b_lo | b_hi;
+        while (mk) {
+          const int l = __builtin_ctz(mk);
+          mk &= mk - 1;
+          breaks.push_back(static_cast<long>(d) * gn + g + l);
+        }
+      }
+    }
+  }
+  a.esum = 0.0;
+  for (double &c : a.vsum) c = 0.0;
+}
+
+}    // namespace
+#pragma GCC diagnostic pop
+#endif    // PERICRACK_X86
+
+void grid_forces_double(GridArgs &a, std::vector<long> &breaks)
+{
+#if PERICRACK_X86
+  int most = 0;
+  for (int d = 0; d < a.ndir; d++) most = std::max(most, a.ncls ? a.ncls[d] : G_NCLS);
+  if (most <= 32 && !a.gather) kernel_double<true>(a, breaks);
+  else kernel_double<false>(a, breaks);
+#else
+  (void) a;
+  (void) breaks;
+#endif
+}
+
+void grid_forces_mixed(GridArgs &a, std::vector<long> &breaks)
+{
+#if PERICRACK_X86
+  int most = 0;
+  for (int d = 0; d < a.ndir; d++) most = std::max(most, a.ncls ? a.ncls[d] : G_NCLS);
+  if (most <= 32 && !a.gather) kernel_mixed<true>(a, breaks);
+  else kernel_mixed<false>(a, breaks);
+#else
+  (void) a;
+  (void) breaks;
+#endif
+}
+
+}    // namespace fastpair
+}    // namespace pericrack

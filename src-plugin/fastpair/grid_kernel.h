@@ -1,0 +1,80 @@
+// The lattice-grid kernels of pair_style peri/pmb/fast: the PMB bonds of a box grid of lattice
+// sites, stored as slots (direction, site of the bond's lower end), evaluated over contiguous
+// per-site arrays (AVX-512). No LAMMPS headers: the pair style fills the arrays from the atoms
+// and applies the results; tests/unit/test_fastpair.cpp checks the kernels against a scalar
+// evaluation of fastpair/pmb_bond.h on synthetic grids.
+//
+// A bond in direction d joins site g (lower end) and g + off[d] (upper end). Its slot byte holds
+// the index of its r0 in the direction's table (bits 0-5) and which ends are local here (G_LO,
+// G_HI); an empty slot (neither) is a bond that is not there or broken.
+//
+// Two precisions:
+// - double: peri/pmb's arithmetic and order of operations per bond (sqrt, two divisions), so each
+//   bond's force matches the stock pair's bit for bit; only the order of the per-site sums differs.
+// - mixed: the bond in single precision, 16 lanes, from a cancellation-free stretch
+//   s = (2 xi.eta + eta.eta + |xi|^2 - r0^2) / ((r + r0) r0), where xi is the direction's reference
+//   vector and eta = (x_lo - x_hi) - xi the change of the bond vector, taken in double before it is
+//   rounded: the stretch keeps single precision relative to itself (not to the bond length), also
+//   for small strains and under large rigid motion. 1/r and 1/((r + r0) r0) from the hardware
+//   approximations with one Newton step each. Forces are summed into double per-site arrays. A
+//   bond breaks when its (single) stretch exceeds the (double) threshold of either end, compared
+//   exactly (the threshold as a sum of two floats): the only rounding in the decision is the
+//   stretch's own, which is unbiased (round to nearest).
+#ifndef PERICRACK_FASTPAIR_GRID_KERNEL_H
+#define PERICRACK_FASTPAIR_GRID_KERNEL_H
+
+#include <cstdint>
+#include <vector>
+
+namespace pericrack {
+namespace fastpair {
+
+constexpr uint8_t G_LO = 0x40;     // slot flag: the lower end is local and evaluates this half
+constexpr uint8_t G_HI = 0x80;     // slot flag: the upper end is local and evaluates this half
+constexpr uint8_t G_CLS = 0x3F;    // slot bits: index of r0 in the direction's table
+constexpr int G_NCLS = 64;         // r0 classes per direction, at most
+constexpr int G_PAD = 16;          // per-site arrays and slot rows: readable this far past the end
+
+struct GridArgs {
+  int gn = 0;                      // sites
+  int ndir = 0;                    // directions
+  const int *goff = nullptr;       // per direction: site offset of the upper end (> 0)
+  const int *ncls = nullptr;       // per direction: r0 classes in use (null: up to G_NCLS)
+  const uint8_t *slot = nullptr;   // ndir x gn slot bytes (+ G_PAD)
+  // per direction, 2 * G_NCLS doubles: r0 of each class, then its stiffness factor
+  // ks = c V lambda(r0) (force density per unit stretch)
+  const double *tab = nullptr;
+  const double *x = nullptr, *y = nullptr, *z = nullptr;    // per site: current position
+  const double *s0 = nullptr;      // per site: breaking threshold of this step (double path)
+  double *fx = nullptr, *fy = nullptr, *fz = nullptr;       // per site: force, accumulated
+  // per site, accumulated: double path, the largest s00 - alpha * stretch over the intact bonds
+  // (start at -inf); mixed path, the smallest stretch (start at +inf)
+  double *smax = nullptr;
+  float *smin = nullptr;
+  double s00 = 0.0, alpha = 0.0, vf = 0.0;
+  bool eng = false, vir = false;   // double path: global energy / virial sums wanted
+  int block = 4096;                // sites per block (all directions of a block, then the next)
+  bool gather = false;             // look r0 classes up by gathers even where permutes would do
+  // mixed path only: per direction its reference vector x0_lo - x0_hi (3 doubles), per site the
+  // threshold split into two floats (s0 = hi + lo to 48 bits, split_threshold)
+  const double *xi_d = nullptr;
+  const float *thr_hi = nullptr, *thr_lo = nullptr;
+  double esum = 0.0, vsum[6] = {0, 0, 0, 0, 0, 0};    // out (double path)
+};
+
+// true where the kernels can run (x86-64 with AVX-512F and VL at run time)
+bool grid_kernels_available();
+
+// Evaluates every bond with a local end, adds its force at the local ends, tracks the threshold
+// statistic (smax / smin) at the local ends, and appends to breaks (as d * gn + g) each bond
+// whose stretch exceeds the smaller threshold of its two ends. The slots are not changed.
+void grid_forces_double(GridArgs &a, std::vector<long> &breaks);
+void grid_forces_mixed(GridArgs &a, std::vector<long> &breaks);
+
+// the per-site float pair of a double threshold: hi = nearest float, lo = nearest float of the rest
+void split_threshold(double s, float &hi, float &lo);
+
+}    // namespace fastpair
+}    // namespace pericrack
+
+#endif

@@ -1,0 +1,55 @@
+// The PMB bond of LAMMPS' pair_style peri/pmb, once: every path of peri/pmb/fast (bond cache,
+// lattice grid, scalar tallies) derives its bond arithmetic from these functions, in peri/pmb's
+// order of operations, so that a double path rounds exactly like the stock pair. No LAMMPS
+// headers: unit-tested in tests/unit/test_fastpair.cpp.
+#ifndef PERICRACK_FASTPAIR_PMB_BOND_H
+#define PERICRACK_FASTPAIR_PMB_BOND_H
+
+#include <cmath>
+
+namespace pericrack {
+namespace fastpair {
+
+// peri/pmb sets an extension |r - r0| below this to zero
+constexpr double DR_ROUNDOFF = 2.2204e-016;
+
+// extension of a bond of current length r and reference length r0, with peri/pmb's round-off guard
+inline double pmb_extension(double r, double r0)
+{
+  const double dr = r - r0;
+  return std::fabs(dr) < DR_ROUNDOFF ? 0.0 : dr;
+}
+
+// the bond force density rk = (c V_j lambda) s, from the stiffness factor ks = c V_j lambda
+inline double pmb_rk(double ks, double stretch) { return ks * stretch; }
+
+// the factor that multiplies the bond vector x_i - x_j into the force on i: -(rk / r), zero at
+// r = 0 (peri/pmb applies no force to coincident points)
+inline double pmb_force_factor(double rk, double r)
+{
+  const double rs = r > 0.0 ? r : 1.0;
+  return r > 0.0 ? -(rk / rs) : 0.0;
+}
+
+// one bond, from the squared current length: stretch, extension, rk and the force factor
+struct PmbBond {
+  double r, dr, stretch, rk, fbond;
+};
+inline PmbBond pmb_bond(double rsq, double r0, double ks)
+{
+  PmbBond b;
+  b.r = std::sqrt(rsq);
+  b.dr = pmb_extension(b.r, r0);
+  b.stretch = b.dr / r0;
+  b.rk = pmb_rk(ks, b.stretch);
+  b.fbond = pmb_force_factor(b.rk, b.r);
+  return b;
+}
+
+// the energy peri/pmb tallies for one half of a bond (its 0.5 * rk * dr, halved per half)
+inline double pmb_half_energy(double rk, double dr) { return 0.5 * ((0.5 * rk) * dr); }
+
+}    // namespace fastpair
+}    // namespace pericrack
+
+#endif

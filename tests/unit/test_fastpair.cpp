@@ -1,0 +1,317 @@
+// The fast pair's pure parts against independent evaluations: the PMB bond from its textbook
+// definition (force density c V lambda s along the bond, s = (r - r0) / r0), the bond-cache and
+// lattice-grid kernels against a brute-force long-double loop over the same synthetic bonds.
+#include "fastpair/cache_kernel.h"
+#include "fastpair/grid_kernel.h"
+#include "fastpair/pmb_bond.h"
+#include "geometry/pmb_timestep.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <random>
+#include <set>
+#include <vector>
+
+using namespace pericrack;
+using namespace pericrack::fastpair;
+
+TEST(PmbBond, StretchAndForceOfAStretchedBond)
+{
+  // a bond of 3 mm stretched by 0.5 %: force density c V lambda s, pulling the ends together
+  const double r0 = 3e-3, s = 0.005, ks = 2.5e8;
+  const PmbBond b = pmb_bond((r0 * (1 + s)) * (r0 * (1 + s)), r0, ks);
+  EXPECT_NEAR(b.stretch, s, 1e-15);
+  EXPECT_NEAR(b.dr, r0 * s, 1e-18);
+  // the force on i is fbond * (x_i - x_j): attractive, magnitude ks * s
+  EXPECT_LT(b.fbond, 0.0);
+  EXPECT_NEAR(-b.fbond * b.r, ks * s, 1e-6 * ks * s);
+  // compression pushes apart
+  EXPECT_GT(pmb_bond((r0 * 0.99) * (r0 * 0.99), r0, ks).fbond, 0.0);
+  // coincident points: no force (peri/pmb applies none), no division by zero
+  EXPECT_EQ(pmb_bond(0.0, r0, ks).fbond, 0.0);
+  // peri/pmb's round-off guard: an extension below 2.2204e-16 is none
+  EXPECT_EQ(pmb_extension(r0 + 1e-16, r0), 0.0);
+  EXPECT_NE(pmb_extension(r0 + 1e-15, r0), 0.0);
+}
+
+TEST(CacheKernel, UniformAndGeneralKernelsMatchTheTextbookBond)
+{
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = 37;    // not a multiple of any vector width
+  const double lc = 1e-3, delta = 3.015e-3, c = 1.3e20, vf = 1e-9;
+  std::vector<double> dx(n), dy(n), dz(n), r0(n), vfj(n, vf), kk(n, c), dl(n, delta);
+  for (int k = 0; k < n; k++) {
+    const double ax = u(rng), ay = u(rng), az = u(rng), len = (1.0 + 2.0 * std::fabs(u(rng))) * lc;
+    const double nrm = std::sqrt(ax * ax + ay * ay + az * az);
+    r0[k] = len;
+    const double r = len * (1.0 + 0.004 * u(rng));
+    dx[k] = r * ax / nrm;
+    dy[k] = r * ay / nrm;
+    dz[k] = r * az / nrm;
+  }
+  std::vector<double> fb(n), st(n), rk(n), dr(n), fi(n), fj(n), st2(n), dr2(n), rki(n), rkj(n);
+  cache_bonds_uniform(n, dx.data(), dy.data(), dz.data(), r0.data(), c * vf, delta, 0.5 * lc, fb.data(),
+                      st.data(), rk.data(), dr.data());
+  CacheBonds b;
+  b.n = n;
+  b.dx = dx.data(), b.dy = dy.data(), b.dz = dz.data(), b.r0 = r0.data(), b.vfj = vfj.data();
+  b.kk = kk.data(), b.delta = dl.data(), b.k1 = c, b.delta1 = delta, b.vfi = vf, b.half_lc = 0.5 * lc;
+  b.stretch = st2.data(), b.dr = dr2.data(), b.rki = rki.data(), b.rkj = rkj.data(), b.fi = fi.data(), b.fj = fj.data();
+  for (bool one : {true, false}) {
+    cache_bonds(b, one);
+    for (int k = 0; k < n; k++) {
+      const long double r = std::sqrt((long double) dx[k] * dx[k] + (long double) dy[k] * dy[k] + (long double) dz[k] * dz[k]);
+      const long double s = (r - r0[k]) / r0[k];
+      // partial volume: 1 inside delta - lc/2, linear to 0 at delta + lc/2
+      const long double lam = r0[k] <= delta - 0.5 * lc ? 1.0L : (delta + 0.5 * lc - r0[k]) / lc;
+      const long double force = c * vf * lam * s;    // force density along the bond
+      // double rounding of r (1e-16 relative) before the subtraction r - r0: the stretch is good to
+      // a few 1e-16 absolute, as in peri/pmb itself
+      EXPECT_NEAR(st[k], (double) s, 1e-15);
+      EXPECT_NEAR(-fb[k] * (double) r, (double) force, c * vf * 1e-15);
+      EXPECT_EQ(st2[k], st[k]);    // one bond arithmetic: both kernels agree bit for bit
+      EXPECT_EQ(fi[k], fb[k]);
+      EXPECT_EQ(fj[k], fb[k]);
+    }
+  }
+}
+
+namespace {
+
+// A synthetic lattice grid: nx x ny x nz sites (z fastest), every bond within 3 spacings as a
+// slot of random ownership, random displacements on top of a rigid shift.
+struct Grid {
+  int n[3] = {9, 8, 6};
+  double lc = 1e-3;
+  int gn = 0;
+  std::vector<int> goff, ncls, dl;    // dl: 3 per direction (upper end relative to lower)
+  std::vector<uint8_t> slot;
+  std::vector<double> tab, xi, x, y, z, s0;
+  double ks0 = 2.0e8;
+
+  int site(int i, int j, int k) const { return (i * n[1] + j) * n[2] + k; }
+
+  Grid(unsigned seed, double strain, double shift, bool isotropic = false)
+  {
+    gn = n[0] * n[1] * n[2];
+    for (int a = -3; a <= 3; a++)
+      for (int b = -3; b <= 3; b++)
+        for (int c = -3; c <= 3; c++) {
+          const int o = (a * n[1] + b) * n[2] + c;
+          if (a * a + b * b + c * c > 9 || o <= 0) continue;
+          goff.push_back(o);
+          dl.insert(dl.end(), {a, b, c});
+        }
+    const int nd = static_cast<int>(goff.size());
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    tab.assign(static_cast<size_t>(nd) * 2 * G_NCLS, 1.0);
+    ncls.assign(nd, 2);
+    slot.assign(static_cast<size_t>(nd) * gn + G_PAD, 0);
+    for (int d = 0; d < nd; d++) {
+      const double len = lc * std::sqrt(double(dl[3 * d] * dl[3 * d] + dl[3 * d + 1] * dl[3 * d + 1] + dl[3 * d + 2] * dl[3 * d + 2]));
+      double *t = &tab[2 * G_NCLS * d];
+      t[0] = len;
+      t[1] = std::nextafter(len, 1.0);    // a second bit pattern of the same length
+      t[G_NCLS] = ks0 * (1.0 + 0.1 * d / nd);
+      t[G_NCLS + 1] = t[G_NCLS] * 0.5;
+      for (int c = 0; c < 3; c++) xi.push_back(-dl[3 * d + c] * lc);
+      for (int i = 0; i < n[0]; i++)
+        for (int j = 0; j < n[1]; j++)
+          for (int k = 0; k < n[2]; k++) {
+            const int i2 = i + dl[3 * d], j2 = j + dl[3 * d + 1], k2 = k + dl[3 * d + 2];
+            if (i2 < 0 || i2 >= n[0] || j2 < 0 || j2 >= n[1] || k2 < 0 || k2 >= n[2]) continue;
+            const double p = 0.5 * (u(rng) + 1.0);
+            const uint8_t own = p < 0.6 ? (G_LO | G_HI) : p < 0.75 ? G_LO : p < 0.9 ? G_HI : 0;
+            if (own) slot[static_cast<size_t>(d) * gn + site(i, j, k)] = own | (p < 0.3 ? 1 : 0);
+          }
+    }
+    for (auto *v : {&x, &y, &z, &s0}) v->assign(gn + G_PAD, 0.0);
+    for (int i = 0; i < n[0]; i++)
+      for (int j = 0; j < n[1]; j++)
+        for (int k = 0; k < n[2]; k++) {
+          const int g = site(i, j, k);
+          const double p[3] = {i * lc, j * lc, k * lc};
+          double *q[3] = {&x[g], &y[g], &z[g]};
+          for (int c = 0; c < 3; c++) *q[c] = p[c] + shift + (isotropic ? strain * p[c] : strain * lc * u(rng));
+          s0[g] = 2e-3 * (1.0 + 0.5 * u(rng));
+        }
+  }
+
+  GridArgs args(std::vector<double> &f, std::vector<double> &smax, std::vector<float> &smin,
+                std::vector<float> &hi, std::vector<float> &lo)
+  {
+    f.assign(3 * static_cast<size_t>(gn + G_PAD), 0.0);
+    smax.assign(gn + G_PAD, -INFINITY);
+    smin.assign(gn + G_PAD, INFINITY);
+    hi.assign(gn + G_PAD, 0.0f);
+    lo.assign(gn + G_PAD, 0.0f);
+    for (int g = 0; g < gn; g++) split_threshold(s0[g], hi[g], lo[g]);
+    GridArgs a;
+    a.gn = gn;
+    a.ndir = static_cast<int>(goff.size());
+    a.goff = goff.data();
+    a.ncls = ncls.data();
+    a.slot = slot.data();
+    a.tab = tab.data();
+    a.x = x.data(), a.y = y.data(), a.z = z.data(), a.s0 = s0.data();
+    a.fx = f.data(), a.fy = f.data() + (gn + G_PAD), a.fz = f.data() + 2 * (gn + G_PAD);
+    a.smax = smax.data();
+    a.smin = smin.data();
+    a.xi_d = xi.data();
+    a.thr_hi = hi.data(), a.thr_lo = lo.data();
+    a.s00 = 0.0, a.alpha = 1.0;    // smax = -min stretch (the newer hosts' rule)
+    return a;
+  }
+};
+
+// brute force, long double: per site force, the sum of |bond force| (the scale of its rounding),
+// the smallest stretch at each local end, and each bond's stretch and threshold
+struct Reference {
+  std::vector<long double> f[3], scale, smin;
+  std::vector<long double> st, thr;    // per slot (d * gn + g); NaN where empty
+  explicit Reference(const Grid &G)
+  {
+    const int gn = G.gn, nd = static_cast<int>(G.goff.size());
+    for (auto &v : f) v.assign(gn, 0.0L);
+    scale.assign(gn, 0.0L);
+    smin.assign(gn, INFINITY);
+    st.assign(static_cast<size_t>(nd) * gn, NAN);
+    thr = st;
+    for (int d = 0; d < nd; d++)
+      for (int g = 0; g + G.goff[d] < gn; g++) {
+        const uint8_t s = G.slot[static_cast<size_t>(d) * gn + g];
+        if (!(s & (G_LO | G_HI))) continue;
+        const int h = g + G.goff[d];
+        const long double b[3] = {(long double) G.x[g] - G.x[h], (long double) G.y[g] - G.y[h], (long double) G.z[g] - G.z[h]};
+        const long double r = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+        const long double r0 = G.tab[2 * G_NCLS * d + (s & G_CLS)], ks = G.tab[2 * G_NCLS * d + G_NCLS + (s & G_CLS)];
+        const long double stretch = (r - r0) / r0, fmag = ks * stretch;
+        st[static_cast<size_t>(d) * gn + g] = stretch;
+        thr[static_cast<size_t>(d) * gn + g] = std::min(G.s0[g], G.s0[h]);
+        for (int c = 0; c < 3; c++) {
+          const long double fc = -fmag * b[c] / r;
+          if (s & G_LO) f[c][g] += fc;
+          if (s & G_HI) f[c][h] -= fc;
+        }
+        if (s & G_LO) scale[g] += std::fabs(fmag), smin[g] = std::min(smin[g], stretch);
+        if (s & G_HI) scale[h] += std::fabs(fmag), smin[h] = std::min(smin[h], stretch);
+      }
+  }
+};
+
+// force error per site over the site's scale, worst site
+double worst_force_error(const Grid &G, const Reference &R, const std::vector<double> &f)
+{
+  double worst = 0.0;
+  for (int g = 0; g < G.gn; g++)
+    for (int c = 0; c < 3; c++)
+      if (R.scale[g] > 0)
+        worst = std::max(worst, (double) (std::fabs(f[c * (G.gn + G_PAD) + g] - R.f[c][g]) / R.scale[g]));
+  return worst;
+}
+
+}    // namespace
+
+TEST(GridKernel, DoubleKernelIsTheBruteForceSumInEveryBlocking)
+{
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  Grid G(11, 3e-3, 0.0);
+  const Reference R(G);
+  std::vector<double> f, smax, fref;
+  std::vector<float> smin, hi, lo;
+  std::vector<long> ref_breaks;
+  for (int block : {16, 48, 4096}) {
+    for (bool gather : {false, true}) {
+      GridArgs a = G.args(f, smax, smin, hi, lo);
+      a.block = block;
+      a.gather = gather;
+      std::vector<long> breaks;
+      grid_forces_double(a, breaks);
+      // double arithmetic: the stretch r / r0 - 1 loses ~3 digits to cancellation, as in peri/pmb
+      EXPECT_LT(worst_force_error(G, R, f), 1e-12) << "block " << block;
+      for (int g = 0; g < G.gn; g++)
+        if (std::isfinite((double) R.smin[g])) EXPECT_NEAR(-smax[g], (double) R.smin[g], 1e-15);
+      std::sort(breaks.begin(), breaks.end());
+      std::vector<long> want;
+      for (size_t b = 0; b < R.st.size(); b++)
+        if (!std::isnan((double) R.st[b]) && R.st[b] > R.thr[b]) want.push_back(static_cast<long>(b));
+      EXPECT_EQ(breaks, want) << "block " << block;
+      EXPECT_GT(want.size(), 10u);    // the test breaks bonds
+      EXPECT_LT(want.size(), R.st.size() / 2);
+      // the same bonds, forces to the last bits whatever the blocking (only the order of sums moves)
+      if (fref.empty()) fref = f;
+      for (size_t k = 0; k < f.size(); k++) EXPECT_NEAR(f[k], fref[k], 1e-9 * G.ks0 * 1e-3);
+    }
+  }
+}
+
+TEST(GridKernel, MixedKernelKeepsSinglePrecisionRelativeToTheStretch)
+{
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  // random strains of a few 1e-3 with and without a rigid shift of 3 mm (three bond lengths)
+  for (double shift : {0.0, 3e-3}) {
+    Grid G(5, 3e-3, shift);
+    const Reference R(G);
+    std::vector<double> f, smax;
+    std::vector<float> smin, hi, lo;
+    GridArgs a = G.args(f, smax, smin, hi, lo);
+    a.block = 64;
+    std::vector<long> breaks;
+    grid_forces_mixed(a, breaks);
+    EXPECT_LT(worst_force_error(G, R, f), 2e-6) << "shift " << shift;
+    for (int g = 0; g < G.gn; g++)
+      if (std::isfinite((double) R.smin[g]))
+        EXPECT_NEAR(smin[g], (double) R.smin[g], 1e-6 * std::fabs((double) R.smin[g]) + 1e-12);
+    // every decision that is not within rounding of the threshold is the exact one
+    const std::set<long> got(breaks.begin(), breaks.end());
+    int decided = 0;
+    for (size_t b = 0; b < R.st.size(); b++) {
+      if (std::isnan((double) R.st[b]) || std::fabs(R.st[b] - R.thr[b]) < 1e-6 * R.thr[b]) continue;
+      EXPECT_EQ(got.count(static_cast<long>(b)) == 1, R.st[b] > R.thr[b]) << "slot " << b;
+      decided++;
+    }
+    EXPECT_GT(decided, 1000);
+  }
+}
+
+TEST(GridKernel, MixedKernelResolvesSmallStrainsUnderLargeRigidMotion)
+{
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  // an isotropic strain of 1e-7 (an elastic wave far from the crack) on a plate shifted by 3 mm:
+  // every bond's stretch is 1e-7; a stretch from single-precision lengths would be off by ~100 %
+  Grid G(3, 1e-7, 3e-3, true);
+  std::vector<double> f, smax;
+  std::vector<float> smin, hi, lo;
+  GridArgs a = G.args(f, smax, smin, hi, lo);
+  std::vector<long> breaks;
+  grid_forces_mixed(a, breaks);
+  EXPECT_TRUE(breaks.empty());
+  int seen = 0;
+  for (int g = 0; g < G.gn; g++)
+    if (std::isfinite(smin[g])) {
+      EXPECT_NEAR(smin[g], 1e-7, 1e-7 * 1e-5);
+      seen++;
+    }
+  EXPECT_GT(seen, G.gn / 2);
+  const Reference R(G);
+  EXPECT_LT(worst_force_error(G, R, f), 2e-5);
+}
+
+TEST(GridKernel, ThresholdSplitsIntoTwoFloats)
+{
+  for (double s : {1.0e-3, 5.7e-3, -2.2e-3, 0.0, 1.0 / 3.0}) {
+    float hi, lo;
+    split_threshold(s, hi, lo);
+    EXPECT_NEAR((double) hi + (double) lo, s, std::fabs(s) * 1e-14);
+  }
+  float hi, lo;
+  split_threshold(DBL_MAX, hi, lo);    // an atom without bonds: never breaks
+  EXPECT_TRUE(std::isinf(hi) && hi > 0 && lo == 0.0f);
+  split_threshold(-DBL_MAX, hi, lo);
+  EXPECT_TRUE(std::isinf(hi) && hi < 0 && lo == 0.0f);
+}
