@@ -157,6 +157,10 @@ target_compile_options(pericrackplugin PRIVATE -Wall)
 # the scalar tallies of the fast pair round like the stock code too
 set_source_files_properties(src-plugin/pair_peri_pmb_fast.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 
+# ---- benchmark of the lattice-grid kernels alone (bench/, not a test)
+add_executable(bench_grid_kernel bench/bench_grid_kernel.cpp)
+target_link_libraries(bench_grid_kernel PRIVATE pericrack_core)
+
 # ---- unit tests of the pure code --------------------------------------------------------------
 enable_testing()
 find_package(GTest REQUIRED)

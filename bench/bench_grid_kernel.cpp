@@ -1,0 +1,93 @@
+// The lattice-grid kernels alone (fastpair/grid_kernel.h), double and mixed precision, on a
+// synthetic grid the size of the full Kalthoff-Winkler plate at 1 mm on one of 2 ranks
+// (101 x 101 x 9 sites, all 61 directions of a 3.015-spacing horizon, every slot filled, small
+// random displacements, nothing breaks): median of repeats per kernel and block size, interleaved.
+//
+//     build/bench_grid_kernel [repeats]
+#include "fastpair/grid_kernel.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <vector>
+
+using namespace pericrack::fastpair;
+
+int main(int argc, char **argv)
+{
+  if (!grid_kernels_available()) {
+    std::printf("the lattice-grid kernels need AVX-512 (F, VL): nothing to measure\n");
+    return 0;
+  }
+  const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 9;
+  const int n[3] = {101, 101, 9};
+  const double lc = 1e-3;
+  const int gn = n[0] * n[1] * n[2], np = gn + G_PAD;
+  std::vector<int> goff, ncls;
+  std::vector<double> xi;
+  for (int a = -3; a <= 3; a++)
+    for (int b = -3; b <= 3; b++)
+      for (int c = -3; c <= 3; c++) {
+        const int o = (a * n[1] + b) * n[2] + c;
+        if (a * a + b * b + c * c > 9 || o <= 0) continue;
+        goff.push_back(o);
+        ncls.push_back(1);
+        for (int v : {a, b, c}) xi.push_back(-v * lc);
+      }
+  const int nd = static_cast<int>(goff.size());
+  std::vector<uint8_t> slot(static_cast<size_t>(nd) * gn + G_PAD, 0);
+  std::vector<double> tab(static_cast<size_t>(nd) * 2 * G_NCLS, 1.0);
+  for (int d = 0; d < nd; d++) {
+    tab[2 * G_NCLS * d] = std::sqrt(xi[3 * d] * xi[3 * d] + xi[3 * d + 1] * xi[3 * d + 1] + xi[3 * d + 2] * xi[3 * d + 2]);
+    tab[2 * G_NCLS * d + G_NCLS] = 1e8;
+    for (int g = 0; g + goff[d] < gn; g++) slot[static_cast<size_t>(d) * gn + g] = G_LO | G_HI;
+  }
+  std::vector<double> x(np), y(np), z(np), s0(np, 1e30), f(3 * static_cast<size_t>(np)), sm(np);
+  std::vector<float> smin(np), hi(np, 1e30f), lo(np, 0.0f);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < n[0]; i++)
+    for (int j = 0; j < n[1]; j++)
+      for (int k = 0; k < n[2]; k++) {
+        const int g = (i * n[1] + j) * n[2] + k;
+        x[g] = i * lc + 1e-6 * u(rng);
+        y[g] = j * lc + 1e-6 * u(rng);
+        z[g] = k * lc + 1e-6 * u(rng);
+      }
+  GridArgs a;
+  a.gn = gn, a.ndir = nd, a.goff = goff.data(), a.ncls = ncls.data(), a.slot = slot.data(), a.tab = tab.data();
+  a.x = x.data(), a.y = y.data(), a.z = z.data(), a.s0 = s0.data();
+  a.fx = f.data(), a.fy = f.data() + np, a.fz = f.data() + 2 * np, a.smax = sm.data(), a.smin = smin.data();
+  a.xi_d = xi.data(), a.thr_hi = hi.data(), a.thr_lo = lo.data();
+  struct Case {
+    const char *name;
+    bool mixed;
+    int block;
+  };
+  const Case cases[] = {{"double, unblocked", false, 1 << 24}, {"double, block 4096", false, 4096},
+                        {"mixed, unblocked", true, 1 << 24}, {"mixed, block 4096", true, 4096}};
+  std::vector<std::vector<double>> t(4);
+  std::vector<long> breaks;
+  for (int r = 0; r < repeats; r++)
+    for (int c = 0; c < 4; c++) {
+      a.block = cases[c].block;
+      const auto t0 = std::chrono::steady_clock::now();
+      (cases[c].mixed ? grid_forces_mixed : grid_forces_double)(a, breaks);
+      t[c].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+  std::printf("%d sites x %d directions, %ld slots; median of %d interleaved repeats\n", gn, nd,
+              static_cast<long>(nd) * gn, repeats);
+  std::printf("| kernel | ms per pass | ns per slot | vs double, unblocked |\n|---|---|---|---|\n");
+  double base = 0.0;
+  for (int c = 0; c < 4; c++) {
+    std::sort(t[c].begin(), t[c].end());
+    const double m = t[c][t[c].size() / 2];
+    if (c == 0) base = m;
+    std::printf("| %s | %.2f | %.2f | %.2fx |\n", cases[c].name, 1e3 * m, 1e9 * m / (static_cast<double>(nd) * gn),
+                base / m);
+  }
+  return breaks.empty() ? 0 : 1;
+}

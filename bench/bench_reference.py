@@ -1,0 +1,113 @@
+#!/usr/bin/env python3
+"""The 1 mm Kalthoff-Winkler reference case (180,873 points, 1350 steps, notch slots cut) on 2 MPI
+ranks, whole, with stock peri/pmb and with peri/pmb/fast in each precision, side by side in one
+invocation: set-up and loop time separately, LAMMPS' timing breakdown of the loop, and the crack
+metrics of each run (the same physics must give the same metrics).
+
+Each run is `mpirun -np NP lmp -in examples/kalthoff-winkler/kw.in` with the variant's pair style
+(the deck's own single `run`); runs are interleaved over the repeats (stock, double, mixed, stock,
+...; stock at most --stock-repeats times, it takes 4-5 minutes), and the median of the repeats is
+reported per variant.
+
+Set-up = the wall time of the lmp process minus the loop time of the deck's run (start-up, lattice,
+atoms, bond families, the fast pair's grid or cache, the precut cuts, the setup force evaluation
+and the final dump's `run 0`); the fast pair's own first cache or grid build is printed apart
+(`timing yes`).
+
+    . ~/.cache/pericrack/lammps-*/env.sh
+    /usr/bin/python3 bench/bench_reference.py [--np 2] [--repeats 3] [--stock-repeats 1]
+"""
+import argparse
+import os
+import pathlib
+import re
+import shlex
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+PLUGIN = os.environ.get("PERICRACK_PLUGIN", str(ROOT / "build" / "pericrackplugin.so"))
+VARIANTS = {"stock": ("peri/pmb", None),
+            "double": ("peri/pmb/fast", "precision double timing yes"),
+            "mixed": ("peri/pmb/fast", "precision mixed timing yes")}
+SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
+
+
+def run(variant, nprocs, workdir):
+    pair, args = VARIANTS[variant]
+    out = pathlib.Path(workdir) / variant
+    out.mkdir(parents=True, exist_ok=True)
+    cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs), "lmp", "-in",
+           str(ROOT / "examples/kalthoff-winkler/kw.in"), "-var", "kwdir", str(ROOT / "examples/kalthoff-winkler"),
+           "-var", "out", str(out), "-var", "plugin", PLUGIN, "-var", "pair", pair, "-log", str(out / "log.lammps"),
+           "-screen", "none"]
+    if args:
+        cmd += ["-var", "pairargs", args]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, env={**os.environ, "OMP_NUM_THREADS": "1"}, stdout=subprocess.DEVNULL)
+    wall = time.perf_counter() - t0
+    log = (out / "log.lammps").read_text()
+    m = re.search(r"Loop time of (\S+) on \d+ procs for (\d+) steps", log.split("run ${nsteps}")[-1])
+    loop = float(m.group(1))
+    sec = {}
+    for s in SECTIONS:
+        mm = re.search(rf"^{s}\s*\|\s*\S+\s*\|\s*(\S+)", log.split("run ${nsteps}")[-1], re.M)
+        sec[s] = float(mm.group(1)) if mm else float("nan")
+    build = re.search(r"peri/pmb/fast cache: built in (\S+) s", log)
+    tips = (out / "tips.txt").read_text().split("\n")
+    return dict(wall=wall, loop=loop, setup=wall - loop, first_build=float(build.group(1)) if build else None,
+                **sec, tips=out / "tips.txt", steps=int(m.group(2)))
+
+
+def metrics(tips):
+    """The paper-definition metrics of the right crack from the run's tips.txt."""
+    r = subprocess.run([sys.executable, str(ROOT / "tools/crack_metrics.py"), str(tips)], capture_output=True,
+                       text=True, check=True)
+    return r.stdout
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--np", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--stock-repeats", type=int, default=1)
+    ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    ap.add_argument("--keep", default=None, help="keep the runs' folders here (default: a temporary folder)")
+    a = ap.parse_args()
+    command = "/usr/bin/python3 bench/bench_reference.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])
+    work = pathlib.Path(a.keep or tempfile.mkdtemp(prefix="pericrack-bench-ref-"))
+    rows = {k: [] for k in a.variants}
+    for rep in range(a.repeats):
+        for k in a.variants:
+            if k == "stock" and rep >= a.stock_repeats:
+                continue
+            r = run(k, a.np, work / f"r{rep}")
+            rows[k].append(r)
+            print(f"[bench] {k} repeat {rep}: loop {r['loop']:.1f} s, set-up {r['setup']:.1f} s", flush=True)
+    base = statistics.median(r["loop"] for r in rows[a.variants[0]])
+    lines = [f"1 mm reference case, {a.np} MPI ranks, the deck's whole run ({rows[a.variants[0]][0]['steps']} steps); "
+             f"median of the repeats (stock {min(a.stock_repeats, a.repeats)}, the others {a.repeats}), interleaved.", "",
+             "| pair style | runs | loop (s) | set-up (s) | first grid/cache build (s) | " +
+             " | ".join(SECTIONS) + " | loop speed-up |",
+             "|---|---|---|---|---|" + "---|" * len(SECTIONS) + "---|"]
+    for k in a.variants:
+        v = rows[k]
+        med = lambda q: statistics.median(r[q] for r in v)
+        fb = [r["first_build"] for r in v if r["first_build"] is not None]
+        name = VARIANTS[k][0] + (f" {VARIANTS[k][1].replace(' timing yes', '')}" if VARIANTS[k][1] else "")
+        lines.append(f"| {name} | {len(v)} | {med('loop'):.1f} | {med('setup'):.1f} | "
+                     f"{statistics.median(fb) if fb else float('nan'):.2f} | " +
+                     " | ".join(f"{med(s):.1f}" for s in SECTIONS) + f" | {base / med('loop'):.2f}x |")
+    lines += ["", "Sections: LAMMPS' timing breakdown of the loop, average over ranks (s). Metrics of the "
+              "first run of each variant (tools/crack_metrics.py on its tips.txt):", ""]
+    for k in a.variants:
+        lines += [f"{k}:", "", "    " + metrics(rows[k][0]["tips"]).strip().replace("\n", "\n    "), ""]
+    lines += [f"Command: `{command}` (runs kept in {work})" if a.keep else f"Command: `{command}`"]
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
