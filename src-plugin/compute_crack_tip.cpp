@@ -55,7 +55,8 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
   size_local_rows = 0;
 
   double scale[3];
-  pericrack::units_scale(lmp, narg, arg, 7, "Compute crack/tip", scale);
+  pericrack::units_scale(lmp, narg, arg, 7, "Compute crack/tip", scale,
+                         {"seed", "link", "capture", "initiation", "edge", "resample", "branch"});
   const double sx = scale[0], sy = scale[1], sz = scale[2];
   const double slen = sx;    // scalar lengths in lattice units use the x spacing
 

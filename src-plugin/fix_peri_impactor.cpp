@@ -65,7 +65,8 @@ FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   time_integrate = 0;    // it integrates its own body only; the particles need fix nve
 
   double scale[3];
-  pericrack::units_scale(lmp, narg, arg, 4, "Fix peri/impactor", scale);
+  pericrack::units_scale(lmp, narg, arg, 4, "Fix peri/impactor", scale,
+                         {"center", "radius", "length", "velocity"});
 
   auto need = [&](int iarg, int n) {
     if (iarg + n >= narg)

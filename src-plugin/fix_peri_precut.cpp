@@ -61,7 +61,8 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   maxexchange = NCOL;
 
   double scales[3];
-  pericrack::units_scale(lmp, narg, arg, 3, "Fix peri/precut", scales);
+  pericrack::units_scale(lmp, narg, arg, 3, "Fix peri/precut", scales,
+                         {"plane", "segment", "random"});
   const double scale = scales[0];    // PERI needs a cubic lattice: one spacing for all lengths
 
   auto need = [&](int iarg, int n) {

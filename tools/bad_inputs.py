@@ -75,10 +75,16 @@ def body(pair="peri/pmb", atom_style="peri", n=(6, 6, 4), coeff=None, volume=Tru
 
 # ---- the cases ---------------------------------------------------------------------------------
 
-def adder(out, style, command, between=""):
+def adder(out, style, command, between="", lattice=False):
     """add(name, args, ...): a case running `command args` (command names {group}) after `pre` on
-    `deck` (default: body()), then `between` and `post`."""
-    def add(name, args, must="error", words=None, pre="", deck=None, post="run 0", group="all"):
+    `deck` (default: body()), then `between` and `post`. lattice: the style takes `units`; the
+    controls and the cases that must report, where args leave that keyword out, get an explicit
+    `units lattice` (their numbers are lattice spacings: without it the style warns that an SI deck
+    left units out, which would hide a silent acceptance); explicit=False keeps args as they are."""
+    def add(name, args, must="error", words=None, pre="", deck=None, post="run 0", group="all",
+            explicit=True):
+        if lattice and explicit and must != "error" and not re.search(r"\bunits\b", args):
+            args = f"{args} units lattice"
         cmd = f"{command.format(group=group)} {args}".rstrip()
         script = (deck if deck is not None else body()) + pre + "\n" + cmd + "\n" + between + post + "\n"
         out.append(Case(style, name, (pre + "\n" if pre else "") + cmd, script, must, words))
@@ -94,7 +100,7 @@ NOBODY = body() + "group nobody id 99999\n"    # an empty group
 
 def precut_cases():
     out = []
-    add = adder(out, "fix peri/precut", "fix cut {group} peri/precut")
+    add = adder(out, "fix peri/precut", "fix cut {group} peri/precut", lattice=True)
 
     seg = "segment 1 1 4 4 -1 4"
     rnd = "random count 5 region r length 1 z -1 4 seed 3"
@@ -137,6 +143,7 @@ def precut_cases():
     add("units: invalid", f"units meters {seg}", words="units must be box or lattice")
     add("units: given twice", f"units lattice {seg} units box", words="keyword units given twice")
     add("units lattice with lattice none", seg, words="needs a lattice command", pre="lattice none 1.0")
+    add("units left out in an SI deck (lattice by default)", seg, "report", words="write units box", explicit=False)
     add("every: zero", f"{seg} every 0", words="every")
     add("every: negative", f"{seg} every -3", words="every")
     add("every: not an integer", f"{seg} every 1.5")
@@ -203,7 +210,7 @@ IMPACTOR = ("cylinder axis x center -0.012 0.005 0.003 radius 0.004 length 0.02 
 
 def impactor_cases():
     out = []
-    add = adder(out, "fix peri/impactor", "fix imp {group} peri/impactor")
+    add = adder(out, "fix peri/impactor", "fix imp {group} peri/impactor", lattice=True)
 
     g = IMPACTOR
     add("control: kinematic contact", g, "accept", post="run 10")
@@ -241,6 +248,9 @@ def impactor_cases():
     add("units meters", g.replace("units box", "units meters"), words="units must be box or lattice")
     add("units lattice with lattice none", g.replace(" units box", ""), words="needs a lattice command",
         pre="lattice none 1.0")
+    add("units left out in an SI deck (lattice by default)",
+        "cylinder axis x center -12 2.5 1.5 radius 2 length 10 mass 1 velocity 10 0 0", "report",
+        words="write units box", explicit=False)
     add("unknown keyword", g + " spin 3", words="'spin'")
     add("axis given twice", g.replace("axis x", "axis x axis y"), words="keyword axis given twice")
     add("contact given twice", g + " contact kinematic contact penalty 1e16", words="keyword contact given twice")
@@ -262,7 +272,8 @@ def impactor_cases():
 
 def tip_cases():
     out = []
-    add = adder(out, "compute crack/tip", "compute tip {group} crack/tip", between="thermo_style custom step c_tip[1]\n")
+    add = adder(out, "compute crack/tip", "compute tip {group} crack/tip", between="thermo_style custom step c_tip[1]\n",
+                 lattice=True)
 
     s = "seed 1 2 1"
     add("control: seed and every keyword", f"{s} threshold 0.2 damage total link 1.5 capture 2 region r "
@@ -297,6 +308,7 @@ def tip_cases():
     add("units cm", f"{s} units cm", words="units must be box or lattice")
     add("units given twice", f"{s} units box units lattice", words="keyword units given twice")
     add("units lattice with lattice none", s, words="needs a lattice command", pre="lattice none 1.0")
+    add("units left out in an SI deck (lattice by default)", s, "report", words="write units box", explicit=False)
     add("control: the crack-path keywords", f"{s} thickness z through 0.6 resample 3 branch 6 jump 0.8 "
         "rayleigh 2800", "accept")
     add("thickness w", f"{s} thickness w", words="thickness must be x, y, z or none")
