@@ -7,14 +7,38 @@ outline, the crack paths of compute crack/tip as lines, the impactor's flat face
     /usr/bin/python3 tools/render_3d.py RESULT_FOLDER --step 1050 --out picture.png
 """
 import argparse
+import gzip
 import pathlib
+import re
 import sys
 
 import numpy as np
 
+# a numbered dump of the decks, plain or gzip-compressed (kw.in -var gzip yes)
+DUMP_NAME = re.compile(r"^dump\.(\d+)\.lammpstrj(\.gz)?$")
+
+
+def read_text(path):
+    """The text of a file, gunzipped where its name ends in .gz."""
+    path = pathlib.Path(path)
+    if path.suffix == ".gz":
+        with gzip.open(path, "rt") as fh:
+            return fh.read()
+    return path.read_text()
+
+
+def dump_files(folder):
+    """{step: path} of a result folder's numbered dumps (dump.STEP.lammpstrj or .lammpstrj.gz)."""
+    out = {}
+    for p in pathlib.Path(folder).iterdir():
+        m = DUMP_NAME.match(p.name)
+        if m:
+            out[int(m.group(1))] = p
+    return dict(sorted(out.items()))
+
 
 def read_dump(path):
-    text = pathlib.Path(path).read_text()
+    text = read_text(path)
     time = float(text.split("ITEM: TIME\n")[1].split()[0]) if "ITEM: TIME" in text else None
     body = text.split("ITEM: ATOMS")[1].splitlines()
     head = body[0].split()
@@ -40,7 +64,10 @@ def render(folder, step, out, threshold=0.3):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     folder = pathlib.Path(folder)
-    head, a, time = read_dump(folder / f"dump.{step}.lammpstrj")
+    dumps = dump_files(folder)
+    if step not in dumps:
+        raise SystemExit(f"no dump.{step}.lammpstrj(.gz) in {folder} (steps: {list(dumps)})")
+    head, a, time = read_dump(dumps[step])
     x, y, z = (a[:, head.index(k)] * 1e3 for k in "xyz")
     d = a[:, head.index("c_dmg")]
     fig = plt.figure(figsize=(9, 6.5))
@@ -82,7 +109,7 @@ def render(folder, step, out, threshold=0.3):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("folder", help="a case's result folder (dump.*.lammpstrj, path?.*.txt, tips.txt)")
+    ap.add_argument("folder", help="a case's result folder (dump.*.lammpstrj or .lammpstrj.gz, path?.*.txt, tips.txt)")
     ap.add_argument("--step", type=int, required=True, help="time step of the dump to draw")
     ap.add_argument("--out", required=True, help="PNG to write")
     ap.add_argument("--threshold", type=float, default=0.3, help="least damage drawn (default 0.3)")

@@ -35,6 +35,7 @@ PLUGIN = pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "peric
 RHO = 8000.0
 sys.path.insert(0, str(ROOT / "tools"))
 import crack_metrics  # noqa: E402
+import render_3d  # noqa: E402  (reads .gz dumps)
 
 
 def penalty_allowed(dt, dx, mass):
@@ -75,8 +76,8 @@ def nonfinite_files(folder):
     """Names of the output files that hold a non-finite number."""
     bad = []
     for p in sorted(folder.iterdir()):
-        if p.is_file() and p.suffix in (".txt", ".lammpstrj", ".lammps"):
-            text = p.read_text(errors="replace")
+        if p.is_file() and (p.suffix in (".txt", ".lammpstrj", ".lammps") or p.name.endswith(".lammpstrj.gz")):
+            text = render_3d.read_text(p) if p.suffix == ".gz" else p.read_text(errors="replace")
             if p.name == "log.lammps":    # the input echo may spell "inf" in a command
                 text = "\n".join(l for l in text.splitlines() if re.match(r"^\s*\d+\s", l))
             if NONFINITE.search(text):

@@ -18,7 +18,7 @@ import numpy as np
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import crack_speed as cs  # noqa: E402
 from crack_metrics import WINDOW  # noqa: E402
-from render_3d import read_dump  # noqa: E402
+from render_3d import dump_files, read_dump  # noqa: E402
 
 
 def untracked(results, min_mm=20.0):
@@ -28,8 +28,7 @@ def untracked(results, min_mm=20.0):
             continue
         res = json.loads((d / "result.json").read_text())
         dx = res["params"]["dx"]
-        dumps = sorted((p for p in d.glob("dump.*.lammpstrj") if p.name.split(".")[1].isdigit()),
-                       key=lambda p: int(p.name.split(".")[1]))
+        dumps = list(dump_files(d).values())
         for s in "LR":
             m = cs.speed_metrics(cs.load_path(d / "path.txt", "tip" + s), dx, WINDOW, advance=5 * dx)
             if m["continuous_length"] * 1e3 >= min_mm or len(dumps) < 2:

@@ -53,3 +53,32 @@ def test_every_dump_loads_in_ase(plugin, tmp_path, extra):
         assert np.all(fy[hit] < 0) and np.all(y[hit] > 0.09)
         hits += hit.sum()
     assert hits > 0
+
+
+def test_gzip_dumps_load_in_ase_as_the_plain_ones(plugin, tmp_path):
+    """-var gzip yes: the same dumps as .lammpstrj.gz (LAMMPS pipes them through gzip), which ASE
+    reads by their name; every frame equal to the plain run's."""
+    def deck(out, *extra):
+        subprocess.run(["lmp", "-in", str(KW / "kw.in"), "-var", "dx", "0.004", "-var", "kwdir", str(KW),
+                        "-var", "plugin", plugin, "-var", "out", str(out), *extra, "-log", str(out) + ".log",
+                        "-screen", "none"], check=True, timeout=300, env=dict(os.environ, OMP_NUM_THREADS="1"))
+    deck(tmp_path / "plain")
+    deck(tmp_path / "gz", "-var", "gzip", "yes")
+    plain = sorted(p.name for p in (tmp_path / "plain").glob("dump.*.lammpstrj"))
+    gz = sorted(p.name for p in (tmp_path / "gz").glob("dump.*"))
+    assert len(plain) == 5 and gz == [n + ".gz" for n in plain]
+    for name in plain:
+        with open(tmp_path / "gz" / (name + ".gz"), "rb") as fh:
+            assert fh.read(2) == b"\x1f\x8b"                 # gzip's magic number: compressed
+        a = ase_io.read(tmp_path / "gz" / (name + ".gz"), format="lammps-dump-text", index=":")
+        b = ase_io.read(tmp_path / "plain" / name, format="lammps-dump-text", index=":")
+        assert len(a) == len(b) == 1 and len(a[0]) == 2600
+        np.testing.assert_array_equal(a[0].get_positions(), b[0].get_positions())
+        np.testing.assert_array_equal(a[0].get_velocities(), b[0].get_velocities())
+        assert (tmp_path / "gz" / (name + ".gz")).stat().st_size < 0.5 * (tmp_path / "plain" / name).stat().st_size
+    # a value other than yes or no stops the deck with a message
+    bad = subprocess.run(["lmp", "-in", str(KW / "kw.in"), "-var", "dx", "0.004", "-var", "kwdir", str(KW),
+                          "-var", "plugin", plugin, "-var", "out", str(tmp_path / "bad"), "-var", "gzip", "maybe",
+                          "-log", "none"], capture_output=True, text=True, timeout=300,
+                         env=dict(os.environ, OMP_NUM_THREADS="1"))
+    assert "gzip must be yes or no, not maybe" in bad.stdout and not list((tmp_path / "bad").glob("dump.*"))
