@@ -30,9 +30,7 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PLUGIN = os.environ.get("PERICRACK_PLUGIN", str(ROOT / "build" / "pericrackplugin.so"))
-VARIANTS = {"stock": ("peri/pmb", None),
-            "double": ("peri/pmb/fast", "precision double timing yes"),
-            "mixed": ("peri/pmb/fast", "precision mixed timing yes")}
+VARIANTS = {"stock": ("peri/pmb", None), "double": ("peri/pmb/fast", "double"), "mixed": ("peri/pmb/fast", "mixed")}
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
 
 
@@ -45,7 +43,7 @@ def run(variant, nprocs, workdir):
            "-var", "out", str(out), "-var", "plugin", PLUGIN, "-var", "pair", pair, "-log", str(out / "log.lammps"),
            "-screen", "none"]
     if args:
-        cmd += ["-var", "pairargs", args]
+        cmd += ["-var", "precision", args, "-var", "pairtiming", "yes"]
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env={**os.environ, "OMP_NUM_THREADS": "1"}, stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
@@ -97,7 +95,7 @@ def main():
         v = rows[k]
         med = lambda q: statistics.median(r[q] for r in v)
         fb = [r["first_build"] for r in v if r["first_build"] is not None]
-        name = VARIANTS[k][0] + (f" {VARIANTS[k][1].replace(' timing yes', '')}" if VARIANTS[k][1] else "")
+        name = VARIANTS[k][0] + (f" precision {VARIANTS[k][1]}" if VARIANTS[k][1] else "")
         lines.append(f"| {name} | {len(v)} | {med('loop'):.1f} | {med('setup'):.1f} | "
                      f"{statistics.median(fb) if fb else float('nan'):.2f} | " +
                      " | ".join(f"{med(s):.1f}" for s in SECTIONS) + f" | {base / med('loop'):.2f}x |")

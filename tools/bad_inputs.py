@@ -379,7 +379,15 @@ def pair_cases():
         out.append(Case("pair_style peri/pmb/fast", name, shown, d + pre + "\n" + post + "\n", must, words))
 
     add("control: as peri/pmb", must="accept", post="velocity all create 1.0 1 loop geom\nrun 10")
-    add("a setting", style="peri/pmb/fast 1.0", words="Illegal pair_style command")
+    add("a value where a keyword belongs", style="peri/pmb/fast 1.0", words="unknown keyword 1.0")
+    add("keyword without its value", style="peri/pmb/fast precision", words="keyword precision needs a value")
+    add("precision half", style="peri/pmb/fast precision half", words="precision must be one of double, mixed")
+    add("path fastest", style="peri/pmb/fast path fastest", words="path must be one of auto, grid, cache, generic")
+    add("precision mixed on the bond cache", style="peri/pmb/fast path cache precision mixed",
+        words="precision mixed needs the lattice-grid path")
+    add("a keyword twice", style="peri/pmb/fast path grid path cache", words="path")
+    add("block not a multiple of 16", style="peri/pmb/fast block 100", words="block must be a positive multiple of 16")
+    add("classes above 64", style="peri/pmb/fast classes 65", words="classes must be 0 to 64")
     add("pair_coeff with 3 values", coeff="pair_coeff * * 1.0 0.006 0.01", words="Incorrect args")
     add("pair_coeff with 5 values", coeff=good + " 7", words="Incorrect args")
     add("no pair_coeff", coeff="# (none)", words="All pair coeffs are not set")
