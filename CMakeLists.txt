@@ -126,7 +126,8 @@ add_library(pericrack_core STATIC
   src-plugin/geometry/crack_path.cpp
   src-plugin/geometry/pmb_timestep.cpp
   src-plugin/fastpair/cache_kernel.cpp
-  src-plugin/fastpair/grid_kernel.cpp)
+  src-plugin/fastpair/grid_kernel.cpp
+  src-plugin/fastpair/grid_layout.cpp)
 target_include_directories(pericrack_core PUBLIC src-plugin)
 # the fast pair's double kernels must round like the scalar stock code (no FMA contraction; the
 # mixed kernel asks for its FMAs explicitly); sqrt of a squared length never sets errno, so let it

@@ -52,7 +52,7 @@ def run(variant, nprocs, workdir):
     loop = float(m.group(1))
     sec = {}
     for s in SECTIONS:
-        mm = re.search(rf"^{s}\s*\|\s*\S+\s*\|\s*(\S+)", log.split("run ${nsteps}")[-1], re.M)
+        mm = re.search(rf"^{s}\s*\|\s*\S*\s*\|\s*(\S+)", log.split("run ${nsteps}")[-1], re.M)
         sec[s] = float(mm.group(1)) if mm else float("nan")
     build = re.search(r"peri/pmb/fast cache: built in (\S+) s", log)
     tips = (out / "tips.txt").read_text().split("\n")

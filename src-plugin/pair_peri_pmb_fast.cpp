@@ -2,6 +2,7 @@
 
 #include "fastpair/cache_kernel.h"
 #include "fastpair/grid_kernel.h"
+#include "fastpair/grid_layout.h"
 #include "fastpair/pmb_bond.h"
 #include "geometry/pmb_timestep.h"
 #include "style_args.h"
@@ -58,7 +59,6 @@ uint64_t bond_hash(tagint a, tagint b)
 
 
 constexpr int GRID_MARGIN = 8;    // sites beyond this rank's atoms along a split axis
-constexpr int G_HASH = 128;       // per direction: open-addressed table of its r0 bit patterns
 
 }    // namespace
 
@@ -858,26 +858,12 @@ void PairPeriPMBFast::release_grid()
   grid_ok_ = false;
   gn_ = 0;
   gR_ = -1;
-  for (auto *v : {&g_of_, &atom_of_, &goff_, &gncls_, &dirmap_, &glat_}) std::vector<int>().swap(*v);
+  dirs_.release();
+  for (auto *v : {&g_of_, &atom_of_, &glat_}) std::vector<int>().swap(*v);
   std::vector<tagint>().swap(gtag_);
   std::vector<uint8_t>().swap(gslot_);
-  std::vector<uint8_t>().swap(gkcls_);
-  std::vector<uint64_t>().swap(gkeys_);
-  for (auto *v : {&gtab_, &gxi_, &gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) std::vector<double>().swap(*v);
+  for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) std::vector<double>().swap(*v);
   for (auto *v : {&gthr_hi_, &gthr_lo_, &gsmin_}) std::vector<float>().swap(*v);
-}
-
-// Lattice coordinates of a reference position relative to gxref_; false when it is not within
-// round-off of a lattice point.
-bool PairPeriPMBFast::lattice_of(const double *x0, int *l) const
-{
-  for (int c = 0; c < 3; c++) {
-    const double u = (x0[c] - gxref_[c]) / lc_;
-    const double r = std::nearbyint(u);
-    if (!(std::fabs(u - r) <= 1e-6) || std::fabs(r) > 1e8) return false;
-    l[c] = static_cast<int>(r);
-  }
-  return true;
 }
 
 // The bonds of local atom i into the slots (fill) or only their directions (!fill). Returns -1
@@ -885,7 +871,6 @@ bool PairPeriPMBFast::lattice_of(const double *x0, int *l) const
 // is written once one is new: the caller then starts again with the larger set).
 int PairPeriPMBFast::grid_scan_atom(int i, bool fill)
 {
-  const int R = gR_, W = 2 * R + 1;
   int *npartner = bonds_.npartner();
   tagint *prow = bonds_.partner()[i];
   const double *r0row = bonds_.r0()[i];
@@ -898,46 +883,17 @@ int PairPeriPMBFast::grid_scan_atom(int i, bool fill)
       prow[s] = 0;    // as peri/pmb: a partner this rank cannot see is dropped
       continue;
     }
-    const int *lj = &glat_[3 * j];
-    int dl[3];
-    long o = 0;
-    for (int c = 0; c < 3; c++) {
-      dl[c] = lj[c] - li[c];
-      if (std::abs(dl[c]) > R) return -1;
-      o += dl[c] * gstride_[c];
-    }
-    if (o == 0) return -1;
-    const int sgn = o > 0 ? 1 : -1;
-    const int key = ((sgn * dl[0] + R) * W + (sgn * dl[1] + R)) * W + (sgn * dl[2] + R);
-    int d = dirmap_[key];
-    if (d < 0) {
-      d = dirmap_[key] = static_cast<int>(goff_.size());
-      goff_.push_back(static_cast<int>(std::labs(o)));
-      for (int c = 0; c < 3; c++) gxi_.push_back(-sgn * dl[c] * lc_);    // x0_lo - x0_hi
-      gtab_.resize(gtab_.size() + 2 * G_NCLS, 1.0);
-      gkeys_.resize(gkeys_.size() + G_HASH, 0);
-      gkcls_.resize(gkcls_.size() + G_HASH, 0);
-      gncls_.push_back(0);
-      added++;
-    }
+    bool lower, fresh;
+    const int d = dirs_.find(li, &glat_[3 * j], lower, fresh);
+    if (d < 0) return -1;
+    added += fresh;
     if (!fill || added) continue;
-    // the class of r0 in direction d: its exact bit pattern in a small open-addressed table
-    uint64_t bits;
-    std::memcpy(&bits, &r0row[s], sizeof bits);
-    uint64_t *keys = &gkeys_[static_cast<size_t>(d) * G_HASH];
-    uint8_t *kcls = &gkcls_[static_cast<size_t>(d) * G_HASH];
-    unsigned h = static_cast<unsigned>((bits * 0x9E3779B97F4A7C15ULL) >> 57);
-    while (keys[h] != 0 && keys[h] != bits) h = (h + 1) & (G_HASH - 1);
-    if (keys[h] == 0) {
-      if (gncls_[d] >= grid_maxcls_) return -1;
-      gtab_[2 * G_NCLS * static_cast<size_t>(d) + gncls_[d]] = r0row[s];
-      keys[h] = bits;    // r0 > 0: never the empty mark 0
-      kcls[h] = static_cast<uint8_t>(gncls_[d]++);
-    }
-    const int c = kcls[h];
-    uint8_t &slot = gslot_[static_cast<size_t>(d) * gn_ + (o > 0 ? g_of_[i] : g_of_[j])];
+    // the class of r0 in direction d: its exact bit pattern
+    const int c = dirs_.r0_class(d, r0row[s], grid_maxcls_);
+    if (c < 0) return -1;
+    uint8_t &slot = gslot_[static_cast<size_t>(d) * gn_ + (lower ? g_of_[i] : g_of_[j])];
     if ((slot & (G_LO | G_HI)) && (slot & G_CLS) != c) return -1;
-    const uint8_t bit = o > 0 ? G_LO : G_HI;
+    const uint8_t bit = lower ? G_LO : G_HI;
     if (!(slot & bit)) ghalves_++;
     slot |= static_cast<uint8_t>(bit | c);
   }
@@ -956,7 +912,7 @@ bool PairPeriPMBFast::grid_place_atoms()
   gtag_.resize(gn_);
   for (int a = 0; a < nall; a++) {
     int *l = &glat_[3 * a];
-    if (!lattice_of(x0[a], l)) return false;
+    if (!lattice_coords(x0[a], gxref_, lc_, l)) return false;
     long g = 0;
     for (int c = 0; c < 3; c++) {
       const int k = l[c] - glo_[c];
@@ -985,50 +941,34 @@ bool PairPeriPMBFast::build_grid()
   int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {INT_MIN, INT_MIN, INT_MIN};
   for (int a = 0; a < nall; a++) {
     int l[3];
-    if (!lattice_of(x0[a], l)) return release_grid(), false;
+    if (!lattice_coords(x0[a], gxref_, lc_, l)) return release_grid(), false;
     for (int c = 0; c < 3; c++) {
       lo[c] = std::min(lo[c], l[c]);
       hi[c] = std::max(hi[c], l[c]);
     }
   }
-  int ext[3], ord[3] = {0, 1, 2};
-  for (int c = 0; c < 3; c++) {
-    lo[c] = std::max(0, lo[c] - GRID_MARGIN);
-    hi[c] = std::min(gtop_[c], hi[c] + GRID_MARGIN);
-    ext[c] = hi[c] - lo[c] + 1;
-  }
-  std::sort(ord, ord + 3, [&](int p, int q) { return ext[p] < ext[q]; });
-  long stride[3];
-  stride[ord[0]] = 1;
-  stride[ord[1]] = ext[ord[0]];
-  stride[ord[2]] = static_cast<long>(ext[ord[0]]) * ext[ord[1]];
-  const double sites = static_cast<double>(stride[ord[2]]) * ext[ord[2]];
-  if (sites > 4.0 * nall + 4096.0 || sites > 1e9) return release_grid(), false;
-  const int gn = static_cast<int>(sites);
-  const int R = static_cast<int>(cut[1][1] / lc_) + 1, W = 2 * R + 1;
+  const GridShape shape = grid_shape(lo, hi, gtop_, GRID_MARGIN);
+  if (shape.sites > 4.0 * nall + 4096.0 || shape.sites > 1e9) return release_grid(), false;
+  const int gn = static_cast<int>(shape.sites);
+  const int R = static_cast<int>(cut[1][1] / lc_) + 1;
   // directions are oriented by their site offset: a new shape of the grid starts them afresh
-  if (gn != gn_ || R != gR_ || !std::equal(stride, stride + 3, gstride_)) {
-    for (auto *v : {&goff_, &gncls_}) v->clear();
-    gtab_.clear();
-    gxi_.clear();
-    gkeys_.clear();
-    gkcls_.clear();
-    dirmap_.assign(W * W * W, -1);
+  if (gn != gn_ || R != gR_ || !std::equal(shape.stride, shape.stride + 3, gstride_)) {
+    dirs_.reset(R, shape.stride, lc_);
     gn_ = gn;
     gR_ = R;
-    std::copy(stride, stride + 3, gstride_);
+    std::copy(shape.stride, shape.stride + 3, gstride_);
   }
-  std::copy(lo, lo + 3, glo_);
-  std::copy(ext, ext + 3, gext_);
+  std::copy(shape.lo, shape.lo + 3, glo_);
+  std::copy(shape.ext, shape.ext + 3, gext_);
   if (!grid_place_atoms()) return release_grid(), false;
 
-  if (goff_.empty()) {
+  if (dirs_.size() == 0) {
     for (int i = 0; i < nlocal; i++)
       if (grid_scan_atom(i, false) < 0) return release_grid(), false;
   }
-  if (goff_.empty()) return release_grid(), false;    // no bonds
+  if (dirs_.size() == 0) return release_grid(), false;    // no bonds
   for (int tries = 0;; tries++) {
-    gslot_.assign(goff_.size() * gn + G_PAD, 0);
+    gslot_.assign(static_cast<size_t>(dirs_.size()) * gn + G_PAD, 0);
     ghalves_ = 0;
     int added = 0;
     // in site order, so that the slots written move along each direction's row
@@ -1040,12 +980,10 @@ bool PairPeriPMBFast::build_grid()
     if (added == 0) break;
   }
   const double kv = kspring[1][1] * atom->vfrac[0];    // = kspring * vfrac[j] for every j
-  int most = 0;
-  for (size_t d = 0; d < goff_.size(); d++) {
-    double *t = &gtab_[2 * G_NCLS * d];
-    for (int c = 0; c < gncls_[d]; c++)
+  for (int d = 0; d < dirs_.size(); d++) {
+    double *t = dirs_.table(d);
+    for (int c = 0; c < dirs_.classes()[d]; c++)
       t[G_NCLS + c] = kv * pericrack::pmb_horizon_scale(t[c], cut[1][1], 0.5 * lc_);
-    most = std::max(most, gncls_[d]);
   }
   for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) v->resize(gn + G_PAD, 0.0);
   for (auto *v : {&gthr_hi_, &gthr_lo_, &gsmin_}) v->resize(gn + G_PAD, 0.0f);
@@ -1053,7 +991,7 @@ bool PairPeriPMBFast::build_grid()
   g_nlocal_ = nlocal;
   if (timing_)
     utils::logmesg(lmp, "peri/pmb/fast cache: lattice grid of {} sites, {} directions, at most {} r0 per direction\n",
-                   gn, goff_.size(), most);
+                   gn, dirs_.size(), dirs_.most_classes());
   return true;
 }
 
@@ -1070,7 +1008,7 @@ bool PairPeriPMBFast::grid_update()
   prev.swap(atom_of_);
   const std::vector<tagint> prev_tag(gtag_);
   if (!grid_place_atoms()) return false;
-  const int old_nlocal = g_nlocal_, ndir = static_cast<int>(goff_.size());
+  const int old_nlocal = g_nlocal_, ndir = dirs_.size();
   int *npartner = bonds_.npartner();
   tagint **partner = bonds_.partner();
   auto was_local = [&](int g) { return prev[g] >= 0 && prev[g] < old_nlocal; };
@@ -1083,7 +1021,7 @@ bool PairPeriPMBFast::grid_update()
     const bool left = was_local(g) && !is_local(g), gone = prev[g] >= 0 && atom_of_[g] < 0;
     if (!left && !gone) continue;
     for (int d = 0; d < ndir; d++) {
-      const int off = goff_[d];
+      const int off = dirs_.offset(d);
       const size_t up = static_cast<size_t>(d) * gn_ + g, down = up - off;    // g lower / upper end
       if (left) {
         clear(up, G_LO);
@@ -1142,11 +1080,11 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
 
   GridArgs a;
   a.gn = gn_;
-  a.ndir = static_cast<int>(goff_.size());
-  a.goff = goff_.data();
-  a.ncls = gncls_.data();
+  a.ndir = dirs_.size();
+  a.goff = dirs_.offsets();
+  a.ncls = dirs_.classes();
   a.slot = gslot_.data();
-  a.tab = gtab_.data();
+  a.tab = dirs_.tables();
   a.x = gx;
   a.y = gy;
   a.z = gz;
@@ -1156,7 +1094,7 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   a.fz = gfz_.data();
   a.smax = gsm_.data();
   a.smin = gsmin_.data();
-  a.xi_d = gxi_.data();
+  a.xi_d = dirs_.xi();
   a.thr_hi = th;
   a.thr_lo = tl;
   a.s00 = tr_s00_;
@@ -1192,7 +1130,7 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   for (long b : gbreaks_) {
     const int d = static_cast<int>(b / gn_), g = static_cast<int>(b % gn_);
     uint8_t &slot = gslot_[b];
-    const int ilo = atom_of_[g], ihi = atom_of_[g + goff_[d]];
+    const int ilo = atom_of_[g], ihi = atom_of_[g + dirs_.offset(d)];
     // both local halves in the partner rows (damage/atom, precut and crack/tip read them)
     if (slot & G_LO) break_reverse(ilo, tag[ihi]), ghalves_--;
     if (slot & G_HI) break_reverse(ihi, tag[ilo]), ghalves_--;
@@ -1206,9 +1144,9 @@ void PairPeriPMBFast::grid_tally_scalar(int eflag)
 {
   const int nlocal = atom->nlocal;
   const double vf = atom->vfrac[0];
-  for (size_t d = 0; d < goff_.size(); d++) {
-    const int off = goff_[d];
-    const double *t = &gtab_[2 * G_NCLS * d];
+  for (int d = 0; d < dirs_.size(); d++) {
+    const int off = dirs_.offset(d);
+    const double *t = dirs_.tables() + 2 * G_NCLS * d;
     const uint8_t *sl = &gslot_[d * gn_];
     for (int g = 0; g + off < gn_; g++) {
       if (!(sl[g] & (G_LO | G_HI))) continue;
@@ -1233,10 +1171,10 @@ double PairPeriPMBFast::memory_usage()
   bytes += (double) boff_.capacity() * sizeof(int) + (double) bent_.capacity() * sizeof(int);
   bytes += (double) (coff_.capacity() + cj_.capacity()) * sizeof(int);
   bytes += (double) kj_.capacity() * (3 * sizeof(int) + 13 * sizeof(double));
-  bytes += (double) (g_of_.capacity() + atom_of_.capacity() + goff_.capacity() + gncls_.capacity() +
-                     dirmap_.capacity() + glat_.capacity()) * sizeof(int) + (double) gtag_.capacity() * sizeof(tagint) + (double) gkeys_.capacity() * sizeof(uint64_t);
-  bytes += (double) gslot_.capacity() + (double) gkcls_.capacity() + (double) gbreaks_.capacity() * sizeof(long);
-  for (auto *v : {&gtab_, &gxi_, &gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) bytes += (double) v->capacity() * sizeof(double);
+  bytes += (double) (g_of_.capacity() + atom_of_.capacity() + glat_.capacity()) * sizeof(int) +
+      (double) gtag_.capacity() * sizeof(tagint) + (double) dirs_.bytes();
+  bytes += (double) gslot_.capacity() + (double) gbreaks_.capacity() * sizeof(long);
+  for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) bytes += (double) v->capacity() * sizeof(double);
   for (auto *v : {&gthr_hi_, &gthr_lo_, &gsmin_}) bytes += (double) v->capacity() * sizeof(float);
   return bytes;
 }

@@ -9,6 +9,7 @@
 #define PERICRACK_PAIR_PERI_PMB_FAST_H
 
 #include "pair_peri_pmb.h"
+#include "fastpair/grid_layout.h"
 #include "peri_bonds.h"
 
 #include <cstdint>
@@ -49,7 +50,6 @@ class PairPeriPMBFast : public PairPeriPMB {
   bool grid_update();
   bool grid_place_atoms();
   int grid_scan_atom(int i, bool fill);
-  bool lattice_of(const double *x0, int *l) const;
   void release_grid();
   void bond_forces_grid(int eflag);
   void grid_tally_scalar(int eflag);
@@ -88,11 +88,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   int gn_ = 0;                    // grid sites
   std::vector<int> g_of_;         // site of each local and ghost atom
   std::vector<int> atom_of_;      // atom on each site, -1 none
-  std::vector<int> goff_;         // per direction: site offset of the upper end (> 0)
-  std::vector<int> gncls_;        // per direction: r0 classes in use
-  std::vector<int> dirmap_;       // lattice offset (packed) -> direction, -1 none
-  std::vector<uint64_t> gkeys_;   // per direction: hash table of its r0 bit patterns (0: empty)
-  std::vector<uint8_t> gkcls_;    // ... and their classes
+  pericrack::fastpair::GridDirections dirs_;    // bond directions, their offsets and r0 tables
   long gstride_[3] = {0, 0, 0};   // site strides of the lattice axes
   int gR_ = -1;                   // largest lattice offset of a bond in each axis
   int glo_[3] = {0, 0, 0};        // lattice coordinates of site 0, relative to gxref_
@@ -104,8 +100,6 @@ class PairPeriPMBFast : public PairPeriPMB {
   int g_nlocal_ = -1;
   long ghalves_ = 0;              // bond halves in the slots (intact partner entries)
   std::vector<uint8_t> gslot_;    // per direction and site: r0 class (bits 0-5), which ends are local
-  std::vector<double> gtab_;      // per direction: 64 r0 classes, then 64 kspring*vfrac*scale(r0)
-  std::vector<double> gxi_;       // per direction: reference vector x0_lo - x0_hi
   std::vector<float> gthr_hi_, gthr_lo_, gsmin_;    // per site, mixed precision (see fastpair/grid_kernel.h)
   std::vector<double> gx_, gy_, gz_, gs0_, gfx_, gfy_, gfz_, gsm_;    // per site, refilled each step
   std::vector<long> gbreaks_;     // slots that broke this step: direction * sites + site

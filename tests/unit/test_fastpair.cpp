@@ -3,6 +3,7 @@
 // lattice-grid kernels against a brute-force long-double loop over the same synthetic bonds.
 #include "fastpair/cache_kernel.h"
 #include "fastpair/grid_kernel.h"
+#include "fastpair/grid_layout.h"
 #include "fastpair/pmb_bond.h"
 #include "geometry/pmb_timestep.h"
 
@@ -314,4 +315,77 @@ TEST(GridKernel, ThresholdSplitsIntoTwoFloats)
   EXPECT_TRUE(std::isinf(hi) && hi > 0 && lo == 0.0f);
   split_threshold(-DBL_MAX, hi, lo);
   EXPECT_TRUE(std::isinf(hi) && hi < 0 && lo == 0.0f);
+}
+
+TEST(GridLayout, LatticeCoordinatesWithinRoundOffOnly)
+{
+  const double xref[3] = {-0.1, 0.0, 0.002}, lc = 1e-3;
+  int l[3];
+  const double on[3] = {-0.1 + 37 * lc, 12 * lc * (1 + 1e-12), 0.002};
+  ASSERT_TRUE(lattice_coords(on, xref, lc, l));
+  EXPECT_EQ(l[0], 37);
+  EXPECT_EQ(l[1], 12);
+  EXPECT_EQ(l[2], 0);
+  const double off[3] = {-0.1 + 37.5 * lc, 0.0, 0.002};    // half a spacing off
+  EXPECT_FALSE(lattice_coords(off, xref, lc, l));
+}
+
+TEST(GridLayout, ShapeKeepsTheThinnestExtentFastestAndTheMarginInsideTheSystem)
+{
+  // a plate 201 x 101 x 9 sites, this rank holding x 90..150: 8 sites of margin along x only
+  const int lo[3] = {90, 0, 0}, hi[3] = {150, 100, 8}, top[3] = {200, 100, 8};
+  const GridShape s = grid_shape(lo, hi, top, 8);
+  EXPECT_EQ(s.lo[0], 82);
+  EXPECT_EQ(s.ext[0], 150 + 8 - 82 + 1);
+  EXPECT_EQ(s.lo[1], 0);
+  EXPECT_EQ(s.ext[1], 101);    // not beyond the system
+  EXPECT_EQ(s.stride[2], 1);   // z (9 sites) fastest, then x (77), then y (101)
+  EXPECT_EQ(s.stride[0], 9);
+  EXPECT_EQ(s.stride[1], 9 * 77);
+  EXPECT_EQ(s.sites, 9.0 * 77 * 101);
+}
+
+TEST(GridLayout, DirectionsAreOrientedPairsWithExactR0Classes)
+{
+  GridDirections dirs;
+  const long stride[3] = {9 * 77, 1, 9};
+  const double lc = 1e-3;
+  dirs.reset(3, stride, lc);
+  const int a[3] = {5, 5, 5}, b[3] = {6, 4, 7};
+  bool lower, added;
+  const int d = dirs.find(a, b, lower, added);
+  ASSERT_GE(d, 0);
+  EXPECT_TRUE(added);
+  // the same bond seen from its other end: the same direction, the other end lower
+  bool lower2, added2;
+  EXPECT_EQ(dirs.find(b, a, lower2, added2), d);
+  EXPECT_FALSE(added2);
+  EXPECT_NE(lower, lower2);
+  // the upper end lies at a positive site offset; xi = x0_lo - x0_hi
+  const int *lo = lower ? a : b, *hi = lower ? b : a;
+  long o = 0;
+  for (int c = 0; c < 3; c++) o += (hi[c] - lo[c]) * stride[c];
+  EXPECT_EQ(dirs.offset(d), o);
+  for (int c = 0; c < 3; c++) EXPECT_DOUBLE_EQ(dirs.xi()[3 * d + c], (lo[c] - hi[c]) * lc);
+  // beyond R, or the same site: no direction
+  const int far[3] = {9, 5, 5};
+  EXPECT_EQ(dirs.find(a, far, lower, added), -1);
+  EXPECT_EQ(dirs.find(a, a, lower, added), -1);
+  // r0 classes: one per bit pattern, up to the limit
+  const double r0 = std::sqrt(6.0) * lc;
+  EXPECT_EQ(dirs.r0_class(d, r0, 2), 0);
+  EXPECT_EQ(dirs.r0_class(d, r0, 2), 0);
+  EXPECT_EQ(dirs.r0_class(d, std::nextafter(r0, 1.0), 2), 1);
+  EXPECT_EQ(dirs.r0_class(d, std::nextafter(r0, 0.0), 2), -1);
+  EXPECT_EQ(dirs.table(d)[1], std::nextafter(r0, 1.0));
+  EXPECT_EQ(dirs.most_classes(), 2);
+  // every direction of a 3.015-spacing horizon: 122 neighbours, 61 directions
+  dirs.reset(3, stride, lc);
+  for (int i = -3; i <= 3; i++)
+    for (int j = -3; j <= 3; j++)
+      for (int k = -3; k <= 3; k++) {
+        const int q[3] = {5 + i, 5 + j, 5 + k};
+        if (i * i + j * j + k * k <= 9 && (i || j || k)) ASSERT_GE(dirs.find(a, q, lower, added), 0);
+      }
+  EXPECT_EQ(dirs.size(), 61);
 }
