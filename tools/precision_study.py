@@ -13,12 +13,15 @@ Results: DIR/double and DIR/mixed, one driver folder per case (default
 """
 import argparse
 import json
+
+import numpy as np
 import pathlib
 import statistics
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import pericrack_driver as drv    # noqa: E402
+import render_3d    # noqa: E402
 import sweep    # noqa: E402
 
 METRICS = [("pd_initiation_us", "initiation [us]"), ("pd_edge_us", "edge [us]"),
@@ -60,23 +63,37 @@ def report(a):
              f"{a.case}, seeds {', '.join(str(k) for k in a.seeds)}", "",
              "| metric | reference double | reference mixed | seeds: double mean +- sd | seeds: mixed mean +- sd | "
              "seeds: mixed - double, mean (largest) |", "|---|---|---|---|---|---|"]
+    # (a metric a run does not reach, e.g. the edge of a crack that stops, is left out: "(k of n)")
+    fmt = lambda v: "-" if v is None else f"{v:.4g}"
     for key, label in METRICS:
         val = {p: {n: res[p][n]["metrics"]["R"][key] for n in names} for p in f}
-        d = [val["mixed"][n] - val["double"][n] for n in seeds]
-        md = statistics.mean(d)
-        big = max(d, key=abs)
-        sd = {p: statistics.stdev([val[p][n] for n in seeds]) if len(seeds) > 1 else float("nan") for p in f}
-        lines.append(f"| {label} | {val['double']['reference']:.4g} | {val['mixed']['reference']:.4g} | "
-                     f"{statistics.mean(val['double'][n] for n in seeds):.4g} +- {sd['double']:.3g} | "
-                     f"{statistics.mean(val['mixed'][n] for n in seeds):.4g} +- {sd['mixed']:.3g} | "
-                     f"{md:+.3g} ({big:+.3g}) |")
-    lines += ["", "| run | momentum drift double | momentum drift mixed | wall s double | wall s mixed |",
-              "|---|---|---|---|---|"]
+        both = [n for n in seeds if val["mixed"][n] is not None and val["double"][n] is not None]
+        d = [val["mixed"][n] - val["double"][n] for n in both]
+        stat = {}
+        for p in f:
+            v = [val[p][n] for n in seeds if val[p][n] is not None]
+            sd = statistics.stdev(v) if len(v) > 1 else float("nan")
+            stat[p] = f"{statistics.mean(v):.4g} +- {sd:.3g}" + (f" ({len(v)} of {len(seeds)})" if len(v) < len(seeds) else "")
+        diff = f"{statistics.mean(d):+.3g} ({max(d, key=abs):+.3g})" if d else "-"
+        lines.append(f"| {label} | {fmt(val['double']['reference'])} | {fmt(val['mixed']['reference'])} | "
+                     f"{stat['double']} | {stat['mixed']} | {diff} |")
+    lines += ["", "| run | momentum drift double | momentum drift mixed | total damage at 91.35 us double / mixed | "
+              "largest position difference [m] | largest velocity difference / largest speed | wall s double / mixed |",
+              "|---|---|---|---|---|---|---|"]
     for n in names:
+        (head, a, _), (_, b, _) = (render_3d.read_dump(drv.case_dir(f[p], drv.canonical(n)) / "dump.1050.lammpstrj")
+                                   for p in ("double", "mixed"))
+        col = {c: head.index(c) for c in ("x", "y", "z", "vx", "vy", "vz", "c_dmg")}
+        pos = [col["x"], col["y"], col["z"]]
+        vel = [col["vx"], col["vy"], col["vz"]]
+        dx = np.abs(a[:, pos] - b[:, pos]).max()
+        dv = np.abs(a[:, vel] - b[:, vel]).max() / np.abs(a[:, vel]).max()
         lines.append(f"| {n} | {momentum_drift(res['double'][n]):.2e} | {momentum_drift(res['mixed'][n]):.2e} | "
-                     f"{res['double'][n]['wall_s']:.0f} | {res['mixed'][n]['wall_s']:.0f} |")
+                     f"{a[:, col['c_dmg']].sum():.6g} / {b[:, col['c_dmg']].sum():.6g} | {dx:.2g} | {dv:.2g} | "
+                     f"{res['double'][n]['wall_s']:.0f} / {res['mixed'][n]['wall_s']:.0f} |")
     lines += ["", "momentum drift: largest |p(t) - p(0)| of plate plus impactor along y over the run, over the "
-              "impactor's initial momentum (result.json series body_py and imp_vy)."]
+              "impactor's initial momentum (result.json series body_py and imp_vy). Damage, positions and "
+              "velocities: the dumps at step 1050 (91.35 us), atoms by ID."]
     print("\n".join(lines))
 
 

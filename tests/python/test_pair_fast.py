@@ -447,6 +447,15 @@ def test_bad_keywords(fails, plugin, change, message):
     assert message in fails(text + "run 0\n")
 
 
+def test_mixed_precision_warns_where_the_grid_cannot_go(run, plugin):
+    """precision mixed with two particle volumes (the general path): a warning, then double."""
+    body = "set group all volume 7.9e-9\nregion odd block INF INF 2.5 4.5 INF INF units lattice\n" \
+           "set region odd volume 8.1e-9\nrun 0\n"
+    log, _ = run(deck(plugin, "peri/pmb/fast precision mixed") + body)
+    assert "precision mixed needs the lattice-grid path, which this run cannot take" in log
+    assert "peri/pmb/fast: general bond cache" in log
+
+
 def test_path_grid_refuses_what_it_cannot_do(fails, plugin):
     """path grid where only the general path applies (two volumes) stops with the reason."""
     body = "set group all volume 7.9e-9\nregion odd block INF INF 2.5 4.5 INF INF units lattice\n" \
