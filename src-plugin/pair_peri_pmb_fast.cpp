@@ -1,5 +1,6 @@
 #include "pair_peri_pmb_fast.h"
 
+#include "fastpair/bond_cache.h"
 #include "fastpair/cache_kernel.h"
 #include "fastpair/grid_kernel.h"
 #include "fastpair/grid_layout.h"
@@ -32,8 +33,6 @@ using namespace pericrack::fastpair;
 
 namespace {
 
-constexpr int BOTH = 1 << 30;      // flag bit in a bond entry: apply the bond to both ends
-constexpr int JMASK = BOTH - 1;
 constexpr int PREFETCH_AHEAD = 4;
 
 // The rows of a later atom: its cached slots start mid-row, where the hardware prefetcher has not
@@ -44,17 +43,6 @@ inline void prefetch_rows(const double *r0row, const tagint *prow, int n)
   for (int b = 0; b < n * static_cast<int>(sizeof(double)); b += 64) __builtin_prefetch(pr + b);
   const char *pp = reinterpret_cast<const char *>(prow);
   for (int b = 0; b < n * static_cast<int>(sizeof(tagint)); b += 64) __builtin_prefetch(pp + b);
-}
-
-
-// order-independent fingerprint of the bond (a, b): equal sums over the halves seen from the
-// lower and from the higher index mean the local-local bonds are intact on both sides
-uint64_t bond_hash(tagint a, tagint b)
-{
-  uint64_t z = static_cast<uint64_t>(a) * 0x9E3779B97F4A7C15ULL ^ static_cast<uint64_t>(b);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
 }
 
 
@@ -300,7 +288,7 @@ void PairPeriPMBFast::rebuild_cache()
 {
   // almost always every local-local bond is intact on both sides or on neither; only if the
   // check fails is the slower classification needed
-  nreordered_ = 0;
+  cache_.reordered = 0;
   if (grid_allowed_ && grid_update()) {
     if (timing_) utils::logmesg(lmp, "peri/pmb/fast cache: lattice grid updated\n");
     rebuild_contacts();
@@ -308,8 +296,8 @@ void PairPeriPMBFast::rebuild_cache()
   }
   if (grid_allowed_ && build_grid()) {
     // the bond cache of the other paths is not needed
-    std::vector<int>().swap(bent_);
-    boff_.assign(atom->nlocal + 1, 0);
+    std::vector<int>().swap(cache_.ent);
+    cache_.off.assign(atom->nlocal + 1, 0);
     rebuild_contacts();
     return;
   }
@@ -329,113 +317,15 @@ void PairPeriPMBFast::rebuild_cache()
     cache_pass(false);
   }
   if (timing_)
-    utils::logmesg(lmp, "peri/pmb/fast cache: {} rows reordered, {} asymmetric builds\n", nreordered_, nasym_);
+    utils::logmesg(lmp, "peri/pmb/fast cache: {} rows reordered, {} asymmetric builds\n", cache_.reordered, nasym_);
   rebuild_contacts();
 }
 
-// One pass over the partner rows: drops partners this rank cannot see (peri/pmb does the same
-// in compute), classifies each intact bond, and records the bonds each atom evaluates. Those sit
-// first in its partner row, by increasing index of the other end (slot k of atom i pairs with
-// entry boff_[i] + k): a step then reads only those cache lines of the partner and r0 rows, and
-// walks x and f upwards. The order of a partner row has no meaning to PERI (a set of IDs), only
-// to the rounding of sums over it such as damage/atom. Rows already in that order (every rebuild
-// but the first, unless atoms were re-indexed) are only read. With assume_symmetric, returns
-// false if some local-local bond turns out intact on one side only.
+// the partner rows into the bond cache (fastpair/bond_cache.h)
 bool PairPeriPMBFast::cache_pass(bool assume_symmetric)
 {
-  const int nlocal = atom->nlocal;
-  tagint *tag = atom->tag;
-  int *npartner = bonds_.npartner();
-  tagint **partner = bonds_.partner();
-  double **r0 = bonds_.r0();
-  boff_.resize(nlocal + 1);
-
-  auto intact_at = [&](int j, tagint t) {
-    for (int s = 0; s < npartner[j]; s++)
-      if (partner[j][s] == t) return true;
-    return false;
-  };
-  // -1: evaluated from the other end; 0: this half only; BOTH: both halves here
-  auto classify = [&](int i, int j) -> int {
-    if (j >= nlocal || j == i) return 0;
-    if (assume_symmetric) return j > i ? BOTH : -1;
-    // a bond cut on one side only is evaluated on its intact side, as peri/pmb does
-    const bool other = intact_at(j, tag[i]);
-    if (j > i) return other ? BOTH : 0;
-    return other ? -1 : 0;
-  };
-
-  struct Slot {
-    int ent;
-    tagint tag;
-    double r0;
-  };
-  std::vector<Slot> own, rest;
-  uint64_t hfwd = 0, hrev = 0;
-  size_t e = 0;
-  if (bent_.size() < bent_.capacity()) bent_.resize(bent_.capacity());
-  for (int i = 0; i < nlocal; i++) {
-    boff_[i] = static_cast<int>(e);
-    const int n = npartner[i];
-    if (bent_.size() < e + n) bent_.resize(std::max(e + n, bent_.size() + bent_.size() / 4));
-    bool ordered = true, seen_rest = false;
-    int prev = -1;
-    for (int s = 0; s < n; s++) {
-      const tagint t = partner[i][s];
-      int j = -1;
-      if (t != 0) {
-        j = atom->map(t);
-        if (j < 0) partner[i][s] = 0;
-      }
-      if (j < 0) {
-        seen_rest = true;
-        continue;
-      }
-      if (j < nlocal && j > i) hfwd += bond_hash(tag[i], tag[j]);
-      else if (j < nlocal && j < i) hrev += bond_hash(tag[j], tag[i]);
-      const int c = classify(i, j);
-      if (c < 0) {
-        seen_rest = true;
-        continue;
-      }
-      if (seen_rest || j <= prev) ordered = false;
-      prev = j;
-      bent_[e++] = j | c;
-    }
-    if (ordered) continue;
-    nreordered_++;
-    // reorder the row: evaluated bonds first, by index of the other end
-    own.clear();
-    rest.clear();
-    for (int s = 0; s < n; s++) {
-      const tagint t = partner[i][s];
-      const int c = t == 0 ? -1 : classify(i, atom->map(t));
-      if (c >= 0) own.push_back({atom->map(t) | c, t, r0[i][s]});
-      else rest.push_back({0, t, r0[i][s]});
-    }
-    std::sort(own.begin(), own.end(),
-              [](const Slot &a, const Slot &b) { return (a.ent & JMASK) < (b.ent & JMASK); });
-    int s = 0;
-    for (const Slot &o : own) {
-      bent_[boff_[i] + s] = o.ent;
-      partner[i][s] = o.tag;
-      r0[i][s++] = o.r0;
-    }
-    for (const Slot &o : rest) {
-      partner[i][s] = o.tag;
-      r0[i][s++] = o.r0;
-    }
-  }
-  boff_[nlocal] = static_cast<int>(e);
-  // sized to what is used plus one row, so that the next pass over the same bonds fits without
-  // reallocating (memory_usage reports the capacity)
-  const size_t want = e + std::max(1, bonds_.maxpartner());
-  if (want > bent_.capacity() || want < bent_.capacity() * 9 / 10) {
-    std::vector<int> tight(want);
-    std::copy(bent_.begin(), bent_.begin() + e, tight.begin());
-    bent_.swap(tight);
-  }
-  return !assume_symmetric || hfwd == hrev;
+  return build_bond_cache(atom->nlocal, atom->tag, bonds_.npartner(), bonds_.partner(), bonds_.r0(),
+                          bonds_.maxpartner(), [this](tagint t) { return atom->map(t); }, assume_symmetric, cache_);
 }
 
 void PairPeriPMBFast::rebuild_contacts()
@@ -642,7 +532,7 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
   const double *tk = ktab_k_.data(), *td = ktab_d_.data();
   const double *ts00 = ktab_s00_.data(), *ta = ktab_a_.data();
   const double k1 = tk[nt1 + 1], d1 = td[nt1 + 1], s001 = ts00[nt1 + 1], a1 = ta[nt1 + 1];
-  const int *bent = bent_.data();
+  const int *bent = cache_.ent.data();
 
   int *kj = kj_.data(), *ks = ks_.data(), *kt = kt_.data();
   double *kdx = kdx_.data(), *kdy = kdy_.data(), *kdz = kdz_.data(), *kr0 = kr0_.data();
@@ -651,8 +541,8 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
   double *kvj = kvj_.data(), *kK = kK_.data(), *kD = kD_.data();
 
   for (int i = 0; i < nlocal; i++) {
-    const int e0 = boff_[i];
-    if (e0 == boff_[i + 1]) continue;
+    const int e0 = cache_.off[i];
+    if (e0 == cache_.off[i + 1]) continue;
     const double xi = xb[3 * i], yi = xb[3 * i + 1], zi = xb[3 * i + 2];
     const int itype = type[i];
     tagint *prow = partner[i];
@@ -660,12 +550,12 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
 
     if (prefetch_ && i + PREFETCH_AHEAD < nlocal) {
       const int ia = i + PREFETCH_AHEAD;
-      prefetch_rows(r0[ia], partner[ia], boff_[ia + 1] - boff_[ia]);
+      prefetch_rows(r0[ia], partner[ia], cache_.off[ia + 1] - cache_.off[ia]);
     }
 
     // gather the cached bonds of i still intact (its first slots, see rebuild_cache)
     int n = 0;
-    const int nown = boff_[i + 1] - e0;
+    const int nown = cache_.off[i + 1] - e0;
     const int *erow = bent + e0;
     for (int s = 0; s < nown; s++) {
       if (prow[s] == 0) continue;
@@ -756,7 +646,7 @@ template <bool EV> void PairPeriPMBFast::bond_forces_uniform(int eflag)
   const double delta = ktab_d_[nt1 + 1], s001 = tr_s00_, a1 = tr_alpha_;
   const double half_lc = 0.5 * lc_;
   const bool alpha0 = a1 == 0.0;
-  const int *bent = bent_.data();
+  const int *bent = cache_.ent.data();
   double *kdx = kdx_.data(), *kdy = kdy_.data(), *kdz = kdz_.data();
   double *kfb = kfi_.data(), *kst = kst_.data(), *krk = kri_.data(), *kdr = kdr_.data();
   const double vf = atom->vfrac[0];
@@ -789,11 +679,11 @@ template <bool EV> void PairPeriPMBFast::bond_forces_uniform(int eflag)
   };
 
   for (int i = 0; i < nlocal; i++) {
-    const int e0 = boff_[i], n = boff_[i + 1] - e0;
+    const int e0 = cache_.off[i], n = cache_.off[i + 1] - e0;
     if (n == 0) continue;
     if (prefetch_ && i + PREFETCH_AHEAD < nlocal) {
       const int ia = i + PREFETCH_AHEAD;
-      prefetch_rows(r0[ia], partner[ia], boff_[ia + 1] - boff_[ia]);
+      prefetch_rows(r0[ia], partner[ia], cache_.off[ia + 1] - cache_.off[ia]);
     }
     const double xi = xb[3 * i], yi = xb[3 * i + 1], zi = xb[3 * i + 2];
     const int *erow = bent + e0;
@@ -1168,7 +1058,7 @@ void PairPeriPMBFast::grid_tally_scalar(int eflag)
 double PairPeriPMBFast::memory_usage()
 {
   double bytes = PairPeriPMB::memory_usage();
-  bytes += (double) boff_.capacity() * sizeof(int) + (double) bent_.capacity() * sizeof(int);
+  bytes += (double) cache_.off.capacity() * sizeof(int) + (double) cache_.ent.capacity() * sizeof(int);
   bytes += (double) (coff_.capacity() + cj_.capacity()) * sizeof(int);
   bytes += (double) kj_.capacity() * (3 * sizeof(int) + 13 * sizeof(double));
   bytes += (double) (g_of_.capacity() + atom_of_.capacity() + glat_.capacity()) * sizeof(int) +

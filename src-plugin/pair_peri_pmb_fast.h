@@ -9,6 +9,7 @@
 #define PERICRACK_PAIR_PERI_PMB_FAST_H
 
 #include "pair_peri_pmb.h"
+#include "fastpair/bond_cache.h"
 #include "fastpair/grid_layout.h"
 #include "peri_bonds.h"
 
@@ -71,13 +72,8 @@ class PairPeriPMBFast : public PairPeriPMB {
   bool uniform_ok_ = false;    // one type and one vfrac: the lean path
   bool prefetch_ = true;       // prefetch later atoms' bond rows ('prefetch no': off)
 
-  // bond cache (when the lattice grid below does not apply), valid between two re-neighbourings:
-  // for each local atom i, the bonds it evaluates (each bond between two local atoms once, at its
-  // lower index; bonds to ghosts at the local end). They sit in the first slots of i's partner
-  // row; entry boff_[i] + k holds the index of the other end of slot k (flag BOTH: both halves
-  // are evaluated here).
-  std::vector<int> boff_;
-  std::vector<int> bent_;
+  // the bond cache (when the lattice grid below does not apply): fastpair/bond_cache.h
+  pericrack::fastpair::BondCache cache_;
   // Lattice path (uniform case on a regular lattice, AVX-512): sites of a box grid around the
   // local and ghost atoms, thinnest extent fastest; bonds as (direction, site of the lower end)
   // slots, so that a step runs over contiguous arrays without gathers. See doc/pair_peri_pmb_fast.md.
@@ -112,7 +108,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   int *c_npartner_ = nullptr;
   tagint **c_partner_ = nullptr;
   bool c_built_ = false;
-  bigint nbuilds_ = 0, nreordered_ = 0, nasym_ = 0;
+  bigint nbuilds_ = 0, nasym_ = 0;
   double time_[3];    // cache, contact, bonds (seconds, this rank)
   bigint nsteps_[2] = {0, 0};    // lattice-grid steps in double and in mixed precision
 

@@ -1,6 +1,7 @@
 // The fast pair's pure parts against independent evaluations: the PMB bond from its textbook
 // definition (force density c V lambda s along the bond, s = (r - r0) / r0), the bond-cache and
 // lattice-grid kernels against a brute-force long-double loop over the same synthetic bonds.
+#include "fastpair/bond_cache.h"
 #include "fastpair/cache_kernel.h"
 #include "fastpair/grid_kernel.h"
 #include "fastpair/grid_layout.h"
@@ -388,4 +389,87 @@ TEST(GridLayout, DirectionsAreOrientedPairsWithExactR0Classes)
         if (i * i + j * j + k * k <= 9 && (i || j || k)) ASSERT_GE(dirs.find(a, q, lower, added), 0);
       }
   EXPECT_EQ(dirs.size(), 61);
+}
+
+namespace {
+
+// Synthetic partner rows: atoms 0..5 local, 6..7 ghosts, IDs = index + 1; ID 99 is a partner this
+// rank does not see. r0 of bond (a, b) = 100 min + max, so that a moved entry can be followed.
+struct Rows {
+  std::vector<std::vector<int>> p;
+  std::vector<std::vector<double>> r;
+  std::vector<int *> pp;
+  std::vector<double *> rp;
+  std::vector<int> n, tag;
+  Rows(const std::vector<std::pair<int, int>> &bonds, int natoms)
+  {
+    p.resize(natoms);
+    r.resize(natoms);
+    for (auto [a, b] : bonds)
+      for (auto [u, v] : {std::pair<int, int>{a, b}, {b, a}}) {
+        if (u >= 6) continue;    // only local rows exist
+        p[u].push_back(v == 99 ? 99 : v + 1);
+        r[u].push_back(100.0 * std::min(u, v) + std::max(u, v));
+      }
+    for (int i = 0; i < natoms; i++) {
+      n.push_back(static_cast<int>(p[i].size()));
+      tag.push_back(i + 1);
+    }
+    for (int i = 0; i < natoms; i++) {
+      pp.push_back(p[i].data());
+      rp.push_back(r[i].data());
+    }
+  }
+};
+
+int id_map(int t) { return t == 99 ? -1 : t - 1; }
+
+}    // namespace
+
+TEST(BondCache, EachLocalBondOnceGhostBondsAtTheLocalEndRowsReordered)
+{
+  // rows deliberately out of order; (4, 99): a partner this rank cannot see
+  const std::vector<std::pair<int, int>> bonds = {{0, 3}, {0, 1}, {2, 0}, {1, 2}, {5, 4}, {3, 6}, {4, 7}, {4, 99}, {5, 2}};
+  Rows R(bonds, 8);
+  BondCache c;
+  ASSERT_TRUE(build_bond_cache(6, R.tag.data(), R.n.data(), R.pp.data(), R.rp.data(), 4, id_map, true, c));
+  // every bond with a local end evaluated exactly once per local half: local-local once with
+  // BOTH at the lower index, local-ghost at the local end
+  std::multiset<std::pair<int, int>> seen;
+  for (int i = 0; i < 6; i++) {
+    int prev = -1;
+    for (int k = 0; k < c.off[i + 1] - c.off[i]; k++) {
+      const int e = c.ent[c.off[i] + k], j = e & JMASK;
+      EXPECT_GT(j, prev);    // by increasing index of the other end
+      prev = j;
+      EXPECT_EQ(R.p[i][k], j + 1);    // the row now starts with the evaluated bonds
+      EXPECT_EQ(R.r[i][k], 100.0 * std::min(i, j) + std::max(i, j));    // r0 moved with its partner
+      EXPECT_EQ((e & BOTH) != 0, j < 6);
+      if (j < 6) EXPECT_LT(i, j);
+      seen.insert({std::min(i, j), std::max(i, j)});
+    }
+  }
+  const std::multiset<std::pair<int, int>> want = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {2, 5}, {3, 6}, {4, 5}, {4, 7}};
+  EXPECT_EQ(seen, want);
+  // the unseen partner is dropped (as peri/pmb does), the rows already in order are only read
+  EXPECT_EQ(std::count(R.p[4].begin(), R.p[4].end(), 99), 0);
+  EXPECT_GT(c.reordered, 0);
+  const long first = c.reordered;
+  ASSERT_TRUE(build_bond_cache(6, R.tag.data(), R.n.data(), R.pp.data(), R.rp.data(), 4, id_map, true, c));
+  EXPECT_EQ(c.reordered, first);
+}
+
+TEST(BondCache, ABondBrokenOnOneSideIsEvaluatedOnItsIntactSide)
+{
+  Rows R({{0, 1}, {1, 2}}, 8);
+  R.p[2][0] = 0;    // bond (1, 2) cut at atom 2 only
+  BondCache c;
+  // the symmetric guess is caught by the fingerprint sums
+  EXPECT_FALSE(build_bond_cache(6, R.tag.data(), R.n.data(), R.pp.data(), R.rp.data(), 2, id_map, true, c));
+  ASSERT_TRUE(build_bond_cache(6, R.tag.data(), R.n.data(), R.pp.data(), R.rp.data(), 2, id_map, false, c));
+  // atom 1: (1, 0) is evaluated at 0 with BOTH; its half of (1, 2) here, alone
+  ASSERT_EQ(c.off[2] - c.off[1], 1);
+  EXPECT_EQ(c.ent[c.off[1]], 2);    // j = 2 without BOTH
+  EXPECT_EQ(c.off[3] - c.off[2], 0);    // atom 2: nothing
+  EXPECT_EQ(c.ent[c.off[0]], 1 | BOTH);
 }
