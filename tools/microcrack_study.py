@@ -22,8 +22,10 @@ Design (deck variables of examples/kalthoff-winkler/microcracks_random.in):
               chained pair is a coalescence jump in the compute's outputs, not a speed
   orientation L5 R15 at n0: every crack along (aligned) or across (perpendicular) the reference
               crack path
-  reference   `jitter` runs without micro-cracks, the impactor's axis moved by a sub-spacing
-              offset dx (u - 1/2), u uniform from a fixed generator: the model's own spread
+  reference   `jitter` runs without micro-cracks, the impact speed perturbed by up to +-0.5 %
+              (32 (1 + 0.01 (u - 1/2)) m/s, u uniform from a fixed generator): the model's own
+              spread. (An impactor offset below one spacing changes nothing at 1 mm: the edges of
+              its face lie in the notch slots; docs/microcracks.md)
 Sequential stopping: seeds run in rounds of `round` (default 5); after a round, a configuration
 whose continuous window speed is resolved against the jittered reference or equivalent to it
 (tools/study_stats.py compare, margin 50 m/s) with at least `min_seeds` seeds gets no further
@@ -64,10 +66,14 @@ def cells(dx):
     return out
 
 
-def jitters(n, dx):
-    """Impactor x offsets of the perturbed reference runs, within +-dx/2."""
+VIMP = 32.0            # the deck's impact speed [m/s]
+JITTER_REL = 0.01      # the perturbed references' impact speeds span VIMP (1 +- JITTER_REL / 2)
+
+
+def jitters(n):
+    """Impact speeds [m/s] of the perturbed reference runs, within +-0.5 % of the deck's."""
     u = np.random.default_rng(JITTER_SEED).random(n)
-    return [float(dx * (v - 0.5)) for v in u]
+    return [float(VIMP * (1.0 + JITTER_REL * (v - 0.5))) for v in u]
 
 
 def case_names(config, seeds):
@@ -92,7 +98,7 @@ def crack_values(results, names):
 
 def reference_values(results, n_jitter, dx):
     vals = []
-    for k, off in enumerate(jitters(n_jitter, dx), 1):
+    for k in range(1, n_jitter + 1):
         vals += crack_values(pathlib.Path(results) / "reference" / f"j{k}", ["reference"])
     return vals
 
@@ -111,9 +117,9 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
     """Run what is not finished; plan: the cells (default cells(dx))."""
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
-    for k, off in enumerate(jitters(n_jitter, dx), 1):
+    for k, v in enumerate(jitters(n_jitter), 1):
         drv.run_cases(["reference"], dx=dx, results=results / "reference" / f"j{k}", np_=np_, jobs=jobs,
-                      nsample=nsample, pair=pair, deck_vars={"ximp": off}, echo=echo)
+                      nsample=nsample, pair=pair, deck_vars={"vimp": v}, echo=echo)
     ref = reference_values(results, n_jitter, dx)
     for start in range(1, seeds + 1, rnd):
         todo = []
@@ -197,7 +203,7 @@ def main(argv=None):
     if a.cmd == "plan":
         for cell, dvars, configs in cells(a.dx):
             print(cell, dvars, ", ".join(configs), f"seeds 1-{a.seeds}")
-        print("reference jitter offsets [m]:", ", ".join(f"{v:+.2e}" for v in jitters(a.jitter, a.dx)))
+        print("reference impact speeds [m/s]:", ", ".join(f"{v:.4f}" for v in jitters(a.jitter)))
         return 0
     if not a.results:
         ap.error("--results is required")

@@ -23,8 +23,8 @@ def test_design_is_the_issue_s():
     assert len(c["L2_R15"][1]) == 5 and c["orient_aligned"][0]["mcorient"] == "aligned"
     # the least gap exceeds compute crack/tip's default link (1.5 dx)
     assert ms.gap(0.001) > 1.5 * 0.001
-    off = ms.jitters(10, 0.001)
-    assert len(set(off)) == 10 and max(abs(v) for v in off) <= 0.0005
+    v = ms.jitters(10)
+    assert len(set(v)) == 10 and max(abs(x / 32.0 - 1.0) for x in v) <= 0.005
 
 
 def test_tiny_study_runs_resumes_and_reports(plugin, tmp_path):
@@ -39,7 +39,9 @@ def test_tiny_study_runs_resumes_and_reports(plugin, tmp_path):
     assert len(a) == 14 and np.allclose(np.hypot(a[:, 2] - a[:, 0], a[:, 3] - a[:, 1]), 0.003)
     j1 = json.loads((tmp_path / "reference" / "j1" / "reference" / "result.json").read_text())
     j2 = json.loads((tmp_path / "reference" / "j2" / "reference" / "result.json").read_text())
-    assert j1["params"]["vars"]["ximp"] != j2["params"]["vars"]["ximp"]
+    assert j1["params"]["vars"]["vimp"] != j2["params"]["vars"]["vimp"]
+    # the perturbation reaches the run: the impactor ends at another speed
+    assert j1["metrics"]["R"]["impactor_vy_end"] != j2["metrics"]["R"]["impactor_vy_end"]
     # resumed: nothing runs again
     logs2 = []
     ms.run(tmp_path, echo=logs2.append, **kw)
