@@ -55,7 +55,6 @@ def run(variant, nprocs, workdir):
         mm = re.search(rf"^{s}\s*\|\s*\S*\s*\|\s*(\S+)", log.split("run ${nsteps}")[-1], re.M)
         sec[s] = float(mm.group(1)) if mm else float("nan")
     build = re.search(r"peri/pmb/fast cache: built in (\S+) s", log)
-    tips = (out / "tips.txt").read_text().split("\n")
     return dict(wall=wall, loop=loop, setup=wall - loop, first_build=float(build.group(1)) if build else None,
                 **sec, tips=out / "tips.txt", steps=int(m.group(2)))
 

@@ -68,16 +68,20 @@ void PairPeriPMBFast::settings(int narg, char **arg)
   grid_gather_ = false;
   grid_maxcls_ = G_NCLS;
   block_ = 4096;
-  auto choice = [&](int iarg, std::initializer_list<const char *> words) {
+  auto value = [&](int iarg) {
     if (iarg + 1 >= narg) error->all(FLERR, "Pair style peri/pmb/fast: keyword {} needs a value", arg[iarg]);
+    return arg[iarg + 1];
+  };
+  auto choice = [&](int iarg, std::initializer_list<const char *> words) {
+    const char *v = value(iarg);
     int k = 0;
     std::string list;
     for (const char *w : words) {
-      if (strcmp(arg[iarg + 1], w) == 0) return k;
+      if (strcmp(v, w) == 0) return k;
       list += (k ? ", " : "") + std::string(w);
       k++;
     }
-    error->all(FLERR, "Pair style peri/pmb/fast: {} must be one of {}, not {}", arg[iarg], list, arg[iarg + 1]);
+    error->all(FLERR, "Pair style peri/pmb/fast: {} must be one of {}, not {}", arg[iarg], list, v);
     return -1;
   };
   for (int iarg = 0; iarg < narg; iarg += 2) {
@@ -89,8 +93,7 @@ void PairPeriPMBFast::settings(int narg, char **arg)
     else if (key == "prefetch") prefetch_ = choice(iarg, {"no", "yes"}) == 1;
     else if (key == "lookup") grid_gather_ = choice(iarg, {"permute", "gather"}) == 1;
     else if (key == "classes" || key == "block") {
-      if (iarg + 1 >= narg) error->all(FLERR, "Pair style peri/pmb/fast: keyword {} needs a value", key);
-      const int v = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      const int v = utils::inumeric(FLERR, value(iarg), false, lmp);
       if (key == "classes") {
         if (v < 0 || v > G_NCLS)
           error->all(FLERR, "Pair style peri/pmb/fast: classes must be 0 to {}, not {}", G_NCLS, v);
@@ -1042,14 +1045,14 @@ void PairPeriPMBFast::grid_tally_scalar(int eflag)
       if (!(sl[g] & (G_LO | G_HI))) continue;
       const double dx = gx_[g] - gx_[g + off], dy = gy_[g] - gy_[g + off], dz = gz_[g] - gz_[g + off];
       const PmbBond b = pmb_bond(dx * dx + dy * dy + dz * dz, t[sl[g] & G_CLS], t[G_NCLS + (sl[g] & G_CLS)]);
-      const double evdwl = eflag ? 0.5 * b.rk * b.dr : 0.0;
+      const double ehalf = eflag ? pmb_half_energy(b.rk, b.dr) : 0.0;
       if (sl[g] & G_LO) {
         const int i = atom_of_[g];
-        ev_tally(i, i, nlocal, 0, 0.5 * evdwl, 0.0, 0.5 * b.fbond * vf, dx, dy, dz);
+        ev_tally(i, i, nlocal, 0, ehalf, 0.0, 0.5 * b.fbond * vf, dx, dy, dz);
       }
       if (sl[g] & G_HI) {
         const int i = atom_of_[g + off];
-        ev_tally(i, i, nlocal, 0, 0.5 * evdwl, 0.0, 0.5 * b.fbond * vf, -dx, -dy, -dz);
+        ev_tally(i, i, nlocal, 0, ehalf, 0.0, 0.5 * b.fbond * vf, -dx, -dy, -dz);
       }
     }
   }

@@ -332,13 +332,22 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::
 #pragma GCC diagnostic pop
 #endif    // PERICRACK_X86
 
+#if PERICRACK_X86
+namespace {
+// every direction's r0 classes fit the permute tables (at most 32), and no gathers were asked for
+bool small_tables(const GridArgs &a)
+{
+  int most = 0;
+  for (int d = 0; d < a.ndir; d++) most = std::max(most, a.ncls ? a.ncls[d] : G_NCLS);
+  return most <= 32 && !a.gather;
+}
+}    // namespace
+#endif
+
 void grid_forces_double(GridArgs &a, std::vector<long> &breaks)
 {
 #if PERICRACK_X86
-  int most = 0;
-  for (int d = 0; d < a.ndir; d++) most = std::max(most, a.ncls ? a.ncls[d] : G_NCLS);
-  if (most <= 32 && !a.gather) kernel_double<true>(a, breaks);
-  else kernel_double<false>(a, breaks);
+  (small_tables(a) ? kernel_double<true> : kernel_double<false>)(a, breaks);
 #else
   (void) a;
   (void) breaks;
@@ -348,10 +357,7 @@ void grid_forces_double(GridArgs &a, std::vector<long> &breaks)
 void grid_forces_mixed(GridArgs &a, std::vector<long> &breaks)
 {
 #if PERICRACK_X86
-  int most = 0;
-  for (int d = 0; d < a.ndir; d++) most = std::max(most, a.ncls ? a.ncls[d] : G_NCLS);
-  if (most <= 32 && !a.gather) kernel_mixed<true>(a, breaks);
-  else kernel_mixed<false>(a, breaks);
+  (small_tables(a) ? kernel_mixed<true> : kernel_mixed<false>)(a, breaks);
 #else
   (void) a;
   (void) breaks;
