@@ -40,7 +40,9 @@ PAPER_Q = [("pd_initiation_us", "initiation [us]", 30.5, "t"), ("pd_edge_us", "e
            ("pd_avg_speed", "avg speed init-edge [m/s]", 1345.0, "v"),
            ("pd_window_speed", "avg speed 52.2-91.4 us [m/s]", 1345.0, "v"),
            ("pd_t_max_speed_window_us", "t of max speed in 52.2-91.4 us [us]", 60.9, "t"),
-           ("pd_angle_deg", "angle [deg]", None, "a"), ("impactor_vy_end", "impactor v_y end [m/s]", None, "a")]
+           ("pd_angle_deg", "angle [deg]", None, "a"),
+           ("band_angle_deg", "band angle at 91.35 us [deg]", None, "a"),
+           ("impactor_vy_end", "impactor v_y end [m/s]", None, "a")]
 PROJECT_Q = [("initiation_us", "initiation [us]", 30.5, "t"), ("edge_us", "edge [us]", 91.4, "t"),
              ("avg_speed", "avg speed 52.2-91.4 us [m/s]", 1345.0, "v"),
              ("t_max_speed_us", "t of max speed [us]", 60.9, "t"), ("max_speed", "max speed [m/s]", None, "v"),
@@ -66,6 +68,18 @@ def fixed_metrics(result, side, threshold):
             "fx_avg_speed": p["average_speed"], "fx_angle_deg": p["angle_deg"]}
 
 
+def band_angle(folder, result, side="R"):
+    """crack_metrics.band_angle of the right crack from the run's damage map at 91.35 us (None
+    without one)."""
+    f = pathlib.Path(folder) / "reference" / "damage_91.4us.npz"
+    if not f.exists():
+        return None
+    import numpy as np
+    z = np.load(f)
+    return pericrack_driver.crack_metrics.band_angle(z["x0"], z["run_damage"], result["seeds"][side],
+                                                      1 if side == "R" else -1)[0]
+
+
 def load(folders, by="dx", fixed=None):
     """One row per folder, sorted so that the finest (reference) level is last."""
     rows = []
@@ -75,6 +89,7 @@ def load(folders, by="dx", fixed=None):
             raise SystemExit(f"{f}: no finished reference result")
         m = pericrack_driver.case_metrics(r)["R"]       # the left crack is its mirror image
         m.update(fixed_metrics(r, "R", fixed) if fixed else {q: None for q, _, _, _ in FIXED_Q})
+        m["band_angle_deg"] = band_angle(f, r)
         horizon, _ = pericrack_driver.plate_geometry(r)
         dx = r["params"]["dx"]
         rows.append(dict(folder=str(f), name=pathlib.Path(f).name, dx=dx, m=horizon / dx, delta=horizon,

@@ -43,7 +43,14 @@ Project definitions (`metrics`, what the driver reported before issue 12 and sti
                     column: the compute's 3-D tip speed, else backward differences of L)
   angle (crack_angle) as above, at min(the project edge time, t1)
 
-Importable: load_series(), metrics(), paper_metrics(), crack_angle(), plot();
+Band angle (`band_angle`, the measure of issue 12's table): from a damage map (the driver's
+damage_91.4us.npz: reference positions x0, run damage at 91.35 us), the particles with run damage
+>= d_min (default 0.3) in the crack's half-plane (x beyond the seed's x on the crack's side, y
+below the seed's y), projected on x-y; the total-least-squares line through them (their principal
+axis); the angle between that line, oriented away from the seed, and the notch axis (0, -1).
+Over d_min = 0.2-0.5 it moves by 0.3-0.8 deg at 0.5-1 mm (docs/accuracy.md).
+
+Importable: load_series(), metrics(), paper_metrics(), crack_angle(), band_angle(), plot();
 CLI: crack_metrics.py FILE [options] (both definitions when --horizon and --side are given)."""
 import argparse
 import json
@@ -227,6 +234,26 @@ def crack_angle(time, tx, ty, seed, t_at, axis=(0.0, -1.0)):
         return None, tk
     ax, ay = axis
     return math.degrees(math.atan2(abs(vx * ay - vy * ax), vx * ax + vy * ay)), tk
+
+
+def band_angle(x0, damage, seed, side, d_min=0.3, axis=(0.0, -1.0)):
+    """Angle [deg] of the damaged crack band (module docstring) against `axis`: particles of
+    reference positions x0 (N x 2 or N x 3) with damage >= d_min, (x - seed x) * side > 0 (side
+    +1: the crack runs to +x, -1: to -x) and y < seed y; the principal axis of their x-y
+    positions, oriented away from the seed. Returns (angle, number of particles), (None, n) when
+    fewer than 3 particles qualify."""
+    p = np.asarray(x0, float)[:, :2]
+    d = np.asarray(damage, float)
+    sel = (d >= d_min) & ((p[:, 0] - seed[0]) * side > 0) & (p[:, 1] < seed[1])
+    q = p[sel]
+    if len(q) < 3:
+        return None, int(len(q))
+    c = q.mean(axis=0)
+    u = np.linalg.svd(q - c, full_matrices=False)[2][0]
+    if np.dot(u, c - np.asarray(seed[:2], float)) < 0:
+        u = -u
+    cosang = float(np.clip(np.dot(u, np.asarray(axis, float)) / math.hypot(*axis), -1.0, 1.0))
+    return math.degrees(math.acos(cosang)), int(len(q))
 
 
 def paper_metrics(time, tx, ty, seed, horizon, side, window=WINDOW, edge_distance=None,

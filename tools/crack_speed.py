@@ -16,6 +16,11 @@ Definitions (lengths in m, times in s; dx = lattice spacing):
   window_speed      least-squares slope of Lc over the samples inside the window (default
                     52.2-91.4 us), lattice uncertainty dx / (window duration)
   max_speed_window  largest speed(t_i) with t_i inside the window, and its time
+  tracked           the crack has a path from the notch tip (arc length > 0) at some sample of
+                    the window; when it has none (the tip never cracked, e.g. a crack that starts
+                    on the notch's flank) its window speeds are undefined (None), not 0, and the
+                    seed statistics count it apart; a crack that arrested (arc > 0, no growth) has
+                    speed 0
   jumps             (time, length) of every sample whose jump length grew
 Seeds (`seed_stats`): median and inter-quartile range (25 and 75 % of numpy's linear
 interpolation) and n; edge times of runs that never reach the edge are censored at the run's end
@@ -77,11 +82,12 @@ def speed_metrics(series, dx, window=WINDOW, advance=0.005):
     t, lc = np.asarray(series["t"]), np.asarray(series["lcont"])
     inw = (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12)
     res = {"window": list(window), "advance": advance, "dx": dx}
-    ws = _slope(t[inw], lc[inw])
+    res["tracked"] = bool(np.any(np.asarray(series["arc"])[inw] > 0.0))
+    ws = _slope(t[inw], lc[inw]) if res["tracked"] else None
     res["window_speed"] = ws
     res["window_speed_lattice_unc"] = dx / (t[inw][-1] - t[inw][0]) if ws is not None else None
     sp, un = continuous_speed(t, lc, dx, advance)
-    best = [(s, ti, u) for s, ti, u, w in zip(sp, t, un, inw) if w and s is not None]
+    best = [(s, ti, u) for s, ti, u, w in zip(sp, t, un, inw) if w and s is not None and res["tracked"]]
     if best:
         s, ti, u = max(best)
         res.update(max_speed_window=s, max_speed_window_time=float(ti), max_speed_window_unc=u)

@@ -554,7 +554,8 @@ def path_rows(names, results):
         per = [p[s] for p in pm for s in "LR"]
         if not per:
             continue
-        row = {"case": g, "runs": len(pm), "cracks": len(per)}
+        row = {"case": g, "runs": len(pm), "cracks": len(per),
+               "tracked": sum(m.get("tracked", True) for m in per)}
         for k in ("window_speed", "max_speed_window", "max_speed_run", "jump_length", "continuous_length"):
             row[k] = crack_speed.seed_stats([m.get(k) for m in per])
         row["jumps"] = crack_speed.seed_stats([len(m["jumps"]) for m in per])
@@ -677,16 +678,18 @@ def write_tables(sweep, names, results, out=None):
     if prow:
         lines += ["", "Crack path (compute crack/tip values 10-17, tools/crack_speed.py; issue 13): continuous "
                   "propagation apart from jumps (arc increments faster than 0.9 c_R = 2558 m/s):", "",
-                  "| case | runs (cracks) | continuous speed 52.2-91.4 us [m/s] | its std [m/s] | max continuous "
+                  "| case | runs (cracks, tracked) | continuous speed 52.2-91.4 us [m/s] | its std [m/s] | max continuous "
                   "speed in window [m/s] | max over the run [m/s] | jumps | length by jumps [mm] | edge [us] "
                   "(KM median, reached) |", "|" + "---|" * 9]
         for r in prow:
-            lines.append(f"| {r['case']} | {r['runs']} ({r['cracks']}) | {_mq(r['window_speed'])} ± {r['unc']:.0f} | "
+            lines.append(f"| {r['case']} | {r['runs']} ({r['cracks']}, {r['tracked']}) | {_mq(r['window_speed'])} ± {r['unc']:.0f} | "
                          f"{_fmt(r['std_window_speed'], nd=0)} | {_mq(r['max_speed_window'])} | "
                          f"{_mq(r['max_speed_run'])} | {_mq(r['jumps'])} | {_mq(r['jump_length'], 1e3, 1)} | "
                          f"{_fmt(r['edge_km_us'], nd=2)} ({r['edge_reached']}/{r['cracks']}) |")
         lines += ["", "Median [25 %, 75 %] over seeds and both cracks; ± = the lattice uncertainty of a window "
                   "speed (one spacing over the window); std = sample standard deviation of the window speeds; "
+                  "tracked = cracks with a path from the notch tip in the window (the others have no window "
+                  "speed and are left out of the speed columns); "
                   "continuous speed = least-squares slope of the continuous length (value 13); max = the "
                   "largest local slope over 5 spacings of advance; edge = Kaplan-Meier median of the paper-definition "
                   "edge time, runs that never reach the edge censored at their end."]

@@ -115,13 +115,15 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
   const int n = static_cast<int>(g.node.size());
   if (n == 0) return r;
 
-  // 2. the root: the eligible node nearest the seed (the lower index on a tie), within capture
-  //    and one link (the first column cracked through lies next to the captured particles)
+  // 2. the root: the node nearest the seed (the lower index on a tie), within capture and one
+  //    link. Any node, not only one cracked through: a crack that starts at the notch tip in a
+  //    few layers and is through only further on is still rooted at the tip (its tip and
+  //    branch ends must be through; the path passes the other nodes)
   int root = -1;
   double best = INF;
   for (int i = 0; i < n; i++) {
     const double d = norm(g.node[i] - seed);
-    if (eligible[i] && d < best) best = d, root = i;
+    if (d < best) best = d, root = i;
   }
   if (root < 0 || best > opt.capture + opt.link) return r;
   r.found = true;

@@ -21,8 +21,9 @@ struct PathOptions {
   // Through-thickness mode: axis (0, 1, 2) of the thickness, or -1 for plain 3-D points. A node is
   // then an in-plane column of the lattice holding cracked points; it sits at the seed's
   // coordinate along the axis. Only columns with at least `through` of them (out of the body's
-  // layers) may be the root (within capture + link of the seed), the tip or a branch's end; the
-  // path may pass through the others.
+  // layers) may be the tip or a branch's end; the root (the node nearest the seed, within
+  // capture + link) and the path may be any node, so a crack rooted at the seed in a few layers
+  // counts once it is through further on.
   int axis = -1;
   int through = 1;
 };

@@ -239,3 +239,40 @@ def test_paper_maximum_speed_ties_are_listed():
     assert r["max_speed_time_window"] == pytest.approx(60.9e-6)
     assert r["max_speed_times_window"] == pytest.approx([60.9e-6, 69.6e-6])
     assert r["max_speed_times"] == pytest.approx([34.8e-6])
+
+
+def _band_plate(angle_deg, side, half_width=1.6e-3, length=60e-3):
+    """A 1 mm lattice of the Kalthoff-Winkler plate (3 layers) with a damaged band from the seed at
+    angle_deg from -y toward side, damage 0.45 in the band; distractors: a fully damaged blob on
+    the other side of the seed, a damaged strip above the seed (the slot faces) and weak damage
+    (0.1) everywhere else."""
+    g = np.arange(-100, 101) * 1e-3, np.arange(0, 101) * 1e-3, np.array([0.0, 1e-3, 2e-3])
+    x0 = np.stack(np.meshgrid(*g, indexing="ij"), axis=-1).reshape(-1, 3)
+    seed = (side * 25.5e-3, 49.5e-3)
+    a = math.radians(angle_deg)
+    u = np.array([side * math.sin(a), -math.cos(a)])
+    r = x0[:, :2] - seed
+    along, across = r @ u, r @ np.array([-u[1], u[0]])
+    dmg = np.full(len(x0), 0.1)
+    dmg[(along > 0) & (along < length) & (abs(across) <= half_width)] = 0.45
+    dmg[np.hypot(r[:, 0] + side * 20e-3, r[:, 1] + 20e-3) < 6e-3] = 1.0      # other side of the seed
+    dmg[(abs(r[:, 0] - side * 1.5e-3) < 1e-3) & (r[:, 1] > 0)] = 0.8          # above the seed
+    return x0, dmg, seed
+
+
+@pytest.mark.parametrize("angle,side", [(68.0, 1), (68.0, -1), (60.0, 1), (75.0, -1)])
+def test_band_angle_recovers_the_band_and_ignores_the_rest(angle, side):
+    """The total-least-squares line of a damaged band at a known angle, with damage elsewhere
+    (other side of the seed, above it, below the threshold) that must not count."""
+    x0, dmg, seed = _band_plate(angle, side)
+    got, n = cm.band_angle(x0, dmg, seed, side)
+    assert got == pytest.approx(angle, abs=0.5)
+    assert n > 3 * 60 * 3          # the band's particles, all 3 layers
+    # the distractors do count when the threshold admits the weak damage: the estimate moves
+    worse, _ = cm.band_angle(x0, dmg, seed, side, d_min=0.05)
+    assert abs(worse - angle) > 2.0
+
+
+def test_band_angle_without_a_band():
+    x0, dmg, seed = _band_plate(68.0, 1)
+    assert cm.band_angle(x0, np.zeros(len(x0)), seed, 1) == (None, 0)

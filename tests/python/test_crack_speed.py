@@ -48,6 +48,20 @@ def test_jumps_are_listed_and_not_in_the_speed():
     assert abs(m["window_speed"] - 900.0) <= m["window_speed_lattice_unc"]
 
 
+def test_a_crack_without_a_path_has_no_window_speed_an_arrested_one_has_zero():
+    """No path from the notch tip (arc 0 throughout the window): the speed is undefined, not 0,
+    and the crack is marked untracked; a crack that stopped before the window has speed 0."""
+    s = lattice_series(0.0)
+    m = cs.speed_metrics(s, DX)
+    assert m["tracked"] is False and m["window_speed"] is None and "max_speed_window" not in m
+    s = lattice_series(1000.0, t_end=117e-6)
+    stop = s["t"] > 45e-6
+    s["lcont"][stop] = s["lcont"][~stop][-1]
+    s["arc"] = s["lcont"].copy()
+    m = cs.speed_metrics(s, DX)
+    assert m["tracked"] is True and m["window_speed"] == pytest.approx(0.0, abs=1e-9)
+
+
 def test_seed_stats_and_censored_median():
     st = cs.seed_stats([1.0, 2.0, 3.0, 4.0, None])
     assert st == {"n": 4, "median": 2.5, "q25": 1.75, "q75": 3.25}

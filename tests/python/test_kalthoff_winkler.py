@@ -104,11 +104,12 @@ def test_impactor_touches_exactly_the_edge_between_the_notches(plugin, tmp_path,
 
 
 # ------------------------------------------------------------------ bonds across the notch slots --
-def lattice_pairs_across(x0, dx, delta, xn, ytip):
+def lattice_pairs_across(x0, dx, delta, xn, ytip, periodic_z=False):
     """Brute force over the lattice: for every particle, the number of partners within the horizon
     (PERI's bond family: every particle within delta), the number whose bond crosses the slot's
     mid-plane x = +-xn at or above the slot's bottom y = ytip (ends on either side of the plane),
-    and the number of those with both ends above ytip (the bonds straight across the slot)."""
+    and the number of those with both ends above ytip (the bonds straight across the slot).
+    periodic_z: the layers wrap around (a partner through the periodic boundary is an image)."""
     ijk = np.rint(x0 / dx).astype(int)
     lo = ijk.min(axis=0)
     ijk -= lo
@@ -122,13 +123,16 @@ def lattice_pairs_across(x0, dx, delta, xn, ytip):
     n_straight = np.zeros(len(x0), int)
     for o in offsets:
         q = ijk + np.array(o)
+        if periodic_z:
+            q[:, 2] %= grid.shape[2]
         ok = np.all((q >= 0) & (q < grid.shape), axis=1)
         j = np.full(len(x0), -1)
         j[ok] = grid[q[ok, 0], q[ok, 1], q[ok, 2]]
         i = np.nonzero(j >= 0)[0]
         j = j[i]
         n_all[i] += 1
-        xi, xj, yi, yj = x0[i, 0], x0[j, 0], x0[i, 1], x0[j, 1]
+        xi, yi = x0[i, 0], x0[i, 1]
+        xj, yj = xi + o[0] * dx, yi + o[1] * dx        # the partner (or its image) seen from i
         for plane in (xn, -xn):
             across = (xi - plane) * (xj - plane) < 0
             yc = yi + (plane - xi) / np.where(across, xj - xi, 1.0) * (yj - yi)
@@ -193,6 +197,47 @@ def test_notch_cut_leaves_no_bond_across_a_slot(plugin, tmp_path, dx):
         # and LAMMPS' own bond families (read by stock damage/atom) hold no bond straight across
         across, near = _intact_across_volume(lmp, x0, xn, ytip, dx)
     assert near.sum() > 0 and np.all(across[near] < 1e-9)
+
+
+def test_periodic_faces_full_families_and_no_bond_across_a_slot(plugin, tmp_path):
+    """`faces periodic` (the face-layer sensitivity row): the thickness wraps around, so a face
+    layer's point has as many partners as a mid-plane one, and the notch cut still leaves no bond
+    across a slot, through the periodic boundary too (the cut segments reach one horizon beyond
+    the faces; with segments ending at the faces those bonds stayed). 2 mm with delta = 2.4 dx:
+    the 10 mm thickness exceeds two horizons, as PERI needs for a periodic direction."""
+    var = dict(faces="periodic", horizon_ratio=2.4)
+    with _notch_deck(plugin, tmp_path, 0.002, **var) as lmp:
+        x0 = x0_of(lmp)
+        xn, ytip, delta = (lmp.extract_variable(k) for k in ("xnotch", "ytip", "delta"))
+        n_all, n_cross, _ = lattice_pairs_across(x0, 0.002, delta, xn, ytip, periodic_z=True)
+        n_free, _, _ = lattice_pairs_across(x0, 0.002, delta, xn, ytip)
+        cut_share = np.ctypeslib.as_array(lmp.gather("f_notch", 1, 2)).reshape(-1, 2)[:, 0]
+        wraps = n_cross > lattice_pairs_across(x0, 0.002, delta, xn, ytip)[1]
+        assert wraps.sum() > 0                   # bonds that cross a slot through the boundary
+        assert np.allclose(cut_share * n_all, n_cross, atol=1e-9)
+    interior = (np.abs(x0[:, 0]) < 0.015) & (x0[:, 1] > 0.01) & (x0[:, 1] < 0.09)
+    face = interior & (x0[:, 2] == x0[:, 2].min())
+    assert face.sum() > 0 and np.all(n_all[interior] == n_all[interior].max())
+    assert np.all(n_free[face] < n_all[face])    # with free faces the face layer has fewer
+
+
+def deck_stops(plugin, tmp_path, **var):
+    """The deck run by the lmp executable at 4 mm (set-up only): its exit status must be non-zero;
+    returns its screen output."""
+    v = {"dx": 0.004, "out": str(tmp_path), "kwdir": str(KW), "plugin": plugin, "norun": 1, **var}
+    cmd = ["lmp", "-in", str(KW / "kw.in"), "-log", "none", "-nocite"]
+    for k, val in v.items():
+        cmd += ["-var", k, str(val)]
+    proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                          env=dict(os.environ, OMP_NUM_THREADS="1"))
+    assert proc.returncode != 0
+    return proc.stdout
+
+
+def test_periodic_faces_too_coarse_stops_with_a_message(plugin, tmp_path):
+    out = deck_stops(plugin, tmp_path, faces="periodic")
+    assert "faces periodic needs the thickness 0.008 m above two horizons 0.02412 m" in out
+    assert "faces must be free or periodic, not sides" in deck_stops(plugin, tmp_path, faces="sides")
 
 
 @pytest.mark.parametrize("dx", [0.004, 0.002])
@@ -293,15 +338,8 @@ def test_micro_crack_study_factors(plugin, tmp_path, orient, right, left):
 
 
 def test_micro_crack_bad_orientation_stops_with_a_message(plugin, tmp_path):
-    v = {"dx": 0.004, "out": str(tmp_path), "kwdir": str(KW), "plugin": plugin, "norun": 1,
-         "mc": "random", "mcorient": "sideways"}
-    cmd = ["lmp", "-in", str(KW / "kw.in"), "-log", "none", "-nocite"]
-    for k, val in v.items():
-        cmd += ["-var", k, str(val)]
-    proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120,
-                          env=dict(os.environ, OMP_NUM_THREADS="1"))
-    assert proc.returncode != 0
-    assert "unknown mcorient sideways: random, aligned or perpendicular" in proc.stdout
+    out = deck_stops(plugin, tmp_path, mc="random", mcorient="sideways")
+    assert "unknown mcorient sideways: random, aligned or perpendicular" in out
 
 
 def test_crescent_include_matches_its_generator():

@@ -24,6 +24,15 @@ PathOptions opts(double branch_min = 6.0)
   return o;
 }
 
+// Through-thickness mode over 5 layers (z = 0..4): a column is through with 3 of them.
+PathOptions through_opts()
+{
+  PathOptions o = opts();
+  o.axis = 2;
+  o.through = 3;
+  return o;
+}
+
 // Lattice points within half-width w of the segment a-b (in the z = 0 plane), nz layers.
 std::vector<Vec3> band(Vec3 a, Vec3 b, double w, int nz = 1)
 {
@@ -107,9 +116,7 @@ TEST(CrackPath, ThroughThicknessIgnoresSurfaceOnlyDamage)
   std::vector<Vec3> p = band(Vec3(0, 0, 0), Vec3(10, 0, 0), 0.5, 5);
   for (int x = 11; x <= 25; x++)
     for (int z : {0, 4}) p.emplace_back(x, 0, z);
-  PathOptions o = opts();
-  o.axis = 2;
-  o.through = 3;    // most of 5 layers
+  PathOptions o = through_opts();    // most of 5 layers
   const Vec3 seed(0, 0, 2);
   const PathResult r = crack_path(p, seed, o);
   ASSERT_TRUE(r.found);
@@ -121,7 +128,7 @@ TEST(CrackPath, ThroughThicknessIgnoresSurfaceOnlyDamage)
   EXPECT_DOUBLE_EQ(crack_path(p, seed, o).tip.x, 25.0);
 }
 
-TEST(CrackPath, PathPassesColumnsNotYetThroughAndStartsNextToTheCapture)
+TEST(CrackPath, PathPassesColumnsNotYetThroughAndStartsAtTheSeed)
 {
   // through all 5 layers from x = 3 to 10 and from 14 to 30; x = 11..13 only in 2 layers (a front
   // that is not through there yet, e.g. where it joined a crack ahead): the tip is at x = 30
@@ -131,14 +138,35 @@ TEST(CrackPath, PathPassesColumnsNotYetThroughAndStartsNextToTheCapture)
   for (int x = 0; x <= 13; x++)
     if (x < 3 || x > 10)
       for (int z : {1, 2}) p.emplace_back(x, 0, z);
-  PathOptions o = opts();
-  o.axis = 2;
-  o.through = 3;
+  const PathOptions o = through_opts();
   const PathResult r = crack_path(p, Vec3(0, 0, 2), o);
-  ASSERT_TRUE(r.found);    // root at x = 3: beyond capture 2.5, within capture + link
+  ASSERT_TRUE(r.found);    // rooted at the seed's column (x = 0), cracked in 2 layers only
   EXPECT_DOUBLE_EQ(r.tip.x, 30.0);
-  EXPECT_NEAR(r.length, 27.0, 1e-12);
-  EXPECT_DOUBLE_EQ(r.polyline.front().x, 3.0);
+  EXPECT_NEAR(r.length, 30.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r.polyline.front().x, 0.0);
+}
+
+TEST(CrackPath, CrackStartingInTheSurfaceLayersIsRootedAtTheSeed)
+{
+  // issue 13's untracked cracks: cracked at the seed in the top and bottom layers only up to
+  // x = 6, through all 5 layers from x = 7 to 30. The first through column is 7 spacings from the
+  // seed, beyond capture + link (4): the path still starts at the seed and ends at x = 30
+  std::vector<Vec3> p = band(Vec3(7, 0, 0), Vec3(30, 0, 0), 0.5, 5);
+  for (int x = 0; x <= 6; x++)
+    for (int z : {0, 4}) p.emplace_back(x, 0, z);
+  const PathOptions o = through_opts();
+  const PathResult r = crack_path(p, Vec3(0, 0, 2), o);
+  ASSERT_TRUE(r.found);
+  EXPECT_DOUBLE_EQ(r.polyline.front().x, 0.0);
+  EXPECT_DOUBLE_EQ(r.tip.x, 30.0);
+  EXPECT_NEAR(r.length, 30.0, 1e-12);
+  // without any through column the root is found but the crack has no length yet
+  std::vector<Vec3> q;
+  for (int x = 0; x <= 12; x++)
+    for (int z : {0, 4}) q.emplace_back(x, 0, z);
+  const PathResult s = crack_path(q, Vec3(0, 0, 2), o);
+  EXPECT_EQ(s.length, 0.0);
+  EXPECT_DOUBLE_EQ(s.tip.x, 0.0);
 }
 
 TEST(CrackPath, NoRootNearTheSeedMeansNoPath)
