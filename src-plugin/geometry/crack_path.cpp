@@ -74,9 +74,13 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
   std::vector<int> count;
   std::vector<std::array<int64_t, 3>> cells;
   std::unordered_map<uint64_t, int> index;
+  // cells are counted from a lattice site (the first point), not from the seed: a seed half a
+  // spacing off the lattice (mid-slot, on a face) puts every point within round-off of a cell
+  // boundary, so neighbouring columns could share a cell and the links between them be lost
+  const Vec3 origin = points.front();
   for (const Vec3 &p : points) {
     int64_t c[3];
-    for (int k = 0; k < 3; k++) c[k] = static_cast<int64_t>(std::llround((p[k] - seed[k]) / h));
+    for (int k = 0; k < 3; k++) c[k] = static_cast<int64_t>(std::llround((p[k] - origin[k]) / h));
     if (opt.axis >= 0) c[opt.axis] = 0;
     if (std::abs(c[0]) >= OFF || std::abs(c[1]) >= OFF || std::abs(c[2]) >= OFF) continue;
     const auto ins = index.emplace(pack(c), static_cast<int>(g.node.size()));
@@ -115,20 +119,7 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
   const int n = static_cast<int>(g.node.size());
   if (n == 0) return r;
 
-  // 2. the root: the node nearest the seed (the lower index on a tie), within capture and one
-  //    link. Any node, not only one cracked through: a crack that starts at the notch tip in a
-  //    few layers and is through only further on is still rooted at the tip (its tip and
-  //    branch ends must be through; the path passes the other nodes)
-  int root = -1;
-  double best = INF;
-  for (int i = 0; i < n; i++) {
-    const double d = norm(g.node[i] - seed);
-    if (d < best) best = d, root = i;
-  }
-  if (root < 0 || best > opt.capture + opt.link) return r;
-  r.found = true;
-
-  // 3. links between nodes within `link`, found through the cell keys
+  // 2. links between nodes within `link`, found through the cell keys
   g.adj.assign(n, {});
   const int64_t reach = static_cast<int64_t>(std::ceil(opt.link / h));
   const double link2 = opt.link * opt.link;
@@ -147,6 +138,46 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
           if (dot(d, d) <= link2) g.adj[i].push_back({it->second, norm(d)});
         }
   }
+
+  // 3. the root. The nodes within capture + link of the seed are the candidates; they may lie in
+  //    several components (a small damage zone at the notch corner beside the macro-crack). The
+  //    crack is the candidates' component whose through node reaches farthest from the seed (or
+  //    along `direction`); its root is its candidate nearest the seed, through or not (a crack
+  //    that starts in a few layers at the seed and is through only further on is rooted at the
+  //    seed). Without a through node in any of them: the nearest candidate, length 0.
+  std::vector<int> comp(n, -1);
+  int root = -1;
+  {
+    int ncomp = 0;
+    std::vector<int> stack;
+    for (int s0 = 0; s0 < n; s0++) {
+      if (comp[s0] >= 0) continue;
+      comp[s0] = ncomp;
+      stack.assign(1, s0);
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (const auto &e : g.adj[v])
+          if (comp[e.first] < 0) comp[e.first] = ncomp, stack.push_back(e.first);
+      }
+      ncomp++;
+    }
+    std::vector<double> reach(ncomp, -INF);
+    for (int i = 0; i < n; i++)
+      if (eligible[i]) {
+        const double m = opt.dir ? dot(g.node[i] - seed, *opt.dir) : norm(g.node[i] - seed);
+        reach[comp[i]] = std::max(reach[comp[i]], m);
+      }
+    double best = INF, rbest = -INF;
+    for (int i = 0; i < n; i++) {
+      const double d = norm(g.node[i] - seed);
+      if (d > opt.capture + opt.link) continue;
+      const double rc = reach[comp[i]];
+      if (rc > rbest || (rc == rbest && d < best)) rbest = rc, best = d, root = i;
+    }
+  }
+  if (root < 0) return r;
+  r.found = true;
 
   // 4. the component of the root and its tip
   std::vector<double> dist;

@@ -1,5 +1,5 @@
 // The path of a crack through its cracked particles: a skeleton graph over lattice points, the
-// main branch from the root (nearest the seed) to the tip followed along the graph, its arc length
+// main branch from the root (next to the seed) to the tip followed along the graph, its arc length
 // after resampling (so lattice zig-zag does not count as length), and its branches.
 // Pure code (no LAMMPS); compute crack/tip runs it on the members of the seed cluster.
 #ifndef PERICRACK_CRACK_PATH_H
@@ -14,16 +14,17 @@ namespace pericrack {
 struct PathOptions {
   double spacing = 0.0;      // lattice spacing: points are keyed by their lattice cell
   double link = 0.0;         // two nodes closer than this are joined (>= spacing)
-  double capture = 0.0;      // the root is the node nearest the seed, if within this distance
+  double capture = 0.0;      // root candidates: the nodes within capture + link of the seed
   double resample = 0.0;     // arc length: chords between path nodes this far apart along the path
   double branch_min = 0.0;   // a side branch counts when it is at least this long
   const Vec3 *dir = nullptr; // tip: largest (p - seed).dir, else largest |p - seed| (in-plane)
   // Through-thickness mode: axis (0, 1, 2) of the thickness, or -1 for plain 3-D points. A node is
   // then an in-plane column of the lattice holding cracked points; it sits at the seed's
   // coordinate along the axis. Only columns with at least `through` of them (out of the body's
-  // layers) may be the tip or a branch's end; the root (the node nearest the seed, within
-  // capture + link) and the path may be any node, so a crack rooted at the seed in a few layers
-  // counts once it is through further on.
+  // layers) may be the tip or a branch's end. The root may be any node: among the candidates'
+  // components the one whose through node reaches farthest is the crack, rooted at its candidate
+  // nearest the seed, so a crack rooted at the seed in a few layers counts once it is through
+  // further on, and a small damage zone beside the seed does not hide the macro-crack.
   int axis = -1;
   int through = 1;
 };

@@ -205,3 +205,26 @@ TEST(RayleighSpeed, TabulatedRatiosForOtherPoisson)
     EXPECT_NEAR(rayleigh_speed(1.0, nu[k], 1.0) / cs, ratio[k], 5e-4) << nu[k];
   }
 }
+
+TEST(CrackPath, SeedHalfASpacingOffTheLatticeKeepsTheColumnsLinked)
+{
+  // the Kalthoff-Winkler seed: mid-slot and on the slot's bottom face, half a spacing off the
+  // lattice in x and y, with lattice sites at k x 1 mm in metres (their round-off included).
+  // Cells keyed from the seed put every site within round-off of a cell boundary: columns shared
+  // cells, links were lost and the path stopped after a few millimetres (issue 13's untracked
+  // and shortened cracks). A band 3 rows wide, 5 layers, from x = 26 to 90 mm along y = 49 mm.
+  const double h = 0.001;
+  std::vector<Vec3> p;
+  for (int i = 26; i <= 90; i++)
+    for (int j = 48; j <= 50; j++)
+      for (int k = 0; k < 5; k++) p.emplace_back(i * h, j * h, k * h);
+  PathOptions o = through_opts();
+  o.spacing = h, o.link = 1.5 * h, o.capture = 2.5 * h, o.resample = 3.015 * h, o.branch_min = 6.03 * h;
+  const Vec3 dir(1, 0, 0);
+  o.dir = &dir;
+  const PathResult r = crack_path(p, Vec3(0.5 * (0.025 + 0.026), 0.0495, 0.002), o);    // as the deck computes it
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.nodes, 65 * 3);
+  EXPECT_NEAR(r.tip.x, 0.090, 1e-12);
+  EXPECT_NEAR(r.length, 0.090 - 0.026, 1.5 * h);
+}
