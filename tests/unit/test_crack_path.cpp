@@ -228,3 +228,22 @@ TEST(CrackPath, SeedHalfASpacingOffTheLatticeKeepsTheColumnsLinked)
   EXPECT_NEAR(r.tip.x, 0.090, 1e-12);
   EXPECT_NEAR(r.length, 0.090 - 0.026, 1.5 * h);
 }
+
+TEST(CrackPath, SmallDamageZoneBesideTheSeedDoesNotHideTheMacroCrack)
+{
+  // two cracks touch the seed's capture: a small zone at the seed itself (through, 3 spacings
+  // towards -x) and the macro-crack 3 spacings away (through, to x = 40). Nearest-root rules took
+  // the small zone and reported a crack of 2 spacings; the macro-crack reaches farthest
+  std::vector<Vec3> p = band(Vec3(0, 0, 0), Vec3(-2, 0, 0), 0.5, 5);
+  auto macro = band(Vec3(0, -3, 0), Vec3(40, -3, 0), 0.5, 5);
+  p.insert(p.end(), macro.begin(), macro.end());
+  PathOptions o = through_opts();
+  const Vec3 dir(1, 0, 0);
+  o.dir = &dir;
+  const PathResult r = crack_path(p, Vec3(0, 0, 2), o);
+  ASSERT_TRUE(r.found);
+  EXPECT_DOUBLE_EQ(r.tip.x, 40.0);
+  EXPECT_DOUBLE_EQ(r.polyline.front().x, 0.0);
+  EXPECT_DOUBLE_EQ(r.polyline.front().y, -3.0);
+  EXPECT_NEAR(r.length, 40.0, 1e-12);
+}
