@@ -48,7 +48,7 @@ damage_91.4us.npz: reference positions x0, run damage at 91.35 us), the particle
 >= d_min (default 0.3) in the crack's half-plane (x beyond the seed's x on the crack's side, y
 below the seed's y), projected on x-y; the total-least-squares line through them (their principal
 axis); the angle between that line, oriented away from the seed, and the notch axis (0, -1).
-Over d_min = 0.2-0.5 it moves by 0.3-0.8 deg at 0.5-1 mm (docs/accuracy.md).
+Over d_min = 0.2-0.5 it moves by 0.3-0.7 deg at 0.5-1 mm (docs/accuracy.md).
 
 Importable: load_series(), metrics(), paper_metrics(), crack_angle(), band_angle(), plot();
 CLI: crack_metrics.py FILE [options] (both definitions when --horizon and --side are given)."""

@@ -85,6 +85,26 @@ def nonfinite_files(folder):
     return bad
 
 
+def parse_output(out, rc):
+    """The run's error, warnings, completion, points, time step and stable time step from its
+    screen output: the deck's KW line, or, when a time-step guard stopped it at the `timestep`
+    command before that line, the guard's own message (the impactor's names the step only)."""
+    err = re.search(r"ERROR(?: on proc \d+)?: (.*?)(?: \(\S+:\d+\))?$", out, re.M)
+    warns = sorted(set(re.sub(r" \(\S+:\d+\)$", "", w) for w in re.findall(r"^WARNING: (.*)$", out, re.M)))
+    res = dict(rc=rc, error=err.group(1) if err else None, warnings=warns,
+               completed=rc == 0 and "Total wall time" in out)
+    kw = re.search(r"^KW: dx \S+ atoms (\d+) .*? dt (\S+) \((\S+) x stable (\S+)\)", out, re.M)
+    guard = re.search(r"timestep (\S+) is \S+ x the stable time step (\S+) ", out)
+    contact = re.search(r"timestep (\S+) too large", out)
+    if kw:
+        res.update(natoms=int(kw.group(1)), dt=float(kw.group(2)), dt_crit=float(kw.group(4)))
+    elif guard:
+        res.update(dt=float(guard.group(1)), dt_crit=float(guard.group(2)))
+    elif contact:
+        res["dt"] = float(contact.group(1))
+    return res
+
+
 def run_case(vars_, dx, pair, workdir, nprocs=1, timeout=900):
     workdir.mkdir(parents=True, exist_ok=True)
     v = {"dx": dx, "pair": pair, "out": str(workdir), "kwdir": str(DECK.parent), "plugin": str(PLUGIN), **vars_}
@@ -101,13 +121,8 @@ def run_case(vars_, dx, pair, workdir, nprocs=1, timeout=900):
     except subprocess.TimeoutExpired as e:
         out, rc = (e.stdout or b"").decode(errors="replace") if isinstance(e.stdout, bytes) else (e.stdout or ""), "timeout"
     wall = time.time() - t0
-    err = re.search(r"ERROR(?: on proc \d+)?: (.*?)(?: \(\S+:\d+\))?$", out, re.M)
-    warns = sorted(set(re.sub(r" \(\S+:\d+\)$", "", w) for w in re.findall(r"^WARNING: (.*)$", out, re.M)))
-    kw = re.search(r"^KW: dx \S+ atoms (\d+) .*? dt (\S+) \((\S+) x stable (\S+)\)", out, re.M)
-    res = dict(rc=rc, wall=wall, error=err.group(1) if err else None, warnings=warns,
-               completed=rc == 0 and "Total wall time" in out, nonfinite=nonfinite_files(workdir))
-    if kw:
-        res.update(natoms=int(kw.group(1)), dt=float(kw.group(2)), dt_crit=float(kw.group(4)))
+    res = parse_output(out, rc)
+    res.update(wall=wall, nonfinite=nonfinite_files(workdir))
     tips = workdir / "tips.txt"
     rows = [l.split() for l in tips.read_text().splitlines() if l and not l.startswith("#")] if tips.exists() else []
     if rows:
@@ -149,7 +164,7 @@ def table(results):
         nf = ", ".join(r["nonfinite"]) or "none"
         fmt = lambda k, f: (f.format(r[k]) if r.get(k) is not None and math.isfinite(r[k]) else "-")
         t_end = f"{r['t_end'] * 1e6:.1f}" if r.get("t_end") is not None else "-"
-        ratio = f"{r['dt'] / r['dt_crit']:.3f}" if r.get("dt") else "-"
+        ratio = f"{r['dt'] / r['dt_crit']:.3f}" if r.get("dt") and r.get("dt_crit") else "-"
         us = lambda k: f"{r[k] * 1e6:.2f}" if r.get(k) is not None else "-"   # noqa: E731
         lines.append(f"| {name} | {what} | {setting} | {ratio} | {outcome} | {warns} | {nf} | {t_end} | "
                      f"{fmt('vy_end', '{:.2f}')} | {fmt('crack_mm', '{:.1f}')} | {us('pd_init')} | {us('pd_edge')} | "
