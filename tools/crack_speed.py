@@ -16,11 +16,13 @@ Definitions (lengths in m, times in s; dx = lattice spacing):
   window_speed      least-squares slope of Lc over the samples inside the window (default
                     52.2-91.4 us), lattice uncertainty dx / (window duration)
   max_speed_window  largest speed(t_i) with t_i inside the window, and its time
-  tracked           the crack has a path from the notch tip (arc length > 0) at some sample of
-                    the window; when it has none (the tip never cracked, e.g. a crack that starts
-                    on the notch's flank) its window speeds are undefined (None), not 0, and the
-                    seed statistics count it apart; a crack that arrested (arc > 0, no growth) has
-                    speed 0
+  tracked           the crack initiated at the notch tip: its path's arc length (value 10)
+                    exceeded `initiation` (default 3.015 dx, the decks' horizon: the paper's
+                    initiation threshold) at a sample up to the window's end. When it never did
+                    (the tip did not crack, e.g. the macro-crack starts on the notch's flank, or
+                    its damage zone stayed a few millimetres) its window speeds are undefined
+                    (None), not 0, and the seed statistics count it apart; a crack that initiated
+                    and then arrested has speed 0
   jumps             (time, length) of every sample whose jump length grew
 Seeds (`seed_stats`): median and inter-quartile range (25 and 75 % of numpy's linear
 interpolation) and n; edge times of runs that never reach the edge are censored at the run's end
@@ -78,11 +80,12 @@ def continuous_speed(t, lcont, dx, advance=0.005):
     return speed, unc
 
 
-def speed_metrics(series, dx, window=WINDOW, advance=0.005):
+def speed_metrics(series, dx, window=WINDOW, advance=0.005, initiation=None):
     t, lc = np.asarray(series["t"]), np.asarray(series["lcont"])
     inw = (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12)
-    res = {"window": list(window), "advance": advance, "dx": dx}
-    res["tracked"] = bool(np.any(np.asarray(series["arc"])[inw] > 0.0))
+    init = 3.015 * dx if initiation is None else initiation
+    res = {"window": list(window), "advance": advance, "dx": dx, "initiation": init}
+    res["tracked"] = bool(np.any(np.asarray(series["arc"])[t <= window[1] + 1e-12] > init))
     ws = _slope(t[inw], lc[inw]) if res["tracked"] else None
     res["window_speed"] = ws
     res["window_speed_lattice_unc"] = dx / (t[inw][-1] - t[inw][0]) if ws is not None else None
@@ -182,10 +185,13 @@ def main(argv=None):
     ap.add_argument("--tip", default="tipR", help="compute ID whose columns to read (default tipR)")
     ap.add_argument("--dx", type=float, required=True, help="lattice spacing [m]")
     ap.add_argument("--advance", type=float, default=0.005, help="length of advance of the speed fit [m]")
+    ap.add_argument("--initiation", type=float,
+                    help="arc length [m] the path must exceed to count as initiated (default 3.015 dx)")
     ap.add_argument("--window", type=float, nargs=2, default=[w * 1e6 for w in WINDOW], metavar=("T0", "T1"),
                     help="window [us] (default 52.2 91.4)")
     a = ap.parse_args(argv)
-    res = speed_metrics(load_path(a.file, a.tip), a.dx, (a.window[0] * 1e-6, a.window[1] * 1e-6), a.advance)
+    res = speed_metrics(load_path(a.file, a.tip), a.dx, (a.window[0] * 1e-6, a.window[1] * 1e-6), a.advance,
+                        a.initiation)
     print(json.dumps(res, indent=1))
 
 

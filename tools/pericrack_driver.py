@@ -528,7 +528,8 @@ def path_metrics(d, result):
     dx = result["params"]["dx"]
     out = {}
     for s in "LR":
-        m = crack_speed.speed_metrics(crack_speed.load_path(f, "tip" + s), dx, WINDOW, advance=5 * dx)
+        m = crack_speed.speed_metrics(crack_speed.load_path(f, "tip" + s), dx, WINDOW, advance=5 * dx,
+                                      initiation=result["horizon"])
         m["edge_us"] = result["metrics"][s].get("pd_edge_us")
         m["t_end_us"] = result["series"]["time"][-1] * 1e6
         out[s] = m
@@ -688,8 +689,8 @@ def write_tables(sweep, names, results, out=None):
                          f"{_fmt(r['edge_km_us'], nd=2)} ({r['edge_reached']}/{r['cracks']}) |")
         lines += ["", "Median [25 %, 75 %] over seeds and both cracks; ± = the lattice uncertainty of a window "
                   "speed (one spacing over the window); std = sample standard deviation of the window speeds; "
-                  "tracked = cracks with a path from the notch tip in the window (the others have no window "
-                  "speed and are left out of the speed columns); "
+                  "tracked = cracks whose path from the notch tip grew beyond one horizon by 91.4 us (initiated "
+                  "at the tip; the others have no window speed and are left out of the speed columns); "
                   "continuous speed = least-squares slope of the continuous length (value 13); max = the "
                   "largest local slope over 5 spacings of advance; edge = Kaplan-Meier median of the paper-definition "
                   "edge time, runs that never reach the edge censored at their end."]

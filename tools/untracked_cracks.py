@@ -21,6 +21,16 @@ from crack_metrics import WINDOW  # noqa: E402
 from render_3d import dump_files, read_dump  # noqa: E402
 
 
+def run_damage_column(head):
+    """Index of the dump's run-damage column: a peri/precut fix's per-atom column 2 (f_mc[2], or
+    f_notch[2] without micro-cracks), else damage/atom (c_dmg). Not the last column: the dumps
+    end with the impactor's contact force f_imp[1..3]."""
+    for k, name in enumerate(head):
+        if name.startswith("f_") and name.endswith("[2]") and not name.startswith("f_imp"):
+            return k
+    return head.index("c_dmg")
+
+
 def untracked(results, min_mm=20.0):
     rows = []
     for d in sorted(pathlib.Path(results).iterdir()):
@@ -34,7 +44,7 @@ def untracked(results, min_mm=20.0):
             if m["continuous_length"] * 1e3 >= min_mm or len(dumps) < 2:
                 continue
             head, a, _ = read_dump(dumps[1])
-            x, y, rd = a[:, head.index("x")], a[:, head.index("y")], a[:, -1]
+            x, y, rd = a[:, head.index("x")], a[:, head.index("y")], a[:, run_damage_column(head)]
             seed = res["seeds"][s]
             cr = ((x > 0) if s == "R" else (x < 0)) & (rd > 0.3)
             dist = np.hypot(x[cr] - seed[0], y[cr] - seed[1])

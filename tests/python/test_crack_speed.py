@@ -49,11 +49,16 @@ def test_jumps_are_listed_and_not_in_the_speed():
 
 
 def test_a_crack_without_a_path_has_no_window_speed_an_arrested_one_has_zero():
-    """No path from the notch tip (arc 0 throughout the window): the speed is undefined, not 0,
-    and the crack is marked untracked; a crack that stopped before the window has speed 0."""
+    """No path from the notch tip beyond one horizon (arc 0, or a 2 mm damage zone that never
+    grows): the speed is undefined, not 0, and the crack is marked untracked; a crack that
+    initiated and stopped before the window has speed 0."""
     s = lattice_series(0.0)
     m = cs.speed_metrics(s, DX)
     assert m["tracked"] is False and m["window_speed"] is None and "max_speed_window" not in m
+    s["arc"] = np.where(s["t"] > 30e-6, 0.002, 0.0)      # a zone of 2 spacings at the tip
+    s["lcont"] = s["arc"].copy()
+    assert cs.speed_metrics(s, DX)["tracked"] is False
+    assert cs.speed_metrics(s, DX, initiation=0.0015)["tracked"] is True
     s = lattice_series(1000.0, t_end=117e-6)
     stop = s["t"] > 45e-6
     s["lcont"][stop] = s["lcont"][~stop][-1]
