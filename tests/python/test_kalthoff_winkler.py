@@ -433,7 +433,7 @@ def test_driver_runs_and_reports(coarse):
     assert [f.name for f in figs] == ["t_damage_91.4us.png", "t_speed.png", "t_tips.png", "t_impactor.png",
                                       "t_path_speed.png", "t_microcracks.png"]
     # the crack-path table (issue 13) from the cases' path.txt
-    assert "Crack path (compute crack/tip values 10-17" in md and "| reference | 1 (2) |" in md
+    assert "Crack path (compute crack/tip values 10-17" in md and "| reference | 1 (2, 2) |" in md
 
 
 def test_paper_figures_show_what_the_runs_hold(coarse, tmp_path):
