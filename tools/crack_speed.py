@@ -90,7 +90,7 @@ def speed_metrics(series, dx, window=WINDOW, advance=0.005, initiation=None):
     res["window_speed"] = ws
     res["window_speed_lattice_unc"] = dx / (t[inw][-1] - t[inw][0]) if ws is not None else None
     sp, un = continuous_speed(t, lc, dx, advance)
-    best = [(s, ti, u) for s, ti, u, w in zip(sp, t, un, inw) if w and s is not None and res["tracked"]]
+    best = [(s, ti, u) for s, ti, u, w in zip(sp, t, un, inw) if w and s is not None] if res["tracked"] else []
     if best:
         s, ti, u = max(best)
         res.update(max_speed_window=s, max_speed_window_time=float(ti), max_speed_window_unc=u)

@@ -145,6 +145,8 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
   //    along `direction`); its root is its candidate nearest the seed, through or not (a crack
   //    that starts in a few layers at the seed and is through only further on is rooted at the
   //    seed). Without a through node in any of them: the nearest candidate, length 0.
+  // how far a node reaches: along `direction`, else its distance from the seed (root and tip alike)
+  auto reach_of = [&](int i) { return opt.dir ? dot(g.node[i] - seed, *opt.dir) : norm(g.node[i] - seed); };
   std::vector<int> comp(n, -1);
   int root = -1;
   {
@@ -162,17 +164,14 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
       }
       ncomp++;
     }
-    std::vector<double> reach(ncomp, -INF);
+    std::vector<double> comp_reach(ncomp, -INF);    // farthest through node per component
     for (int i = 0; i < n; i++)
-      if (eligible[i]) {
-        const double m = opt.dir ? dot(g.node[i] - seed, *opt.dir) : norm(g.node[i] - seed);
-        reach[comp[i]] = std::max(reach[comp[i]], m);
-      }
+      if (eligible[i]) comp_reach[comp[i]] = std::max(comp_reach[comp[i]], reach_of(i));
     double best = INF, rbest = -INF;
     for (int i = 0; i < n; i++) {
       const double d = norm(g.node[i] - seed);
       if (d > opt.capture + opt.link) continue;
-      const double rc = reach[comp[i]];
+      const double rc = comp_reach[comp[i]];
       if (rc > rbest || (rc == rbest && d < best)) rbest = rc, best = d, root = i;
     }
   }
@@ -189,7 +188,7 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
     if (dist[i] == INF) continue;
     r.nodes++;
     if (!eligible[i]) continue;
-    const double m = opt.dir ? dot(g.node[i] - seed, *opt.dir) : norm(g.node[i] - seed);
+    const double m = reach_of(i);
     if (m > tbest) tbest = m, tip = i;
   }
   r.tip = g.node[tip];

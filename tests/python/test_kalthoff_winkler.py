@@ -210,9 +210,9 @@ def test_periodic_faces_full_families_and_no_bond_across_a_slot(plugin, tmp_path
         x0 = x0_of(lmp)
         xn, ytip, delta = (lmp.extract_variable(k) for k in ("xnotch", "ytip", "delta"))
         n_all, n_cross, _ = lattice_pairs_across(x0, 0.002, delta, xn, ytip, periodic_z=True)
-        n_free, _, _ = lattice_pairs_across(x0, 0.002, delta, xn, ytip)
+        n_free, n_cross_free, _ = lattice_pairs_across(x0, 0.002, delta, xn, ytip)
         cut_share = np.ctypeslib.as_array(lmp.gather("f_notch", 1, 2)).reshape(-1, 2)[:, 0]
-        wraps = n_cross > lattice_pairs_across(x0, 0.002, delta, xn, ytip)[1]
+        wraps = n_cross > n_cross_free
         assert wraps.sum() > 0                   # bonds that cross a slot through the boundary
         assert np.allclose(cut_share * n_all, n_cross, atol=1e-9)
     interior = (np.abs(x0[:, 0]) < 0.015) & (x0[:, 1] > 0.01) & (x0[:, 1] < 0.09)
