@@ -7,6 +7,7 @@ from the finished results by one command.
     /usr/bin/python3 tools/microcrack_study.py run    --results DIR [--seeds 20] [--dx 0.001] [--np 2]
     /usr/bin/python3 tools/microcrack_study.py report --results DIR [--out FOLDER]
     /usr/bin/python3 tools/microcrack_study.py plan   [--seeds 20]       # what would run
+    --cells L3_R30,L3_R15 (run, report, plan): only these cells, in this order (default: all)
 
 Design (deck variables of examples/kalthoff-winkler/microcracks_random.in):
   cells       micro-crack length L2, L3, L5 (2, 3, 5 mm: about 0.7, 1 and 1.7 horizons at 1 mm)
@@ -112,6 +113,19 @@ def decided(vals, ref, min_seeds):
     return c["resolved"] or c["equivalent"]
 
 
+def select(plan, names):
+    """The plan's cells named in names (a comma-separated string or a list), in that order;
+    ValueError naming an unknown cell."""
+    if not names:
+        return plan
+    names = names.split(",") if isinstance(names, str) else list(names)
+    by = {c[0]: c for c in plan}
+    bad = [n for n in names if n not in by]
+    if bad:
+        raise ValueError(f"unknown cell(s) {', '.join(bad)}; the cells are {', '.join(by)}")
+    return [by[n] for n in names]
+
+
 def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seeds=10, nsample=27,
         pair="peri/pmb/fast", echo=print, plan=None):
     """Run what is not finished; plan: the cells (default cells(dx))."""
@@ -191,6 +205,7 @@ def main(argv=None):
     common.add_argument("--seeds", type=int, default=20, help="most seeds per configuration (default 20)")
     common.add_argument("--dx", type=float, default=0.001, help="lattice spacing [m] (default 0.001)")
     common.add_argument("--jitter", type=int, default=10, help="perturbed reference runs (default 10)")
+    common.add_argument("--cells", help="comma-separated cells to run or report, in this order (default: all)")
     p = sub.add_parser("run", parents=[common], help="run what is not finished (resumable)")
     p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per case (default 2)")
     p.add_argument("--round", type=int, default=5, help="seeds per round of the sequential rule (default 5)")
@@ -200,8 +215,12 @@ def main(argv=None):
     p.add_argument("--out", help="write the table to this markdown file as well")
     sub.add_parser("plan", parents=[common], help="list the cells, configurations and offsets")
     a = ap.parse_args(argv)
+    try:
+        plan = select(cells(a.dx), a.cells)
+    except ValueError as e:
+        ap.error(f"--cells: {e}")
     if a.cmd == "plan":
-        for cell, dvars, configs in cells(a.dx):
+        for cell, dvars, configs in plan:
             print(cell, dvars, ", ".join(configs), f"seeds 1-{a.seeds}")
         print("reference impact speeds [m/s]:", ", ".join(f"{v:.4f}" for v in jitters(a.jitter)))
         return 0
@@ -209,9 +228,9 @@ def main(argv=None):
         ap.error("--results is required")
     if a.cmd == "run":
         run(a.results, a.seeds, a.dx, a.np_, n_jitter=a.jitter, rnd=a.round, min_seeds=a.min_seeds,
-            nsample=a.nsample)
+            nsample=a.nsample, plan=plan)
         return 0
-    text = report_table(report_rows(a.results, a.seeds, a.dx, a.jitter))
+    text = report_table(report_rows(a.results, a.seeds, a.dx, a.jitter, plan=plan))
     print(text)
     if a.out:
         pathlib.Path(a.out).write_text(text)
