@@ -47,6 +47,8 @@ ZONES = {"R15": 1, "R30": 2}
 CONFIGS = ["density_0.75", "density_1.00", "density_1.25", "area_A1", "area_A2"]
 ORIENTS = ["aligned", "perpendicular"]
 MARGIN = 50.0          # m/s: "no effect" for the equivalence test of claim (2)
+CI_MIN_RUNS = 5        # fewer runs than this: a mean without an interval, and no verdict
+SAMPLE_US = 4.35       # one sample of the runs (50 steps): the margin of the time of maximum speed
 JITTER_SEED = 14
 
 
@@ -82,8 +84,9 @@ def case_names(config, seeds):
 
 
 def crack_values(results, names):
-    """Per crack (both cracks of every finished case): continuous window speed [m/s], edge time
-    [us] or None (never reached), run end [us], paper-definition initiation [us]."""
+    """Per crack (both cracks of every finished case): its run ("case"), continuous window speed
+    [m/s], time of the largest continuous speed in the window [us] (claim 3), edge time [us] or
+    None (never reached), run end [us], paper-definition initiation [us]."""
     res = drv.load_results(names, results)
     out = []
     for n in dict.fromkeys(drv.canonical(x) for x in names):
@@ -92,16 +95,27 @@ def crack_values(results, names):
             continue
         for s in "LR":
             pm, m = r["path_metrics"][s], r["metrics"][s]
-            out.append({"case": n, "side": s, "window_speed": pm.get("window_speed"), "edge_us": pm["edge_us"],
+            t_max = pm.get("max_speed_window_time") if pm.get("window_speed") is not None else None
+            out.append({"case": n, "side": s, "window_speed": pm.get("window_speed"),
+                        "t_max_us": None if t_max is None else 1e6 * t_max, "edge_us": pm["edge_us"],
                         "t_end_us": pm["t_end_us"], "init_us": m.get("pd_initiation_us")})
     return out
 
 
 def reference_values(results, n_jitter, dx):
+    """crack_values of the perturbed references; each its own run (case reference/j<k>)."""
     vals = []
     for k in range(1, n_jitter + 1):
-        vals += crack_values(pathlib.Path(results) / "reference" / f"j{k}", ["reference"])
+        for v in crack_values(pathlib.Path(results) / "reference" / f"j{k}", ["reference"]):
+            vals.append(dict(v, case=f"reference/j{k}"))
     return vals
+
+
+def compare(vals, ref, key="window_speed", margin=MARGIN):
+    """study_stats.compare of a metric against the references, resampling runs (both cracks of
+    a run together), not cracks."""
+    return study_stats.compare([v[key] for v in vals], [v[key] for v in ref], margin,
+                               gx=[v["case"] for v in vals], gy=[v["case"] for v in ref])
 
 
 def decided(vals, ref, min_seeds):
@@ -109,7 +123,7 @@ def decided(vals, ref, min_seeds):
     resolved against the reference or equivalent to it."""
     if len({v["case"] for v in vals}) < min_seeds:
         return False
-    c = study_stats.compare([v["window_speed"] for v in vals], [v["window_speed"] for v in ref], MARGIN)
+    c = compare(vals, ref)
     return c["resolved"] or c["equivalent"]
 
 
@@ -149,51 +163,81 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
                           deck_vars=dvars, echo=echo)
 
 
-def _ci(x, nd=0):
-    m, lo, hi, n = study_stats.mean_ci(x)
+def _ci(vals, key, nd=0):
+    m, lo, hi, n = study_stats.mean_ci([v[key] for v in vals], groups=[v["case"] for v in vals])
     if m is None:
         return "-"
-    if lo is None:
-        return f"{m:.{nd}f} (n = {n})"
-    return f"{m:.{nd}f} [{lo:.{nd}f}, {hi:.{nd}f}] (n = {n})"
+    if n < CI_MIN_RUNS:
+        return f"{m:.{nd}f} ({n} run{'s' if n > 1 else ''}: no interval)"
+    return f"{m:.{nd}f} [{lo:.{nd}f}, {hi:.{nd}f}]"
 
 
 def _km(vals):
     t = [v["edge_us"] if v["edge_us"] is not None else v["t_end_us"] for v in vals]
     c = [v["edge_us"] is None for v in vals]
-    med, lo, hi = study_stats.km_median_ci(t, c)
+    med, lo, hi = study_stats.km_median_ci(t, c, groups=[v["case"] for v in vals])
     f = lambda v: "-" if v is None else f"{v:.1f}"   # noqa: E731
-    return f"{f(med)} [{f(lo)}, {f(hi) if hi is not None else 'beyond the run'}] ({sum(not x for x in c)}/{len(c)})"
+    return med, f"{f(med)} [{f(lo)}, {f(hi) if hi is not None else 'beyond the run'}] ({sum(not x for x in c)}/{len(c)})"
+
+
+def _diff(c, nd=0, n=None):
+    return "-" if c["lo"] is None or (n is not None and n < CI_MIN_RUNS) else f"{c['diff']:+.{nd}f} [{c['lo']:+.{nd}f}, {c['hi']:+.{nd}f}]"
+
+
+def _verdict(c, unit="m/s"):
+    if c["resolved"]:
+        return "slower" if unit == "m/s" and c["diff"] < 0 else "faster" if unit == "m/s" else \
+            ("later" if c["diff"] > 0 else "earlier")
+    return f"equivalent (+-{c['margin']:g} {unit})" if c["equivalent"] else "not resolved"
+
+
+def row(cell, cfg, vals, ref):
+    """One table row (formatted columns, and the numbers the figures take: window-speed change
+    [m/s], edge delay of the Kaplan-Meier median [us])."""
+    runs = len({v["case"] for v in vals})
+    speeds = sum(v["window_speed"] is not None for v in vals)
+    edge, edge_txt = _km(vals)
+    r = {"cell": cell, "config": cfg, "runs": f"{runs} ({speeds} of {len(vals)})",
+         "window_speed": _ci(vals, "window_speed"), "t_max": _ci(vals, "t_max_us", 1), "edge": edge_txt,
+         "diff": "-", "verdict": "-", "t_max_diff": "-", "d_speed": None, "d_edge": None, "n_runs": runs}
+    if vals is ref:
+        return r
+    c = compare(vals, ref)
+    ct = compare(vals, ref, "t_max_us", SAMPLE_US)
+    ref_edge, _ = _km(ref)
+    if runs < CI_MIN_RUNS:
+        c = dict(c, resolved=False, equivalent=False)
+        ct = dict(ct, resolved=False, equivalent=False)
+    r.update(diff=_diff(c, 0, runs), verdict=_verdict(c),
+             t_max_diff=f"{_diff(ct, 1, runs)} {_verdict(ct, 'us')}",
+             d_speed=c["diff"], d_edge=None if edge is None or ref_edge is None else edge - ref_edge)
+    return r
 
 
 def report_rows(results, seeds=20, dx=0.001, n_jitter=10, plan=None):
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
     ref = reference_values(results, n_jitter, dx)
-    rows = [{"cell": "reference (jittered)", "config": "-", "cracks": len(ref),
-             "window_speed": _ci([v["window_speed"] for v in ref]), "diff": "-", "verdict": "-",
-             "edge": _km(ref) if ref else "-"}]
+    rows = [row("reference (jittered)", "-", ref, ref)] if ref else []
     for cell, _, configs in plan:
         for cfg in configs:
             vals = crack_values(results / cell, case_names(cfg, range(1, seeds + 1)))
-            if not vals:
-                continue
-            c = study_stats.compare([v["window_speed"] for v in vals], [v["window_speed"] for v in ref], MARGIN)
-            diff = "-" if c["lo"] is None else f"{c['diff']:+.0f} [{c['lo']:+.0f}, {c['hi']:+.0f}]"
-            verdict = ("slower" if c["resolved"] and c["diff"] < 0 else "faster" if c["resolved"] else
-                       f"equivalent (+-{MARGIN:.0f})" if c["equivalent"] else "not resolved")
-            rows.append({"cell": cell, "config": cfg, "cracks": len(vals),
-                         "window_speed": _ci([v["window_speed"] for v in vals]), "diff": diff,
-                         "verdict": verdict, "edge": _km(vals)})
+            if vals and ref:
+                rows.append(row(cell, cfg, vals, ref))
     return rows
 
 
+COLUMNS = [("cell", "cell"), ("config", "config"), ("runs", "runs (cracks with a speed)"),
+           ("window_speed", "continuous speed 52.2-91.4 us [m/s], mean [95 % CI]"),
+           ("diff", "difference to reference [m/s] [95 % CI]"), ("verdict", "verdict (claims 1, 2)"),
+           ("t_max", "t of max speed [us], mean [95 % CI]"),
+           ("t_max_diff", "its difference to reference [us] (claim 3)"),
+           ("edge", "edge [us], KM median [95 % CI] (reached)")]
+
+
 def report_table(rows):
-    head = ["cell", "config", "cracks", "continuous speed 52.2-91.4 us [m/s], mean [95 % CI]",
-            "difference to reference [m/s] [95 % CI]", "verdict", "edge [us], KM median [95 % CI] (reached)"]
-    keys = ["cell", "config", "cracks", "window_speed", "diff", "verdict", "edge"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    lines += ["| " + " | ".join(str(r[k]) for k in keys) + " |" for r in rows]
+    lines = ["| " + " | ".join(h for _, h in COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    lines += ["| " + " | ".join(str(r[k]) for k, _ in COLUMNS) + " |" for r in rows]
     return "\n".join(lines) + "\n"
 
 

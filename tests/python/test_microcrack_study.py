@@ -48,6 +48,10 @@ def test_tiny_study_runs_resumes_and_reports(plugin, tmp_path):
     assert not any("done " in l and " in " in l for l in logs2), logs2
     rows = ms.report_rows(tmp_path, seeds=2, dx=DX, n_jitter=2, plan=PLAN)
     assert [r["cell"] for r in rows] == ["reference (jittered)", "T3"]
-    assert rows[0]["cracks"] == 4 and rows[1]["cracks"] == 4
+    # the statistics' unit is the run (both cracks of a run share its impactor): two references
+    # of two cracks each are two runs, and too few for an interval or a verdict
+    assert rows[0]["n_runs"] == 2 and rows[1]["n_runs"] == 2
+    assert rows[0]["runs"].startswith("2 (") and rows[0]["runs"].endswith("of 4)")
+    assert rows[1]["verdict"] == "not resolved" and "(2 runs: no interval)" in rows[1]["window_speed"]
     table = ms.report_table(rows)
-    assert "area_A1" in table and "(n = 4)" in table
+    assert "area_A1" in table and "2 runs: no interval" in table

@@ -74,3 +74,35 @@ def test_censored_median_and_its_interval():
     # most runs censored: the median is not reached and the interval is open above
     med, lo, hi = st.km_median_ci([90.0, 117.0, 117.0, 117.0], [False, True, True, True])
     assert med is None and hi is None
+
+
+def test_the_two_cracks_of_a_run_are_one_sample():
+    # the reference's two cracks are mirror images: 10 runs give 20 equal pairs. Resampled by
+    # run, the pairs give the interval of the 10 runs; resampled as 20 values (the flaw this
+    # fixes) it came out about sqrt(2) narrower
+    rng = np.random.default_rng(7)
+    runs = rng.normal(1100.0, 20.0, 10)
+    pairs = np.repeat(runs, 2)
+    g = np.repeat(np.arange(10), 2)
+    m1, lo1, hi1, n1 = st.mean_ci(runs)
+    m2, lo2, hi2, n2 = st.mean_ci(pairs, groups=g)
+    assert (m2, n2) == pytest.approx((m1, 10))
+    assert (hi2 - lo2) == pytest.approx(hi1 - lo1, rel=0.02)
+    _, lo3, hi3, n3 = st.mean_ci(pairs)
+    assert n3 == 20 and (hi3 - lo3) < 0.8 * (hi1 - lo1)
+    # the same in a comparison, and for the censored median (an edge time per crack)
+    d1 = st.compare(runs - 60.0, runs, 50.0)
+    d2 = st.compare(pairs - 60.0, pairs, 50.0, gx=g, gy=g)
+    assert d2["hi"] - d2["lo"] == pytest.approx(d1["hi"] - d1["lo"], rel=0.05)
+    t = rng.normal(95.0, 3.0, 10)
+    _, klo1, khi1 = st.km_median_ci(t, [False] * 10)
+    _, klo2, khi2 = st.km_median_ci(np.repeat(t, 2), [False] * 20, groups=g)
+    assert (klo2, khi2) == pytest.approx((klo1, khi1), abs=1.5)
+
+
+def test_a_missing_value_drops_the_crack_not_its_run():
+    # a run with one untracked crack (None) still counts with its other crack
+    m, lo, hi, n = st.mean_ci([1.0, None, 3.0, 5.0, 7.0, 9.0], groups=[0, 0, 1, 1, 2, 2])
+    assert n == 3 and m == pytest.approx(5.0)
+    with pytest.raises(ValueError, match="group labels"):
+        st.mean_ci([1.0, 2.0], groups=[0])
