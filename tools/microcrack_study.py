@@ -33,12 +33,15 @@ whose continuous window speed is resolved against the jittered reference or equi
 rounds. Every decision uses only finished runs, so a resumed study takes the same ones.
 """
 import argparse
+import json
 import pathlib
 import sys
 
 import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import crack_speed  # noqa: E402
+import kw_figures  # noqa: E402
 import pericrack_driver as drv  # noqa: E402
 import study_stats  # noqa: E402
 
@@ -177,7 +180,10 @@ def _km(vals):
     c = [v["edge_us"] is None for v in vals]
     med, lo, hi = study_stats.km_median_ci(t, c, groups=[v["case"] for v in vals])
     f = lambda v: "-" if v is None else f"{v:.1f}"   # noqa: E731
-    return med, f"{f(med)} [{f(lo)}, {f(hi) if hi is not None else 'beyond the run'}] ({sum(not x for x in c)}/{len(c)})"
+    reached = f"({sum(not x for x in c)}/{len(c)})"
+    if len({v["case"] for v in vals}) < CI_MIN_RUNS:
+        return med, f"{f(med)} {reached}"
+    return med, f"{f(med)} [{f(lo)}, {f(hi) if hi is not None else 'beyond the run'}] {reached}"
 
 
 def _diff(c, nd=0, n=None):
@@ -241,6 +247,98 @@ def report_table(rows):
     return "\n".join(lines) + "\n"
 
 
+# the configurations by their number of micro-cracks per tip, in units of A0's at n0 (N0):
+# A1 and A2 are circles of 2/3 and 4/3 of A0's radius at density n0
+COUNT = {"area_A1": (2 / 3) ** 2, "density_0.75": 0.75, "density_1.00": 1.0, "density_1.25": 1.25,
+         "area_A2": (4 / 3) ** 2}
+
+
+def _runs(results, cell, cfg, seeds):
+    """[(crack_speed.load_path series, dx)] of both cracks of every finished seed."""
+    out = []
+    for n in case_names(cfg, range(1, seeds + 1)):
+        d = pathlib.Path(results) / cell / n
+        if (d / "result.json").exists() and (d / "path.txt").exists():
+            dx = float(json.loads((d / "result.json").read_text())["params"]["dx"])
+            out += [(crack_speed.load_path(d / "path.txt", "tip" + side), dx) for side in "LR"]
+    return out
+
+
+def figures(results, out, seeds=20, dx=0.001, n_jitter=10, plan=None, rows=None):
+    """Per cell: <cell>_speed.png (the density and zone-area series as the paper's Figs. 9 and
+    12, median and 25-75 % band of the continuous speed over both cracks of every seed, the
+    jittered references as the reference), <cell>_damage_91.4us.png (seed 1 of each
+    configuration, reference j1); over the cells: effect_map.png (change of the mean window
+    speed and delay of the Kaplan-Meier median edge time against the references, over
+    micro-crack length x count, one column per zone). Returns the paths."""
+    results, out = pathlib.Path(results), pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    plan = cells(dx) if plan is None else plan
+    ref_dirs = [results / "reference" / f"j{k}" / "reference" for k in range(1, n_jitter + 1)]
+    ref = [(crack_speed.load_path(d / "path.txt", "tip" + side), dx) for d in ref_dirs
+           if (d / "path.txt").exists() for side in "LR"]
+    paths = []
+    for cell, _, configs in plan:
+        runs = {"reference": ref}
+        runs.update({cfg: r for cfg in configs for r in [_runs(results, cell, cfg, seeds)] if r})
+        if len(runs) < 2:
+            continue
+        series = {f"{cell}: {title}": [(drv.paper_label(g, title), runs[g]) for g in gs]
+                  for title, gs in drv.series_groups(list(runs)).items()}
+        p = out / f"{cell}_speed.png"
+        kw_figures.speed_series(series, p, drv.WINDOW, c_r=drv.RAYLEIGH_STEEL)
+        paths.append(p)
+        panels = [("reference (j1), 91.35 us", ref_dirs[0] / "damage_91.4us.npz")]
+        panels += [(f"{cell} {drv.paper_label(cfg)} seed 1, 91.35 us", results / cell / f"{cfg}_s1" / "damage_91.4us.npz")
+                   for cfg in configs]
+        panels = [x for x in panels if x[1].exists()]
+        p = out / f"{cell}_damage_91.4us.png"
+        kw_figures.damage_maps(panels, p)
+        paths.append(p)
+    rows = report_rows(results, seeds, dx, n_jitter, plan) if rows is None else rows
+    p = effect_map(rows, out / "effect_map.png")
+    return paths + ([p] if p else [])
+
+
+def effect_map(rows, out):
+    """Change of the window speed [m/s] and edge delay [us] over length (rows) x count (columns),
+    one panel pair per zone; a cell that has not run is blank. None when no row has a value."""
+    grid = {}
+    for r in rows:
+        parts = r["cell"].split("_")
+        if len(parts) == 2 and parts[0] in LENGTHS and parts[1] in ZONES and r["config"] in COUNT:
+            grid[(parts[0], parts[1], r["config"])] = r
+    if not grid:
+        return None
+    plt = kw_figures._plt()
+    cfgs = sorted(COUNT, key=COUNT.get)
+    lens = list(LENGTHS)
+    fig, axs = plt.subplots(2, len(ZONES), figsize=(4.6 * len(ZONES), 5.4), squeeze=False, constrained_layout=True)
+    for j, zone in enumerate(ZONES):
+        for i, (key, label, lim) in enumerate([("d_speed", "change of window speed [m/s]", 500.0),
+                                               ("d_edge", "delay of the edge time [us]", 30.0)]):
+            ax = axs[i][j]
+            img = np.full((len(lens), len(cfgs)), np.nan)
+            for a, ln in enumerate(lens):
+                for b, cfg in enumerate(cfgs):
+                    r = grid.get((ln, zone, cfg))
+                    if r is not None and r[key] is not None and r["n_runs"] >= CI_MIN_RUNS:
+                        img[a, b] = r[key]
+                        ax.text(b, a, f"{r[key]:+.0f}\n({r['n_runs']})", ha="center", va="center", fontsize=7)
+            sign = -1 if key == "d_speed" else 1
+            im = ax.imshow(sign * img, cmap=kw_figures.CMAP, vmin=0, vmax=lim, origin="lower", aspect="auto")
+            ax.set_xticks(range(len(cfgs)), [f"{drv.paper_label(c)}\n{COUNT[c]:.2f} N0" for c in cfgs], fontsize=7)
+            ax.set_yticks(range(len(lens)), [f"{LENGTHS[ln] * 1e3:g} mm" for ln in lens], fontsize=7)
+            ax.set_title(f"zone x{ZONES[zone]} (A0 {15 * ZONES[zone]} mm): {label}", fontsize=8)
+            ax.set_xlabel("configuration (micro-cracks per tip)", fontsize=7)
+            ax.set_ylabel("micro-crack length", fontsize=7)
+            cb = fig.colorbar(im, ax=ax, shrink=0.85)
+            cb.set_label(("slowing" if key == "d_speed" else "delay") + " (runs in brackets)", fontsize=7)
+    fig.savefig(out, dpi=160)
+    plt.close(fig)
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -256,7 +354,7 @@ def main(argv=None):
     p.add_argument("--min-seeds", type=int, default=10, help="seeds before a configuration may stop (default 10)")
     p.add_argument("--nsample", type=int, default=27, help="4.35 us samples per run (default 27)")
     p = sub.add_parser("report", parents=[common], help="the table from the finished runs")
-    p.add_argument("--out", help="write the table to this markdown file as well")
+    p.add_argument("--out", help="folder for table.md, rows.json and the figures (default: print the table only)")
     sub.add_parser("plan", parents=[common], help="list the cells, configurations and offsets")
     a = ap.parse_args(argv)
     try:
@@ -274,10 +372,16 @@ def main(argv=None):
         run(a.results, a.seeds, a.dx, a.np_, n_jitter=a.jitter, rnd=a.round, min_seeds=a.min_seeds,
             nsample=a.nsample, plan=plan)
         return 0
-    text = report_table(report_rows(a.results, a.seeds, a.dx, a.jitter, plan=plan))
+    rows = report_rows(a.results, a.seeds, a.dx, a.jitter, plan=plan)
+    text = report_table(rows)
     print(text)
     if a.out:
-        pathlib.Path(a.out).write_text(text)
+        out = pathlib.Path(a.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "table.md").write_text(text)
+        (out / "rows.json").write_text(json.dumps(rows, indent=1) + "\n")
+        for p in figures(a.results, out, a.seeds, a.dx, a.jitter, plan, rows):
+            print("wrote", p)
     return 0
 
 

@@ -55,3 +55,18 @@ def test_tiny_study_runs_resumes_and_reports(plugin, tmp_path):
     assert rows[1]["verdict"] == "not resolved" and "(2 runs: no interval)" in rows[1]["window_speed"]
     table = ms.report_table(rows)
     assert "area_A1" in table and "2 runs: no interval" in table
+    # the figures are made from the finished runs alone
+    paths = ms.figures(tmp_path, tmp_path / "fig", seeds=2, dx=DX, n_jitter=2, plan=PLAN, rows=rows)
+    assert sorted(p.name for p in paths) == ["T3_damage_91.4us.png", "T3_speed.png"]
+    assert all(p.stat().st_size > 10000 for p in paths)
+
+
+def test_effect_map_places_each_cell_by_length_and_count(tmp_path):
+    rows = [{"cell": "reference (jittered)", "config": "-", "d_speed": None, "d_edge": None, "n_runs": 10}]
+    rows += [{"cell": "L3_R30", "config": c, "d_speed": -100.0 * k, "d_edge": 4.35 * k, "n_runs": 10}
+             for k, c in enumerate(ms.CONFIGS)]
+    assert ms.effect_map(rows[:1], tmp_path / "none.png") is None
+    p = ms.effect_map(rows, tmp_path / "map.png")
+    assert p.exists() and p.stat().st_size > 10000
+    # the configurations go by their count of micro-cracks: A1 fewest, A2 most
+    assert sorted(ms.COUNT, key=ms.COUNT.get) == ["area_A1", "density_0.75", "density_1.00", "density_1.25", "area_A2"]
