@@ -32,9 +32,9 @@ import shutil
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import pericrack_driver  # noqa: E402  (metric definitions; imports no LAMMPS)
-
-SAMPLE_US = pericrack_driver.SAMPLE_US
+import crack_metrics  # noqa: E402
+import kw_results  # noqa: E402  (the metrics of a result; imports no LAMMPS)
+from kw_cases import SAMPLE_US  # noqa: E402
 # (key, label, paper value, kind): kind t = a sample time [us], v = a speed (error also in %), a = other
 PAPER_Q = [("pd_initiation_us", "initiation [us]", 30.5, "t"), ("pd_edge_us", "edge [us]", 91.4, "t"),
            ("pd_avg_speed", "avg speed init-edge [m/s]", 1345.0, "v"),
@@ -60,8 +60,8 @@ DEFS = {"paper": (PAPER_Q, ("pd_initiation_us", "pd_edge_us", "pd_avg_speed")),
 def fixed_metrics(result, side, threshold):
     """paper_metrics with the initiation and edge thresholds fixed at `threshold` [m]."""
     s = result["series"]
-    _, plate_x = pericrack_driver.plate_geometry(result)
-    p = pericrack_driver.crack_metrics.paper_metrics(s["time"], s[f"{side}_tx"], s[f"{side}_ty"],
+    _, plate_x = kw_results.plate_geometry(result)
+    p = crack_metrics.paper_metrics(s["time"], s[f"{side}_tx"], s[f"{side}_ty"],
                                                      result["seeds"][side], threshold, plate_x)
     us = lambda v: None if v is None else v * 1e6   # noqa: E731
     return {"fx_initiation_us": us(p["initiation_time"]), "fx_edge_us": us(p["edge_time"]),
@@ -76,7 +76,7 @@ def band_angle(folder, result, side="R"):
         return None
     import numpy as np
     z = np.load(f)
-    return pericrack_driver.crack_metrics.band_angle(z["x0"], z["run_damage"], result["seeds"][side],
+    return crack_metrics.band_angle(z["x0"], z["run_damage"], result["seeds"][side],
                                                       1 if side == "R" else -1)[0]
 
 
@@ -87,10 +87,10 @@ def load(folders, by="dx", fixed=None):
         r = json.loads((pathlib.Path(f) / "reference" / "result.json").read_text())
         if r.get("status") != "ok":
             raise SystemExit(f"{f}: no finished reference result")
-        m = pericrack_driver.case_metrics(r)["R"]       # the left crack is its mirror image
+        m = kw_results.case_metrics(r)["R"]       # the left crack is its mirror image
         m.update(fixed_metrics(r, "R", fixed) if fixed else {q: None for q, _, _, _ in FIXED_Q})
         m["band_angle_deg"] = band_angle(f, r)
-        horizon, _ = pericrack_driver.plate_geometry(r)
+        horizon, _ = kw_results.plate_geometry(r)
         dx = r["params"]["dx"]
         rows.append(dict(folder=str(f), name=pathlib.Path(f).name, dx=dx, m=horizon / dx, delta=horizon,
                          natoms=r["natoms"], dt=r["dt"], ranks=r["nranks"], wall=r["wall_s"],

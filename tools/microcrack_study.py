@@ -42,7 +42,9 @@ import numpy as np
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import crack_speed  # noqa: E402
 import kw_figures  # noqa: E402
-import pericrack_driver as drv  # noqa: E402
+import kw_cases  # noqa: E402
+from kw_results import load_results  # noqa: E402
+from kw_worker import run_cases  # noqa: E402
 import study_stats  # noqa: E402
 
 LENGTHS = {"L2": 0.002, "L3": 0.003, "L5": 0.005}
@@ -90,9 +92,9 @@ def crack_values(results, names):
     """Per crack (both cracks of every finished case): its run ("case"), continuous window speed
     [m/s], time of the largest continuous speed in the window [us] (claim 3), edge time [us] or
     None (never reached), run end [us], paper-definition initiation [us]."""
-    res = drv.load_results(names, results)
+    res = load_results(names, results)
     out = []
-    for n in dict.fromkeys(drv.canonical(x) for x in names):
+    for n in dict.fromkeys(kw_cases.canonical(x) for x in names):
         r = res[n]
         if r.get("status") != "ok" or not r.get("path_metrics"):
             continue
@@ -149,7 +151,7 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
     for k, v in enumerate(jitters(n_jitter), 1):
-        drv.run_cases(["reference"], dx=dx, results=results / "reference" / f"j{k}", np_=np_, jobs=jobs,
+        run_cases(["reference"], dx=dx, results=results / "reference" / f"j{k}", np_=np_, jobs=jobs,
                       nsample=nsample, pair=pair, deck_vars={"vimp": v}, echo=echo)
     ref = reference_values(results, n_jitter, dx)
     for start in range(1, seeds + 1, rnd):
@@ -161,7 +163,7 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
                     continue
                 todo.append((cell, dvars, cfg))
         for cell, dvars, cfg in todo:
-            drv.run_cases(case_names(cfg, range(start, min(start + rnd, seeds + 1))), dx=dx,
+            run_cases(case_names(cfg, range(start, min(start + rnd, seeds + 1))), dx=dx,
                           results=results / cell, np_=np_, jobs=jobs, nsample=nsample, pair=pair,
                           deck_vars=dvars, echo=echo)
 
@@ -283,13 +285,13 @@ def figures(results, out, seeds=20, dx=0.001, n_jitter=10, plan=None, rows=None)
         runs.update({cfg: r for cfg in configs for r in [_runs(results, cell, cfg, seeds)] if r})
         if len(runs) < 2:
             continue
-        series = {f"{cell}: {title}": [(drv.paper_label(g, title), runs[g]) for g in gs]
-                  for title, gs in drv.series_groups(list(runs)).items()}
+        series = {f"{cell}: {title}": [(kw_cases.paper_label(g, title), runs[g]) for g in gs]
+                  for title, gs in kw_cases.series_groups(list(runs)).items()}
         p = out / f"{cell}_speed.png"
-        kw_figures.speed_series(series, p, drv.WINDOW, c_r=drv.RAYLEIGH_STEEL)
+        kw_figures.speed_series(series, p, kw_cases.WINDOW, c_r=kw_cases.RAYLEIGH_STEEL)
         paths.append(p)
         panels = [("reference (j1), 91.35 us", ref_dirs[0] / "damage_91.4us.npz")]
-        panels += [(f"{cell} {drv.paper_label(cfg)} seed 1, 91.35 us", results / cell / f"{cfg}_s1" / "damage_91.4us.npz")
+        panels += [(f"{cell} {kw_cases.paper_label(cfg)} seed 1, 91.35 us", results / cell / f"{cfg}_s1" / "damage_91.4us.npz")
                    for cfg in configs]
         panels = [x for x in panels if x[1].exists()]
         p = out / f"{cell}_damage_91.4us.png"
@@ -327,7 +329,7 @@ def effect_map(rows, out):
                         ax.text(b, a, f"{r[key]:+.0f}\n({r['n_runs']})", ha="center", va="center", fontsize=7)
             sign = -1 if key == "d_speed" else 1
             im = ax.imshow(sign * img, cmap=kw_figures.CMAP, vmin=0, vmax=lim, origin="lower", aspect="auto")
-            ax.set_xticks(range(len(cfgs)), [f"{drv.paper_label(c)}\n{COUNT[c]:.2f} N0" for c in cfgs], fontsize=7)
+            ax.set_xticks(range(len(cfgs)), [f"{kw_cases.paper_label(c)}\n{COUNT[c]:.2f} N0" for c in cfgs], fontsize=7)
             ax.set_yticks(range(len(lens)), [f"{LENGTHS[ln] * 1e3:g} mm" for ln in lens], fontsize=7)
             ax.set_title(f"zone x{ZONES[zone]} (A0 {15 * ZONES[zone]} mm): {label}", fontsize=8)
             ax.set_xlabel("configuration (micro-cracks per tip)", fontsize=7)

@@ -20,7 +20,8 @@ import statistics
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import pericrack_driver as drv    # noqa: E402
+import kw_cases  # noqa: E402
+from kw_worker import run_cases  # noqa: E402
 import render_3d    # noqa: E402
 import sweep    # noqa: E402
 
@@ -41,7 +42,7 @@ def folders(a):
 
 def run(a):
     for prec, folder in folders(a).items():
-        drv.run_cases(cases(a.seeds, a.case), dx=a.dx, results=folder, np_=a.np, jobs=1, pair="peri/pmb/fast",
+        run_cases(cases(a.seeds, a.case), dx=a.dx, results=folder, np_=a.np, jobs=1, pair="peri/pmb/fast",
                       deck_vars={"precision": prec})
 
 
@@ -56,7 +57,7 @@ def momentum_drift(res):
 def report(a):
     f = folders(a)
     names = cases(a.seeds, a.case)
-    res = {p: {n: json.loads((drv.case_dir(f[p], drv.canonical(n)) / "result.json").read_text()) for n in names}
+    res = {p: {n: json.loads((kw_cases.case_dir(f[p], kw_cases.canonical(n)) / "result.json").read_text()) for n in names}
            for p in f}
     seeds = names[1:]
     lines = [f"dx = {a.dx * 1e3:g} mm, {a.np} ranks, right crack (paper definitions); micro-crack case "
@@ -81,7 +82,7 @@ def report(a):
               "largest position difference [m] | largest velocity difference / largest speed | wall s double / mixed |",
               "|---|---|---|---|---|---|---|"]
     for n in names:
-        (head, a, _), (_, b, _) = (render_3d.read_dump(drv.case_dir(f[p], drv.canonical(n)) / "dump.1050.lammpstrj")
+        (head, a, _), (_, b, _) = (render_3d.read_dump(kw_cases.case_dir(f[p], kw_cases.canonical(n)) / "dump.1050.lammpstrj")
                                    for p in ("double", "mixed"))
         col = {c: head.index(c) for c in ("x", "y", "z", "vx", "vy", "vz", "c_dmg")}
         pos = [col["x"], col["y"], col["z"]]

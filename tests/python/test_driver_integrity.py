@@ -15,6 +15,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tools"))
 import pericrack_driver as drv  # noqa: E402
+import kw_worker  # noqa: E402  (owns PLUGIN and the build a result records)
 
 DRIVER = ROOT / "tools" / "pericrack_driver.py"
 LONG = 2000         # samples of a run that is killed long before it would end (about 5 s per 100)
@@ -30,7 +31,7 @@ def plugin_copy(tmp_path, monkeypatch):
     dst = tmp_path / "plugin" / "pericrackplugin.so"
     dst.parent.mkdir()
     shutil.copy(src, dst)
-    monkeypatch.setattr(drv, "PLUGIN", dst)
+    monkeypatch.setattr(kw_worker, "PLUGIN", dst)
     return dst
 
 
@@ -84,7 +85,7 @@ def test_result_of_another_build_is_not_reused(tmp_path, monkeypatch):
         first["build"]["plugin_sha256"]
     assert len([p for p in res.iterdir() if p.name.startswith("reference.old-")]) == 1
     # another host LAMMPS version (same plugin bytes): refused as well
-    monkeypatch.setattr(drv, "lammps_version", lambda: 20000101)
+    monkeypatch.setattr(kw_worker, "lammps_version", lambda: 20000101)
     with pytest.raises(RuntimeError, match="another build.*LAMMPS"):
         drv.run_cases(["reference"], dx=0.004, results=res, nsample=1, echo=quiet)
 
@@ -144,7 +145,7 @@ def kill_all(pids):
 
 def test_worker_dies_with_its_driver_killed_by_sigkill(tmp_path):
     res = tmp_path / "res"
-    env = dict(os.environ, PERICRACK_PLUGIN=str(drv.PLUGIN))
+    env = dict(os.environ, PERICRACK_PLUGIN=str(kw_worker.PLUGIN))
     driver = subprocess.Popen([sys.executable, str(DRIVER), "run", "reference", "--dx", "0.004",
                                "--nsample", str(LONG), "--results", str(res)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
@@ -165,7 +166,7 @@ def start_worker(d, nsample=LONG):
     """A worker started by hand in folder d, as a driver would (cwd d)."""
     d.mkdir(parents=True, exist_ok=True)
     params = drv.case_params("reference", 0.004, nsample)
-    env = dict(os.environ, PERICRACK_PLUGIN=str(drv.PLUGIN), OMP_NUM_THREADS="1")
+    env = dict(os.environ, PERICRACK_PLUGIN=str(kw_worker.PLUGIN), OMP_NUM_THREADS="1")
     out = open(d.parent / f"{d.name}.{time.time_ns()}.out", "w")
     proc = subprocess.Popen([sys.executable, str(DRIVER), "_worker", json.dumps(params), str(d)], cwd=d,
                             stdout=out, stderr=subprocess.STDOUT, env=env)

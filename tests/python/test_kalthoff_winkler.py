@@ -15,6 +15,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tools"))
 import pericrack_driver as drv  # noqa: E402
+import kw_worker  # noqa: E402  (owns PLUGIN)
 
 KW = ROOT / "examples" / "kalthoff-winkler"
 
@@ -497,7 +498,7 @@ def test_driver_never_overwrites_a_finished_result(coarse, tmp_path):
 
 
 def test_failed_case_is_reported(tmp_path, monkeypatch):
-    monkeypatch.setattr(drv, "PLUGIN", tmp_path / "missing-plugin.so")
+    monkeypatch.setattr(kw_worker, "PLUGIN", tmp_path / "missing-plugin.so")
     log = []
     states = drv.run_cases(["reference"], dx=0.004, results=tmp_path, nsample=1, echo=log.append, poll=0.2)
     assert states == {"reference": "failed"}
@@ -507,7 +508,7 @@ def test_failed_case_is_reported(tmp_path, monkeypatch):
     _, md = drv.write_tables("f", ["reference"], tmp_path)
     assert "FAILED: reference" in md.read_text()
     # a failed attempt is not a finished result: the next call retries it (and keeps the old one)
-    monkeypatch.setattr(drv, "PLUGIN", pathlib.Path(os.environ.get("PERICRACK_PLUGIN",
+    monkeypatch.setattr(kw_worker, "PLUGIN", pathlib.Path(os.environ.get("PERICRACK_PLUGIN",
                                                                    ROOT / "build" / "pericrackplugin.so")))
     states = drv.run_cases(["reference"], dx=0.004, results=tmp_path, nsample=1, echo=log.append, poll=0.2)
     assert states == {"reference": "ran"}
