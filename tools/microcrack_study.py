@@ -205,7 +205,9 @@ def row(cell, cfg, vals, ref):
     runs = len({v["case"] for v in vals})
     speeds = sum(v["window_speed"] is not None for v in vals)
     edge, edge_txt = _km(vals)
-    r = {"cell": cell, "config": cfg, "runs": f"{runs} ({speeds} of {len(vals)})",
+    ref_mean = np.mean([v["window_speed"] for v in ref if v["window_speed"] is not None])
+    slow = sum(v["window_speed"] is not None and v["window_speed"] < 0.5 * ref_mean for v in vals)
+    r = {"cell": cell, "config": cfg, "runs": f"{runs} ({speeds} of {len(vals)})", "slow": f"{slow}/{speeds}",
          "window_speed": _ci(vals, "window_speed"), "t_max": _ci(vals, "t_max_us", 1), "edge": edge_txt,
          "diff": "-", "verdict": "-", "t_max_diff": "-", "d_speed": None, "d_edge": None, "n_runs": runs}
     if vals is ref:
@@ -238,6 +240,7 @@ def report_rows(results, seeds=20, dx=0.001, n_jitter=10, plan=None):
 COLUMNS = [("cell", "cell"), ("config", "config"), ("runs", "runs (cracks with a speed)"),
            ("window_speed", "continuous speed 52.2-91.4 us [m/s], mean [95 % CI]"),
            ("diff", "difference to reference [m/s] [95 % CI]"), ("verdict", "verdict (claims 1, 2)"),
+           ("slow", "cracks below half the reference's speed"),
            ("t_max", "t of max speed [us], mean [95 % CI]"),
            ("t_max_diff", "its difference to reference [us] (claim 3)"),
            ("edge", "edge [us], KM median [95 % CI] (reached)")]
@@ -341,6 +344,21 @@ def effect_map(rows, out):
     return out
 
 
+PAGE_BEGIN, PAGE_END = "<!-- BEGIN study table: tools/microcrack_study.py report -->", "<!-- END study table -->"
+
+
+def write_into_page(page, text):
+    """Replace the text between the page's study-table markers with text; ValueError naming the
+    page when it lacks them."""
+    page = pathlib.Path(page)
+    s = page.read_text()
+    if s.count(PAGE_BEGIN) != 1 or s.count(PAGE_END) != 1 or s.index(PAGE_BEGIN) > s.index(PAGE_END):
+        raise ValueError(f"{page}: needs one line {PAGE_BEGIN!r} and, after it, one {PAGE_END!r}")
+    head, rest = s.split(PAGE_BEGIN)
+    _, tail = rest.split(PAGE_END)
+    page.write_text(head + PAGE_BEGIN + "\n" + text + PAGE_END + tail)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -357,6 +375,7 @@ def main(argv=None):
     p.add_argument("--nsample", type=int, default=27, help="4.35 us samples per run (default 27)")
     p = sub.add_parser("report", parents=[common], help="the table from the finished runs")
     p.add_argument("--out", help="folder for table.md, rows.json and the figures (default: print the table only)")
+    p.add_argument("--page", help="also write the table into this page, between its study-table markers")
     sub.add_parser("plan", parents=[common], help="list the cells, configurations and offsets")
     a = ap.parse_args(argv)
     try:
@@ -384,6 +403,12 @@ def main(argv=None):
         (out / "rows.json").write_text(json.dumps(rows, indent=1) + "\n")
         for p in figures(a.results, out, a.seeds, a.dx, a.jitter, plan, rows):
             print("wrote", p)
+    if a.page:
+        try:
+            write_into_page(a.page, text)
+        except (OSError, ValueError) as e:
+            ap.error(f"--page: {e}")
+        print("wrote the table into", a.page)
     return 0
 
 

@@ -70,3 +70,13 @@ def test_effect_map_places_each_cell_by_length_and_count(tmp_path):
     assert p.exists() and p.stat().st_size > 10000
     # the configurations go by their count of micro-cracks: A1 fewest, A2 most
     assert sorted(ms.COUNT, key=ms.COUNT.get) == ["area_A1", "density_0.75", "density_1.00", "density_1.25", "area_A2"]
+
+
+def test_the_table_goes_into_the_page_between_its_markers(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text(f"# title\n\n{ms.PAGE_BEGIN}\nold table\n{ms.PAGE_END}\n\ntext after\n")
+    ms.write_into_page(page, "| new | table |\n")
+    assert page.read_text() == f"# title\n\n{ms.PAGE_BEGIN}\n| new | table |\n{ms.PAGE_END}\n\ntext after\n"
+    page.write_text("no markers\n")
+    with pytest.raises(ValueError, match="page.md: needs one line"):
+        ms.write_into_page(page, "x")
