@@ -234,6 +234,14 @@ def report_rows(results, seeds=20, dx=0.001, n_jitter=10, plan=None):
             vals = crack_values(results / cell, case_names(cfg, range(1, seeds + 1)))
             if vals and ref:
                 rows.append(row(cell, cfg, vals, ref))
+    # the orientation contrast: across against along the reference path, the one against the
+    # other (in this row, "reference" means the aligned cracks)
+    names = [c[0] for c in plan]
+    if "orient_aligned" in names and "orient_perpendicular" in names:
+        al, pe = (crack_values(results / c, case_names("density_1.00", range(1, seeds + 1)))
+                  for c in ("orient_aligned", "orient_perpendicular"))
+        if al and pe:
+            rows.append(row("orient_perpendicular against orient_aligned", "density_1.00", pe, al))
     return rows
 
 
@@ -246,9 +254,22 @@ COLUMNS = [("cell", "cell"), ("config", "config"), ("runs", "runs (cracks with a
            ("edge", "edge [us], KM median [95 % CI] (reached)")]
 
 
-def report_table(rows):
+def study_cost(results):
+    """(finished runs, their summed worker wall time [s]) under the study folder."""
+    walls = []
+    for f in pathlib.Path(results).glob("**/result.json"):
+        r = json.loads(f.read_text())
+        if r.get("status") == "ok":
+            walls.append(float(r.get("wall_s", 0.0)))
+    return len(walls), sum(walls)
+
+
+def report_table(rows, cost=None):
     lines = ["| " + " | ".join(h for _, h in COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     lines += ["| " + " | ".join(str(r[k]) for k, _ in COLUMNS) + " |" for r in rows]
+    if cost is not None:
+        lines += ["", f"{cost[0]} finished runs in the study folder, {cost[1] / 3600:.2f} h of worker wall time "
+                  f"({cost[1] / max(cost[0], 1):.0f} s per run)."]
     return "\n".join(lines) + "\n"
 
 
@@ -394,7 +415,7 @@ def main(argv=None):
             nsample=a.nsample, plan=plan)
         return 0
     rows = report_rows(a.results, a.seeds, a.dx, a.jitter, plan=plan)
-    text = report_table(rows)
+    text = report_table(rows, study_cost(a.results))
     print(text)
     if a.out:
         out = pathlib.Path(a.out)
