@@ -80,3 +80,21 @@ def test_the_table_goes_into_the_page_between_its_markers(tmp_path):
     page.write_text("no markers\n")
     with pytest.raises(ValueError, match="page.md: needs one line"):
         ms.write_into_page(page, "x")
+
+
+def test_orientation_contrast_compares_the_two_orientations(monkeypatch):
+    rng = np.random.default_rng(2)
+
+    def fake(mean):
+        return [{"case": f"r{k}", "side": s, "window_speed": float(v), "t_max_us": 60.0, "edge_us": 95.7,
+                 "t_end_us": 117.45, "init_us": 30.45}
+                for k in range(10) for s, v in zip("LR", rng.normal(mean, 10.0, 2))]
+    by_cell = {"orient_aligned": fake(1000.0), "orient_perpendicular": fake(800.0)}
+    monkeypatch.setattr(ms, "reference_values", lambda *a: fake(1100.0))
+    monkeypatch.setattr(ms, "crack_values", lambda folder, names: by_cell[pathlib.Path(folder).name])
+    plan = ms.select(ms.cells(0.001), "orient_aligned,orient_perpendicular")
+    rows = ms.report_rows("/nowhere", seeds=10, plan=plan)
+    assert [r["cell"] for r in rows] == ["reference (jittered)", "orient_aligned", "orient_perpendicular",
+                                         "orient_perpendicular against orient_aligned"]
+    assert rows[-1]["d_speed"] == pytest.approx(-200.0, abs=15.0) and rows[-1]["verdict"] == "slower"
+    assert rows[1]["d_speed"] == pytest.approx(-100.0, abs=15.0)
