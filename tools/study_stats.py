@@ -22,10 +22,12 @@ Definitions (x, y: values, e.g. a window speed per crack; groups: the run of eac
                     at their end (tools/crack_speed.py km_median) and its bootstrap interval
                     (runs resampled; resamples whose survival never reaches one half count as
                     beyond the run: the upper bound is then None)
-A bootstrap interval of n runs under-covers at small n: for normal data a nominal 95 % covers
-91 % at n = 10 and 93 % at n = 20 (1000 trials: `cd tests/python && /usr/bin/python3 -c "import
-test_study_stats as t; print(t.coverage(10, trials=1000), t.coverage(20, trials=1000))"`); read
-an interval with the n beside it.
+A bootstrap interval of n runs under-covers at small n: a nominal 95 % covers 91 % at n = 10 and
+93 % at n = 20 for normal data, 88 % and 90 % for a bimodal outcome (80 % of the cracks at
+1000 +- 40 m/s, 20 % slowed to 450 +- 60 m/s, as where a micro-crack shields a notch tip)
+(1000 trials each: `cd tests/python && /usr/bin/python3 -c "import test_study_stats as t;
+print(t.coverage(10, trials=1000), t.coverage(20, trials=1000), t.coverage_bimodal(10,
+trials=1000), t.coverage_bimodal(20, trials=1000))"`); read an interval with the n beside it.
 """
 import pathlib
 import sys

@@ -21,6 +21,25 @@ def coverage(n, trials=300, level=0.95):
     return hit / trials
 
 
+def coverage_bimodal(n, trials=300, level=0.95):
+    """Coverage for the shielded-tip outcome's shape: 80 % of the cracks run at 1000 +- 40 m/s, 20 %
+    are slowed to 450 +- 60 m/s (docs/microcracks.md), true mean 890 m/s."""
+    rng = np.random.default_rng(2)
+    hit = 0
+    for k in range(trials):
+        x = np.where(rng.random(n) < 0.2, rng.normal(450.0, 60.0, n), rng.normal(1000.0, 40.0, n))
+        _, lo, hi, _ = st.mean_ci(x, level=level, n_boot=2000, seed=k)
+        hit += lo < 890.0 < hi
+    return hit / trials
+
+
+def test_interval_of_a_bimodal_outcome_covers_nearly_as_stated():
+    # a mixture is the hard case of a percentile bootstrap at small n: measured, it covers
+    # 88 % at n = 10 and 90 % at n = 20 (1000 trials); the page states it
+    c = coverage_bimodal(10)
+    assert 0.80 <= c <= 0.97, c
+
+
 @pytest.mark.parametrize("n", [10, 20])
 def test_mean_interval_covers_the_true_mean(n):
     # nominal 95 %: the percentile bootstrap under-covers a little at small n (a known property)
