@@ -220,7 +220,8 @@ def row(cell, cfg, vals, ref):
         ct = dict(ct, resolved=False, equivalent=False)
     r.update(diff=_diff(c, 0, runs), verdict=_verdict(c),
              t_max_diff=f"{_diff(ct, 1, runs)} {_verdict(ct, 'us')}",
-             d_speed=c["diff"], d_edge=None if edge is None or ref_edge is None else edge - ref_edge)
+             d_speed=c["diff"], d_edge=None if edge is None or ref_edge is None else edge - ref_edge,
+             edge_beyond_run=edge is None)
     return r
 
 
@@ -348,15 +349,24 @@ def effect_map(rows, out):
             for a, ln in enumerate(lens):
                 for b, cfg in enumerate(cfgs):
                     r = grid.get((ln, zone, cfg))
-                    if r is not None and r[key] is not None and r["n_runs"] >= CI_MIN_RUNS:
-                        img[a, b] = r[key]
-                        ax.text(b, a, f"{r[key]:+.0f}\n({r['n_runs']})", ha="center", va="center", fontsize=7)
+                    if r is None or r["n_runs"] < CI_MIN_RUNS:
+                        continue
+                    v, txt = r[key], None
+                    if v is not None:
+                        txt = f"{v:+.0f}"
+                    elif key == "d_edge" and r.get("edge_beyond_run"):
+                        v, txt = lim, "median\nbeyond\nthe run"   # fewer than half reach the edge
+                    if txt is not None:
+                        img[a, b] = v
+                        dark = (-v if key == "d_speed" else v) < 0.6 * lim
+                        ax.text(b, a, f"{txt}\n({r['n_runs']})", ha="center", va="center", fontsize=7,
+                                color="white" if dark else "black")
             sign = -1 if key == "d_speed" else 1
             im = ax.imshow(sign * img, cmap=kw_figures.CMAP, vmin=0, vmax=lim, origin="lower", aspect="auto")
             ax.set_xticks(range(len(cfgs)), [f"{kw_cases.paper_label(c)}\n{COUNT[c]:.2f} N0" for c in cfgs], fontsize=7)
             ax.set_yticks(range(len(lens)), [f"{LENGTHS[ln] * 1e3:g} mm" for ln in lens], fontsize=7)
             ax.set_title(f"zone x{ZONES[zone]} (A0 {15 * ZONES[zone]} mm): {label}", fontsize=8)
-            ax.set_xlabel("configuration (micro-cracks per tip)", fontsize=7)
+            ax.set_xlabel("configuration (micro-cracks per tip; N0: A0's count at n0 in this zone)", fontsize=7)
             ax.set_ylabel("micro-crack length", fontsize=7)
             cb = fig.colorbar(im, ax=ax, shrink=0.85)
             cb.set_label(("slowing" if key == "d_speed" else "delay") + " (runs in brackets)", fontsize=7)
