@@ -145,6 +145,42 @@ def select(plan, names):
     return [by[n] for n in names]
 
 
+# a configuration's zone radius at zscale 1 [m] and density multiplier (microcracks_random.in)
+ZONE = {"density_0.75": (0.015, 0.75), "density_1.00": (0.015, 1.0), "density_1.25": (0.015, 1.25),
+        "area_A1": (0.010, 1.0), "area_A2": (0.020, 1.0)}
+
+
+def simulation(dvars, cfg):
+    """What the deck simulates for a cell's configuration: equal keys, equal runs (seed for seed).
+    A1 with the zone doubled (20 mm) is A2 at zscale 1 (20 mm), at the same density n0."""
+    radius, mult = ZONE[cfg]
+    return (round(float(dvars["mclen"]), 9), round(float(dvars["mcgap"]), 9), dvars.get("mcorient", "random"),
+            round(radius * float(dvars.get("zscale", 1)), 9), mult)
+
+
+def owner(cell, cfg, plan, dx):
+    """(cell, deck vars, config) that runs this cell's configuration: the first in the full
+    design (cells(dx)), then in plan, that simulates the same; so a run is made once and read by
+    every cell that holds it."""
+    key = simulation(dict(plan_vars(plan, cell)), cfg)
+    full = cells(dx)
+    for c, dvars, configs in full + [x for x in plan if x[0] not in {f[0] for f in full}]:
+        for k in configs:
+            if simulation(dvars, k) == key:
+                return c, dvars, k
+    raise ValueError(f"{cell} {cfg}: not in the plan")
+
+
+def plan_vars(plan, cell):
+    return next(dvars for c, dvars, _ in plan if c == cell)
+
+
+def cell_values(results, cell, cfg, seeds, plan, dx):
+    """crack_values of a cell's configuration, seeds 1..seeds, read from its owner's folder."""
+    oc, _, ocfg = owner(cell, cfg, plan, dx)
+    return crack_values(pathlib.Path(results) / oc, case_names(ocfg, range(1, seeds + 1)))
+
+
 def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seeds=10, nsample=27,
         pair="peri/pmb/fast", echo=print, plan=None):
     """Run what is not finished; plan: the cells (default cells(dx))."""
@@ -156,12 +192,14 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
     ref = reference_values(results, n_jitter, dx)
     for start in range(1, seeds + 1, rnd):
         todo = []
-        for cell, dvars, configs in plan:
+        for cell, _, configs in plan:
             for cfg in configs:
-                done = crack_values(results / cell, case_names(cfg, range(1, start)))
+                done = cell_values(results, cell, cfg, start - 1, plan, dx)
                 if start > 1 and decided(done, ref, min_seeds):
                     continue
-                todo.append((cell, dvars, cfg))
+                o = owner(cell, cfg, plan, dx)
+                if o not in todo:
+                    todo.append(o)
         for cell, dvars, cfg in todo:
             run_cases(case_names(cfg, range(start, min(start + rnd, seeds + 1))), dx=dx,
                           results=results / cell, np_=np_, jobs=jobs, nsample=nsample, pair=pair,
@@ -232,14 +270,14 @@ def report_rows(results, seeds=20, dx=0.001, n_jitter=10, plan=None):
     rows = [row("reference (jittered)", "-", ref, ref)] if ref else []
     for cell, _, configs in plan:
         for cfg in configs:
-            vals = crack_values(results / cell, case_names(cfg, range(1, seeds + 1)))
+            vals = cell_values(results, cell, cfg, seeds, plan, dx)
             if vals and ref:
                 rows.append(row(cell, cfg, vals, ref))
     # the orientation contrast: across against along the reference path, the one against the
     # other (in this row, "reference" means the aligned cracks)
     names = [c[0] for c in plan]
     if "orient_aligned" in names and "orient_perpendicular" in names:
-        al, pe = (crack_values(results / c, case_names("density_1.00", range(1, seeds + 1)))
+        al, pe = (cell_values(results, c, "density_1.00", seeds, plan, dx)
                   for c in ("orient_aligned", "orient_perpendicular"))
         if al and pe:
             rows.append(row("orient_perpendicular against orient_aligned", "density_1.00", pe, al))
@@ -280,11 +318,12 @@ COUNT = {"area_A1": (2 / 3) ** 2, "density_0.75": 0.75, "density_1.00": 1.0, "de
          "area_A2": (4 / 3) ** 2}
 
 
-def _runs(results, cell, cfg, seeds):
+def _runs(results, cell, cfg, seeds, plan, dx):
     """[(crack_speed.load_path series, dx)] of both cracks of every finished seed."""
     out = []
-    for n in case_names(cfg, range(1, seeds + 1)):
-        d = pathlib.Path(results) / cell / n
+    oc, _, ocfg = owner(cell, cfg, plan, dx)
+    for n in case_names(ocfg, range(1, seeds + 1)):
+        d = pathlib.Path(results) / oc / n
         if (d / "result.json").exists() and (d / "path.txt").exists():
             dx = float(json.loads((d / "result.json").read_text())["params"]["dx"])
             out += [(crack_speed.load_path(d / "path.txt", "tip" + side), dx) for side in "LR"]
@@ -307,7 +346,7 @@ def figures(results, out, seeds=20, dx=0.001, n_jitter=10, plan=None, rows=None)
     paths = []
     for cell, _, configs in plan:
         runs = {"reference": ref}
-        runs.update({cfg: r for cfg in configs for r in [_runs(results, cell, cfg, seeds)] if r})
+        runs.update({cfg: r for cfg in configs for r in [_runs(results, cell, cfg, seeds, plan, dx)] if r})
         if len(runs) < 2:
             continue
         series = {f"{cell}: {title}": [(kw_cases.paper_label(g, title), runs[g]) for g in gs]
@@ -316,8 +355,8 @@ def figures(results, out, seeds=20, dx=0.001, n_jitter=10, plan=None, rows=None)
         kw_figures.speed_series(series, p, kw_cases.WINDOW, c_r=kw_cases.RAYLEIGH_STEEL)
         paths.append(p)
         panels = [("reference (j1), 91.35 us", ref_dirs[0] / "damage_91.4us.npz")]
-        panels += [(f"{cell} {kw_cases.paper_label(cfg)} seed 1, 91.35 us", results / cell / f"{cfg}_s1" / "damage_91.4us.npz")
-                   for cfg in configs]
+        panels += [(f"{cell} {kw_cases.paper_label(cfg)} seed 1, 91.35 us", results / o[0] / f"{o[2]}_s1" / "damage_91.4us.npz")
+                   for cfg in configs for o in [owner(cell, cfg, plan, dx)]]
         panels = [x for x in panels if x[1].exists()]
         p = out / f"{cell}_damage_91.4us.png"
         kw_figures.damage_maps(panels, p)

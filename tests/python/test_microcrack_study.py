@@ -27,6 +27,19 @@ def test_design_is_the_issue_s():
     assert len(set(v)) == 10 and max(abs(x / 32.0 - 1.0) for x in v) <= 0.005
 
 
+def test_a_simulation_two_cells_hold_runs_once():
+    # A1 in the doubled zone (20 mm) is A2 in the plain one (20 mm), both at n0: the same deck
+    # input seed for seed (their micro-crack files and tips were byte-identical at 1 mm), so the
+    # doubled zone's A1 reads the plain zone's A2 runs, and nothing else is shared
+    plan = ms.cells(0.001)
+    shared = {(c, k): ms.owner(c, k, plan, 0.001) for c, _, cfgs in plan for k in cfgs}
+    moved = {ck: (o[0], o[2]) for ck, o in shared.items() if (o[0], o[2]) != ck}
+    assert moved == {(f"{l}_R30", "area_A1"): (f"{l}_R15", "area_A2") for l in ("L2", "L3", "L5")}
+    # with only the doubled zone selected, the runs still go to their owner's folder
+    sel = ms.select(plan, "L3_R30")
+    assert ms.owner("L3_R30", "area_A1", sel, 0.001)[:1] == ("L3_R15",)
+
+
 def test_tiny_study_runs_resumes_and_reports(plugin, tmp_path):
     logs = []
     kw = dict(seeds=2, dx=DX, np_=1, n_jitter=2, rnd=2, min_seeds=2, nsample=22, plan=PLAN)
