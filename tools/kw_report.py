@@ -17,7 +17,7 @@ import kw_figures  # noqa: E402
 from sweep import write_json as _write_json  # noqa: E402
 from kw_cases import (MAP_SAMPLE, RAYLEIGH_STEEL, SAMPLE_US, WINDOW, _titled, canonical, case_dir,  # noqa: E402
                       case_groups, group_of, load_paper, paper_label, series_groups)
-from kw_results import METRICS, PAPER_COLS, PD_METRICS, load_results  # noqa: E402
+from kw_results import METRICS, PAPER_COLS, PD_METRICS, crack_paths, load_results  # noqa: E402
 
 def path_rows(names, results):
     """Median and quartiles over seeds and both cracks of the path metrics (issue 13), per group;
@@ -232,11 +232,13 @@ def make_figures(sweep, names, results, out=None):
         kw_figures.damage_maps(panels, p, time_us=round(MAP_SAMPLE * SAMPLE_US, 2))
         paths.append(p)
 
-    # crack speed per series in the paper's window (its Figs. 9 and 12): the continuous path speed
-    runs = {g: [(crack_speed.load_path(case_dir(results, m) / "path.txt", "tip" + side), res[m]["params"]["dx"])
-                for m in members if (case_dir(results, m) / "path.txt").exists() for side in "LR"]
+    # both cracks' paths of every run, per group (cases with a path.txt only): the speed per
+    # series and the path-speed figure below
+    runs = {g: [c for m in members for c in crack_paths(case_dir(results, m), res[m]["params"]["dx"])]
             for g, members in groups.items()}
     runs = {g: r for g, r in runs.items() if r}
+
+    # crack speed per series in the paper's window (its Figs. 9 and 12): the continuous path speed
     series = {title: [(paper_label(g, title), runs[g]) for g in gs if g in runs]
               for title, gs in series_groups(list(runs)).items()}
     series = {k: v for k, v in series.items() if v}
@@ -286,15 +288,9 @@ def make_figures(sweep, names, results, out=None):
 
     # continuous crack speed from the crack path (issue 13): median and quartiles over the runs
     # and both cracks, lattice uncertainty, jumps as markers; cases with a path.txt only
-    path_cases = {}
-    for g, members in groups.items():
-        runs = [(crack_speed.load_path(case_dir(results, m) / "path.txt", "tip" + side), res[m]["params"]["dx"])
-                for m in members if (case_dir(results, m) / "path.txt").exists() for side in "LR"]
-        if runs:
-            path_cases[g] = runs
-    if path_cases:
+    if runs:
         p = out / f"{sweep}_path_speed.png"
-        crack_speed.plot_speeds(path_cases, p, c_r=RAYLEIGH_STEEL)
+        crack_speed.plot_speeds(runs, p, c_r=RAYLEIGH_STEEL)
         paths.append(p)
 
     # micro-crack layouts of one seed per case (the paper's Figs. 7 and 10)

@@ -97,17 +97,23 @@ def load_results(names, results):
     return out
 
 
+def crack_paths(d, dx):
+    """[(crack_speed.load_path series, dx)] of the left and the right crack from the case folder's
+    path.txt (compute crack/tip's path outputs), or [] when it has none."""
+    f = pathlib.Path(d) / "path.txt"
+    return [(crack_speed.load_path(f, "tip" + s), dx) for s in "LR"] if f.exists() else []
+
+
 def path_metrics(d, result):
     """tools/crack_speed.py's metrics of both cracks from the case's path.txt (compute crack/tip's
     path outputs every `tipevery` steps), or None for results made before it existed."""
-    f = pathlib.Path(d) / "path.txt"
-    if not f.exists():
-        return None
     dx = result["params"]["dx"]
+    paths = crack_paths(d, dx)
+    if not paths:
+        return None
     out = {}
-    for s in "LR":
-        m = crack_speed.speed_metrics(crack_speed.load_path(f, "tip" + s), dx, WINDOW, advance=5 * dx,
-                                      initiation=result["horizon"])
+    for s, (series, _) in zip("LR", paths):
+        m = crack_speed.speed_metrics(series, dx, WINDOW, advance=5 * dx, initiation=result["horizon"])
         m["edge_us"] = result["metrics"][s].get("pd_edge_us")
         m["t_end_us"] = result["series"]["time"][-1] * 1e6
         out[s] = m

@@ -40,10 +40,10 @@ import sys
 import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import crack_speed  # noqa: E402
 import kw_figures  # noqa: E402
 import kw_cases  # noqa: E402
-from kw_results import load_results  # noqa: E402
+from crack_speed import km_median  # noqa: E402
+from kw_results import crack_paths, load_results  # noqa: E402
 from kw_worker import run_cases  # noqa: E402
 import study_stats  # noqa: E402
 
@@ -51,9 +51,13 @@ LENGTHS = {"L2": 0.002, "L3": 0.003, "L5": 0.005}
 ZONES = {"R15": 1, "R30": 2}
 CONFIGS = ["density_0.75", "density_1.00", "density_1.25", "area_A1", "area_A2"]
 ORIENTS = ["aligned", "perpendicular"]
+# a configuration's zone radius at zscale 1 [m] and density multiplier (microcracks_random.in)
+ZONE = {"density_0.75": (0.015, 0.75), "density_1.00": (0.015, 1.0), "density_1.25": (0.015, 1.25),
+        "area_A1": (0.010, 1.0), "area_A2": (0.020, 1.0)}
+# its number of micro-cracks per tip in units of A0's at n0 (N0): area x density
+COUNT = {cfg: (radius / ZONE["density_1.00"][0]) ** 2 * mult for cfg, (radius, mult) in ZONE.items()}
 MARGIN = 50.0          # m/s: "no effect" for the equivalence test of claim (2)
 CI_MIN_RUNS = 5        # fewer runs than this: a mean without an interval, and no verdict
-SAMPLE_US = 4.35       # one sample of the runs (50 steps): the margin of the time of maximum speed
 JITTER_SEED = 14
 
 
@@ -145,11 +149,6 @@ def select(plan, names):
     return [by[n] for n in names]
 
 
-# a configuration's zone radius at zscale 1 [m] and density multiplier (microcracks_random.in)
-ZONE = {"density_0.75": (0.015, 0.75), "density_1.00": (0.015, 1.0), "density_1.25": (0.015, 1.25),
-        "area_A1": (0.010, 1.0), "area_A2": (0.020, 1.0)}
-
-
 def simulation(dvars, cfg):
     """What the deck simulates for a cell's configuration: equal keys, equal runs (seed for seed).
     A1 with the zone doubled (20 mm) is A2 at zscale 1 (20 mm), at the same density n0."""
@@ -162,7 +161,7 @@ def owner(cell, cfg, plan, dx):
     """(cell, deck vars, config) that runs this cell's configuration: the first in the full
     design (cells(dx)), then in plan, that simulates the same; so a run is made once and read by
     every cell that holds it."""
-    key = simulation(dict(plan_vars(plan, cell)), cfg)
+    key = simulation(plan_vars(plan, cell), cfg)
     full = cells(dx)
     for c, dvars, configs in full + [x for x in plan if x[0] not in {f[0] for f in full}]:
         for k in configs:
@@ -215,9 +214,14 @@ def _ci(vals, key, nd=0):
     return f"{m:.{nd}f} [{lo:.{nd}f}, {hi:.{nd}f}]"
 
 
+def _edge_times(vals):
+    """(times, censored) of the edge: a crack that never reaches it is censored at the run's end."""
+    return ([v["edge_us"] if v["edge_us"] is not None else v["t_end_us"] for v in vals],
+            [v["edge_us"] is None for v in vals])
+
+
 def _km(vals):
-    t = [v["edge_us"] if v["edge_us"] is not None else v["t_end_us"] for v in vals]
-    c = [v["edge_us"] is None for v in vals]
+    t, c = _edge_times(vals)
     med, lo, hi = study_stats.km_median_ci(t, c, groups=[v["case"] for v in vals])
     f = lambda v: "-" if v is None else f"{v:.1f}"   # noqa: E731
     reached = f"({sum(not x for x in c)}/{len(c)})"
@@ -226,14 +230,15 @@ def _km(vals):
     return med, f"{f(med)} [{f(lo)}, {f(hi) if hi is not None else 'beyond the run'}] {reached}"
 
 
-def _diff(c, nd=0, n=None):
-    return "-" if c["lo"] is None or (n is not None and n < CI_MIN_RUNS) else f"{c['diff']:+.{nd}f} [{c['lo']:+.{nd}f}, {c['hi']:+.{nd}f}]"
+def _diff(c, nd=0):
+    return "-" if c["lo"] is None else f"{c['diff']:+.{nd}f} [{c['lo']:+.{nd}f}, {c['hi']:+.{nd}f}]"
 
 
 def _verdict(c, unit="m/s"):
     if c["resolved"]:
-        return "slower" if unit == "m/s" and c["diff"] < 0 else "faster" if unit == "m/s" else \
-            ("later" if c["diff"] > 0 else "earlier")
+        if unit == "m/s":
+            return "slower" if c["diff"] < 0 else "faster"
+        return "later" if c["diff"] > 0 else "earlier"
     return f"equivalent (+-{c['margin']:g} {unit})" if c["equivalent"] else "not resolved"
 
 
@@ -251,13 +256,12 @@ def row(cell, cfg, vals, ref):
     if vals is ref:
         return r
     c = compare(vals, ref)
-    ct = compare(vals, ref, "t_max_us", SAMPLE_US)
-    ref_edge, _ = _km(ref)
-    if runs < CI_MIN_RUNS:
-        c = dict(c, resolved=False, equivalent=False)
-        ct = dict(ct, resolved=False, equivalent=False)
-    r.update(diff=_diff(c, 0, runs), verdict=_verdict(c),
-             t_max_diff=f"{_diff(ct, 1, runs)} {_verdict(ct, 'us')}",
+    ct = compare(vals, ref, "t_max_us", kw_cases.SAMPLE_US)   # margin: one sample
+    ref_edge = km_median(*_edge_times(ref))
+    if runs < CI_MIN_RUNS:     # too few runs: no interval and no verdict
+        c = dict(c, lo=None, resolved=False, equivalent=False)
+        ct = dict(ct, lo=None, resolved=False, equivalent=False)
+    r.update(diff=_diff(c), verdict=_verdict(c), t_max_diff=f"{_diff(ct, 1)} {_verdict(ct, 'us')}",
              d_speed=c["diff"], d_edge=None if edge is None or ref_edge is None else edge - ref_edge,
              edge_beyond_run=edge is None)
     return r
@@ -312,22 +316,11 @@ def report_table(rows, cost=None):
     return "\n".join(lines) + "\n"
 
 
-# the configurations by their number of micro-cracks per tip, in units of A0's at n0 (N0):
-# A1 and A2 are circles of 2/3 and 4/3 of A0's radius at density n0
-COUNT = {"area_A1": (2 / 3) ** 2, "density_0.75": 0.75, "density_1.00": 1.0, "density_1.25": 1.25,
-         "area_A2": (4 / 3) ** 2}
-
-
 def _runs(results, cell, cfg, seeds, plan, dx):
     """[(crack_speed.load_path series, dx)] of both cracks of every finished seed."""
-    out = []
     oc, _, ocfg = owner(cell, cfg, plan, dx)
-    for n in case_names(ocfg, range(1, seeds + 1)):
-        d = pathlib.Path(results) / oc / n
-        if (d / "result.json").exists() and (d / "path.txt").exists():
-            dx = float(json.loads((d / "result.json").read_text())["params"]["dx"])
-            out += [(crack_speed.load_path(d / "path.txt", "tip" + side), dx) for side in "LR"]
-    return out
+    folders = [pathlib.Path(results) / oc / n for n in case_names(ocfg, range(1, seeds + 1))]
+    return [c for d in folders if (d / "result.json").exists() for c in crack_paths(d, dx)]
 
 
 def figures(results, out, seeds=20, dx=0.001, n_jitter=10, plan=None, rows=None):
@@ -341,8 +334,7 @@ def figures(results, out, seeds=20, dx=0.001, n_jitter=10, plan=None, rows=None)
     out.mkdir(parents=True, exist_ok=True)
     plan = cells(dx) if plan is None else plan
     ref_dirs = [results / "reference" / f"j{k}" / "reference" for k in range(1, n_jitter + 1)]
-    ref = [(crack_speed.load_path(d / "path.txt", "tip" + side), dx) for d in ref_dirs
-           if (d / "path.txt").exists() for side in "LR"]
+    ref = [c for d in ref_dirs for c in crack_paths(d, dx)]
     paths = []
     for cell, _, configs in plan:
         runs = {"reference": ref}

@@ -41,14 +41,24 @@ N_BOOT = 10000
 RNG_SEED = 20261215
 
 
-def _finite(x, groups=None):
-    """(values, run index of each) of the finite values; every value its own run without groups."""
-    g = range(len(x)) if groups is None else groups
+def _labels(x, groups):
+    """The run label of each value; every value its own run without groups."""
+    g = list(range(len(x))) if groups is None else list(groups)
     if len(g) != len(x):
         raise ValueError(f"{len(x)} values but {len(g)} group labels")
-    keep = [(float(v), k) for v, k in zip(x, g) if v is not None and np.isfinite(v)]
-    runs = {k: i for i, k in enumerate(dict.fromkeys(k for _, k in keep))}
-    return np.array([v for v, _ in keep], float), np.array([runs[k] for _, k in keep], int)
+    return g
+
+
+def _run_index(labels):
+    """0, 1, ... per run label, in the order the runs first appear."""
+    runs = {k: i for i, k in enumerate(dict.fromkeys(labels))}
+    return np.array([runs[k] for k in labels], int)
+
+
+def _finite(x, groups=None):
+    """(values, run index of each) of the finite values."""
+    keep = [(float(v), k) for v, k in zip(x, _labels(x, groups)) if v is not None and np.isfinite(v)]
+    return np.array([v for v, _ in keep], float), _run_index([k for _, k in keep])
 
 
 def _boot_means(x, g, n_boot, rng):
@@ -106,7 +116,7 @@ def km_median_ci(times, censored, level=0.95, n_boot=2000, seed=RNG_SEED, groups
     resampled); None where not reached."""
     t = np.asarray(times, float)
     c = np.asarray(censored, bool)
-    _, g = _finite(list(t), groups)
+    g = _run_index(_labels(t, groups))
     med = km_median(list(t), list(c))
     members = [np.flatnonzero(g == k) for k in range(int(g.max()) + 1)] if len(g) else []
     if len(members) < 2:
