@@ -155,6 +155,12 @@ target_compile_definitions(pericrackplugin PRIVATE ${PERICRACK_HOST_DEFINES})
 target_link_libraries(pericrackplugin PRIVATE pericrack_core MPI::MPI_CXX OpenMP::OpenMP_CXX)
 set_target_properties(pericrackplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_compile_options(pericrackplugin PRIVATE -Wall)
+# pericrackplugin.so.source: the sha256 of the sources of this link (cmake/source_id.cmake), which
+# the Python driver records with each result as the plugin's identity across rebuilds
+add_custom_command(TARGET pericrackplugin POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=$<TARGET_FILE:pericrackplugin>.source
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/source_id.cmake
+  VERBATIM)
 # the scalar tallies of the fast pair round like the stock code too
 set_source_files_properties(src-plugin/pair_peri_pmb_fast.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 

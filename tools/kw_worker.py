@@ -39,6 +39,18 @@ def plugin_sha256(path=None):
     return h.hexdigest()
 
 
+def plugin_source_sha256(path=None):
+    """The sha256 of the sources the plugin was linked from (its sidecar <plugin>.source, written
+    by cmake/source_id.cmake after each link), or None where the plugin has none (a copy, an
+    older build): then only its bytes identify it."""
+    f = pathlib.Path(str(path or PLUGIN) + ".source")
+    try:
+        v = f.read_text().strip()
+    except OSError:
+        return None
+    return v if len(v) == 64 and all(c in "0123456789abcdef" for c in v) else None
+
+
 @functools.lru_cache(maxsize=None)
 def lammps_version():
     """The host LAMMPS' version number (e.g. 20210929), asked in a child process: LAMMPS would
@@ -54,7 +66,8 @@ def lammps_version():
 
 def build_id():
     """What a reused result must have been made with."""
-    return {"plugin_sha256": plugin_sha256(), "lammps_version": lammps_version()}
+    return {"plugin_sha256": plugin_sha256(), "plugin_source_sha256": plugin_source_sha256(),
+            "lammps_version": lammps_version()}
 
 
 def _lmp_vars(params, outdir):
@@ -107,7 +120,8 @@ def worker(params, outdir):
         return {"status": "refused"}
     from lammps import lammps, LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
     t0 = time.time()
-    build = {"plugin_sha256": plugin_sha256(), "lammps_version": None}    # the bytes it loads
+    build = {"plugin_sha256": plugin_sha256(), "plugin_source_sha256": plugin_source_sha256(),
+             "lammps_version": None}    # the bytes it loads, and the sources they were linked from
     args = ["-log", "log.lammps", "-screen", "none", "-nocite"] + _lmp_vars(params, outdir)
     lmp = lammps(cmdargs=args, comm=comm) if comm else lammps(cmdargs=args)
     build["lammps_version"] = lmp.version()

@@ -4,8 +4,9 @@ zone size, the paper's five configurations in each cell, an orientation contrast
 reference runs that measure the model's own run-to-run spread; resumable, with the tables made
 from the finished results by one command.
 
-    /usr/bin/python3 tools/microcrack_study.py run    --results DIR [--seeds 20] [--dx 0.001] [--np 2]
-    /usr/bin/python3 tools/microcrack_study.py report --results DIR [--out FOLDER]
+    /usr/bin/python3 tools/microcrack_study.py run    [--results DIR] [--seeds 20] [--dx 0.001] [--np 2]
+    /usr/bin/python3 tools/microcrack_study.py report [--results DIR] [--out FOLDER] [--page PAGE]
+    (DIR: default studies/microcracks, the study's folder in the repository; see ARCHIVE)
     /usr/bin/python3 tools/microcrack_study.py plan   [--seeds 20]       # what would run
     --cells L3_R30,L3_R15 (run, report, plan): only these cells, in this order (default: all)
 
@@ -59,6 +60,13 @@ COUNT = {cfg: (radius / ZONE["density_1.00"][0]) ** 2 * mult for cfg, (radius, m
 MARGIN = 50.0          # m/s: "no effect" for the equivalence test of claim (2)
 CI_MIN_RUNS = 5        # fewer runs than this: a mean without an interval, and no verdict
 JITTER_SEED = 14
+# The study's folder in the repository (the default --results): of each run it keeps what the
+# report and the resume need, result.json and path.txt, and of seed 1 (reference j1) the damage
+# map's mid-thickness layer; the dumps and logs stay on the machine that ran them
+# (studies/microcracks/.gitignore). A fresh clone resumes the study and reports it.
+ARCHIVE = kw_cases.ROOT / "studies" / "microcracks"
+LAYER = "damage_91.4us_layer.npz"
+KEPT = ("result.json", "path.txt", LAYER)
 
 
 def gap(dx):
@@ -180,14 +188,38 @@ def cell_values(results, cell, cfg, seeds, plan, dx):
     return crack_values(pathlib.Path(results) / oc, case_names(ocfg, range(1, seeds + 1)))
 
 
+def keep_layer(folder):
+    """Write LAYER into a finished run's folder from its damage_91.4us.npz (the figures' damage
+    maps draw the mid-thickness layer only); nothing when it is there or the map is missing."""
+    folder = pathlib.Path(folder)
+    full, out = folder / "damage_91.4us.npz", folder / LAYER
+    if out.exists() or not full.exists():
+        return
+    d = np.load(full)
+    zs = np.unique(np.round(d["x0"][:, 2], 9))
+    mid = np.isclose(d["x0"][:, 2], zs[len(zs) // 2])
+    np.savez_compressed(out, **{k: d[k][mid] for k in ("x0", "damage", "run_damage")}, time_us=d["time_us"])
+
+
+def damage_map(folder):
+    """The damage map a figure draws of a run: the full one where the run was made here, else
+    the layer the repository keeps; None without either."""
+    for f in (pathlib.Path(folder) / "damage_91.4us.npz", pathlib.Path(folder) / LAYER):
+        if f.exists():
+            return f
+    return None
+
+
 def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seeds=10, nsample=27,
-        pair="peri/pmb/fast", echo=print, plan=None):
-    """Run what is not finished; plan: the cells (default cells(dx))."""
+        pair="peri/pmb/fast", echo=print, plan=None, accept_build=False):
+    """Run what is not finished; plan: the cells (default cells(dx)); accept_build: keep results
+    of another build of the plugin as finished (kw_worker.run_cases)."""
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
     for k, v in enumerate(jitters(n_jitter), 1):
         run_cases(["reference"], dx=dx, results=results / "reference" / f"j{k}", np_=np_, jobs=jobs,
-                      nsample=nsample, pair=pair, deck_vars={"vimp": v}, echo=echo)
+                  nsample=nsample, pair=pair, deck_vars={"vimp": v}, echo=echo, accept_build=accept_build)
+    keep_layer(results / "reference" / "j1" / "reference")
     ref = reference_values(results, n_jitter, dx)
     for start in range(1, seeds + 1, rnd):
         todo = []
@@ -201,8 +233,9 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
                     todo.append(o)
         for cell, dvars, cfg in todo:
             run_cases(case_names(cfg, range(start, min(start + rnd, seeds + 1))), dx=dx,
-                          results=results / cell, np_=np_, jobs=jobs, nsample=nsample, pair=pair,
-                          deck_vars=dvars, echo=echo)
+                      results=results / cell, np_=np_, jobs=jobs, nsample=nsample, pair=pair,
+                      deck_vars=dvars, echo=echo, accept_build=accept_build)
+            keep_layer(results / cell / f"{cfg}_s1")
 
 
 def _ci(vals, key, nd=0):
@@ -346,13 +379,14 @@ def figures(results, out, seeds=20, dx=0.001, n_jitter=10, plan=None, rows=None)
         p = out / f"{cell}_speed.png"
         kw_figures.speed_series(series, p, kw_cases.WINDOW, c_r=kw_cases.RAYLEIGH_STEEL)
         paths.append(p)
-        panels = [("reference (j1), 91.35 us", ref_dirs[0] / "damage_91.4us.npz")]
-        panels += [(f"{cell} {kw_cases.paper_label(cfg)} seed 1, 91.35 us", results / o[0] / f"{o[2]}_s1" / "damage_91.4us.npz")
+        panels = [("reference (j1), 91.35 us", damage_map(ref_dirs[0]))]
+        panels += [(f"{cell} {kw_cases.paper_label(cfg)} seed 1, 91.35 us", damage_map(results / o[0] / f"{o[2]}_s1"))
                    for cfg in configs for o in [owner(cell, cfg, plan, dx)]]
-        panels = [x for x in panels if x[1].exists()]
-        p = out / f"{cell}_damage_91.4us.png"
-        kw_figures.damage_maps(panels, p)
-        paths.append(p)
+        panels = [x for x in panels if x[1] is not None]
+        if panels:
+            p = out / f"{cell}_damage_91.4us.png"
+            kw_figures.damage_maps(panels, p)
+            paths.append(p)
     rows = report_rows(results, seeds, dx, n_jitter, plan) if rows is None else rows
     p = effect_map(rows, out / "effect_map.png")
     return paths + ([p] if p else [])
@@ -425,7 +459,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--results", help="study folder (one sub-folder per cell, reference/j<k>)")
+    common.add_argument("--results", default=str(ARCHIVE),
+                        help="study folder (one sub-folder per cell, reference/j<k>; default: the repository's "
+                             "studies/microcracks)")
     common.add_argument("--seeds", type=int, default=20, help="most seeds per configuration (default 20)")
     common.add_argument("--dx", type=float, default=0.001, help="lattice spacing [m] (default 0.001)")
     common.add_argument("--jitter", type=int, default=10, help="perturbed reference runs (default 10)")
@@ -435,6 +471,8 @@ def main(argv=None):
     p.add_argument("--round", type=int, default=5, help="seeds per round of the sequential rule (default 5)")
     p.add_argument("--min-seeds", type=int, default=10, help="seeds before a configuration may stop (default 10)")
     p.add_argument("--nsample", type=int, default=27, help="4.35 us samples per run (default 27)")
+    p.add_argument("--accept-build", action="store_true",
+                   help="keep finished runs of another plugin build (other sources) as finished")
     p = sub.add_parser("report", parents=[common], help="the table from the finished runs")
     p.add_argument("--out", help="folder for table.md, rows.json and the figures (default: print the table only)")
     p.add_argument("--page", help="also write the table into this page, between its study-table markers")
@@ -449,11 +487,12 @@ def main(argv=None):
             print(cell, dvars, ", ".join(configs), f"seeds 1-{a.seeds}")
         print("reference impact speeds [m/s]:", ", ".join(f"{v:.4f}" for v in jitters(a.jitter)))
         return 0
-    if not a.results:
-        ap.error("--results is required")
     if a.cmd == "run":
-        run(a.results, a.seeds, a.dx, a.np_, n_jitter=a.jitter, rnd=a.round, min_seeds=a.min_seeds,
-            nsample=a.nsample, plan=plan)
+        try:
+            run(a.results, a.seeds, a.dx, a.np_, n_jitter=a.jitter, rnd=a.round, min_seeds=a.min_seeds,
+                nsample=a.nsample, plan=plan, accept_build=a.accept_build)
+        except RuntimeError as e:
+            ap.error(str(e))
         return 0
     rows = report_rows(a.results, a.seeds, a.dx, a.jitter, plan=plan)
     text = report_table(rows, study_cost(a.results))

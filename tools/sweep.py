@@ -159,12 +159,19 @@ class Case:
 
 
 def build_difference(recorded, current):
-    """'' when the recorded build is the current one, else what differs, in words."""
+    """'' when the recorded build is the current one, else what differs, in words. Where both
+    name the plugin's sources (plugin_source_sha256) and they agree, the plugin's bytes may differ
+    (the same sources rebuilt elsewhere); otherwise the bytes decide."""
     if not recorded:
         return "none recorded"
     diff = []
-    names = {"plugin_sha256": "plugin sha256", "lammps_version": "LAMMPS", "lammps": "LAMMPS"}
+    names = {"plugin_sha256": "plugin sha256", "plugin_source_sha256": "plugin sources sha256",
+             "lammps_version": "LAMMPS", "lammps": "LAMMPS"}
+    src = recorded.get("plugin_source_sha256")
+    same_sources = src is not None and src == current.get("plugin_source_sha256")
     for k in dict.fromkeys(list(current) + list(recorded)):
+        if (same_sources and k == "plugin_sha256") or (k == "plugin_source_sha256" and k not in recorded):
+            continue    # a result from before the sources were recorded: its bytes decide
         a, b = recorded.get(k), current.get(k)
         if a != b:
             short = (lambda v: str(v)[:12]) if k.endswith("sha256") else str

@@ -90,6 +90,44 @@ def test_result_of_another_build_is_not_reused(tmp_path, monkeypatch):
         drv.run_cases(["reference"], dx=0.004, results=res, nsample=1, echo=quiet)
 
 
+def test_a_rebuild_of_the_same_sources_is_reused(tmp_path, monkeypatch):
+    """The plugin's sources (its .source sidecar) identify it across rebuilds: other bytes of the
+    same sources (another machine, another build folder) reuse a result, other sources do not."""
+    so = plugin_copy(tmp_path, monkeypatch)
+    side = pathlib.Path(str(so) + ".source")
+    side.write_text("a" * 64 + "\n")
+    res = tmp_path / "res"
+    assert drv.run_cases(["reference"], dx=0.004, results=res, nsample=1, echo=quiet, poll=0.1) == \
+        {"reference": "ran"}
+    first = json.loads((res / "reference" / "result.json").read_text())
+    assert first["build"]["plugin_source_sha256"] == "a" * 64
+    with open(so, "ab") as fh:
+        fh.write(b"rebuilt" * 8)
+    assert drv.run_cases(["reference"], dx=0.004, results=res, nsample=1, echo=quiet) == {"reference": "done"}
+    side.write_text("b" * 64 + "\n")
+    with pytest.raises(RuntimeError, match="another build.*plugin sources"):
+        drv.run_cases(["reference"], dx=0.004, results=res, nsample=1, echo=quiet)
+    # without a sidecar (a copy of the plugin alone) the bytes decide again: refused
+    side.unlink()
+    with pytest.raises(RuntimeError, match="another build.*plugin sha256"):
+        drv.run_cases(["reference"], dx=0.004, results=res, nsample=1, echo=quiet)
+
+
+def test_the_build_names_the_sources_it_was_linked_from():
+    """build/pericrackplugin.so.source is the sha256 over src-plugin/ and CMakeLists.txt as they
+    are now (cmake/source_id.cmake's definition, recomputed here): the test suite's plugin is
+    not stale."""
+    so = pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "pericrackplugin.so"))
+    side = pathlib.Path(str(so) + ".source")
+    if not side.exists():
+        pytest.skip(f"{side}: the plugin was not built by this checkout's CMakeLists.txt")
+    files = sorted([p.relative_to(ROOT).as_posix() for p in (ROOT / "src-plugin").rglob("*") if p.is_file()] +
+                   ["CMakeLists.txt"])
+    listing = "".join(f"{f} {hashlib.sha256((ROOT / f).read_bytes()).hexdigest()}\n" for f in files)
+    assert side.read_text().strip() == hashlib.sha256(listing.encode()).hexdigest()
+    assert kw_worker.plugin_source_sha256(so) == side.read_text().strip()
+
+
 def test_result_without_a_recorded_build_is_not_reused(tmp_path, monkeypatch):
     """A result written before builds were recorded cannot prove it matches this build."""
     plugin_copy(tmp_path, monkeypatch)

@@ -72,6 +72,42 @@ def test_tiny_study_runs_resumes_and_reports(plugin, tmp_path):
     paths = ms.figures(tmp_path, tmp_path / "fig", seeds=2, dx=DX, n_jitter=2, plan=PLAN, rows=rows)
     assert sorted(p.name for p in paths) == ["T3_damage_91.4us.png", "T3_speed.png"]
     assert all(p.stat().st_size > 10000 for p in paths)
+    # a fresh clone holds only what the repository keeps of each run (studies/microcracks/.gitignore):
+    # the study resumes from it without running anything, and reports and draws the same
+    kept = tmp_path.parent / (tmp_path.name + "-kept")
+    for f in tmp_path.rglob("*"):
+        if f.is_file() and f.name in ms.KEPT and "fig" not in f.parts:
+            (kept / f.relative_to(tmp_path)).parent.mkdir(parents=True, exist_ok=True)
+            (kept / f.relative_to(tmp_path)).write_bytes(f.read_bytes())
+    assert (kept / "T3" / "area_A1_s1" / ms.LAYER).exists() and not list(kept.rglob("*.lammpstrj*"))
+    logs3 = []
+    ms.run(kept, echo=logs3.append, **kw)
+    assert all(" 0 to run," in l for l in logs3 if "to run" in l) and any("to run" in l for l in logs3), logs3
+    assert ms.report_rows(kept, seeds=2, dx=DX, n_jitter=2, plan=PLAN) == rows
+    paths = ms.figures(kept, kept / "fig", seeds=2, dx=DX, n_jitter=2, plan=PLAN, rows=rows)
+    assert sorted(p.name for p in paths) == ["T3_damage_91.4us.png", "T3_speed.png"]
+    # the layer is the full map's mid-thickness layer: the same image
+    full = np.load(tmp_path / "T3" / "area_A1_s1" / "damage_91.4us.npz")
+    layer = np.load(kept / "T3" / "area_A1_s1" / ms.LAYER)
+    img_full, ext_full = ms.kw_figures.layer_image(full["x0"], full["damage"])
+    img_layer, ext_layer = ms.kw_figures.layer_image(layer["x0"], layer["damage"])
+    assert np.array_equal(img_full, img_layer, equal_nan=True) and ext_full == ext_layer
+    assert len(np.unique(layer["x0"][:, 2])) == 1 and len(layer["x0"]) < len(full["x0"])
+
+
+def test_the_repository_keeps_what_the_study_needs():
+    """studies/microcracks/.gitignore keeps a run's KEPT files and nothing else of it."""
+    import subprocess
+    root = ms.ARCHIVE.parents[1]
+    names = [f"studies/microcracks/L3_R15/density_1.00_s1/{f}" for f in ms.KEPT]
+    dropped = [f"studies/microcracks/L3_R15/density_1.00_s1/{f}" for f in
+               ("dump.0.lammpstrj", "log.lammps", "tips.txt", "worker.out", "damage_91.4us.npz", "params.json")]
+    dropped.append("studies/microcracks/L3_R15/density_1.00_s1.old-20261220-101010/result.json")
+    out = subprocess.run(["git", "check-ignore", "--no-index", "--stdin"], cwd=root, capture_output=True,
+                         text=True, input="\n".join(names + dropped) + "\n")
+    if out.returncode not in (0, 1):
+        pytest.skip(f"git check-ignore failed: {out.stderr.strip()}")
+    assert sorted(out.stdout.split()) == sorted(dropped)
 
 
 def test_effect_map_places_each_cell_by_length_and_count(tmp_path):
