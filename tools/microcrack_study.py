@@ -281,20 +281,29 @@ def row(cell, cfg, vals, ref):
     runs = len({v["case"] for v in vals})
     speeds = sum(v["window_speed"] is not None for v in vals)
     edge, edge_txt = _km(vals)
-    ref_mean = np.mean([v["window_speed"] for v in ref if v["window_speed"] is not None])
-    slow = sum(v["window_speed"] is not None and v["window_speed"] < 0.5 * ref_mean for v in vals)
+    half = 0.5 * np.mean([v["window_speed"] for v in ref if v["window_speed"] is not None])
+    slow = sum(v["window_speed"] is not None and v["window_speed"] < half for v in vals)
     r = {"cell": cell, "config": cfg, "runs": f"{runs} ({speeds} of {len(vals)})", "slow": f"{slow}/{speeds}",
          "window_speed": _ci(vals, "window_speed"), "t_max": _ci(vals, "t_max_us", 1), "edge": edge_txt,
-         "diff": "-", "verdict": "-", "t_max_diff": "-", "d_speed": None, "d_edge": None, "n_runs": runs}
+         "diff": "-", "verdict": "-", "t_max_diff": "-", "running": "-", "d_speed": None, "d_edge": None,
+         "n_runs": runs}
     if vals is ref:
         return r
     c = compare(vals, ref)
+    # the mixture apart: the cracks that run (at least half the reference's speed) against the
+    # reference's running cracks; a shielded tip is counted in "slow", not averaged in here
+    run_vals, run_ref = ([v for v in x if v["window_speed"] is not None and v["window_speed"] >= half]
+                         for x in (vals, ref))
+    cr = compare(run_vals, run_ref)
+    if len({v["case"] for v in run_vals}) < CI_MIN_RUNS:
+        cr = dict(cr, lo=None, resolved=False, equivalent=False)
     ct = compare(vals, ref, "t_max_us", kw_cases.SAMPLE_US)   # margin: one sample
     ref_edge = km_median(*_edge_times(ref))
     if runs < CI_MIN_RUNS:     # too few runs: no interval and no verdict
         c = dict(c, lo=None, resolved=False, equivalent=False)
         ct = dict(ct, lo=None, resolved=False, equivalent=False)
     r.update(diff=_diff(c), verdict=_verdict(c), t_max_diff=f"{_diff(ct, 1)} {_verdict(ct, 'us')}",
+             running=f"{_diff(cr)} {_verdict(cr)}",
              d_speed=c["diff"], d_edge=None if edge is None or ref_edge is None else edge - ref_edge,
              edge_beyond_run=edge is None)
     return r
@@ -325,6 +334,7 @@ COLUMNS = [("cell", "cell"), ("config", "config"), ("runs", "runs (cracks with a
            ("window_speed", "continuous speed 52.2-91.4 us [m/s], mean [95 % CI]"),
            ("diff", "difference to reference [m/s] [95 % CI]"), ("verdict", "verdict (claims 1, 2)"),
            ("slow", "cracks below half the reference's speed"),
+           ("running", "the other cracks: difference to the reference's [m/s] [95 % CI], verdict"),
            ("t_max", "t of max speed [us], mean [95 % CI]"),
            ("t_max_diff", "its difference to reference [us] (claim 3)"),
            ("edge", "edge [us], KM median [95 % CI] (reached)")]

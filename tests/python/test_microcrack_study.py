@@ -147,3 +147,25 @@ def test_orientation_contrast_compares_the_two_orientations(monkeypatch):
                                          "orient_perpendicular against orient_aligned"]
     assert rows[-1]["d_speed"] == pytest.approx(-200.0, abs=15.0) and rows[-1]["verdict"] == "slower"
     assert rows[1]["d_speed"] == pytest.approx(-100.0, abs=15.0)
+
+
+def test_a_shielded_tip_is_told_apart_from_a_slower_crack():
+    """Two configurations of 20 runs with the same mean slowing (about -50 m/s against a
+    reference at 1100 +- 10 m/s): in one, 2 cracks of 40 are shielded (100 m/s) and the others run
+    as the reference; in the other, every crack runs 50 m/s slower. The mean cannot tell them
+    apart (or calls the first not resolved); the running cracks' column can: equivalent in the first, slower in the second."""
+    rng = np.random.default_rng(5)
+
+    def runs(speeds):
+        return [{"case": f"r{k // 2}", "side": "LR"[k % 2], "window_speed": float(v), "t_max_us": 55.0,
+                 "edge_us": 91.35, "t_end_us": 117.45, "init_us": 30.45} for k, v in enumerate(speeds)]
+    ref = runs(rng.normal(1100.0, 10.0, 20))
+    shielded = runs(np.r_[100.0, rng.normal(1100.0, 10.0, 20), 100.0, rng.normal(1100.0, 10.0, 18)])
+    slower = runs(rng.normal(1050.0, 10.0, 40))
+    a, b = ms.row("c", "shielded", shielded, ref), ms.row("c", "slower", slower, ref)
+    assert a["d_speed"] == pytest.approx(b["d_speed"], abs=10.0) == pytest.approx(-50.0, abs=10.0)
+    assert a["slow"] == "2/40" and b["slow"] == "0/40"
+    # the mean: the shielded configuration is not equivalent (its interval is wide), the other slower
+    assert a["verdict"] in ("not resolved", "slower") and b["verdict"] == "slower"
+    assert a["running"].endswith("equivalent (+-50 m/s)"), a["running"]
+    assert b["running"].endswith("slower") and -60 < float(b["running"].split()[0]) < -40, b["running"]
