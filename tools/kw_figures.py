@@ -40,12 +40,18 @@ def _plt():
     return plt
 
 
+def mid_layer(x0):
+    """Which particles of a lattice (reference positions x0) lie in its mid-thickness layer."""
+    x0 = np.asarray(x0, float)
+    zs = np.unique(np.round(x0[:, 2], 9))
+    return np.isclose(x0[:, 2], zs[len(zs) // 2])
+
+
 def layer_image(x0, values):
     """The mid-thickness layer of a lattice as an image: (image, extent in mm); NaN where the
     lattice has no particle (the notch slots)."""
     x0 = np.asarray(x0, float)
-    zs = np.unique(np.round(x0[:, 2], 9))
-    layer = np.isclose(x0[:, 2], zs[len(zs) // 2])
+    layer = mid_layer(x0)
     xs, ys = x0[layer, 0], x0[layer, 1]
     h = np.min(np.diff(np.unique(np.round(xs, 9))))
     ix = np.rint((xs - xs.min()) / h).astype(int)

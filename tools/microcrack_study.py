@@ -196,8 +196,7 @@ def keep_layer(folder):
     if out.exists() or not full.exists():
         return
     d = np.load(full)
-    zs = np.unique(np.round(d["x0"][:, 2], 9))
-    mid = np.isclose(d["x0"][:, 2], zs[len(zs) // 2])
+    mid = kw_figures.mid_layer(d["x0"])
     np.savez_compressed(out, **{k: d[k][mid] for k in ("x0", "damage", "run_damage")}, time_us=d["time_us"])
 
 
@@ -290,18 +289,19 @@ def row(cell, cfg, vals, ref):
     if vals is ref:
         return r
     c = compare(vals, ref)
-    # the mixture apart: the cracks that run (at least half the reference's speed) against the
-    # reference's running cracks; a shielded tip is counted in "slow", not averaged in here
+    # the mixture apart: the cracks that run (at least half the reference's mean speed) against
+    # the reference's cracks above the same line; a shielded tip is counted in "slow" instead
     run_vals, run_ref = ([v for v in x if v["window_speed"] is not None and v["window_speed"] >= half]
                          for x in (vals, ref))
     cr = compare(run_vals, run_ref)
-    if len({v["case"] for v in run_vals}) < CI_MIN_RUNS:
-        cr = dict(cr, lo=None, resolved=False, equivalent=False)
     ct = compare(vals, ref, "t_max_us", kw_cases.SAMPLE_US)   # margin: one sample
     ref_edge = km_median(*_edge_times(ref))
-    if runs < CI_MIN_RUNS:     # too few runs: no interval and no verdict
-        c = dict(c, lo=None, resolved=False, equivalent=False)
-        ct = dict(ct, lo=None, resolved=False, equivalent=False)
+    # too few runs: no interval and no verdict
+    no_verdict = dict(lo=None, resolved=False, equivalent=False)
+    if len({v["case"] for v in run_vals}) < CI_MIN_RUNS:
+        cr = dict(cr, **no_verdict)
+    if runs < CI_MIN_RUNS:
+        c, ct = dict(c, **no_verdict), dict(ct, **no_verdict)
     r.update(diff=_diff(c), verdict=_verdict(c), t_max_diff=f"{_diff(ct, 1)} {_verdict(ct, 'us')}",
              running=f"{_diff(cr)} {_verdict(cr)}",
              d_speed=c["diff"], d_edge=None if edge is None or ref_edge is None else edge - ref_edge,

@@ -170,7 +170,9 @@ def build_difference(recorded, current):
     src = recorded.get("plugin_source_sha256")
     same_sources = src is not None and src == current.get("plugin_source_sha256")
     for k in dict.fromkeys(list(current) + list(recorded)):
-        if (same_sources and k == "plugin_sha256") or (k == "plugin_source_sha256" and k not in recorded):
+        if same_sources and k == "plugin_sha256":
+            continue    # the same sources, rebuilt: other bytes are the same build
+        if k == "plugin_source_sha256" and k not in recorded:
             continue    # a result from before the sources were recorded: its bytes decide
         a, b = recorded.get(k), current.get(k)
         if a != b:
