@@ -327,7 +327,22 @@ def report_rows(results, seeds=20, dx=0.001, n_jitter=10, plan=None):
                   for c in ("orient_aligned", "orient_perpendicular"))
         if al and pe:
             rows.append(row("orient_perpendicular against orient_aligned", "density_1.00", pe, al))
+    # each orientation against the same micro-cracks randomly oriented, where the plan holds
+    # that cell: tells the micro-cracks' length apart from their orientation
+    for o in (f"orient_{x}" for x in ORIENTS):
+        rnd = random_counterpart(plan, o) if o in names else None
+        if rnd:
+            ov, rv = (cell_values(results, c, "density_1.00", seeds, plan, dx) for c in (o, rnd))
+            if ov and rv:
+                rows.append(row(f"{o} against {rnd} (random)", "density_1.00", ov, rv))
     return rows
+
+
+def random_counterpart(plan, cell):
+    """The plan's cell whose micro-cracks are an orientation cell's, randomly oriented; None
+    where the plan lacks it."""
+    want = {k: v for k, v in plan_vars(plan, cell).items() if k != "mcorient"}
+    return next((c for c, v, _ in plan if v == want), None)
 
 
 COLUMNS = [("cell", "cell"), ("config", "config"), ("runs", "runs (cracks with a speed)"),

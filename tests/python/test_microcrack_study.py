@@ -147,6 +147,17 @@ def test_orientation_contrast_compares_the_two_orientations(monkeypatch):
                                          "orient_perpendicular against orient_aligned"]
     assert rows[-1]["d_speed"] == pytest.approx(-200.0, abs=15.0) and rows[-1]["verdict"] == "slower"
     assert rows[1]["d_speed"] == pytest.approx(-100.0, abs=15.0)
+    # with the random 5 mm cell of the same zone in the plan, each orientation is also set
+    # against the same micro-cracks randomly oriented (length told apart from orientation)
+    by_cell["L5_R15"] = fake(950.0)
+    rows = ms.report_rows("/nowhere", seeds=10, plan=ms.select(ms.cells(0.001), "L5_R15,orient_aligned,orient_perpendicular"))
+    extra = {r["cell"]: r for r in rows if "(random)" in r["cell"]}
+    assert sorted(extra) == ["orient_aligned against L5_R15 (random)", "orient_perpendicular against L5_R15 (random)"]
+    assert extra["orient_aligned against L5_R15 (random)"]["d_speed"] == pytest.approx(50.0, abs=15.0)
+    assert extra["orient_perpendicular against L5_R15 (random)"]["d_speed"] == pytest.approx(-150.0, abs=15.0)
+    assert extra["orient_perpendicular against L5_R15 (random)"]["verdict"] == "slower"
+    # another length's random cell is not the counterpart
+    assert ms.random_counterpart(ms.select(ms.cells(0.001), "L3_R15,orient_aligned"), "orient_aligned") is None
 
 
 def test_a_shielded_tip_is_told_apart_from_a_slower_crack():
