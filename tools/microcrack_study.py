@@ -314,27 +314,26 @@ def report_rows(results, seeds=20, dx=0.001, n_jitter=10, plan=None):
     plan = cells(dx) if plan is None else plan
     ref = reference_values(results, n_jitter, dx)
     rows = [row("reference (jittered)", "-", ref, ref)] if ref else []
+    vals = {}
     for cell, _, configs in plan:
         for cfg in configs:
-            vals = cell_values(results, cell, cfg, seeds, plan, dx)
-            if vals and ref:
-                rows.append(row(cell, cfg, vals, ref))
-    # the orientation contrast: across against along the reference path, the one against the
-    # other (in this row, "reference" means the aligned cracks)
+            vals[cell, cfg] = cell_values(results, cell, cfg, seeds, plan, dx)
+            if vals[cell, cfg] and ref:
+                rows.append(row(cell, cfg, vals[cell, cfg], ref))
+    # the orientation contrast, in these rows "reference" meaning the second cell: across against
+    # along the reference path, then each orientation against the same micro-cracks randomly
+    # oriented where the plan holds that cell (tells their length apart from their orientation)
     names = [c[0] for c in plan]
-    if "orient_aligned" in names and "orient_perpendicular" in names:
-        al, pe = (cell_values(results, c, "density_1.00", seeds, plan, dx)
-                  for c in ("orient_aligned", "orient_perpendicular"))
-        if al and pe:
-            rows.append(row("orient_perpendicular against orient_aligned", "density_1.00", pe, al))
-    # each orientation against the same micro-cracks randomly oriented, where the plan holds
-    # that cell: tells the micro-cracks' length apart from their orientation
+    pairs = ([("orient_perpendicular", "orient_aligned", "")]
+             if "orient_aligned" in names and "orient_perpendicular" in names else [])
     for o in (f"orient_{x}" for x in ORIENTS):
         rnd = random_counterpart(plan, o) if o in names else None
         if rnd:
-            ov, rv = (cell_values(results, c, "density_1.00", seeds, plan, dx) for c in (o, rnd))
-            if ov and rv:
-                rows.append(row(f"{o} against {rnd} (random)", "density_1.00", ov, rv))
+            pairs.append((o, rnd, " (random)"))
+    for a, b, tag in pairs:
+        x, y = vals[a, "density_1.00"], vals[b, "density_1.00"]
+        if x and y:
+            rows.append(row(f"{a} against {b}{tag}", "density_1.00", x, y))
     return rows
 
 
