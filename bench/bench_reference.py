@@ -16,6 +16,11 @@ and the final dump's `run 0`); the fast pair's own first cache or grid build is 
 
     . ~/.cache/pericrack/lammps-*/env.sh
     /usr/bin/python3 bench/bench_reference.py [--np 2] [--repeats 3] [--stock-repeats 1]
+    --plugin before=/tmp/old/pericrackplugin.so --plugin after=build/pericrackplugin.so
+        (a change measured in one run: each fast variant with each plugin, interleaved; stock
+        with the first; default the one plugin $PERICRACK_PLUGIN or build/'s)
+The fast pair's own times of rank 0 (`timing yes`: cache rebuilds, contact forces, bond forces)
+are columns of their own.
 """
 import argparse
 import os
@@ -34,13 +39,13 @@ VARIANTS = {"stock": ("peri/pmb", None), "double": ("peri/pmb/fast", "double"), 
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
 
 
-def run(variant, nprocs, workdir):
+def run(variant, nprocs, workdir, plugin=PLUGIN):
     pair, args = VARIANTS[variant]
     out = pathlib.Path(workdir) / variant
     out.mkdir(parents=True, exist_ok=True)
     cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs), "lmp", "-in",
            str(ROOT / "examples/kalthoff-winkler/kw.in"), "-var", "kwdir", str(ROOT / "examples/kalthoff-winkler"),
-           "-var", "out", str(out), "-var", "plugin", PLUGIN, "-var", "pair", pair, "-log", str(out / "log.lammps"),
+           "-var", "out", str(out), "-var", "plugin", plugin, "-var", "pair", pair, "-log", str(out / "log.lammps"),
            "-screen", "none"]
     if args:
         cmd += ["-var", "precision", args, "-var", "pairtiming", "yes"]
@@ -55,8 +60,10 @@ def run(variant, nprocs, workdir):
         mm = re.search(rf"^{s}\s*\|\s*\S*\s*\|\s*(\S+)", log.split("run ${nsteps}")[-1], re.M)
         sec[s] = float(mm.group(1)) if mm else float("nan")
     build = re.search(r"peri/pmb/fast cache: built in (\S+) s", log)
+    own = re.findall(r"peri/pmb/fast times: cache (\S+) s \(\d+ builds\), contact (\S+) s, bonds (\S+) s", log)
+    cache, contact, bonds = (float(v) for v in own[-1]) if own else (float("nan"),) * 3
     return dict(wall=wall, loop=loop, setup=wall - loop, first_build=float(build.group(1)) if build else None,
-                **sec, tips=out / "tips.txt", steps=int(m.group(2)))
+                **sec, cache=cache, contact=contact, bonds=bonds, tips=out / "tips.txt", steps=int(m.group(2)))
 
 
 def metrics(tips):
@@ -73,35 +80,54 @@ def main():
     ap.add_argument("--stock-repeats", type=int, default=1)
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     ap.add_argument("--keep", default=None, help="keep the runs' folders here (default: a temporary folder)")
+    ap.add_argument("--plugin", action="append", metavar="LABEL=PATH",
+                    help="a plugin to measure (repeat it to compare builds in one run)")
     a = ap.parse_args()
+    plugins = {}
+    for spec in a.plugin or [f"={PLUGIN}"]:
+        label, sep, path = spec.partition("=")
+        if not sep or not pathlib.Path(path).is_file():
+            ap.error(f"--plugin {spec}: expected LABEL=PATH of an existing plugin")
+        plugins[label] = str(pathlib.Path(path).resolve())
+    first = next(iter(plugins))
+    keys = [(k, lab) for k in a.variants for lab in (plugins if k != "stock" else [first])]
     command = "/usr/bin/python3 bench/bench_reference.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])
     work = pathlib.Path(a.keep or tempfile.mkdtemp(prefix="pericrack-bench-ref-"))
-    rows = {k: [] for k in a.variants}
+    rows = {key: [] for key in keys}
+
+    def name(key):
+        k, lab = key
+        return VARIANTS[k][0] + (f" precision {VARIANTS[k][1]}" if VARIANTS[k][1] else "") + \
+            (f" ({lab})" if len(plugins) > 1 and k != "stock" else "")
     for rep in range(a.repeats):
-        for k in a.variants:
-            if k == "stock" and rep >= a.stock_repeats:
+        for key in keys:
+            if key[0] == "stock" and rep >= a.stock_repeats:
                 continue
-            r = run(k, a.np, work / f"r{rep}")
-            rows[k].append(r)
-            print(f"[bench] {k} repeat {rep}: loop {r['loop']:.1f} s, set-up {r['setup']:.1f} s", flush=True)
-    base = statistics.median(r["loop"] for r in rows[a.variants[0]])
-    lines = [f"1 mm reference case, {a.np} MPI ranks, the deck's whole run ({rows[a.variants[0]][0]['steps']} steps); "
+            r = run(key[0], a.np, work / f"r{rep}" / (key[1] or "plugin"), plugins[key[1]])
+            rows[key].append(r)
+            print(f"[bench] {name(key)} repeat {rep}: loop {r['loop']:.1f} s, set-up {r['setup']:.1f} s", flush=True)
+    base = statistics.median(r["loop"] for r in rows[keys[0]])
+    own = ("cache", "contact", "bonds")
+    lines = [f"1 mm reference case, {a.np} MPI ranks, the deck's whole run ({rows[keys[0]][0]['steps']} steps); "
              f"median of the repeats (stock {min(a.stock_repeats, a.repeats)}, the others {a.repeats}), interleaved.", "",
              "| pair style | runs | loop (s) | set-up (s) | first grid/cache build (s) | " +
-             " | ".join(SECTIONS) + " | loop speed-up |",
-             "|---|---|---|---|---|" + "---|" * len(SECTIONS) + "---|"]
-    for k in a.variants:
-        v = rows[k]
+             " | ".join(SECTIONS) + " | fast pair, rank 0: " + ", ".join(own) + " | loop speed-up |",
+             "|---|---|---|---|---|" + "---|" * len(SECTIONS) + "---|---|"]
+    for key in keys:
+        v = rows[key]
         med = lambda q: statistics.median(r[q] for r in v)
         fb = [r["first_build"] for r in v if r["first_build"] is not None]
-        name = VARIANTS[k][0] + (f" precision {VARIANTS[k][1]}" if VARIANTS[k][1] else "")
-        lines.append(f"| {name} | {len(v)} | {med('loop'):.1f} | {med('setup'):.1f} | "
+        lines.append(f"| {name(key)} | {len(v)} | {med('loop'):.1f} | {med('setup'):.1f} | "
                      f"{statistics.median(fb) if fb else float('nan'):.2f} | " +
-                     " | ".join(f"{med(s):.1f}" for s in SECTIONS) + f" | {base / med('loop'):.2f}x |")
+                     " | ".join(f"{med(s):.1f}" for s in SECTIONS) + " | " +
+                     ("-" if key[0] == "stock" else " / ".join(f"{med(q):.1f}" for q in own)) +
+                     f" | {base / med('loop'):.2f}x |")
     lines += ["", "Sections: LAMMPS' timing breakdown of the loop, average over ranks (s). Metrics of the "
               "first run of each variant (tools/crack_metrics.py on its tips.txt):", ""]
-    for k in a.variants:
-        lines += [f"{k}:", "", "    " + metrics(rows[k][0]["tips"]).strip().replace("\n", "\n    "), ""]
+    for key in keys:
+        lines += [f"{name(key)}:", "", "    " + metrics(rows[key][0]["tips"]).strip().replace("\n", "\n    "), ""]
+    if len(plugins) > 1:
+        lines += ["Plugins: " + ", ".join(f"{lab} = {p}" for lab, p in plugins.items()), ""]
     lines += [f"Command: `{command}` (runs kept in {work})" if a.keep else f"Command: `{command}`"]
     print("\n".join(lines))
 

@@ -334,26 +334,34 @@ bool PairPeriPMBFast::cache_pass(bool assume_symmetric)
 void PairPeriPMBFast::rebuild_contacts()
 {
   const int nlocal = atom->nlocal;
-  // contact pairs out of the full-horizon list, kept in its orientation
-  if (!short_list_ || trim_contacts_) {
-    double **x = atom->x;
-    const double reach = 1.35 * lc_ + neighbor->skin;
-    const double reach2 = reach * reach;
-    coff_.assign(list->inum + 1, 0);
-    cj_.clear();
-    for (int ii = 0; ii < list->inum; ii++) {
-      const int i = list->ilist[ii];
-      const int *jl = list->firstneigh[i];
-      for (int k = 0; k < list->numneigh[i]; k++) {
-        const int j = jl[k] & NEIGHMASK;
+  // the contact candidates in the list's orientation, with their reach from the reference
+  // positions; out of the full-horizon list only the pairs within contact range plus skin
+  double **x = atom->x, **x0 = atom->x0;
+  const bool copy = !short_list_ || trim_contacts_;
+  const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  const double reach = 1.35 * lc_ + neighbor->skin;
+  const double reach2 = reach * reach;
+  coff_.assign(list->inum + 1, 0);
+  cj_.clear();
+  creach_.clear();
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jl = list->firstneigh[i];
+    for (int k = 0; k < list->numneigh[i]; k++) {
+      const int j = jl[k] & NEIGHMASK;
+      if (copy) {
         const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-        if (dx * dx + dy * dy + dz * dz < reach2) cj_.push_back(jl[k]);
+        if (!(dx * dx + dy * dy + dz * dz < reach2)) continue;
       }
-      coff_[ii + 1] = static_cast<int>(cj_.size());
+      double dx0 = x0[i][0] - x0[j][0], dy0 = x0[i][1] - x0[j][1], dz0 = x0[i][2] - x0[j][2];
+      if (periodic) pericrack::minimum_image(domain, dx0, dy0, dz0);
+      cj_.push_back(jl[k]);
+      creach_.push_back(pericrack::fastpair::contact_reach_rsq(dx0 * dx0 + dy0 * dy0 + dz0 * dz0, lc_));
     }
-    if (timing_)
-      utils::logmesg(lmp, "peri/pmb/fast contacts: {} candidate pairs copied from the full list\n", cj_.size());
+    coff_[ii + 1] = static_cast<int>(cj_.size());
   }
+  if (copy && timing_)
+    utils::logmesg(lmp, "peri/pmb/fast contacts: {} candidate pairs copied from the full list\n", cj_.size());
 
   const int mp = std::max(1, bonds_.maxpartner());
   for (auto *v : {&kj_, &ks_, &kt_}) v->resize(mp);
@@ -378,35 +386,24 @@ void PairPeriPMBFast::contact_forces(int eflag)
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
-  const double dmax = 1.35 * lc_;
-  // r < min(0.9 |x0_i - x0_j|, 1.35 lc) needs r^2 below this (with room for rounding)
-  const double rsq_skip = dmax * dmax * (1.0 + 1e-10);
   double evdwl = 0.0;
+  // LAMMPS' per-atom x is contiguous: one load less per pair (no list entries: x may be null)
+  const double *xf = list->inum > 0 ? x[0] : nullptr;
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    const int *jl;
-    int jn;
-    if (short_list_ && !trim_contacts_) {
-      jl = list->firstneigh[i];
-      jn = list->numneigh[i];
-    } else {
-      jl = cj_.data() + coff_[ii];
-      jn = coff_[ii + 1] - coff_[ii];
-    }
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
     const int itype = type[i];
-    for (int k = 0; k < jn; k++) {
-      const int j = jl[k] & NEIGHMASK;
-      const double delx = xi - x[j][0], dely = yi - x[j][1], delz = zi - x[j][2];
+    for (int k = coff_[ii]; k < coff_[ii + 1]; k++) {
+      const int j = cj_[k] & NEIGHMASK;
+      const double *xj = xf + 3 * static_cast<size_t>(j);
+      const double delx = xi - xj[0], dely = yi - xj[1], delz = zi - xj[2];
       const double rsq = delx * delx + dely * dely + delz * delz;
-      if (rsq >= rsq_skip) continue;
+      // most pairs, not in contact, leave here without a square root
+      if (rsq >= creach_[k]) continue;
       double delx0 = x0[i][0] - x0[j][0], dely0 = x0[i][1] - x0[j][1], delz0 = x0[i][2] - x0[j][2];
       if (periodic) pericrack::minimum_image(domain, delx0, dely0, delz0);
       const double rsq0 = delx0 * delx0 + dely0 * dely0 + delz0 * delz0;
-      // r < 0.9 |x0_i - x0_j| needs r^2 below 0.81 r0^2 (with room for rounding): most pairs,
-      // not in contact, leave here without a square root
-      if (rsq >= 0.81 * rsq0 * (1.0 + 1e-10)) continue;
       const int jtype = type[j];
       const double r = sqrt(rsq);
       const double d_ij = MIN(0.9 * sqrt(rsq0), 1.35 * lc_);
@@ -1062,7 +1059,7 @@ double PairPeriPMBFast::memory_usage()
 {
   double bytes = PairPeriPMB::memory_usage();
   bytes += (double) cache_.off.capacity() * sizeof(int) + (double) cache_.ent.capacity() * sizeof(int);
-  bytes += (double) (coff_.capacity() + cj_.capacity()) * sizeof(int);
+  bytes += (double) (coff_.capacity() + cj_.capacity()) * sizeof(int) + (double) creach_.capacity() * sizeof(double);
   bytes += (double) kj_.capacity() * (3 * sizeof(int) + 13 * sizeof(double));
   bytes += (double) (g_of_.capacity() + atom_of_.capacity() + glat_.capacity()) * sizeof(int) +
       (double) gtag_.capacity() * sizeof(tagint) + (double) dirs_.bytes();

@@ -99,8 +99,11 @@ class PairPeriPMBFast : public PairPeriPMB {
   std::vector<float> gthr_hi_, gthr_lo_, gsmin_;    // per site, mixed precision (see fastpair/grid_kernel.h)
   std::vector<double> gx_, gy_, gz_, gs0_, gfx_, gfy_, gfz_, gsm_;    // per site, refilled each step
   std::vector<long> gbreaks_;     // slots that broke this step: direction * sites + site
-  // contact pairs when the neighbour list is the full-horizon one (non-uniform vfrac)
+  // contact candidates, from the neighbour list at each re-neighbouring (only the close pairs where
+  // the list is the full-horizon one): per list entry its range in cj_; per pair j as the list
+  // has it and the squared distance it must come below to be in contact (contact_reach_rsq)
   std::vector<int> coff_, cj_;
+  std::vector<double> creach_;
 
   // state the cache was built for
   bool have_cache_ = false;

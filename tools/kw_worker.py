@@ -252,11 +252,12 @@ def _watch(folder):
 
 
 def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_rule="energy",
-              force=False, echo=print, poll=2.0, pair="peri/pmb", deck_vars=None, accept_build=False):
+              force=False, echo=print, poll=2.0, pair="peri/pmb", deck_vars=None, accept_build=False, build=None):
     """Run the cases not finished yet; returns {canonical name: state} ('done', 'ran', 'failed').
     A finished result with other parameters, or of another build (plugin bytes, host LAMMPS
     version), raises RuntimeError unless force (moved aside and run again); accept_build keeps a
-    result of another build as done. A folder whose worker still runs raises RuntimeError.
+    result of another build as done; build: the function a reused result's build is compared
+    with (default build_id). A folder whose worker still runs raises RuntimeError.
     The runner is tools/sweep.py's run_cases; each worker takes its folder's lock itself."""
     # absolute: each worker runs inside its case folder
     results = pathlib.Path(results or default_results(dx, pair)).expanduser().resolve()
@@ -270,7 +271,7 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
         cases.append(sweep.Case(n, d, p, _worker_cmd(np_, p, d), env=env, out="worker.out", lock=False, watch=_watch))
     jobs = jobs or max(1, (os.cpu_count() or 1) // max(1, np_))
     echo(f"[driver] {len(names)} case(s) in {results}, {np_} rank(s) each")
-    return sweep.run_cases(cases, jobs, force, accept_build, build_id, echo, poll, tag="[driver]",
+    return sweep.run_cases(cases, jobs, force, accept_build, build or build_id, echo, poll, tag="[driver]",
                            rerun_hint="another --results folder")
 
 

@@ -8,6 +8,9 @@ from the finished results by one command.
     /usr/bin/python3 tools/microcrack_study.py report [--results DIR] [--out FOLDER] [--page PAGE]
     (DIR: default studies/microcracks, the study's folder in the repository; see ARCHIVE)
     /usr/bin/python3 tools/microcrack_study.py plan   [--seeds 20]       # what would run
+    /usr/bin/python3 tools/microcrack_study.py check-build [--runs R1,R2]  # after a plugin change
+    (check-build: archived runs rerun with this plugin; the same results: its sources are
+    recorded in builds.json and the study resumes with it; see tools/study_builds.py)
     --cells L3_R30,L3_R15 (run, report, plan): only these cells, in this order (default: all)
 
 Design (deck variables of examples/kalthoff-winkler/microcracks_random.in):
@@ -45,7 +48,9 @@ import kw_figures  # noqa: E402
 import kw_cases  # noqa: E402
 from crack_speed import km_median  # noqa: E402
 from kw_results import crack_paths, load_results  # noqa: E402
+import kw_worker  # noqa: E402
 from kw_worker import run_cases  # noqa: E402
+import study_builds  # noqa: E402
 import study_stats  # noqa: E402
 
 LENGTHS = {"L2": 0.002, "L3": 0.003, "L5": 0.005}
@@ -67,6 +72,9 @@ JITTER_SEED = 14
 ARCHIVE = kw_cases.ROOT / "studies" / "microcracks"
 LAYER = "damage_91.4us_layer.npz"
 KEPT = ("result.json", "path.txt", LAYER)
+# check-build reruns these archived runs (no micro-cracks; the densest and the widest
+# configurations, with the most contact and cracking) and compares them byte for byte
+CHECK_RUNS = ("reference/j1/reference", "L5_R15/density_1.25_s1", "L3_R30/area_A2_s1")
 
 
 def gap(dx):
@@ -215,9 +223,14 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
     of another build of the plugin as finished (kw_worker.run_cases)."""
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
+    same = study_builds.load(results)
+
+    def build():
+        return study_builds.canonical_build(kw_worker.build_id(), same)
     for k, v in enumerate(jitters(n_jitter), 1):
         run_cases(["reference"], dx=dx, results=results / "reference" / f"j{k}", np_=np_, jobs=jobs,
-                  nsample=nsample, pair=pair, deck_vars={"vimp": v}, echo=echo, accept_build=accept_build)
+                  nsample=nsample, pair=pair, deck_vars={"vimp": v}, echo=echo, accept_build=accept_build,
+                  build=build)
     keep_layer(results / "reference" / "j1" / "reference")
     ref = reference_values(results, n_jitter, dx)
     for start in range(1, seeds + 1, rnd):
@@ -233,8 +246,64 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
         for cell, dvars, cfg in todo:
             run_cases(case_names(cfg, range(start, min(start + rnd, seeds + 1))), dx=dx,
                       results=results / cell, np_=np_, jobs=jobs, nsample=nsample, pair=pair,
-                      deck_vars=dvars, echo=echo, accept_build=accept_build)
+                      deck_vars=dvars, echo=echo, accept_build=accept_build, build=build)
             keep_layer(results / cell / f"{cfg}_s1")
+
+
+def check_build(results, runs=CHECK_RUNS, np_=2, scratch=None, echo=print):
+    """Rerun archived runs with the current plugin (in scratch, default a new temporary folder)
+    and compare each with its archived result.json (study_builds.result_difference) and path.txt.
+    All the same: the current sources are recorded in the study's builds.json as giving the
+    results of the archive's, so that the study resumes with them; returns True. Any difference:
+    nothing recorded, the differences echoed; returns False."""
+    import tempfile
+    results = pathlib.Path(results)
+    same = study_builds.load(results)
+    current = kw_worker.build_id()
+    src = current.get("plugin_source_sha256")
+    if src is None:
+        raise RuntimeError(f"{kw_worker.PLUGIN}: no .source sidecar (a copy without it, or an older build): "
+                           "its sources are unknown, so no equivalence can be recorded for them")
+    archived = {}
+    for r in runs:
+        f = results / r / "result.json"
+        if not f.exists():
+            raise RuntimeError(f"{f}: no finished run to compare with")
+        archived[r] = json.loads(f.read_text())
+    bases = {study_builds.canonical_sources(res.get("build", {}).get("plugin_source_sha256"), same)
+             for res in archived.values()}
+    if len(bases) != 1 or None in bases:
+        raise RuntimeError(f"the runs {', '.join(runs)} are not of one recorded build ({', '.join(map(str, bases))})")
+    base = bases.pop()
+    if study_builds.canonical_sources(src, same) == base:
+        echo(f"[check-build] the plugin's sources {src[:12]} are those of the archived runs (or recorded as "
+             "giving their results): nothing to check")
+        return True
+    scratch = pathlib.Path(scratch or tempfile.mkdtemp(prefix="pericrack-check-build-"))
+    diffs = {}
+    for r, res in archived.items():
+        p = res["params"]
+        out = scratch / r.replace("/", "_")
+        run_cases([p["case"]], dx=p["dx"], results=out, np_=np_, jobs=1, nsample=p["nsample"], s0_rule=p["s0_rule"],
+                  pair=p["pair"], deck_vars=p.get("vars"), echo=echo)
+        new = json.loads((out / p["case"] / "result.json").read_text())
+        if new.get("params") != p:
+            raise RuntimeError(f"{r}: the rerun's parameters differ from the archived ones (the deck changed?): "
+                               f"{new.get('params')} against {p}")
+        d = study_builds.result_difference(res, new)
+        if (results / r / "path.txt").read_bytes() != (out / p["case"] / "path.txt").read_bytes():
+            d.append("path.txt")
+        echo(f"[check-build] {r}: " + (f"differs in {', '.join(d)}" if d else "the same"))
+        if d:
+            diffs[r] = d
+    if diffs:
+        echo(f"[check-build] the plugin's sources {src[:12]} change results: not recorded; the archived runs are "
+             f"another build for them (reruns kept in {scratch})")
+        return False
+    f = study_builds.record(results, src, base, list(runs), current.get("lammps_version"))
+    echo(f"[check-build] the plugin's sources {src[:12]} give the results of {base[:12]} on {len(runs)} runs: "
+         f"recorded in {f}")
+    return True
 
 
 def _ci(vals, key, nd=0):
@@ -501,6 +570,13 @@ def main(argv=None):
     p.add_argument("--out", help="folder for table.md, rows.json and the figures (default: print the table only)")
     p.add_argument("--page", help="also write the table into this page, between its study-table markers")
     sub.add_parser("plan", parents=[common], help="list the cells, configurations and offsets")
+    p = sub.add_parser("check-build", parents=[common],
+                       help="rerun archived runs with this plugin; if they come out the same, record its sources "
+                            "in the study's builds.json so that the study resumes with it")
+    p.add_argument("--runs", default=",".join(CHECK_RUNS),
+                   help=f"comma-separated run folders of the study to rerun (default {','.join(CHECK_RUNS)})")
+    p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per run (default 2)")
+    p.add_argument("--scratch", help="folder for the reruns (default: a new temporary folder)")
     a = ap.parse_args(argv)
     try:
         plan = select(cells(a.dx), a.cells)
@@ -511,12 +587,20 @@ def main(argv=None):
             print(cell, dvars, ", ".join(configs), f"seeds 1-{a.seeds}")
         print("reference impact speeds [m/s]:", ", ".join(f"{v:.4f}" for v in jitters(a.jitter)))
         return 0
+    if a.cmd == "check-build":
+        try:
+            ok = check_build(a.results, [r for r in a.runs.split(",") if r], a.np_, a.scratch)
+        except RuntimeError as e:
+            ap.error(str(e))
+        return 0 if ok else 1
     if a.cmd == "run":
         try:
             run(a.results, a.seeds, a.dx, a.np_, n_jitter=a.jitter, rnd=a.round, min_seeds=a.min_seeds,
                 nsample=a.nsample, plan=plan, accept_build=a.accept_build)
         except RuntimeError as e:
-            ap.error(str(e))
+            hint = ("; or, after a plugin change meant to keep every result, `check-build` (reruns archived runs "
+                    "and records the build if they come out the same)") if "another build" in str(e) else ""
+            ap.error(str(e) + hint)
         return 0
     rows = report_rows(a.results, a.seeds, a.dx, a.jitter, plan=plan)
     text = report_table(rows, study_cost(a.results))

@@ -40,7 +40,7 @@ def test_a_simulation_two_cells_hold_runs_once():
     assert ms.owner("L3_R30", "area_A1", sel, 0.001)[:1] == ("L3_R15",)
 
 
-def test_tiny_study_runs_resumes_and_reports(plugin, tmp_path):
+def test_tiny_study_runs_resumes_and_reports(plugin, tmp_path, monkeypatch):
     logs = []
     kw = dict(seeds=2, dx=DX, np_=1, n_jitter=2, rnd=2, min_seeds=2, nsample=22, plan=PLAN)
     ms.run(tmp_path, echo=logs.append, **kw)
@@ -94,12 +94,43 @@ def test_tiny_study_runs_resumes_and_reports(plugin, tmp_path):
     assert np.array_equal(img_full, img_layer, equal_nan=True) and ext_full == ext_layer
     assert len(np.unique(layer["x0"][:, 2])) == 1 and len(layer["x0"]) < len(full["x0"])
 
+    # a plugin change that keeps every result (here the same library under other recorded
+    # sources): the archived runs are another build until check-build has rerun one and found it
+    # the same; then the study resumes with the new build and runs nothing
+    orig = json.loads((tmp_path / "T3" / "area_A1_s1" / "result.json").read_text())["build"]["plugin_source_sha256"]
+    fake = tmp_path.parent / (tmp_path.name + "-plugin")
+    fake.mkdir()
+    so = fake / "pericrackplugin.so"
+    so.write_bytes(pathlib.Path(plugin).read_bytes())
+    (fake / "pericrackplugin.so.source").write_text("f" * 64 + "\n")
+    monkeypatch.setattr(ms.kw_worker, "PLUGIN", so)
+    with pytest.raises(RuntimeError, match="another build"):
+        ms.run(tmp_path, echo=logs.append, **kw)
+    logs4 = []
+    assert ms.check_build(tmp_path, ["T3/area_A1_s1"], np_=1, scratch=tmp_path.parent / "chk", echo=logs4.append)
+    assert any("T3/area_A1_s1: the same" in l for l in logs4), logs4
+    assert ms.study_builds.load(tmp_path) == {"f" * 64: orig}
+    logs5 = []
+    ms.run(tmp_path, echo=logs5.append, **kw)
+    assert all(" 0 to run," in l for l in logs5 if "to run" in l) and any("to run" in l for l in logs5), logs5
+    # a build whose rerun differs from the archive (here: the archived result altered) is not recorded
+    (fake / "pericrackplugin.so.source").write_text("e" * 64 + "\n")
+    f = tmp_path / "T3" / "area_A1_s1" / "result.json"
+    res = json.loads(f.read_text())
+    res["metrics"]["R"]["impactor_vy_end"] += 1.0
+    f.write_text(json.dumps(res))
+    logs6 = []
+    assert not ms.check_build(tmp_path, ["T3/area_A1_s1"], np_=1, scratch=tmp_path.parent / "chk2", echo=logs6.append)
+    assert any("differs in metrics" in l for l in logs6), logs6
+    assert ms.study_builds.load(tmp_path) == {"f" * 64: orig}
+
 
 def test_the_repository_keeps_what_the_study_needs():
     """studies/microcracks/.gitignore keeps a run's KEPT files and nothing else of it."""
     import subprocess
     root = ms.ARCHIVE.parents[1]
     names = [f"studies/microcracks/L3_R15/density_1.00_s1/{f}" for f in ms.KEPT]
+    names.append(f"studies/microcracks/{ms.study_builds.FILE}")
     dropped = [f"studies/microcracks/L3_R15/density_1.00_s1/{f}" for f in
                ("dump.0.lammpstrj", "log.lammps", "tips.txt", "worker.out", "damage_91.4us.npz", "params.json")]
     dropped.append("studies/microcracks/L3_R15/density_1.00_s1.old-20261220-101010/result.json")

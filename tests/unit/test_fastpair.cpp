@@ -39,6 +39,32 @@ TEST(PmbBond, StretchAndForceOfAStretchedBond)
   EXPECT_NE(pmb_extension(r0 + 1e-15, r0), 0.0);
 }
 
+TEST(PmbBond, ContactReachNeverPassesOverAPairInContact)
+{
+  // peri/pmb's contact: r < min(0.9 r0, 1.35 lc), r and d in double as the pair computes them.
+  // Pairs at the edge of contact (r within a few ulps of d) on both sides of the 1.35 lc switch:
+  // every one in contact must be below the reach; and the reach is no looser than 1e-9 above d^2.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int inside = 0;
+  for (int t = 0; t < 200000; t++) {
+    const double lc = std::pow(10.0, -4.0 + 2.0 * u(rng));
+    const double r0 = lc * (0.5 + 3.0 * u(rng));
+    const double rsq0 = r0 * r0;
+    const double d = std::min(0.9 * std::sqrt(rsq0), 1.35 * lc);
+    double r = d * (1.0 + 4e-16 * (u(rng) - 0.5) * 8);
+    if (t % 4 == 0) r = d * u(rng);
+    const double rsq = r * r;
+    const bool contact = std::sqrt(rsq) < d;
+    if (contact) {
+      inside++;
+      EXPECT_LT(rsq, contact_reach_rsq(rsq0, lc)) << "r0 " << r0 << " lc " << lc << " r " << r;
+    }
+    EXPECT_LT(contact_reach_rsq(rsq0, lc), d * d * (1.0 + 1e-9));
+  }
+  EXPECT_GT(inside, 50000);
+}
+
 TEST(CacheKernel, UniformAndGeneralKernelsMatchTheTextbookBond)
 {
   std::mt19937_64 rng(7);

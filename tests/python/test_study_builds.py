@@ -1,0 +1,47 @@
+"""tools/study_builds.py: which plugin sources a study's archived runs stand for."""
+import pathlib
+import sys
+
+import pytest
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
+import study_builds as sb  # noqa: E402
+import sweep  # noqa: E402
+
+A, B, C = "a" * 64, "b" * 64, "c" * 64
+
+
+def test_a_recorded_build_is_the_build_its_runs_were_made_with(tmp_path):
+    assert sb.load(tmp_path) == {}
+    sb.record(tmp_path, B, A, ["reference/j1/reference"], 20260704)
+    sb.record(tmp_path, C, B, ["L5_R15/density_1.25_s1"], 20260704)
+    same = sb.load(tmp_path)
+    assert sb.canonical_sources(C, same) == A and sb.canonical_sources(A, same) == A
+    run = {"plugin_sha256": "1" * 64, "plugin_source_sha256": A, "lammps_version": 20260704}
+    now = {"plugin_sha256": "2" * 64, "plugin_source_sha256": C, "lammps_version": 20260704}
+    # without the record a run of A is another build for C; with it, the same
+    assert sweep.build_difference(run, now)
+    assert sweep.build_difference(run, sb.canonical_build(now, same)) == ""
+    # another host LAMMPS stays another build
+    assert sweep.build_difference(run, sb.canonical_build(dict(now, lammps_version=20210929), same))
+    # sources never recorded are left alone
+    other = dict(now, plugin_source_sha256="d" * 64)
+    assert sb.canonical_build(other, same) == other
+
+
+def test_a_cycle_or_a_broken_file_is_an_error(tmp_path):
+    with pytest.raises(RuntimeError, match="cycle"):
+        sb.canonical_sources(A, {A: B, B: A})
+    (tmp_path / sb.FILE).write_text("{\"something\": 1}")
+    with pytest.raises(RuntimeError, match="not a builds file"):
+        sb.load(tmp_path)
+
+
+def test_only_run_time_memory_and_the_build_may_differ():
+    a = {"status": "ok", "wall_s": 40.0, "peak_rss_mb_total": 600.0, "build": {"x": 1},
+         "series": {"t": [1.0, 2.0]}, "metrics": {"R": {"edge_us": 91.35}}}
+    b = dict(a, wall_s=55.0, peak_rss_mb_total=610.0, build={"x": 2})
+    assert sb.result_difference(a, b) == []
+    c = dict(b, series={"t": [1.0, 2.0000000001]})
+    assert sb.result_difference(a, c) == ["series"]
+    assert sb.result_difference(a, dict(a, natoms=5)) == ["natoms"]

@@ -1,0 +1,73 @@
+"""Which plugin build a study's finished runs stand for.
+
+A finished run records the build it was made with (kw_worker.build_id: the plugin's sources,
+its bytes, the host LAMMPS), and a resumed study reuses it only under the same build: any change
+to src-plugin/ makes every archived run "another build". A change that does not move a single
+result (a faster code path with the same arithmetic) need not cost the whole study again: a
+study folder's builds.json records plugin sources shown to give the same results as earlier
+ones, and the study then counts runs of the earlier sources as made with the later ones.
+
+Shown means: archived runs rerun with the new build reproduced their result.json (everything but
+run time, memory and the build itself) and their path.txt byte for byte
+(microcrack_study.py check-build). A build that changes any of them is not recorded; its runs are
+another build, as before.
+
+builds.json: {"same_results": {<new sources sha256>: {"as": <earlier sources sha256>,
+"runs": [<run folders rerun>], "lammps_version": <host>, "checked": <date>}}}
+"""
+import json
+import pathlib
+import time
+
+FILE = "builds.json"
+# result.json keys that differ between two runs of one simulation (or name the build itself)
+VOLATILE = ("wall_s", "peak_rss_mb_per_rank", "peak_rss_mb_total", "build")
+
+
+def load(folder):
+    """{new sources: earlier sources} of a study folder ({} without builds.json)."""
+    f = pathlib.Path(folder) / FILE
+    if not f.exists():
+        return {}
+    try:
+        same = json.loads(f.read_text())["same_results"]
+        return {new: entry["as"] for new, entry in same.items()}
+    except (ValueError, KeyError, TypeError) as e:
+        raise RuntimeError(f"{f}: not a builds file ({e}); expected {{\"same_results\": {{sources: {{\"as\": sources, ...}}}}}}")
+
+
+def canonical_sources(src, same):
+    """The earliest sources src was shown to give the same results as (src itself if none)."""
+    seen = {src}
+    while src in same:
+        src = same[src]
+        if src in seen:
+            raise RuntimeError(f"{FILE}: the sources {src[:12]} are recorded as the same as themselves (a cycle)")
+        seen.add(src)
+    return src
+
+
+def canonical_build(build, same):
+    """build (kw_worker.build_id) with its plugin sources replaced by their canonical ones: a run
+    of those sources is then the same build (sweep.build_difference compares the sources, not
+    the bytes, when both are recorded)."""
+    src = build.get("plugin_source_sha256")
+    if src is None or src not in same:
+        return build
+    return dict(build, plugin_source_sha256=canonical_sources(src, same))
+
+
+def result_difference(recorded, rerun):
+    """The result.json keys (outside VOLATILE) whose values differ between two runs, sorted."""
+    keys = (set(recorded) | set(rerun)) - set(VOLATILE)
+    return sorted(k for k in keys if recorded.get(k) != rerun.get(k))
+
+
+def record(folder, new, earlier, runs, lammps_version):
+    """Add 'new gives the same results as earlier' to the folder's builds.json."""
+    f = pathlib.Path(folder) / FILE
+    data = json.loads(f.read_text()) if f.exists() else {"same_results": {}}
+    data["same_results"][new] = {"as": earlier, "runs": list(runs), "lammps_version": lammps_version,
+                                 "checked": time.strftime("%Y-%m-%d")}
+    f.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    return f
