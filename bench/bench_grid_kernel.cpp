@@ -1,7 +1,8 @@
 // The lattice-grid kernels alone (fastpair/grid_kernel.h), double and mixed precision, on a
 // synthetic grid the size of the full Kalthoff-Winkler plate at 1 mm on one of 2 ranks
 // (101 x 101 x 9 sites, all 61 directions of a 3.015-spacing horizon, every slot filled, small
-// random displacements, nothing breaks): median of repeats per kernel and block size, interleaved.
+// random displacements, nothing breaks): median of repeats per kernel and block size, interleaved;
+// the per-site arrays on cache lines as in the pair style, and one element off them (unaligned).
 //
 //     build/bench_grid_kernel [repeats]
 #include "fastpair/grid_kernel.h"
@@ -26,6 +27,8 @@ int main(int argc, char **argv)
   const int n[3] = {101, 101, 9};
   const double lc = 1e-3;
   const int gn = n[0] * n[1] * n[2], np = gn + G_PAD;
+  // the per-site arrays as the pair style keeps them (site_vector: on cache lines), or shifted
+  // by one element off them (`unaligned`, to measure what the alignment gives)
   std::vector<int> goff, ncls;
   std::vector<double> xi;
   for (int a = -3; a <= 3; a++)
@@ -45,8 +48,8 @@ int main(int argc, char **argv)
     tab[2 * G_NCLS * d + G_NCLS] = 1e8;
     for (int g = 0; g + goff[d] < gn; g++) slot[static_cast<size_t>(d) * gn + g] = G_LO | G_HI;
   }
-  std::vector<double> x(np), y(np), z(np), s0(np, 1e30), f(3 * static_cast<size_t>(np)), sm(np);
-  std::vector<float> smin(np), hi(np, 1e30f), lo(np, 0.0f);
+  site_vector<double> x(np + 8), y(np + 8), z(np + 8), s0(np + 8, 1e30), fx(np + 8), fy(np + 8), fz(np + 8), sm(np + 8);
+  site_vector<float> smin(np + 16), hi(np + 16, 1e30f), lo(np + 16, 0.0f);
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int i = 0; i < n[0]; i++)
@@ -59,21 +62,40 @@ int main(int argc, char **argv)
       }
   GridArgs a;
   a.gn = gn, a.ndir = nd, a.goff = goff.data(), a.ncls = ncls.data(), a.slot = slot.data(), a.tab = tab.data();
-  a.x = x.data(), a.y = y.data(), a.z = z.data(), a.s0 = s0.data();
-  a.fx = f.data(), a.fy = f.data() + np, a.fz = f.data() + 2 * np, a.smax = sm.data(), a.smin = smin.data();
-  a.xi_d = xi.data(), a.thr_hi = hi.data(), a.thr_lo = lo.data();
+  a.xi_d = xi.data();
+  auto place = [&](int shift) {    // shift 0: on cache lines; 1: one element off
+    if (shift) {
+      for (auto *v : {&x, &y, &z, &s0}) std::copy_backward(v->begin(), v->end() - 1, v->end());
+    }
+    a.x = x.data() + shift, a.y = y.data() + shift, a.z = z.data() + shift, a.s0 = s0.data() + shift;
+    a.fx = fx.data() + shift, a.fy = fy.data() + shift, a.fz = fz.data() + shift, a.smax = sm.data() + shift;
+    a.smin = smin.data() + shift, a.thr_hi = hi.data() + shift, a.thr_lo = lo.data() + shift;
+  };
+  place(0);
   struct Case {
     const char *name;
     bool mixed;
-    int block;
+    int block, shift;
   };
-  const Case cases[] = {{"double, unblocked", false, 1 << 24}, {"double, block 4096", false, 4096},
-                        {"mixed, unblocked", true, 1 << 24}, {"mixed, block 4096", true, 4096}};
-  std::vector<std::vector<double>> t(4);
+  const Case cases[] = {{"double, unblocked", false, 1 << 24, 0}, {"double, block 4096", false, 4096, 0},
+                        {"double, block 4096, unaligned", false, 4096, 1},
+                        {"mixed, unblocked", true, 1 << 24, 0}, {"mixed, block 4096", true, 4096, 0},
+                        {"mixed, block 4096, unaligned", true, 4096, 1}};
+  const int nc = sizeof cases / sizeof cases[0];
+  std::vector<std::vector<double>> t(nc);
   std::vector<long> breaks;
+  int shifted = 0;
   for (int r = 0; r < repeats; r++)
-    for (int c = 0; c < 4; c++) {
+    for (int c = 0; c < nc; c++) {
       a.block = cases[c].block;
+      if (cases[c].shift != shifted) {    // move the positions with the views (shift back: forwards)
+        if (cases[c].shift) place(1);
+        else {
+          for (auto *v : {&x, &y, &z, &s0}) std::copy(v->begin() + 1, v->end(), v->begin());
+          place(0);
+        }
+        shifted = cases[c].shift;
+      }
       const auto t0 = std::chrono::steady_clock::now();
       (cases[c].mixed ? grid_forces_mixed : grid_forces_double)(a, breaks);
       t[c].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -82,7 +104,7 @@ int main(int argc, char **argv)
               static_cast<long>(nd) * gn, repeats);
   std::printf("| kernel | ms per pass | ns per slot | vs double, unblocked |\n|---|---|---|---|\n");
   double base = 0.0;
-  for (int c = 0; c < 4; c++) {
+  for (int c = 0; c < nc; c++) {
     std::sort(t[c].begin(), t[c].end());
     const double m = t[c][t[c].size() / 2];
     if (c == 0) base = m;

@@ -752,8 +752,8 @@ void PairPeriPMBFast::release_grid()
   for (auto *v : {&g_of_, &atom_of_, &glat_}) std::vector<int>().swap(*v);
   std::vector<tagint>().swap(gtag_);
   std::vector<uint8_t>().swap(gslot_);
-  for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) std::vector<double>().swap(*v);
-  for (auto *v : {&gthr_hi_, &gthr_lo_, &gsmin_}) std::vector<float>().swap(*v);
+  for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) site_vector<double>().swap(*v);
+  for (auto *v : {&gthr_hi_, &gthr_lo_, &gsmin_}) site_vector<float>().swap(*v);
 }
 
 // The bonds of local atom i into the slots (fill) or only their directions (!fill). Returns -1

@@ -10,6 +10,7 @@
 
 #include "pair_peri_pmb.h"
 #include "fastpair/bond_cache.h"
+#include "fastpair/grid_kernel.h"
 #include "fastpair/grid_layout.h"
 #include "peri_bonds.h"
 
@@ -96,8 +97,9 @@ class PairPeriPMBFast : public PairPeriPMB {
   int g_nlocal_ = -1;
   long ghalves_ = 0;              // bond halves in the slots (intact partner entries)
   std::vector<uint8_t> gslot_;    // per direction and site: r0 class (bits 0-5), which ends are local
-  std::vector<float> gthr_hi_, gthr_lo_, gsmin_;    // per site, mixed precision (see fastpair/grid_kernel.h)
-  std::vector<double> gx_, gy_, gz_, gs0_, gfx_, gfy_, gfz_, gsm_;    // per site, refilled each step
+  // per site, on cache lines (fastpair/grid_kernel.h): mixed precision's, and those refilled each step
+  pericrack::fastpair::site_vector<float> gthr_hi_, gthr_lo_, gsmin_;
+  pericrack::fastpair::site_vector<double> gx_, gy_, gz_, gs0_, gfx_, gfy_, gfz_, gsm_;
   std::vector<long> gbreaks_;     // slots that broke this step: direction * sites + site
   // contact candidates, from the neighbour list at each re-neighbouring (only the close pairs where
   // the list is the full-horizon one): per list entry its range in cj_; per pair j as the list
