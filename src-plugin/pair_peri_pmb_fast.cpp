@@ -943,19 +943,22 @@ bool PairPeriPMBFast::grid_update()
 
 void PairPeriPMBFast::bond_forces_grid(int eflag)
 {
-  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int nlocal = atom->nlocal;
   double **x = atom->x;
   double **f = atom->f;
   const double *s0 = thr_ptr_;    // the breaking thresholds (see compute)
-  const int *gof = g_of_.data();
+  const int *aog = atom_of_.data();
   // per-atom tallies or tally computes: the force pass without, then a scalar tally pass
   const bool scalar_ev = evflag && (eflag_atom || vflag_atom || num_tally_compute > 0);
   // a step that sums energy or virial takes the double kernel: its energy is peri/pmb's
   const bool mixed = precision_ == PREC_MIXED && !evflag;
   double *gx = gx_.data(), *gy = gy_.data(), *gz = gz_.data(), *gs0 = gs0_.data();
   float *th = gthr_hi_.data(), *tl = gthr_lo_.data();
-  for (int a = 0; a < nall; a++) {
-    const int g = gof[a];
+  // in site order: the site arrays are written in sequence and the atoms' rows read (the
+  // atoms' order is LAMMPS', by spatial bins, not the grid's)
+  for (int g = 0; g < gn_; g++) {
+    const int a = aog[g];
+    if (a < 0) continue;
     gx[g] = x[a][0];
     gy[g] = x[a][1];
     gz[g] = x[a][2];
@@ -1005,8 +1008,9 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   // the threshold statistic: the largest s00 - alpha * stretch over the intact bonds, which for
   // alpha >= 0 (init_style) is s00 - alpha * (the smallest stretch)
   const double inf = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < nlocal; i++) {
-    const int g = gof[i];
+  for (int g = 0; g < gn_; g++) {
+    const int i = aog[g];
+    if (i < 0 || i >= nlocal) continue;
     f[i][0] += gfx_[g];
     f[i][1] += gfy_[g];
     f[i][2] += gfz_[g];
