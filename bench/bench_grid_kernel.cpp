@@ -63,10 +63,13 @@ int main(int argc, char **argv)
   GridArgs a;
   a.gn = gn, a.ndir = nd, a.goff = goff.data(), a.ncls = ncls.data(), a.slot = slot.data(), a.tab = tab.data();
   a.xi_d = xi.data();
-  auto place = [&](int shift) {    // shift 0: on cache lines; 1: one element off
-    if (shift) {
+  int shifted = 0;
+  auto place = [&](int shift) {    // shift 0: on cache lines; 1: one element off (the inputs move along)
+    if (shift > shifted)
       for (auto *v : {&x, &y, &z, &s0}) std::copy_backward(v->begin(), v->end() - 1, v->end());
-    }
+    else if (shift < shifted)
+      for (auto *v : {&x, &y, &z, &s0}) std::copy(v->begin() + 1, v->end(), v->begin());
+    shifted = shift;
     a.x = x.data() + shift, a.y = y.data() + shift, a.z = z.data() + shift, a.s0 = s0.data() + shift;
     a.fx = fx.data() + shift, a.fy = fy.data() + shift, a.fz = fz.data() + shift, a.smax = sm.data() + shift;
     a.smin = smin.data() + shift, a.thr_hi = hi.data() + shift, a.thr_lo = lo.data() + shift;
@@ -84,18 +87,10 @@ int main(int argc, char **argv)
   const int nc = sizeof cases / sizeof cases[0];
   std::vector<std::vector<double>> t(nc);
   std::vector<long> breaks;
-  int shifted = 0;
   for (int r = 0; r < repeats; r++)
     for (int c = 0; c < nc; c++) {
       a.block = cases[c].block;
-      if (cases[c].shift != shifted) {    // move the positions with the views (shift back: forwards)
-        if (cases[c].shift) place(1);
-        else {
-          for (auto *v : {&x, &y, &z, &s0}) std::copy(v->begin() + 1, v->end(), v->begin());
-          place(0);
-        }
-        shifted = cases[c].shift;
-      }
+      place(cases[c].shift);
       const auto t0 = std::chrono::steady_clock::now();
       (cases[c].mixed ? grid_forces_mixed : grid_forces_double)(a, breaks);
       t[c].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
