@@ -52,6 +52,24 @@ inline uint64_t slot_bytes8(const uint8_t *sl, int g, int gend)
   return bytes;
 }
 
+// A pass's break candidates, kept without a call in the kernels' loops (a call there makes the
+// compiler keep the vector registers on the stack): per vector that has any, its first site
+// shifted by 16 and the lanes' mask; pushed out as d * gn + site after the pass, in site order.
+class Hits {
+ public:
+  explicit Hits(int most) : h_(static_cast<size_t>(most) + 1) {}    // most vectors per pass
+  uint64_t *begin() { return h_.data(); }
+  void push(long base, const uint64_t *end, std::vector<long> &breaks) const
+  {
+    for (const uint64_t *p = h_.data(); p < end; p++)
+      for (unsigned mk = static_cast<unsigned>(*p & 0xFFFF); mk; mk &= mk - 1)
+        breaks.push_back(base + static_cast<long>(*p >> 16) + __builtin_ctz(mk));
+  }
+
+ private:
+  std::vector<uint64_t> h_;
+};
+
 // Double precision, 8 sites at a time: the bond between site g and g + off in the floating-point
 // operations of peri/pmb (fastpair/pmb_bond.h: the two halves of a bond see negated differences,
 // so the same r, stretch and force factor bit for bit), applied with masked vector updates. Sites
@@ -60,8 +78,8 @@ inline uint64_t slot_bytes8(const uint8_t *sl, int g, int gend)
 // taken in blocks (all directions of a block, then the next): a block and its upper ends stay in
 // the core's cache while the directions pass over it.
 // SMALL: every direction has at most 32 classes, looked up by permutes of four registers
-// instead of gathers from the table
-template <bool SMALL>
+// instead of gathers from the table; EV: the energy and virial sums are wanted
+template <bool SMALL, bool EV>
 __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std::vector<long> &breaks)
 {
   const int gn = a.gn;
@@ -72,11 +90,11 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std:
   const __m512d eps = _mm512_set1_pd(DR_ROUNDOFF);
   const __m512d vs00 = _mm512_set1_pd(a.s00), valpha = _mm512_set1_pd(a.alpha), vvf = _mm512_set1_pd(a.vf);
   const __m512i bit16 = _mm512_set1_epi64(16);
-  const bool alpha0 = a.alpha == 0.0, ev = a.eng || a.vir;
   __m512d esum = zero, v0 = zero, v1 = zero, v2 = zero, v3 = zero, v4 = zero, v5 = zero;
   double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz, *__restrict sm = a.smax;
   const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z, *__restrict s0 = a.s0;
   const int B = std::max(8, a.block / 8 * 8);
+  Hits hits((std::min(B, gn) + 7) / 8);
 
   for (int g0 = 0; g0 < gn; g0 += B) {
     for (int d = 0; d < a.ndir; d++) {
@@ -91,6 +109,7 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std:
           tr[q] = _mm512_loadu_pd(t + 8 * q);
           tk[q] = _mm512_loadu_pd(t + G_NCLS + 8 * q);
         }
+      uint64_t *__restrict hp = hits.begin();
       for (int g = g0; g < gend; g += 8) {
         const uint64_t bytes = slot_bytes8(sl, g, gend);
         if (bytes == 0) continue;
@@ -140,20 +159,18 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std:
         o = _mm512_loadu_pd(fz + g + off);
         _mm512_storeu_pd(fz + g + off, _mm512_mask_sub_pd(o, mhi, o, ddz));
         // the threshold statistic of the next step: max over the bonds intact now, at each local end
-        const __m512d cand = alpha0 ? vs00 : _mm512_sub_pd(vs00, _mm512_mul_pd(valpha, stretch));
+        // (alpha = 0: s00 - 0 * stretch = s00, the stretch of a bond being finite)
+        const __m512d cand = _mm512_sub_pd(vs00, _mm512_mul_pd(valpha, stretch));
         o = _mm512_loadu_pd(sm + g);
         _mm512_storeu_pd(sm + g, _mm512_mask_max_pd(o, mlo, o, cand));
         o = _mm512_loadu_pd(sm + g + off);
         _mm512_storeu_pd(sm + g + off, _mm512_mask_max_pd(o, mhi, o, cand));
         // breaking against the thresholds of this step at both ends
         const __m512d mn = _mm512_min_pd(_mm512_loadu_pd(s0 + g), _mm512_loadu_pd(s0 + g + off));
-        unsigned mk = _mm512_mask_cmp_pd_mask(m, stretch, mn, _CMP_GT_OQ);
-        while (mk) {
-          const int l = __builtin_ctz(mk);
-          mk &= mk - 1;
-          breaks.push_back(static_cast<long>(d) * gn + g + l);
-        }
-        if (ev) {
+        const unsigned mk = _mm512_mask_cmp_pd_mask(m, stretch, mn, _CMP_GT_OQ);
+        *hp = (static_cast<uint64_t>(g) << 16) | mk;
+        hp += mk != 0;
+        if (EV) {
           // per local half, as peri/pmb tallies it: energy pmb_half_energy, virial with
           // fpair = 0.5 fbond vfrac (both halves alike: the products of two differences agree)
           const __m512d e = _mm512_mul_pd(half, _mm512_mul_pd(_mm512_mul_pd(half, rk), dr));
@@ -170,6 +187,7 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std:
           }
         }
       }
+      hits.push(static_cast<long>(d) * gn, hp, breaks);
     }
   }
   a.esum = a.eng ? _mm512_reduce_add_pd(esum) : 0.0;
@@ -234,6 +252,7 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::
   const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
   const float *__restrict th = a.thr_hi, *__restrict tl = a.thr_lo;
   const int B = std::max(16, a.block / 16 * 16);
+  Hits hits((std::min(B, gn) + 15) / 16);
 
   for (int g0 = 0; g0 < gn; g0 += B) {
     for (int d = 0; d < nd; d++) {
@@ -252,6 +271,7 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::
       const __m512d xi0 = _mm512_set1_pd(xid[0]), xi1 = _mm512_set1_pd(xid[1]), xi2 = _mm512_set1_pd(xid[2]);
       const __m512 fxi0 = _mm512_set1_ps(static_cast<float>(xid[0])), fxi1 = _mm512_set1_ps(static_cast<float>(xid[1])),
                    fxi2 = _mm512_set1_ps(static_cast<float>(xid[2]));
+      uint64_t *__restrict hp = hits.begin();
       for (int g = g0; g < gend; g += 16) {
         uint64_t b0, b1;
         std::memcpy(&b0, sl + g, 8);
@@ -315,13 +335,11 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::
                                                        _mm512_loadu_ps(tl + g), _CMP_GT_OQ);
         const __mmask16 b_hi = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g + off)),
                                                        _mm512_loadu_ps(tl + g + off), _CMP_GT_OQ);
-        unsigned mk = b_lo | b_hi;
-        while (mk) {
-          const int l = __builtin_ctz(mk);
-          mk &= mk - 1;
-          breaks.push_back(static_cast<long>(d) * gn + g + l);
-        }
+        const unsigned mk = b_lo | b_hi;
+        *hp = (static_cast<uint64_t>(g) << 16) | mk;
+        hp += mk != 0;
       }
+      hits.push(static_cast<long>(d) * gn, hp, breaks);
     }
   }
   a.esum = 0.0;
@@ -347,7 +365,9 @@ bool small_tables(const GridArgs &a)
 void grid_forces_double(GridArgs &a, std::vector<long> &breaks)
 {
 #if PERICRACK_X86
-  (small_tables(a) ? kernel_double<true> : kernel_double<false>)(a, breaks);
+  const bool ev = a.eng || a.vir;
+  (small_tables(a) ? (ev ? kernel_double<true, true> : kernel_double<true, false>)
+                   : (ev ? kernel_double<false, true> : kernel_double<false, false>))(a, breaks);
 #else
   (void) a;
   (void) breaks;

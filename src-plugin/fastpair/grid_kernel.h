@@ -39,7 +39,7 @@ constexpr int G_PAD = 16;          // per-site arrays and slot rows: readable th
 
 // The per-site arrays, on cache-line (64-byte) boundaries: the vector loads and stores of the
 // lower ends (sites 8k .. 8k + 7, 16k .. 16k + 15) then never straddle two lines. Measured with
-// bench/bench_grid_kernel: about 7 % off the double kernel's pass.
+// bench/bench_grid_kernel: 9 % off the double kernel's pass (docs/performance.md 4.5).
 template <class T> struct CacheAligned {
   using value_type = T;
   CacheAligned() = default;

@@ -330,6 +330,76 @@ TEST(GridKernel, MixedKernelResolvesSmallStrainsUnderLargeRigidMotion)
   EXPECT_LT(worst_force_error(G, R, f), 2e-5);
 }
 
+TEST(GridKernel, EveryBondIsReportedWhenEveryThresholdIsBelowItsStretch)
+{
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  // thresholds of -1: every bond with a local end breaks, so each vector of a pass has break
+  // candidates in all its lanes, in both kernels and every blocking (short passes and long ones)
+  Grid G(13, 3e-3, 0.0);
+  for (double &t : G.s0) t = -1.0;
+  std::vector<long> want;
+  for (size_t b = 0; b < G.goff.size() * G.gn; b++)
+    if (G.slot[b] & (G_LO | G_HI)) want.push_back(static_cast<long>(b));
+  ASSERT_GT(want.size(), 1000u);
+  for (bool mixed : {false, true})
+    for (int block : {16, 48, 4096}) {
+      std::vector<double> f, smax;
+      std::vector<float> smin, hi, lo;
+      GridArgs a = G.args(f, smax, smin, hi, lo);
+      a.block = block;
+      std::vector<long> breaks;
+      (mixed ? grid_forces_mixed : grid_forces_double)(a, breaks);
+      std::sort(breaks.begin(), breaks.end());
+      EXPECT_EQ(breaks, want) << (mixed ? "mixed" : "double") << ", block " << block;
+    }
+}
+
+TEST(GridKernel, DoubleKernelEnergyAndVirialAreTheBondSumsAndLeaveTheForcesAlone)
+{
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  Grid G(17, 3e-3, 0.0);
+  const int gn = G.gn, nd = static_cast<int>(G.goff.size());
+  const double vf = 0.75;
+  // brute force: a bond of stiffness factor k and stretch s stores w = k s^2 r0 / 2 (the PMB
+  // micro-potential times the volume in k); its virial is f (x) b with the force f = -k s b / r on
+  // the lower end, scaled by the volume fraction. Each local end holds half of both.
+  long double e = 0.0L, w[6] = {0, 0, 0, 0, 0, 0};
+  const int pa[6] = {0, 1, 2, 0, 0, 1}, pb[6] = {0, 1, 2, 1, 2, 2};
+  for (int d = 0; d < nd; d++)
+    for (int g = 0; g + G.goff[d] < gn; g++) {
+      const uint8_t sl = G.slot[static_cast<size_t>(d) * gn + g];
+      const int halves = (sl & G_LO ? 1 : 0) + (sl & G_HI ? 1 : 0);
+      if (!halves) continue;
+      const int h = g + G.goff[d];
+      const long double b[3] = {(long double) G.x[g] - G.x[h], (long double) G.y[g] - G.y[h], (long double) G.z[g] - G.z[h]};
+      const long double r = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+      const long double r0 = G.tab[2 * G_NCLS * d + (sl & G_CLS)], k = G.tab[2 * G_NCLS * d + G_NCLS + (sl & G_CLS)];
+      const long double st = (r - r0) / r0;
+      e += 0.5L * halves * (0.5L * k * st * st * r0);
+      for (int c = 0; c < 6; c++) w[c] += 0.5L * halves * vf * (-k * st / r) * b[pa[c]] * b[pb[c]];
+    }
+  std::vector<double> f0, f1, smax0, smax1;
+  std::vector<float> smin, hi, lo;
+  std::vector<long> br0, br1;
+  GridArgs a0 = G.args(f0, smax0, smin, hi, lo);
+  a0.block = 48;
+  grid_forces_double(a0, br0);
+  GridArgs a1 = G.args(f1, smax1, smin, hi, lo);
+  a1.block = 48;
+  a1.eng = a1.vir = true;
+  a1.vf = vf;
+  grid_forces_double(a1, br1);
+  ASSERT_GT(e, 0.0L);
+  EXPECT_NEAR(a1.esum, (double) e, 1e-9 * (double) e);
+  const long double wscale = std::fabs(w[0]) + std::fabs(w[1]) + std::fabs(w[2]);
+  for (int c = 0; c < 6; c++) EXPECT_NEAR(a1.vsum[c], (double) w[c], 1e-9 * (double) wscale) << "virial " << c;
+  // the sums do not change what the pass does otherwise
+  EXPECT_EQ(f1, f0);
+  EXPECT_EQ(smax1, smax0);
+  EXPECT_EQ(br1, br0);
+  EXPECT_GT(br0.size(), 10u);
+}
+
 TEST(GridKernel, ThresholdSplitsIntoTwoFloats)
 {
   for (double s : {1.0e-3, 5.7e-3, -2.2e-3, 0.0, 1.0 / 3.0}) {
