@@ -1063,7 +1063,7 @@ double PairPeriPMBFast::memory_usage()
 {
   double bytes = PairPeriPMB::memory_usage();
   bytes += (double) cache_.off.capacity() * sizeof(int) + (double) cache_.ent.capacity() * sizeof(int);
-  bytes += (double) (coff_.capacity() + cj_.capacity()) * sizeof(int) + (double) creach_.capacity() * sizeof(double);
+  bytes += (double) (coff_.capacity() + cj_.capacity()) * sizeof(int) + (double) creach_.capacity() * sizeof(float);
   bytes += (double) kj_.capacity() * (3 * sizeof(int) + 13 * sizeof(double));
   bytes += (double) (g_of_.capacity() + atom_of_.capacity() + glat_.capacity()) * sizeof(int) +
       (double) gtag_.capacity() * sizeof(tagint) + (double) dirs_.bytes();

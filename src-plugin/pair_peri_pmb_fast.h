@@ -105,7 +105,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   // the list is the full-horizon one): per list entry its range in cj_; per pair j as the list
   // has it and the squared distance it must come below to be in contact (contact_reach_rsq)
   std::vector<int> coff_, cj_;
-  std::vector<double> creach_;
+  std::vector<float> creach_;
 
   // state the cache was built for
   bool have_cache_ = false;

@@ -43,7 +43,8 @@ TEST(PmbBond, ContactReachNeverPassesOverAPairInContact)
 {
   // peri/pmb's contact: r < min(0.9 r0, 1.35 lc), r and d in double as the pair computes them.
   // Pairs at the edge of contact (r within a few ulps of d) on both sides of the 1.35 lc switch:
-  // every one in contact must be below the reach; and the reach is no looser than 1e-9 above d^2.
+  // every one in contact must be below the reach; and the reach (a float) is no looser than
+  // 1.2e-7 (float's rounding, upwards) above d^2.
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int inside = 0;
@@ -60,7 +61,7 @@ TEST(PmbBond, ContactReachNeverPassesOverAPairInContact)
       inside++;
       EXPECT_LT(rsq, contact_reach_rsq(rsq0, lc)) << "r0 " << r0 << " lc " << lc << " r " << r;
     }
-    EXPECT_LT(contact_reach_rsq(rsq0, lc), d * d * (1.0 + 1e-9));
+    EXPECT_LT(contact_reach_rsq(rsq0, lc), d * d * (1.0 + 1.2e-7));
   }
   EXPECT_GT(inside, 50000);
 }
