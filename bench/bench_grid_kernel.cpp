@@ -2,7 +2,9 @@
 // synthetic grid the size of the full Kalthoff-Winkler plate at 1 mm on one of 2 ranks
 // (101 x 101 x 9 sites, all 61 directions of a 3.015-spacing horizon, every slot filled, small
 // random displacements, nothing breaks): median of repeats per kernel and block size, interleaved;
-// the per-site arrays on cache lines as in the pair style, and one element off them (unaligned).
+// the per-site arrays as the pair style keeps them (site_vector: on cache lines, each at another
+// place in its 4 KiB page), one element off (unaligned), and all at one place in their pages
+// (unstaggered).
 //
 //     build/bench_grid_kernel [repeats]
 #include "fastpair/grid_kernel.h"
@@ -10,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -63,8 +66,30 @@ int main(int argc, char **argv)
   GridArgs a;
   a.gn = gn, a.ndir = nd, a.goff = goff.data(), a.ncls = ncls.data(), a.slot = slot.data(), a.tab = tab.data();
   a.xi_d = xi.data();
+  // the unstaggered arrays: copies of the inputs (and outputs) in one block each for the doubles
+  // and the floats, 4 KiB apart times a whole number
+  const size_t stride = (static_cast<size_t>(np + 8) + 511) / 512 * 512;
+  site_vector<double> dpool(8 * stride + 512);
+  site_vector<float> fpool(3 * 2 * stride + 1024);
+  double *const dbase = dpool.data() + (512 - (reinterpret_cast<uintptr_t>(dpool.data()) % 4096) / 8) % 512;
+  float *const fbase = fpool.data() + (1024 - (reinterpret_cast<uintptr_t>(fpool.data()) % 4096) / 4) % 1024;
+  {
+    int k = 0;
+    for (auto *v : {&x, &y, &z, &s0, &fx, &fy, &fz, &sm}) std::copy(v->begin(), v->end(), dbase + k++ * stride);
+    k = 0;
+    for (auto *v : {&smin, &hi, &lo}) std::copy(v->begin(), v->end(), fbase + k++ * 2 * stride);
+  }
   int shifted = 0;
   auto place = [&](int shift) {    // shift 0: on cache lines; 1: one element off (the inputs move along)
+    if (shift == 2) {    // unstaggered: the copies
+      double *d[8];
+      float *f[3];
+      for (int k = 0; k < 8; k++) d[k] = dbase + k * stride;
+      for (int k = 0; k < 3; k++) f[k] = fbase + k * 2 * stride;
+      a.x = d[0], a.y = d[1], a.z = d[2], a.s0 = d[3], a.fx = d[4], a.fy = d[5], a.fz = d[6], a.smax = d[7];
+      a.smin = f[0], a.thr_hi = f[1], a.thr_lo = f[2];
+      return;
+    }
     if (shift > shifted)
       for (auto *v : {&x, &y, &z, &s0}) std::copy_backward(v->begin(), v->end() - 1, v->end());
     else if (shift < shifted)
@@ -82,8 +107,10 @@ int main(int argc, char **argv)
   };
   const Case cases[] = {{"double, unblocked", false, 1 << 24, 0}, {"double, block 4096", false, 4096, 0},
                         {"double, block 4096, unaligned", false, 4096, 1},
+                        {"double, block 4096, unstaggered", false, 4096, 2},
                         {"mixed, unblocked", true, 1 << 24, 0}, {"mixed, block 4096", true, 4096, 0},
-                        {"mixed, block 4096, unaligned", true, 4096, 1}};
+                        {"mixed, block 4096, unaligned", true, 4096, 1},
+                        {"mixed, block 4096, unstaggered", true, 4096, 2}};
   const int nc = sizeof cases / sizeof cases[0];
   std::vector<std::vector<double>> t(nc);
   std::vector<long> breaks;

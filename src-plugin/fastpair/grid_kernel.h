@@ -23,8 +23,10 @@
 #ifndef PERICRACK_FASTPAIR_GRID_KERNEL_H
 #define PERICRACK_FASTPAIR_GRID_KERNEL_H
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <new>
 #include <vector>
 
@@ -39,17 +41,33 @@ constexpr int G_PAD = 16;          // per-site arrays and slot rows: readable th
 
 // The per-site arrays, on cache-line (64-byte) boundaries: the vector loads and stores of the
 // lower ends (sites 8k .. 8k + 7, 16k .. 16k + 15) then never straddle two lines. Measured with
-// bench/bench_grid_kernel: 9 % off the double kernel's pass (docs/performance.md 4.5).
-template <class T> struct CacheAligned {
+// bench/bench_grid_kernel: 9 % off the double kernel's pass (docs/performance.md 4.5). And each
+// allocation starts at the next of eight places 512 bytes apart in a 4 KiB page, so that the
+// arrays' elements of one site (x[g], fx[g], ...) do not share the low 12 bits of their
+// addresses, which this CPU compares to decide whether a load must wait for an earlier store
+// (docs/performance.md 4.6).
+template <class T> struct SiteAllocator {
   using value_type = T;
-  CacheAligned() = default;
-  template <class U> CacheAligned(const CacheAligned<U> &) {}
-  T *allocate(std::size_t n) { return static_cast<T *>(::operator new(n * sizeof(T), std::align_val_t(64))); }
-  void deallocate(T *p, std::size_t) { ::operator delete(p, std::align_val_t(64)); }
-  template <class U> bool operator==(const CacheAligned<U> &) const { return true; }
-  template <class U> bool operator!=(const CacheAligned<U> &) const { return false; }
+  SiteAllocator() = default;
+  template <class U> SiteAllocator(const SiteAllocator<U> &) {}
+  T *allocate(std::size_t n)
+  {
+    static std::atomic<unsigned> next{0};
+    const std::size_t shift = 64 + 512 * (next++ % 8);    // >= 64: room for the block's address
+    char *block = static_cast<char *>(::operator new(n * sizeof(T) + shift, std::align_val_t(4096)));
+    std::memcpy(block + shift - sizeof block, &block, sizeof block);
+    return reinterpret_cast<T *>(block + shift);
+  }
+  void deallocate(T *p, std::size_t)
+  {
+    char *block;
+    std::memcpy(&block, reinterpret_cast<char *>(p) - sizeof block, sizeof block);
+    ::operator delete(block, std::align_val_t(4096));
+  }
+  template <class U> bool operator==(const SiteAllocator<U> &) const { return true; }
+  template <class U> bool operator!=(const SiteAllocator<U> &) const { return false; }
 };
-template <class T> using site_vector = std::vector<T, CacheAligned<T>>;
+template <class T> using site_vector = std::vector<T, SiteAllocator<T>>;
 
 struct GridArgs {
   int gn = 0;                      // sites

@@ -401,6 +401,28 @@ TEST(GridKernel, DoubleKernelEnergyAndVirialAreTheBondSumsAndLeaveTheForcesAlone
   EXPECT_GT(br0.size(), 10u);
 }
 
+TEST(GridKernel, SiteArraysStartOnCacheLinesAtEightPlacesInTheirPages)
+{
+  // eight arrays allocated one after the other (as the pair allocates x, y, z, s0, fx, fy, fz,
+  // smax): each on a cache line, no two at the same place in a 4 KiB page, each usable to its end
+  std::vector<site_vector<double>> v(8);
+  std::set<uintptr_t> places;
+  for (auto &a : v) {
+    a.assign(100003, 1.0);
+    const uintptr_t p = reinterpret_cast<uintptr_t>(a.data());
+    EXPECT_EQ(p % 64, 0u);
+    places.insert(p % 4096);
+  }
+  EXPECT_EQ(places.size(), 8u);
+  for (size_t k = 0; k < v.size(); k++) v[k].back() = static_cast<double>(k);
+  for (size_t k = 0; k < v.size(); k++) EXPECT_EQ(v[k].back(), static_cast<double>(k));
+  site_vector<float> f(7, 2.0f);    // another type, and a reallocation
+  f.resize(1 << 20, 3.0f);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(f.data()) % 64, 0u);
+  EXPECT_EQ(f[6], 2.0f);
+  EXPECT_EQ(f.back(), 3.0f);
+}
+
 TEST(GridKernel, ThresholdSplitsIntoTwoFloats)
 {
   for (double s : {1.0e-3, 5.7e-3, -2.2e-3, 0.0, 1.0 / 3.0}) {
