@@ -217,7 +217,7 @@ void PairPeriPMBFast::init_style()
                      "lattice spacing {} (spacing^3 = {}); forgot 'set ... volume'? (atom_style peri "
                      "starts every particle at volume 1)", vlo, vhi, lc_, v3);
   }
-  const double contact = std::min(1.35 * lc_, cutmax);
+  const double contact = std::min(pericrack::fastpair::CONTACT_LC * lc_, cutmax);
   short_list_ = (vlo == vhi || vlo > vhi) && contact < cutmax;
 
   // where the host cannot cut the list at the contact range, the contact pairs are copied out of
@@ -339,7 +339,7 @@ void PairPeriPMBFast::rebuild_contacts()
   double **x = atom->x, **x0 = atom->x0;
   const bool copy = !short_list_ || trim_contacts_;
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
-  const double reach = 1.35 * lc_ + neighbor->skin;
+  const double reach = pericrack::fastpair::CONTACT_LC * lc_ + neighbor->skin;
   const double reach2 = reach * reach;
   coff_.assign(list->inum + 1, 0);
   cj_.clear();
@@ -406,7 +406,7 @@ void PairPeriPMBFast::contact_forces(int eflag)
       const double rsq0 = delx0 * delx0 + dely0 * dely0 + delz0 * delz0;
       const int jtype = type[j];
       const double r = sqrt(rsq);
-      const double d_ij = MIN(0.9 * sqrt(rsq0), 1.35 * lc_);
+      const double d_ij = pericrack::fastpair::contact_distance(rsq0, lc_);
       if (!(r < d_ij)) continue;
       const double dr = r - d_ij;
       const double rk = (15.0 * kspring[itype][jtype] * vfrac[j]) * (dr / cut[itype][jtype]);

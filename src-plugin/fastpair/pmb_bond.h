@@ -47,14 +47,19 @@ inline PmbBond pmb_bond(double rsq, double r0, double ks)
 }
 
 // peri/pmb's short-range contact: two particles at reference distance r0 = sqrt(rsq0) repel when
-// closer than d = min(0.9 r0, 1.35 lc) (lc the lattice spacing). Every pair in contact has r^2
-// below this bound (with room for the rounding of r and d), so a pair at or above it can be
-// passed over without a square root; the bound depends on the reference positions only. It is a
-// float, rounded up (a candidate pair's list entry then takes 8 bytes, not 12): at most 1.2e-7
-// above d^2, so a pair that the bound lets through is then decided by r < d.
+// closer than d = min(0.9 r0, 1.35 lc) (lc the lattice spacing); CONTACT_LC is the range's bound in
+// lattice spacings.
+constexpr double CONTACT_LC = 1.35;
+inline double contact_distance(double rsq0, double lc) { return std::fmin(0.9 * std::sqrt(rsq0), CONTACT_LC * lc); }
+
+// Every pair in contact has r^2 below this bound (with room for the rounding of r and d), so a
+// pair at or above it can be passed over without a square root; the bound depends on the
+// reference positions only (d^2 without the square root of contact_distance). It is a float,
+// rounded up (a candidate pair's list entry then takes 8 bytes, not 12): at most 1.2e-7 above
+// d^2, so a pair that the bound lets through is then decided by r < d.
 inline float contact_reach_rsq(double rsq0, double lc)
 {
-  const double dmax = 1.35 * lc;
+  const double dmax = CONTACT_LC * lc;
   const double b = std::fmin(0.81 * rsq0, dmax * dmax) * (1.0 + 1e-10);
   const float f = static_cast<float>(b);
   return static_cast<double>(f) >= b ? f : std::nextafter(f, INFINITY);
