@@ -30,8 +30,6 @@ int main(int argc, char **argv)
   const int n[3] = {101, 101, 9};
   const double lc = 1e-3;
   const int gn = n[0] * n[1] * n[2], np = gn + G_PAD;
-  // the per-site arrays as the pair style keeps them (site_vector: on cache lines), or shifted
-  // by one element off them (`unaligned`, to measure what the alignment gives)
   std::vector<int> goff, ncls;
   std::vector<double> xi;
   for (int a = -3; a <= 3; a++)
@@ -80,8 +78,10 @@ int main(int argc, char **argv)
     for (auto *v : {&smin, &hi, &lo}) std::copy(v->begin(), v->end(), fbase + k++ * 2 * stride);
   }
   int shifted = 0;
-  auto place = [&](int shift) {    // shift 0: on cache lines; 1: one element off (the inputs move along)
-    if (shift == 2) {    // unstaggered: the copies
+  // shift 0: the site_vectors (as the pair style keeps them); 1: one element off them (the inputs
+  // move along); 2: the unstaggered copies
+  auto place = [&](int shift) {
+    if (shift == 2) {
       double *d[8];
       float *f[3];
       for (int k = 0; k < 8; k++) d[k] = dbase + k * stride;
