@@ -208,13 +208,30 @@ void FixPeriTimestep::check_finite()
   const int nlocal = atom->nlocal;
   const double *x = atom->x[0], *v = atom->v[0], *f = atom->f[0];
   const int *mask = atom->mask;
+  // passes without branches (vectorised): the largest speed in the group, and whether any value is
+  // not finite (a - a is +0 for a finite a and NaN else, so the sum is +0 in any order unless a
+  // value is not); the atom is looked for only then
+  double v2max = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
+    v2max = std::max(v2max, (mask[i] & groupbit) ? v2 : 0.0);
+  }
+  double zeros = 0.0;
+  for (int k = 0; k < 3 * nlocal; k++) zeros += (x[k] - x[k]) + (v[k] - v[k]) + (f[k] - f[k]);
+  // one reduction for both (a NaN speed is a non-finite velocity, which the flag reports first)
+  double mine[2] = {zeros == 0.0 ? 0.0 : 1.0, v2max}, all[2];
+  MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MAX, world);
+  if (all[0] == 0.0) {
+    if (speed_limit > 0.0) check_speed(all[1]);
+    return;
+  }
+
+  // the first atom (lowest ID) with a non-finite position or velocity, else force
   const tagint *tag = atom->tag;
   tagint bad = std::numeric_limits<tagint>::max();
   int what = 0;
-  double v2max = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    v2max = std::max(v2max, v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2]);
     bool ok = true;
     for (int c = 0; c < 3; c++) ok = ok && std::isfinite(x[3 * i + c]) && std::isfinite(v[3 * i + c]);
     const bool fok = std::isfinite(f[3 * i]) && std::isfinite(f[3 * i + 1]) && std::isfinite(f[3 * i + 2]);
@@ -225,8 +242,8 @@ void FixPeriTimestep::check_finite()
   }
   tagint bad_all;
   MPI_Allreduce(&bad, &bad_all, 1, MPI_LMP_TAGINT, MPI_MIN, world);
-  if (bad_all == std::numeric_limits<tagint>::max()) {
-    if (speed_limit > 0.0) check_speed(v2max);
+  if (bad_all == std::numeric_limits<tagint>::max()) {    // only atoms outside the group
+    if (speed_limit > 0.0) check_speed(all[1]);
     return;
   }
   int what_all = bad == bad_all ? what : 0;
@@ -239,11 +256,10 @@ void FixPeriTimestep::check_finite()
 }
 
 // A particle far faster than anything the load can drive is the sign of an integration that has
-// gone unstable while all values are still finite (positions growing without bound).
-void FixPeriTimestep::check_speed(double v2max_local)
+// gone unstable while all values are still finite (positions growing without bound); v2max is
+// the largest squared speed over all ranks.
+void FixPeriTimestep::check_speed(double v2max)
 {
-  double v2max;
-  MPI_Allreduce(&v2max_local, &v2max, 1, MPI_DOUBLE, MPI_MAX, world);
   if (v2max <= speed_limit * speed_limit) return;
   error->all(FLERR, "Fix peri/timestep: a particle moves at {:.6g}, above speed {:.6g} at step {} "
              "(timestep {:.6g} = {:.4g} x the stable {:.6g}): the run has gone unstable",

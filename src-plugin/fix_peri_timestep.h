@@ -37,7 +37,7 @@ class FixPeriTimestep : public Fix {
   void apply_set();
   void check_limit();
   void check_finite();
-  void check_speed(double v2max_local);
+  void check_speed(double v2max);    // the largest squared speed over all ranks
 };
 
 }    // namespace LAMMPS_NS
