@@ -249,20 +249,26 @@ void ComputeCrackTip::init()
   }
 }
 
-// Damage of local atom i: 1 - intact partner volume / reference partner volume.
-double ComputeCrackTip::damage_of(int i, bool run_only) const
+// Whether a partner of local atom i is broken (else its damage is zero in every mode): a count
+// over the whole row without exits, which the compiler vectorises (most rows have none).
+bool ComputeCrackTip::any_broken(int i) const
 {
-  // every partner intact: zero damage in every mode, and no volume lookups needed (most atoms)
   const tagint *p = bonds_.partner()[i];
   const int n = bonds_.npartner()[i];
-  int jj = 0;
-  while (jj < n && p[jj] != 0) jj++;
-  if (jj == n) return 0.0;
-  // run damage: against the partner volume left after every peri/precut fix's cuts, which the
-  // first peri/precut fix owns; total damage: against PERI's vinter, as compute damage/atom
+  int zeros = 0;
+  for (int jj = 0; jj < n; jj++) zeros += p[jj] == 0;
+  return zeros > 0;
+}
+
+// Damage of local atom i with intact partner volume `intact` (PeriBonds::intact_volume):
+// 1 - intact / reference partner volume. Run damage: against the partner volume left after every
+// peri/precut fix's cuts, which the first peri/precut fix owns; total damage: against PERI's
+// vinter, as compute damage/atom.
+double ComputeCrackTip::damage_of(int i, double intact, bool run_only) const
+{
   const double ref = run_only && precut_ ? precut_->reference_volume(i) : bonds_.vinter()[i];
   if (!(ref > 0.0)) return 0.0;
-  return std::min(1.0, std::max(0.0, 1.0 - bonds_.intact_volume(i) / ref));
+  return std::min(1.0, std::max(0.0, 1.0 - intact / ref));
 }
 
 void ComputeCrackTip::compute_vector()
@@ -288,11 +294,15 @@ void ComputeCrackTip::compute_vector()
     for (int i = 0; i < atom->nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
       if (region_ && !region_->match(x0[i][0], x0[i][1], x0[i][2])) continue;
+      // every partner intact: zero damage, not cracked (threshold >= 0), and no volumes summed
+      // (most atoms); else the intact volume once, for both kinds of damage
+      if (!any_broken(i)) continue;
+      const double intact = bonds_.intact_volume(i);
       // joined: cracked by total damage (a pre-cut crack can carry the crack on), but only
       // particles cracked during the run can start it at the seed
-      const bool total_cracked = damage_of(i, damage_mode_ == RUN) > threshold_;
+      const bool total_cracked = damage_of(i, intact, damage_mode_ == RUN) > threshold_;
       if (!total_cracked) continue;
-      const bool rootable = damage_mode_ != JOINED || damage_of(i, true) > threshold_;
+      const bool rootable = damage_mode_ != JOINED || damage_of(i, intact, true) > threshold_;
       mine.insert(mine.end(), {static_cast<double>(tag[i]), x0[i][0], x0[i][1], x0[i][2], rootable ? 1.0 : 0.0});
     }
   }

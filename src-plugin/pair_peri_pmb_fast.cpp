@@ -882,8 +882,10 @@ bool PairPeriPMBFast::build_grid()
     for (int c = 0; c < dirs_.classes()[d]; c++)
       t[G_NCLS + c] = kv * pericrack::pmb_horizon_scale(t[c], cut[1][1], 0.5 * lc_);
   }
-  for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_, &gsm_}) v->resize(gn + G_PAD, 0.0);
-  for (auto *v : {&gthr_hi_, &gthr_lo_, &gsmin_}) v->resize(gn + G_PAD, 0.0f);
+  for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_}) v->assign(gn + G_PAD, 0.0);
+  gsm_.assign(gn + G_PAD, -std::numeric_limits<double>::infinity());
+  for (auto *v : {&gthr_hi_, &gthr_lo_}) v->assign(gn + G_PAD, 0.0f);
+  gsmin_.assign(gn + G_PAD, std::numeric_limits<float>::infinity());
   grid_ok_ = true;
   g_nlocal_ = nlocal;
   if (timing_)
@@ -972,11 +974,8 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
     if (mixed) split_threshold(s0[a], th[g], tl[g]);
     else gs0[g] = s0[a];
   }
-  std::fill(gfx_.begin(), gfx_.end(), 0.0);
-  std::fill(gfy_.begin(), gfy_.end(), 0.0);
-  std::fill(gfz_.begin(), gfz_.end(), 0.0);
-  if (mixed) std::fill(gsmin_.begin(), gsmin_.end(), std::numeric_limits<float>::infinity());
-  else std::fill(gsm_.begin(), gsm_.end(), -std::numeric_limits<double>::infinity());
+  // the force and statistic arrays hold 0 and -inf (+inf) at every site here: set so by the grid
+  // build, written by the kernels at local sites only, and reset there by the copy-out below
 
   GridArgs a;
   a.gn = gn_;
@@ -1021,9 +1020,15 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
     f[i][0] += gfx_[g];
     f[i][1] += gfy_[g];
     f[i][2] += gfz_[g];
-    if (!mixed) s0_new[i] = gsm_[g];
-    else if (std::isinf(gsmin_[g]) && gsmin_[g] > 0) s0_new[i] = -inf;
-    else s0_new[i] = tr_alpha_ == 0.0 ? tr_s00_ : tr_s00_ - tr_alpha_ * static_cast<double>(gsmin_[g]);
+    gfx_[g] = gfy_[g] = gfz_[g] = 0.0;
+    if (!mixed) {
+      s0_new[i] = gsm_[g];
+      gsm_[g] = -inf;
+    } else {
+      if (std::isinf(gsmin_[g]) && gsmin_[g] > 0) s0_new[i] = -inf;
+      else s0_new[i] = tr_alpha_ == 0.0 ? tr_s00_ : tr_s00_ - tr_alpha_ * static_cast<double>(gsmin_[g]);
+      gsmin_[g] = std::numeric_limits<float>::infinity();
+    }
   }
 
   // bonds that broke: both local halves in the partner rows, and the slot
