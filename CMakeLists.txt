@@ -126,15 +126,13 @@ add_library(pericrack_core STATIC
   src-plugin/geometry/crack_path.cpp
   src-plugin/geometry/pmb_timestep.cpp
   src-plugin/fastpair/cache_kernel.cpp
-  src-plugin/fastpair/contact_scan.cpp
   src-plugin/fastpair/grid_kernel.cpp
   src-plugin/fastpair/grid_layout.cpp)
 target_include_directories(pericrack_core PUBLIC src-plugin)
-# the fast pair's double kernels and contact scan must round like the scalar stock code (no FMA
-# contraction; the mixed kernel asks for its FMAs explicitly); sqrt of a squared length never sets
-# errno, so let it vectorise
+# the fast pair's double kernels must round like the scalar stock code (no FMA contraction; the
+# mixed kernel asks for its FMAs explicitly); sqrt of a squared length never sets errno, so let it
+# vectorise
 set_source_files_properties(src-plugin/fastpair/cache_kernel.cpp src-plugin/fastpair/grid_kernel.cpp
-  src-plugin/fastpair/contact_scan.cpp
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fopenmp-simd")
 set_target_properties(pericrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(pericrack_core PRIVATE -Wall -Wextra)

@@ -2,7 +2,6 @@
 
 #include "fastpair/bond_cache.h"
 #include "fastpair/cache_kernel.h"
-#include "fastpair/contact_scan.h"
 #include "fastpair/grid_kernel.h"
 #include "fastpair/grid_layout.h"
 #include "fastpair/pmb_bond.h"
@@ -388,47 +387,41 @@ void PairPeriPMBFast::contact_forces(int eflag)
   const int newton_pair = force->newton_pair;
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   double evdwl = 0.0;
-  // the candidates within their reach (fastpair/contact_scan.h; most pairs are not in contact and
-  // leave there without a square root), in candidate order; LAMMPS' per-atom x is contiguous (no
-  // list entries: x may be null)
-  pericrack::fastpair::ContactCandidates cc;
-  cc.n = list->inum;
-  cc.atom = list->ilist;
-  cc.off = coff_.data();
-  cc.j = cj_.data();
-  cc.jmask = NEIGHMASK;
-  cc.reach = creach_.data();
-  cc.x = list->inum > 0 ? x[0] : nullptr;
-  cc.natoms = atom->nlocal + atom->nghost;
-  chits_.clear();
-  pericrack::fastpair::contact_scan(cc, chits_);
+  // LAMMPS' per-atom x is contiguous: one load less per pair (no list entries: x may be null)
+  const double *xf = list->inum > 0 ? x[0] : nullptr;
 
-  int ii = 0;
-  for (const int k : chits_) {
-    while (coff_[ii + 1] <= k) ii++;
-    const int i = list->ilist[ii], j = cj_[k] & NEIGHMASK;
-    const double delx = x[i][0] - x[j][0], dely = x[i][1] - x[j][1], delz = x[i][2] - x[j][2];
-    const double rsq = delx * delx + dely * dely + delz * delz;
-    double delx0 = x0[i][0] - x0[j][0], dely0 = x0[i][1] - x0[j][1], delz0 = x0[i][2] - x0[j][2];
-    if (periodic) pericrack::minimum_image(domain, delx0, dely0, delz0);
-    const double rsq0 = delx0 * delx0 + dely0 * dely0 + delz0 * delz0;
-    const int itype = type[i], jtype = type[j];
-    const double r = sqrt(rsq);
-    const double d_ij = pericrack::fastpair::contact_distance(rsq0, lc_);
-    if (!(r < d_ij)) continue;
-    const double dr = r - d_ij;
-    const double rk = (15.0 * kspring[itype][jtype] * vfrac[j]) * (dr / cut[itype][jtype]);
-    const double fpair = r > 0.0 ? -(rk / r) : 0.0;
-    f[i][0] += delx * fpair;
-    f[i][1] += dely * fpair;
-    f[i][2] += delz * fpair;
-    if (newton_pair || j < nlocal) {
-      f[j][0] -= delx * fpair;
-      f[j][1] -= dely * fpair;
-      f[j][2] -= delz * fpair;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const int itype = type[i];
+    for (int k = coff_[ii]; k < coff_[ii + 1]; k++) {
+      const int j = cj_[k] & NEIGHMASK;
+      const double *xj = xf + 3 * static_cast<size_t>(j);
+      const double delx = xi - xj[0], dely = yi - xj[1], delz = zi - xj[2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      // most pairs, not in contact, leave here without a square root
+      if (rsq >= creach_[k]) continue;
+      double delx0 = x0[i][0] - x0[j][0], dely0 = x0[i][1] - x0[j][1], delz0 = x0[i][2] - x0[j][2];
+      if (periodic) pericrack::minimum_image(domain, delx0, dely0, delz0);
+      const double rsq0 = delx0 * delx0 + dely0 * dely0 + delz0 * delz0;
+      const int jtype = type[j];
+      const double r = sqrt(rsq);
+      const double d_ij = pericrack::fastpair::contact_distance(rsq0, lc_);
+      if (!(r < d_ij)) continue;
+      const double dr = r - d_ij;
+      const double rk = (15.0 * kspring[itype][jtype] * vfrac[j]) * (dr / cut[itype][jtype]);
+      const double fpair = r > 0.0 ? -(rk / r) : 0.0;
+      f[i][0] += delx * fpair;
+      f[i][1] += dely * fpair;
+      f[i][2] += delz * fpair;
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= delx * fpair;
+        f[j][1] -= dely * fpair;
+        f[j][2] -= delz * fpair;
+      }
+      if (eflag) evdwl = 0.5 * rk * dr;
+      if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair * vfrac[i], delx, dely, delz);
     }
-    if (eflag) evdwl = 0.5 * rk * dr;
-    if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair * vfrac[i], delx, dely, delz);
   }
 }
 

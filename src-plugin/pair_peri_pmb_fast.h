@@ -106,7 +106,6 @@ class PairPeriPMBFast : public PairPeriPMB {
   // has it and the squared distance it must come below to be in contact (contact_reach_rsq)
   std::vector<int> coff_, cj_;
   std::vector<float> creach_;
-  std::vector<int> chits_;    // this step's candidates within their reach (contact_forces)
 
   // state the cache was built for
   bool have_cache_ = false;

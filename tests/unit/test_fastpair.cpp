@@ -3,7 +3,6 @@
 // lattice-grid kernels against a brute-force long-double loop over the same synthetic bonds.
 #include "fastpair/bond_cache.h"
 #include "fastpair/cache_kernel.h"
-#include "fastpair/contact_scan.h"
 #include "fastpair/grid_kernel.h"
 #include "fastpair/grid_layout.h"
 #include "fastpair/pmb_bond.h"
@@ -65,78 +64,6 @@ TEST(PmbBond, ContactReachNeverPassesOverAPairInContact)
     EXPECT_LT(contact_reach_rsq(rsq0, lc), d * d * (1.0 + 1.2e-7));
   }
   EXPECT_GT(inside, 50000);
-}
-
-// The contact scan returns exactly the candidates whose squared distance is below their reach (or
-// not comparable, NaN), in candidate order, also for reaches equal to the squared distance (not a
-// hit), partner entries with flag bits above the index mask, atoms without candidates and counts
-// that are not whole vectors; the scalar test here is the definition, written out per pair.
-TEST(ContactScan, ReturnsExactlyThePairsBelowTheirReachInOrder)
-{
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  // positions on multiples of 2^-12 in [0, 1): differences and their squares are exact
-  const int nhome = 300, natoms = 2000;
-  std::vector<double> x(3 * natoms);
-  for (double &v : x) v = std::floor(4096.0 * 0.9 * u(rng)) / 4096.0;
-  x[3 * 17 + 1] = std::nan("");    // a non-finite position: every pair with atom 17 is kept
-  std::vector<int> atom, off{0}, j;
-  std::vector<float> reach;
-  const int jmask = 0x3FFFFFFF;
-  int fresh = nhome;    // partners placed for the boundary case, each used once
-  for (int ii = 0; ii < 120; ii++) {
-    atom.push_back((ii * 7) % nhome);
-    const double *a = &x[3 * atom.back()];
-    const int n = ii % 23;    // 0 .. 22 candidates: empty, partial and whole vectors
-    for (int k = 0; k < n; k++) {
-      int jj = static_cast<int>(u(rng) * nhome) % nhome;
-      const int kind = k % 4;
-      if (kind == 3 && fresh < natoms) {
-        // r^2 = d^2 exactly, and a float: the reach equal to it is not a hit
-        const int m = 1 + static_cast<int>(u(rng) * 400);
-        jj = fresh++;
-        x[3 * jj] = a[0] + m / 4096.0;
-        x[3 * jj + 1] = a[1];
-        x[3 * jj + 2] = a[2];
-      }
-      j.push_back(jj | ((k % 3) << 30));    // flag bits above the mask
-      const double *b = &x[3 * jj];
-      const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      // 0: a reach far above r^2, 1: far below, 2: the floats next to r^2 on either side, 3: r^2
-      float r = kind == 0 ? static_cast<float>(4.0 * rsq + 1e-9) : kind == 1 ? static_cast<float>(0.25 * rsq)
-                                                                              : static_cast<float>(rsq);
-      if (kind == 2) r = (k % 8 < 4) ? std::nextafter(r, INFINITY) : std::nextafter(r, 0.0f);
-      reach.push_back(r);
-    }
-    off.push_back(static_cast<int>(j.size()));
-  }
-  // the reference: the scalar definition, per pair, after all positions are final
-  std::vector<int> want;
-  int equal = 0;
-  for (size_t ii = 0; ii < atom.size(); ii++)
-    for (int k = off[ii]; k < off[ii + 1]; k++) {
-      const double *a = &x[3 * atom[ii]], *b = &x[3 * (j[k] & jmask)];
-      const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq == static_cast<double>(reach[k])) equal++;
-      if (!(rsq >= static_cast<double>(reach[k]))) want.push_back(k);
-    }
-  ASSERT_GT(equal, 20);    // the boundary case occurs
-  ASSERT_GT(want.size(), 100u);
-  ASSERT_LT(want.size(), j.size() - 100);
-  ContactCandidates c;
-  c.n = static_cast<int>(atom.size());
-  c.atom = atom.data();
-  c.off = off.data();
-  c.j = j.data();
-  c.jmask = jmask;
-  c.reach = reach.data();
-  c.x = x.data();
-  c.natoms = natoms;
-  std::vector<int> got;
-  contact_scan(c, got);
-  EXPECT_EQ(got, want);
 }
 
 TEST(CacheKernel, UniformAndGeneralKernelsMatchTheTextbookBond)
