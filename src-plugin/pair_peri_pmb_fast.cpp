@@ -276,8 +276,8 @@ PairPeriPMBFast::~PairPeriPMBFast()
 {
   if (timing_ && comm->me == 0)
     utils::logmesg(lmp, "peri/pmb/fast times: cache {:.4f} s ({} builds), contact {:.4f} s, bonds {:.4f} s; "
-                   "lattice-grid steps: {} double, {} mixed\n", time_[0], nbuilds_, time_[1], time_[2],
-                   nsteps_[0], nsteps_[1]);
+                   "lattice-grid steps: {} double, {} mixed; {} of the double ones with one threshold for all\n",
+                   time_[0], nbuilds_, time_[1], time_[2], nsteps_[0], nsteps_[1], nsteps_[2]);
 }
 
 bool PairPeriPMBFast::cache_stale() const
@@ -957,7 +957,10 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   double *gx = gx_.data(), *gy = gy_.data(), *gz = gz_.data(), *gs0 = gs0_.data();
   float *th = gthr_hi_.data(), *tl = gthr_lo_.data();
   // in site order: the site arrays are written in sequence and the atoms' rows read (the
-  // atoms' order is LAMMPS', by spatial bins, not the grid's)
+  // atoms' order is LAMMPS', by spatial bins, not the grid's); and whether every threshold is the
+  // same (the breaking rule of alpha = 0), so that the double kernel need not load them
+  bool uniform = true;
+  const double s0_first = atom->nlocal + atom->nghost > 0 ? s0[0] : 0.0;
   for (int g = 0; g < gn_; g++) {
     const int a = aog[g];
     if (a < 0) continue;
@@ -966,6 +969,7 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
     gz[g] = x[a][2];
     if (mixed) split_threshold(s0[a], th[g], tl[g]);
     else gs0[g] = s0[a];
+    uniform &= s0[a] == s0_first;
   }
   // the force and statistic arrays hold 0 and -inf (+inf) at every site here: set so by the grid
   // build, written by the kernels at local sites only, and reset there by the copy-out below
@@ -981,6 +985,8 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   a.y = gy;
   a.z = gz;
   a.s0 = gs0;
+  a.s0_uniform = uniform;
+  a.s0_value = s0_first;
   a.fx = gfx_.data();
   a.fy = gfy_.data();
   a.fz = gfz_.data();
@@ -1000,6 +1006,7 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   if (mixed) grid_forces_mixed(a, gbreaks_);
   else grid_forces_double(a, gbreaks_);
   nsteps_[mixed ? 1 : 0]++;
+  if (!mixed && uniform) nsteps_[2]++;
   if (scalar_ev) grid_tally_scalar(eflag);
   eng_vdwl += a.esum;
   for (int c = 0; c < 6; c++) virial[c] += a.vsum[c];

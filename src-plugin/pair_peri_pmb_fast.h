@@ -115,7 +115,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   bool c_built_ = false;
   bigint nbuilds_ = 0, nasym_ = 0;
   double time_[3];    // cache, contact, bonds (seconds, this rank)
-  bigint nsteps_[2] = {0, 0};    // lattice-grid steps in double and in mixed precision
+  bigint nsteps_[3] = {0, 0, 0};    // lattice-grid steps in double, in mixed, and in double with one threshold
 
   // per-atom scratch of the bond kernel
   std::vector<int> kj_, ks_, kt_;

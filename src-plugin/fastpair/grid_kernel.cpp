@@ -78,8 +78,9 @@ class Hits {
 // taken in blocks (all directions of a block, then the next): a block and its upper ends stay in
 // the core's cache while the directions pass over it.
 // SMALL: every direction has at most 32 classes, looked up by permutes of four registers
-// instead of gathers from the table; EV: the energy and virial sums are wanted
-template <bool SMALL, bool EV>
+// instead of gathers from the table; EV: the energy and virial sums are wanted; UNI: one
+// threshold for every site (GridArgs::s0_uniform)
+template <bool SMALL, bool EV, bool UNI>
 __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std::vector<long> &breaks)
 {
   const int gn = a.gn;
@@ -90,6 +91,7 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std:
   const __m512d eps = _mm512_set1_pd(DR_ROUNDOFF);
   const __m512d vs00 = _mm512_set1_pd(a.s00), valpha = _mm512_set1_pd(a.alpha), vvf = _mm512_set1_pd(a.vf);
   const __m512i bit16 = _mm512_set1_epi64(16);
+  const __m512d vuni = _mm512_set1_pd(a.s0_value);
   __m512d esum = zero, v0 = zero, v1 = zero, v2 = zero, v3 = zero, v4 = zero, v5 = zero;
   double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz, *__restrict sm = a.smax;
   const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z, *__restrict s0 = a.s0;
@@ -166,7 +168,7 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std:
         o = _mm512_loadu_pd(sm + g + off);
         _mm512_storeu_pd(sm + g + off, _mm512_mask_max_pd(o, mhi, o, cand));
         // breaking against the thresholds of this step at both ends
-        const __m512d mn = _mm512_min_pd(_mm512_loadu_pd(s0 + g), _mm512_loadu_pd(s0 + g + off));
+        const __m512d mn = UNI ? vuni : _mm512_min_pd(_mm512_loadu_pd(s0 + g), _mm512_loadu_pd(s0 + g + off));
         const unsigned mk = _mm512_mask_cmp_pd_mask(m, stretch, mn, _CMP_GT_OQ);
         *hp = (static_cast<uint64_t>(g) << 16) | mk;
         hp += mk != 0;
@@ -365,9 +367,14 @@ bool small_tables(const GridArgs &a)
 void grid_forces_double(GridArgs &a, std::vector<long> &breaks)
 {
 #if PERICRACK_X86
-  const bool ev = a.eng || a.vir;
-  (small_tables(a) ? (ev ? kernel_double<true, true> : kernel_double<true, false>)
-                   : (ev ? kernel_double<false, true> : kernel_double<false, false>))(a, breaks);
+  using Kernel = void (*)(GridArgs &, std::vector<long> &);
+  // [SMALL][EV][UNI]
+  static const Kernel k[2][2][2] = {
+      {{kernel_double<false, false, false>, kernel_double<false, false, true>},
+       {kernel_double<false, true, false>, kernel_double<false, true, true>}},
+      {{kernel_double<true, false, false>, kernel_double<true, false, true>},
+       {kernel_double<true, true, false>, kernel_double<true, true, true>}}};
+  k[small_tables(a)][a.eng || a.vir][a.s0_uniform](a, breaks);
 #else
   (void) a;
   (void) breaks;

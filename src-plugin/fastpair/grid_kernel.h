@@ -80,6 +80,10 @@ struct GridArgs {
   const double *tab = nullptr;
   const double *x = nullptr, *y = nullptr, *z = nullptr;    // per site: current position
   const double *s0 = nullptr;      // per site: breaking threshold of this step (double path)
+  // double path: every site's threshold is s0_value (one breaking rule for all, e.g. alpha = 0):
+  // the kernel compares with it instead of loading s0 at both ends (same decisions)
+  bool s0_uniform = false;
+  double s0_value = 0.0;
   double *fx = nullptr, *fy = nullptr, *fz = nullptr;       // per site: force, accumulated
   // per site, accumulated: double path, the largest s00 - alpha * stretch over the intact bonds
   // (start at -inf); mixed path, the smallest stretch (start at +inf)

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <set>
 #include <vector>
@@ -352,6 +353,48 @@ TEST(GridKernel, EveryBondIsReportedWhenEveryThresholdIsBelowItsStretch)
       (mixed ? grid_forces_mixed : grid_forces_double)(a, breaks);
       std::sort(breaks.begin(), breaks.end());
       EXPECT_EQ(breaks, want) << (mixed ? "mixed" : "double") << ", block " << block;
+    }
+}
+
+// One threshold for all sites (s0_uniform, the per-site array not read): the bonds whose stretch
+// exceeds it break (checked against the brute-force stretches), and forces, statistic and breaks
+// are those of the kernel that reads the same threshold at every site, bit for bit, with and
+// without the energy and virial sums, in every blocking.
+TEST(GridKernel, DoubleKernelWithOneThresholdBreaksByItWithoutReadingTheArray)
+{
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  Grid G(17, 3e-3, 0.0);
+  const Reference R(G);
+  const double t = 1.0e-3;    // inside the spread of the stretches: some bonds break, most not
+  for (double &v : G.s0) v = t;
+  std::vector<long> want;
+  for (size_t b = 0; b < R.st.size(); b++)
+    if (G.slot[b] & (G_LO | G_HI) && R.st[b] > t) want.push_back(static_cast<long>(b));
+  ASSERT_GT(want.size(), 50u);
+  ASSERT_LT(want.size() * 4, R.st.size());
+  for (bool ev : {false, true})
+    for (int block : {16, 4096}) {
+      std::vector<double> f1, sm1, f2, sm2;
+      std::vector<float> smin, hi, lo;
+      GridArgs a1 = G.args(f1, sm1, smin, hi, lo);
+      a1.block = block;
+      a1.eng = a1.vir = ev;
+      std::vector<long> b1, b2;
+      grid_forces_double(a1, b1);
+      std::vector<double> poison(G.s0.size(), std::nan(""));
+      GridArgs a2 = G.args(f2, sm2, smin, hi, lo);
+      a2.block = block;
+      a2.eng = a2.vir = ev;
+      a2.s0 = poison.data();
+      a2.s0_uniform = true;
+      a2.s0_value = t;
+      grid_forces_double(a2, b2);
+      EXPECT_EQ(b1, b2);
+      EXPECT_EQ(0, std::memcmp(f1.data(), f2.data(), f1.size() * sizeof(double)));
+      EXPECT_EQ(0, std::memcmp(sm1.data(), sm2.data(), sm1.size() * sizeof(double)));
+      EXPECT_EQ(a1.esum, a2.esum);
+      std::sort(b2.begin(), b2.end());
+      EXPECT_EQ(b2, want) << "block " << block << (ev ? ", energy and virial" : "");
     }
 }
 
