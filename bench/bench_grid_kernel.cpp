@@ -2,6 +2,7 @@
 // synthetic grid the size of the full Kalthoff-Winkler plate at 1 mm on one of 2 ranks
 // (101 x 101 x 9 sites, all 61 directions of a 3.015-spacing horizon, every slot filled, small
 // random displacements, nothing breaks): median of repeats per kernel and block size, interleaved;
+// the double kernel also with one threshold for all sites (not loaded per bond);
 // the per-site arrays as the pair style keeps them (site_vector: on cache lines, each at another
 // place in its 4 KiB page), one element off (unaligned), and all at one place in their pages
 // (unstaggered).
@@ -100,12 +101,15 @@ int main(int argc, char **argv)
     a.smin = smin.data() + shift, a.thr_hi = hi.data() + shift, a.thr_lo = lo.data() + shift;
   };
   place(0);
+  // uniform: one threshold for all sites (GridArgs::s0_uniform, as with alpha = 0)
   struct Case {
     const char *name;
     bool mixed;
     int block, shift;
+    bool uniform;
   };
   const Case cases[] = {{"double, unblocked", false, 1 << 24, 0}, {"double, block 4096", false, 4096, 0},
+                        {"double, block 4096, one threshold", false, 4096, 0, true},
                         {"double, block 4096, unaligned", false, 4096, 1},
                         {"double, block 4096, unstaggered", false, 4096, 2},
                         {"mixed, unblocked", true, 1 << 24, 0}, {"mixed, block 4096", true, 4096, 0},
@@ -117,6 +121,8 @@ int main(int argc, char **argv)
   for (int r = 0; r < repeats; r++)
     for (int c = 0; c < nc; c++) {
       a.block = cases[c].block;
+      a.s0_uniform = cases[c].uniform;
+      a.s0_value = 1e30;    // the threshold of every site (s0 above)
       place(cases[c].shift);
       const auto t0 = std::chrono::steady_clock::now();
       (cases[c].mixed ? grid_forces_mixed : grid_forces_double)(a, breaks);
