@@ -52,7 +52,7 @@ constexpr int GRID_MARGIN = 8;    // sites beyond this rank's atoms along a spli
 
 PairPeriPMBFast::PairPeriPMBFast(LAMMPS *lmp) : PairPeriPMB(lmp)
 {
-  time_[0] = time_[1] = time_[2] = 0.0;
+  time_[0] = time_[1] = time_[2] = time_[3] = 0.0;
 }
 
 // pair_style peri/pmb/fast [path auto|grid|cache|generic] [precision double|mixed]
@@ -275,9 +275,10 @@ void PairPeriPMBFast::init_style()
 PairPeriPMBFast::~PairPeriPMBFast()
 {
   if (timing_ && comm->me == 0)
-    utils::logmesg(lmp, "peri/pmb/fast times: cache {:.4f} s ({} builds), contact {:.4f} s, bonds {:.4f} s; "
-                   "lattice-grid steps: {} double, {} mixed; {} of the double ones with one threshold for all\n",
-                   time_[0], nbuilds_, time_[1], time_[2], nsteps_[0], nsteps_[1], nsteps_[2]);
+    utils::logmesg(lmp, "peri/pmb/fast times: cache {:.4f} s ({} builds), contact {:.4f} s, bonds {:.4f} s "
+                   "(of which the lattice-grid kernels {:.4f} s); lattice-grid steps: {} double, {} mixed; {} of "
+                   "the double ones with one threshold for all\n",
+                   time_[0], nbuilds_, time_[1], time_[2], time_[3], nsteps_[0], nsteps_[1], nsteps_[2]);
 }
 
 bool PairPeriPMBFast::cache_stale() const
@@ -1003,8 +1004,10 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   a.block = block_;
   a.gather = grid_gather_;
   gbreaks_.clear();
+  const double tk = MPI_Wtime();
   if (mixed) grid_forces_mixed(a, gbreaks_);
   else grid_forces_double(a, gbreaks_);
+  time_[3] += MPI_Wtime() - tk;
   nsteps_[mixed ? 1 : 0]++;
   if (!mixed && uniform) nsteps_[2]++;
   if (scalar_ev) grid_tally_scalar(eflag);

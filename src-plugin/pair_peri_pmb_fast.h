@@ -114,7 +114,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   tagint **c_partner_ = nullptr;
   bool c_built_ = false;
   bigint nbuilds_ = 0, nasym_ = 0;
-  double time_[3];    // cache, contact, bonds (seconds, this rank)
+  double time_[4];    // cache, contact, bonds, of these the lattice-grid kernels (seconds, this rank)
   bigint nsteps_[3] = {0, 0, 0};    // lattice-grid steps in double, in mixed, and in double with one threshold
 
   // per-atom scratch of the bond kernel

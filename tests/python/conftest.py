@@ -17,11 +17,14 @@ PLUGIN = pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "peric
 # that name them): the host of a run is the LAMMPS of the Python module (tools/run-tests.sh).
 HOSTS = {
     20210929: dict(name="29Sep2021", plugins_survive_clear=False, plugin_path_autoload=False,
-                   breaks_on_first_step=False, atom_variable_takes_global_fix=True, cuts_short_lists=True),
+                   breaks_on_first_step=False, atom_variable_takes_global_fix=True, cuts_short_lists=True,
+                   smin_rule=False),
     20250204: dict(name="4Feb2025", plugins_survive_clear=False, plugin_path_autoload=True,
-                   breaks_on_first_step=False, atom_variable_takes_global_fix=False, cuts_short_lists=False),
+                   breaks_on_first_step=False, atom_variable_takes_global_fix=False, cuts_short_lists=False,
+                   smin_rule=False),
     20260704: dict(name="4Jul2026", plugins_survive_clear=True, plugin_path_autoload=True,
-                   breaks_on_first_step=True, atom_variable_takes_global_fix=False, cuts_short_lists=True),
+                   breaks_on_first_step=True, atom_variable_takes_global_fix=False, cuts_short_lists=True,
+                   smin_rule=True),
 }
 
 

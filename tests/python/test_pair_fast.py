@@ -494,6 +494,32 @@ def test_grid_updates_on_two_ranks(run, plugin):
     assert_close(a, b, rel=1e-8)
 
 
+def test_one_threshold_for_all_is_found_and_the_run_stays_stock(run, plugin):
+    """alpha = 0: every atom breaks at s00, and the double kernel compares with that one value
+    instead of loading the thresholds of both ends (timing yes counts those steps: on the hosts
+    with the minimum-stretch rule every step, on the older ones while no atom has lost all its
+    bonds); alpha > 0: the thresholds differ from atom to atom after the first step and are
+    loaded. Either way the hard impact with breaking is stock's."""
+    from conftest import host
+    body = impact(30, v=-150.0)
+    for alpha in (0.0, 0.25):
+        log_f, wd_f = run(deck(plugin, "peri/pmb/fast path grid timing yes", s0=0.0015, alpha=alpha) + body)
+        _, wd_s = run(deck(plugin, "peri/pmb", s0=0.0015, alpha=alpha) + body)
+        m = re.search(r"lattice-grid steps: (\d+) double, (\d+) mixed; (\d+) of the double ones with one "
+                      r"threshold for all", log_f)
+        assert m, log_f[-2000:]
+        double, one = int(m.group(1)), int(m.group(3))
+        assert double >= 30
+        if alpha == 0.0:
+            assert one >= 20 and (one == double or not host()["smin_rule"]), (double, one)
+        else:
+            assert one <= 2, (double, one)
+        a, b = last_snapshot(wd_s), last_snapshot(wd_f)
+        assert a[:, 10].sum() > 1.0
+        assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+        assert_close(a, b, rel=1e-8)
+
+
 def test_contact_between_unbonded_blocks(run, plugin):
     """Two blocks 4 spacings apart (no bonds across, beyond the horizon) thrown at each other:
     only the contact force stops them; as stock, and the contact did act. Re-neighbouring as soon
