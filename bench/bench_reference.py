@@ -60,7 +60,7 @@ def run(variant, nprocs, workdir, plugin=PLUGIN):
         mm = re.search(rf"^{s}\s*\|\s*\S*\s*\|\s*(\S+)", log.split("run ${nsteps}")[-1], re.M)
         sec[s] = float(mm.group(1)) if mm else float("nan")
     build = re.search(r"peri/pmb/fast cache: built in (\S+) s", log)
-    own = re.findall(r"peri/pmb/fast times: cache (\S+) s \(\d+ builds\), contact (\S+) s, bonds (\S+) s", log)
+    own = re.findall(r"peri/pmb/fast times: cache (\S+) s \(\d+ builds\), contact (\S+) s(?: \(\d+ contact forces\))?, bonds (\S+) s", log)
     cache, contact, bonds = (float(v) for v in own[-1]) if own else (float("nan"),) * 3
     return dict(wall=wall, loop=loop, setup=wall - loop, first_build=float(build.group(1)) if build else None,
                 **sec, cache=cache, contact=contact, bonds=bonds, tips=out / "tips.txt", steps=int(m.group(2)))

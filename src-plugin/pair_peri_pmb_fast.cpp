@@ -275,10 +275,10 @@ void PairPeriPMBFast::init_style()
 PairPeriPMBFast::~PairPeriPMBFast()
 {
   if (timing_ && comm->me == 0)
-    utils::logmesg(lmp, "peri/pmb/fast times: cache {:.4f} s ({} builds), contact {:.4f} s, bonds {:.4f} s "
-                   "(of which the lattice-grid kernels {:.4f} s); lattice-grid steps: {} double, {} mixed; {} of "
-                   "the double ones with one threshold for all\n",
-                   time_[0], nbuilds_, time_[1], time_[2], time_[3], nsteps_[0], nsteps_[1], nsteps_[2]);
+    utils::logmesg(lmp, "peri/pmb/fast times: cache {:.4f} s ({} builds), contact {:.4f} s ({} contact forces), "
+                   "bonds {:.4f} s (of which the lattice-grid kernels {:.4f} s); lattice-grid steps: {} double, {} "
+                   "mixed; {} of the double ones with one threshold for all\n",
+                   time_[0], nbuilds_, time_[1], ncontacts_, time_[2], time_[3], nsteps_[0], nsteps_[1], nsteps_[2]);
 }
 
 bool PairPeriPMBFast::cache_stale() const
@@ -368,6 +368,8 @@ void PairPeriPMBFast::rebuild_contacts()
   for (auto *v : {&kj_, &ks_, &kt_}) v->resize(mp);
   for (auto *v : {&kdx_, &kdy_, &kdz_, &kr0_, &kst_, &kfi_, &kfj_, &kdr_, &kri_, &krj_, &kvj_, &kK_, &kD_}) v->resize(mp);
 
+  classify_contacts();
+
   have_cache_ = true;
   c_nlocal_ = nlocal;
   c_nghost_ = atom->nghost;
@@ -375,6 +377,68 @@ void PairPeriPMBFast::rebuild_contacts()
   c_partner_ = bonds_.partner();
   c_built_ = bonds_.built();
   nbuilds_++;
+}
+
+// On the lattice grid, the candidates whose two sites are a site offset apart that many
+// candidates share (the axis and face-diagonal neighbours) are found each step from the site
+// arrays, with contiguous loads over every site pair that far apart (fastpair::grid_contact_sites);
+// the others (few: pairs that came close across a crack, or at an offset with few candidates) are
+// tested one by one. Sites without an atom get positions so far apart (1e300 and more) that every
+// squared distance with them overflows to infinity: no pair with them is returned.
+void PairPeriPMBFast::classify_contacts()
+{
+  cgrid_ = grid_ok_ && pericrack::fastpair::grid_kernels_available();
+  cnear_.clear();
+  cnear_reach_.clear();
+  cfar_ii_.clear();
+  cfar_k_.clear();
+  if (!cgrid_) return;
+  const int nall = atom->nlocal + atom->nghost;
+  ii_of_.assign(nall, -1);
+  for (int ii = 0; ii < list->inum; ii++) ii_of_[list->ilist[ii]] = ii;
+  for (int g = 0; g < gn_; g++)
+    if (atom_of_[g] < 0) gx_[g] = gy_[g] = gz_[g] = 1e300 * (1.0 + static_cast<double>(g) / gn_);
+  // candidates per site offset (up to the bonds' largest) and the largest reach among them
+  int omax = 0;
+  for (int d = 0; d < dirs_.size(); d++) omax = std::max(omax, dirs_.offset(d));
+  std::vector<int> count(omax + 1, 0);
+  std::vector<float> most(omax + 1, 0.0f);
+  const int *gof = g_of_.data();
+  auto offset_of = [&](int i, int k) { return std::abs(gof[cj_[k] & NEIGHMASK] - gof[i]); };
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    for (int k = coff_[ii]; k < coff_[ii + 1]; k++) {
+      const int o = offset_of(i, k);
+      if (o == 0 || o > omax) continue;
+      count[o]++;
+      most[o] = std::max(most[o], creach_[k]);
+    }
+  }
+  // an offset is scanned when its candidates number a sixteenth of the sites or more
+  std::vector<char> scanned(omax + 1, 0);
+  for (int o = 1; o <= omax; o++)
+    if (16L * count[o] >= gn_) {
+      scanned[o] = 1;
+      cnear_.push_back(o);
+      cnear_reach_.push_back(static_cast<double>(most[o]));
+    }
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    for (int k = coff_[ii]; k < coff_[ii + 1]; k++) {
+      const int o = offset_of(i, k);
+      if (o == 0 || o > omax || !scanned[o]) cfar_ii_.push_back(ii), cfar_k_.push_back(k);
+    }
+  }
+}
+
+// the candidate entry of the pair (i, j) in i's candidates, -1 if i has none for j
+int PairPeriPMBFast::find_candidate(int i, int j) const
+{
+  const int ii = ii_of_[i];
+  if (ii < 0) return -1;
+  for (int k = coff_[ii]; k < coff_[ii + 1]; k++)
+    if ((cj_[k] & NEIGHMASK) == j) return k;
+  return -1;
 }
 
 void PairPeriPMBFast::contact_forces(int eflag)
@@ -390,39 +454,66 @@ void PairPeriPMBFast::contact_forces(int eflag)
   double evdwl = 0.0;
   // LAMMPS' per-atom x is contiguous: one load less per pair (no list entries: x may be null)
   const double *xf = list->inum > 0 ? x[0] : nullptr;
+  // candidate k of list entry ii within its reach (most pairs, not in contact, leave here
+  // without a square root)
+  auto in_reach = [&](int ii, int k) {
+    const double *xi = xf + 3 * static_cast<size_t>(list->ilist[ii]);
+    const double *xj = xf + 3 * static_cast<size_t>(cj_[k] & NEIGHMASK);
+    const double delx = xi[0] - xj[0], dely = xi[1] - xj[1], delz = xi[2] - xj[2];
+    return !(delx * delx + dely * dely + delz * delz >= creach_[k]);
+  };
 
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const int itype = type[i];
-    for (int k = coff_[ii]; k < coff_[ii + 1]; k++) {
-      const int j = cj_[k] & NEIGHMASK;
-      const double *xj = xf + 3 * static_cast<size_t>(j);
-      const double delx = xi - xj[0], dely = yi - xj[1], delz = zi - xj[2];
-      const double rsq = delx * delx + dely * dely + delz * delz;
-      // most pairs, not in contact, leave here without a square root
-      if (rsq >= creach_[k]) continue;
-      double delx0 = x0[i][0] - x0[j][0], dely0 = x0[i][1] - x0[j][1], delz0 = x0[i][2] - x0[j][2];
-      if (periodic) pericrack::minimum_image(domain, delx0, dely0, delz0);
-      const double rsq0 = delx0 * delx0 + dely0 * dely0 + delz0 * delz0;
-      const int jtype = type[j];
-      const double r = sqrt(rsq);
-      const double d_ij = pericrack::fastpair::contact_distance(rsq0, lc_);
-      if (!(r < d_ij)) continue;
-      const double dr = r - d_ij;
-      const double rk = (15.0 * kspring[itype][jtype] * vfrac[j]) * (dr / cut[itype][jtype]);
-      const double fpair = r > 0.0 ? -(rk / r) : 0.0;
-      f[i][0] += delx * fpair;
-      f[i][1] += dely * fpair;
-      f[i][2] += delz * fpair;
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= delx * fpair;
-        f[j][1] -= dely * fpair;
-        f[j][2] -= delz * fpair;
+  // the candidates within their reach, in candidate order
+  chits_.clear();
+  if (cgrid_) {
+    for (size_t q = 0; q < cnear_.size(); q++) {
+      const int off = cnear_[q];
+      csites_.clear();
+      pericrack::fastpair::grid_contact_sites(gx_.data(), gy_.data(), gz_.data(), gn_, off, cnear_reach_[q], csites_);
+      for (const int g : csites_) {
+        const int lo = atom_of_[g], hi = atom_of_[g + off];
+        if (lo < 0 || hi < 0) continue;
+        int k = find_candidate(lo, hi);
+        if (k < 0) k = find_candidate(hi, lo);
+        if (k >= 0 && in_reach(ii_of_[(cj_[k] & NEIGHMASK) == hi ? lo : hi], k)) chits_.push_back(k);
       }
-      if (eflag) evdwl = 0.5 * rk * dr;
-      if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair * vfrac[i], delx, dely, delz);
     }
+    for (size_t q = 0; q < cfar_k_.size(); q++)
+      if (in_reach(cfar_ii_[q], cfar_k_[q])) chits_.push_back(cfar_k_[q]);
+    std::sort(chits_.begin(), chits_.end());
+  } else {
+    for (int ii = 0; ii < list->inum; ii++)
+      for (int k = coff_[ii]; k < coff_[ii + 1]; k++)
+        if (in_reach(ii, k)) chits_.push_back(k);
+  }
+
+  int ii = 0;
+  for (const int k : chits_) {
+    while (coff_[ii + 1] <= k) ii++;
+    const int i = list->ilist[ii], j = cj_[k] & NEIGHMASK;
+    const double delx = x[i][0] - x[j][0], dely = x[i][1] - x[j][1], delz = x[i][2] - x[j][2];
+    const double rsq = delx * delx + dely * dely + delz * delz;
+    double delx0 = x0[i][0] - x0[j][0], dely0 = x0[i][1] - x0[j][1], delz0 = x0[i][2] - x0[j][2];
+    if (periodic) pericrack::minimum_image(domain, delx0, dely0, delz0);
+    const double rsq0 = delx0 * delx0 + dely0 * dely0 + delz0 * delz0;
+    const int itype = type[i], jtype = type[j];
+    const double r = sqrt(rsq);
+    const double d_ij = pericrack::fastpair::contact_distance(rsq0, lc_);
+    if (!(r < d_ij)) continue;
+    ncontacts_++;
+    const double dr = r - d_ij;
+    const double rk = (15.0 * kspring[itype][jtype] * vfrac[j]) * (dr / cut[itype][jtype]);
+    const double fpair = r > 0.0 ? -(rk / r) : 0.0;
+    f[i][0] += delx * fpair;
+    f[i][1] += dely * fpair;
+    f[i][2] += delz * fpair;
+    if (newton_pair || j < nlocal) {
+      f[j][0] -= delx * fpair;
+      f[j][1] -= dely * fpair;
+      f[j][2] -= delz * fpair;
+    }
+    if (eflag) evdwl = 0.5 * rk * dr;
+    if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair * vfrac[i], delx, dely, delz);
   }
 }
 
@@ -444,11 +535,8 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
     if (timing_)
       utils::logmesg(lmp, "peri/pmb/fast cache: built in {:.4f} s\n", MPI_Wtime() - t0);
   }
-  double t1 = MPI_Wtime();
-  contact_forces(eflag);
-  double t2 = MPI_Wtime();
+  const double t1 = MPI_Wtime();
   time_[0] += t1 - t0;
-  time_[1] += t2 - t1;
 
   if (atom->nmax > nmax) {
     memory->destroy(s0_new);
@@ -493,6 +581,13 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
   }
   if (pericrack::host_smin_rule && generic) smin_new_.assign(nlocal, inf);
 
+  // the contact forces first (on the grid from this step's site arrays), then the bonds'
+  if (grid_ok_) grid_copy_in();
+  const double tc = MPI_Wtime();
+  contact_forces(eflag);
+  const double tc2 = MPI_Wtime();
+  time_[1] += tc2 - tc;
+
   if (grid_ok_) bond_forces_grid(eflag);
   else if (periodic) bond_forces<true>(eflag);
   else if (generic) bond_forces<false>(eflag);
@@ -510,7 +605,7 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
       if (smin) smin[i] = std::isinf(smin_new_[i]) ? -DBL_MAX : smin_new_[i];
     }
   }
-  time_[2] += MPI_Wtime() - t2;
+  time_[2] += MPI_Wtime() - t1 - (tc2 - tc);
 }
 
 template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
@@ -944,22 +1039,18 @@ bool PairPeriPMBFast::grid_update()
   return true;
 }
 
-void PairPeriPMBFast::bond_forces_grid(int eflag)
+// This step's positions and thresholds into the site arrays (in site order: the site arrays are
+// written in sequence and the atoms' rows read; the atoms' order is LAMMPS', by spatial bins, not
+// the grid's), and whether every threshold is the same (the breaking rule of alpha = 0), so that
+// the double kernel need not load them.
+void PairPeriPMBFast::grid_copy_in()
 {
-  const int nlocal = atom->nlocal;
   double **x = atom->x;
-  double **f = atom->f;
   const double *s0 = thr_ptr_;    // the breaking thresholds (see compute)
   const int *aog = atom_of_.data();
-  // per-atom tallies or tally computes: the force pass without, then a scalar tally pass
-  const bool scalar_ev = evflag && (eflag_atom || vflag_atom || num_tally_compute > 0);
-  // a step that sums energy or virial takes the double kernel: its energy is peri/pmb's
   const bool mixed = precision_ == PREC_MIXED && !evflag;
   double *gx = gx_.data(), *gy = gy_.data(), *gz = gz_.data(), *gs0 = gs0_.data();
   float *th = gthr_hi_.data(), *tl = gthr_lo_.data();
-  // in site order: the site arrays are written in sequence and the atoms' rows read (the
-  // atoms' order is LAMMPS', by spatial bins, not the grid's); and whether every threshold is the
-  // same (the breaking rule of alpha = 0), so that the double kernel need not load them
   bool uniform = true;
   const double s0_first = atom->nlocal + atom->nghost > 0 ? s0[0] : 0.0;
   for (int g = 0; g < gn_; g++) {
@@ -972,6 +1063,22 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
     else gs0[g] = s0[a];
     uniform &= s0[a] == s0_first;
   }
+  g_uniform_ = uniform;
+  g_s0_first_ = s0_first;
+}
+
+void PairPeriPMBFast::bond_forces_grid(int eflag)
+{
+  const int nlocal = atom->nlocal;
+  double **f = atom->f;
+  const int *aog = atom_of_.data();
+  // per-atom tallies or tally computes: the force pass without, then a scalar tally pass
+  const bool scalar_ev = evflag && (eflag_atom || vflag_atom || num_tally_compute > 0);
+  // a step that sums energy or virial takes the double kernel: its energy is peri/pmb's
+  const bool mixed = precision_ == PREC_MIXED && !evflag;
+  double *gx = gx_.data(), *gy = gy_.data(), *gz = gz_.data(), *gs0 = gs0_.data();
+  float *th = gthr_hi_.data(), *tl = gthr_lo_.data();
+  const bool uniform = g_uniform_;
   // the force and statistic arrays hold 0 and -inf (+inf) at every site here: set so by the grid
   // build, written by the kernels at local sites only, and reset there by the copy-out below
 
@@ -987,7 +1094,7 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   a.z = gz;
   a.s0 = gs0;
   a.s0_uniform = uniform;
-  a.s0_value = s0_first;
+  a.s0_value = g_s0_first_;
   a.fx = gfx_.data();
   a.fy = gfy_.data();
   a.fz = gfz_.data();

@@ -43,7 +43,10 @@ class PairPeriPMBFast : public PairPeriPMB {
   void rebuild_cache();
   bool cache_pass(bool assume_symmetric);
   void rebuild_contacts();
+  void classify_contacts();
+  int find_candidate(int i, int j) const;
   void contact_forces(int eflag);
+  void grid_copy_in();
   bool cache_stale() const;
   void break_reverse(int j, tagint itag);
   template <bool PERIODIC> void bond_forces(int eflag);
@@ -101,11 +104,19 @@ class PairPeriPMBFast : public PairPeriPMB {
   pericrack::fastpair::site_vector<float> gthr_hi_, gthr_lo_, gsmin_;
   pericrack::fastpair::site_vector<double> gx_, gy_, gz_, gs0_, gfx_, gfy_, gfz_, gsm_;
   std::vector<long> gbreaks_;     // slots that broke this step: direction * sites + site
+  bool g_uniform_ = false;        // this step's thresholds are all g_s0_first_ (grid_copy_in)
+  double g_s0_first_ = 0.0;
   // contact candidates, from the neighbour list at each re-neighbouring (only the close pairs where
   // the list is the full-horizon one): per list entry its range in cj_; per pair j as the list
   // has it and the squared distance it must come below to be in contact (contact_reach_rsq)
   std::vector<int> coff_, cj_;
   std::vector<float> creach_;
+  // on the lattice grid (classify_contacts): the site offsets whose candidates are found each step
+  // from the site arrays and the largest reach among them; the other candidates (list entry and
+  // candidate index); the list entry of each atom; this step's candidates within their reach
+  bool cgrid_ = false;
+  std::vector<int> cnear_, cfar_ii_, cfar_k_, ii_of_, csites_, chits_;
+  std::vector<double> cnear_reach_;
 
   // state the cache was built for
   bool have_cache_ = false;
@@ -115,6 +126,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   bool c_built_ = false;
   bigint nbuilds_ = 0, nasym_ = 0;
   double time_[4];    // cache, contact, bonds, of these the lattice-grid kernels (seconds, this rank)
+  bigint ncontacts_ = 0;           // contact forces applied (pairs closer than their contact distance)
   bigint nsteps_[3] = {0, 0, 0};    // lattice-grid steps in double, in mixed, and in double with one threshold
 
   // per-atom scratch of the bond kernel

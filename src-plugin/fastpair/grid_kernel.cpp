@@ -348,9 +348,40 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::
   for (double &c : a.vsum) c = 0.0;
 }
 
+// 8 site pairs at a time, the products and sums of the scalar test in double
+__attribute__((target("avx512f,avx512vl"))) void contact_sites_avx512(const double *x, const double *y,
+                                                                      const double *z, int gn, int off,
+                                                                      double reach, std::vector<int> &sites)
+{
+  const __m512d vr = _mm512_set1_pd(reach);
+  const int end = gn - off;
+  for (int g = 0; g < end; g += 8) {
+    const __mmask8 m = end - g >= 8 ? 0xFF : static_cast<__mmask8>((1u << (end - g)) - 1);
+    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, x + g), _mm512_maskz_loadu_pd(m, x + g + off));
+    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, y + g), _mm512_maskz_loadu_pd(m, y + g + off));
+    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(m, z + g), _mm512_maskz_loadu_pd(m, z + g + off));
+    const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                      _mm512_mul_pd(dz, dz));
+    for (unsigned hit = _mm512_mask_cmp_pd_mask(m, rsq, vr, _CMP_NGE_UQ); hit; hit &= hit - 1)
+      sites.push_back(g + __builtin_ctz(hit));
+  }
+}
+
 }    // namespace
 #pragma GCC diagnostic pop
 #endif    // PERICRACK_X86
+
+void grid_contact_sites(const double *x, const double *y, const double *z, int gn, int off, double reach,
+                        std::vector<int> &sites)
+{
+#if PERICRACK_X86
+  if (grid_kernels_available()) return contact_sites_avx512(x, y, z, gn, off, reach, sites);
+#endif
+  for (int g = 0; g + off < gn; g++) {
+    const double dx = x[g] - x[g + off], dy = y[g] - y[g + off], dz = z[g] - z[g + off];
+    if (!(dx * dx + dy * dy + dz * dz >= reach)) sites.push_back(g);
+  }
+}
 
 #if PERICRACK_X86
 namespace {

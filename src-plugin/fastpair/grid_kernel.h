@@ -109,6 +109,14 @@ bool grid_kernels_available();
 void grid_forces_double(GridArgs &a, std::vector<long> &breaks);
 void grid_forces_mixed(GridArgs &a, std::vector<long> &breaks);
 
+// Contact candidates along one lattice direction: appends to sites, in order, every site g below
+// gn - off whose pair (g, g + off) has r^2 = dx * dx + dy * dy + dz * dz (dx = x[g] - x[g + off], in
+// this order of operations) not at or above reach (NaN included). The pair style gives sites
+// without an atom positions so far apart that no pair with them is returned, and checks each
+// returned pair against its own candidate entry.
+void grid_contact_sites(const double *x, const double *y, const double *z, int gn, int off, double reach,
+                        std::vector<int> &sites);
+
 // the per-site float pair of a double threshold: hi = nearest float, lo = nearest float of the rest
 void split_threshold(double s, float &hi, float &lo);
 

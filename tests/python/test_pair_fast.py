@@ -520,6 +520,24 @@ def test_one_threshold_for_all_is_found_and_the_run_stays_stock(run, plugin):
         assert_close(a, b, rel=1e-8)
 
 
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_contact_of_lattice_neighbours_in_a_crushing_impact(run, plugin, nprocs):
+    """A slab driven into the block at 600 m/s crushes the lattice by more than a tenth: axis
+    neighbours come within the contact distance (0.9 r0). On the lattice grid these candidates are
+    found from the site arrays, offset by offset (fastpair::grid_contact_sites), the contacts
+    across the gap between two blocks from the list of the other candidates
+    (test_contact_between_unbonded_blocks); here the run is stock's, on 1 and 2 ranks."""
+    body = impact(60, v=600.0)
+    log_s, wd_s = run(deck(plugin, "peri/pmb", s0=0.0015) + body, nprocs=nprocs)
+    log_f, wd_f = run(deck(plugin, "peri/pmb/fast timing yes", s0=0.0015) + body, nprocs=nprocs)
+    assert "lattice grid" in log_f
+    m = re.search(r"contact \S+ s \((\d+) contact forces\)", log_f)
+    assert m and int(m.group(1)) > 100, log_f[-2000:]    # (rank 0's)
+    a, b = last_snapshot(wd_s), last_snapshot(wd_f)
+    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+    assert_close(a, b, rel=1e-8)
+
+
 def test_contact_between_unbonded_blocks(run, plugin):
     """Two blocks 4 spacings apart (no bonds across, beyond the horizon) thrown at each other:
     only the contact force stops them; as stock, and the contact did act. Re-neighbouring as soon

@@ -466,6 +466,47 @@ TEST(GridKernel, SiteArraysStartOnCacheLinesAtEightPlacesInTheirPages)
   EXPECT_EQ(f.back(), 3.0f);
 }
 
+// The contact candidates of one direction: every site whose pair with the site off further has
+// a squared distance not at or above the reach (NaN included), in site order, for offsets below
+// and above a vector's width and a site count that is not a whole number of vectors; pairs at
+// exactly the reach are not returned, and sites given the far-apart positions of empty sites
+// (1e300 and more) never are.
+TEST(GridKernel, ContactSitesAreThePairsBelowTheReach)
+{
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int gn = 1003;
+  const double reach = 1.0 / 64.0;    // r^2 of 1/8: exact
+  std::vector<double> x(gn + G_PAD), y(gn + G_PAD), z(gn + G_PAD);
+  for (int g = 0; g < gn; g++) {
+    // on multiples of 2^-6 near a line, so that many pairs sit exactly at the reach
+    x[g] = std::floor(64.0 * (0.1 * g + 0.3 * u(rng))) / 64.0;
+    y[g] = std::floor(64.0 * 0.2 * u(rng)) / 64.0;
+    z[g] = 0.0;
+    if (g % 97 == 5) x[g] = y[g] = z[g] = 1e300 * (1.0 + static_cast<double>(g) / gn);    // empty
+  }
+  for (int g = 10; g + 1 < gn; g += 50) x[g + 1] = x[g] + 0.125, y[g + 1] = y[g], z[g + 1] = z[g];    // at the reach
+  y[400] = std::nan("");
+  for (const int off : {1, 3, 8, 13}) {
+    std::vector<int> want, got;
+    int at = 0;
+    for (int g = 0; g + off < gn; g++) {
+      const double dx = x[g] - x[g + off], dy = y[g] - y[g + off], dz = z[g] - z[g + off];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      at += rsq == reach;
+      if (!(rsq >= reach)) want.push_back(g);
+      if (g % 97 == 5 || (g + off) % 97 == 5) EXPECT_TRUE(std::isinf(rsq));
+    }
+    grid_contact_sites(x.data(), y.data(), z.data(), gn, off, reach, got);
+    EXPECT_EQ(got, want) << "off " << off;
+    if (off == 1) {
+      EXPECT_GE(at, 15);
+      EXPECT_GT(want.size(), 50u);
+      EXPECT_TRUE(std::find(want.begin(), want.end(), 400) != want.end());    // NaN: kept
+    }
+  }
+}
+
 TEST(GridKernel, ThresholdSplitsIntoTwoFloats)
 {
   for (double s : {1.0e-3, 5.7e-3, -2.2e-3, 0.0, 1.0 / 3.0}) {
