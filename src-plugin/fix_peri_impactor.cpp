@@ -23,6 +23,7 @@
 #include "group.h"
 #include "lattice.h"
 #include "memory.h"
+#include "neighbor.h"
 #include "update.h"
 #include "utils.h"
 
@@ -297,18 +298,25 @@ void FixPeriImpactor::final_integrate()
   check_finite("penalty contact");
 }
 
+// The nearest surface point of a particle at offset d from the impactor's centre (out of line:
+// only particles inside the bounding box get here).
+__attribute__((noinline)) pericrack::SurfaceHit FixPeriImpactor::hit_near(const double *d) const
+{
+  return pericrack::nearest_surface_rel(cyl, Vec3(d[0], d[1], d[2]));
+}
+
 // Nearest surface point of a particle relative to the impactor. The cheap per-axis rejection
-// (outside the bounding box) comes first: far from the impactor this is all the fix costs.
-pericrack::SurfaceHit FixPeriImpactor::hit(const double *x) const
+// (outside the bounding box) comes first, inline in the loops over the particles: far from the
+// impactor this is all the fix costs.
+inline pericrack::SurfaceHit FixPeriImpactor::hit(const double *x) const
 {
   double d[3] = {x[0] - cyl.c.x, x[1] - cyl.c.y, x[2] - cyl.c.z};
   if (domain->xperiodic || domain->yperiodic || domain->zperiodic) pericrack::minimum_image(domain, d[0], d[1], d[2]);
   const int a = cyl.axis;
-  pericrack::SurfaceHit none;
   if (!(std::fabs(d[a]) < cyl.h) || !(std::fabs(d[(a + 1) % 3]) < cyl.r) ||
       !(std::fabs(d[(a + 2) % 3]) < cyl.r))
-    return none;
-  return pericrack::nearest_surface_rel(cyl, Vec3(d[0], d[1], d[2]));
+    return pericrack::SurfaceHit();
+  return hit_near(d);
 }
 
 void FixPeriImpactor::contact_kinematic()
@@ -318,7 +326,12 @@ void FixPeriImpactor::contact_kinematic()
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
 
-  clear_fatom();
+  // fatom is zero but at the atoms touched at the last call, which still have those indices
+  // unless atoms were exchanged or sorted since (a neighbour build); else the whole array
+  if (touched_step_ < 0 || neighbor->lastcall >= touched_step_) clear_fatom();
+  else
+    for (const int i : touched) fatom[i][0] = fatom[i][1] = fatom[i][2] = 0.0;
+  touched_step_ = update->ntimestep;
   touched.clear();
   normals.clear();
   // sums over approaching particles: A = sum m n n^T (xx yy zz xy xz yz), b = sum m n (n.v), count

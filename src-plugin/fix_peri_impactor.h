@@ -45,11 +45,13 @@ class FixPeriImpactor : public Fix {
   bool overlap_checked = false;
   double spacing = 0.0;         // particle spacing of the group (init)
   std::vector<int> touched;     // kinematic: local atoms with an approaching normal velocity
+  bigint touched_step_ = -1;    // ... at this step (fatom is zero at all other atoms)
   std::vector<double> normals;  // their outward normals, 3 per atom
   double **fatom = nullptr;     // per-atom contact force on each particle (force units)
   int grown_ = 0;               // rows of fatom
 
   pericrack::SurfaceHit hit(const double *x) const;
+  pericrack::SurfaceHit hit_near(const double *d) const;
   void clear_fatom();
   void contact_kinematic();
   void contact_penalty();

@@ -407,14 +407,20 @@ def test_step_length_warning_marks_where_momentum_transfer_degrades(run, plugin)
     assert losses[0.4] < 0.99 * losses[0.02]
 
 
-@pytest.mark.parametrize("contact", ["kinematic", "penalty"])
-def test_per_atom_contact_force_is_the_body_momentum_change(run, plugin, contact):
+@pytest.mark.parametrize("contact, resort", [("kinematic", False), ("penalty", False), ("kinematic", True)])
+def test_per_atom_contact_force_is_the_body_momentum_change(run, plugin, contact, resort):
     """The per-atom contact force (f_imp per-atom array, force units) against the body's momentum
     from its particles' velocities: the internal forces cancel, so the body's momentum changes per
     step by dt times the summed contact force (kinematic: the impulse of the step; penalty: the
-    velocity-Verlet average of the forces at both ends of the step)."""
+    velocity-Verlet average of the forces at both ends of the step). resort: a neighbour build and
+    a sort of the atoms every step, which move the particles of the last step's contacts to other
+    indices (the kinematic contact clears only those between two builds)."""
     dt = 1e-7
     s = oblique_script(plugin, contact, dt=dt)
+    if resort:
+        # bins a third of a spacing wide: particles the impactor pushes change bins, and the sort
+        # moves them to other indices
+        s += f"atom_modify sort 1 {DX / 3}\nneigh_modify every 1 delay 0 check no\n"
     s += ("compute fc all reduce sum f_imp[1] f_imp[2] f_imp[3]\n"
           "thermo_style custom step c_px[1] c_px[2] c_px[3] c_fc[1] c_fc[2] c_fc[3] f_imp[10]\n"
           "thermo_modify format float %20.15g\nthermo 1\n"
