@@ -249,17 +249,6 @@ void ComputeCrackTip::init()
   }
 }
 
-// Whether a partner of local atom i is broken (else its damage is zero in every mode): a count
-// over the whole row without exits, which the compiler vectorises (most rows have none).
-bool ComputeCrackTip::any_broken(int i) const
-{
-  const tagint *p = bonds_.partner()[i];
-  const int n = bonds_.npartner()[i];
-  int zeros = 0;
-  for (int jj = 0; jj < n; jj++) zeros += p[jj] == 0;
-  return zeros > 0;
-}
-
 // Damage of local atom i with intact partner volume `intact` (PeriBonds::intact_volume):
 // 1 - intact / reference partner volume. Run damage: against the partner volume left after every
 // peri/precut fix's cuts, which the first peri/precut fix owns; total damage: against PERI's
@@ -296,7 +285,7 @@ void ComputeCrackTip::compute_vector()
       if (region_ && !region_->match(x0[i][0], x0[i][1], x0[i][2])) continue;
       // every partner intact: zero damage, not cracked (threshold >= 0), and no volumes summed
       // (most atoms); else the intact volume once, for both kinds of damage
-      if (!any_broken(i)) continue;
+      if (bonds_.intact_count(i) == bonds_.npartner()[i]) continue;
       const double intact = bonds_.intact_volume(i);
       // joined: cracked by total damage (a pre-cut crack can carry the crack on), but only
       // particles cracked during the run can start it at the seed

@@ -65,7 +65,6 @@ class ComputeCrackTip : public Compute {
   History cur_, base_;
   double t_init_ = -1.0, t_edge_ = -1.0;
 
-  bool any_broken(int i) const;
   double damage_of(int i, double intact, bool run_only) const;
   double material_rayleigh();
   double number(int iarg, int narg, char **arg, const char *key);

@@ -248,8 +248,7 @@ void FixPeriEnergy::detect_broken()
   for (int i = 0; i < nlocal; i++) {
     const tagint *p = partner[i];
     const int np = npartner[i];
-    int n = 0;
-    for (int jj = 0; jj < np; jj++) n += p[jj] != 0;
+    const int n = bonds.intact_count(i);
     if (n == nsnap[i]) continue;
     scratch.clear();
     for (int jj = 0; jj < np; jj++)

@@ -579,17 +579,6 @@ void FixPeriPrecut::settle_cuts()
   ref_ready = true;
 }
 
-int FixPeriPrecut::intact_count(int i) const
-{
-  // the row and its length read once (the adapter's accessors are out of line): the count then
-  // vectorises, which matters for `every 1`
-  const tagint *p = bonds.partner()[i];
-  const int np = bonds.npartner()[i];
-  int n = 0;
-  for (int jj = 0; jj < np; jj++) n += p[jj] != 0;
-  return n;
-}
-
 // The owner's run damage, 1 - intact partner volume / reference volume. Bonds break only from
 // intact to broken, so an atom whose count of intact partners is the same as at the last refresh
 // has the same damage: only the (few) others pay for the volumes.
@@ -599,7 +588,7 @@ void FixPeriPrecut::refresh_run_damage()
   if (!ref_ready) return;
   for (int i = 0; i < atom->nlocal; i++) {
     double *s = work[i];
-    const int n = intact_count(i);
+    const int n = bonds.intact_count(i);
     if (n == static_cast<int>(s[NINTACT])) continue;
     s[NINTACT] = n;
     out[i][RUN] = s[REF] > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - bonds.intact_volume(i) / s[REF])) : 0.0;

@@ -68,7 +68,6 @@ class FixPeriPrecut : public Fix {
   void settle_cuts();
   void refresh_run_damage();
   void update_run_damage();
-  int intact_count(int i) const;
 };
 
 }    // namespace LAMMPS_NS

@@ -997,8 +997,6 @@ bool PairPeriPMBFast::grid_update()
   const std::vector<tagint> prev_tag(gtag_);
   if (!grid_place_atoms()) return false;
   const int old_nlocal = g_nlocal_, ndir = dirs_.size();
-  int *npartner = bonds_.npartner();
-  tagint **partner = bonds_.partner();
   auto was_local = [&](int g) { return prev[g] >= 0 && prev[g] < old_nlocal; };
   auto is_local = [&](int g) { return atom_of_[g] >= 0 && atom_of_[g] < nlocal; };
   auto clear = [&](size_t k, uint8_t bit) {
@@ -1030,10 +1028,7 @@ bool PairPeriPMBFast::grid_update()
   for (int g = 0; g < gn_; g++)
     if (is_local(g) && !was_local(g) && grid_scan_atom(atom_of_[g], true) != 0) return false;
   long intact = 0;
-  for (int i = 0; i < nlocal; i++) {
-    const tagint *p = partner[i];
-    for (int s = 0; s < npartner[i]; s++) intact += p[s] != 0;
-  }
+  for (int i = 0; i < nlocal; i++) intact += bonds_.intact_count(i);
   if (intact != ghalves_) return false;
   g_nlocal_ = nlocal;
   return true;
@@ -1048,7 +1043,7 @@ void PairPeriPMBFast::grid_copy_in()
   double **x = atom->x;
   const double *s0 = thr_ptr_;    // the breaking thresholds (see compute)
   const int *aog = atom_of_.data();
-  const bool mixed = precision_ == PREC_MIXED && !evflag;
+  const bool mixed = mixed_step();
   double *gx = gx_.data(), *gy = gy_.data(), *gz = gz_.data(), *gs0 = gs0_.data();
   float *th = gthr_hi_.data(), *tl = gthr_lo_.data();
   bool uniform = true;
@@ -1074,8 +1069,7 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
   const int *aog = atom_of_.data();
   // per-atom tallies or tally computes: the force pass without, then a scalar tally pass
   const bool scalar_ev = evflag && (eflag_atom || vflag_atom || num_tally_compute > 0);
-  // a step that sums energy or virial takes the double kernel: its energy is peri/pmb's
-  const bool mixed = precision_ == PREC_MIXED && !evflag;
+  const bool mixed = mixed_step();
   double *gx = gx_.data(), *gy = gy_.data(), *gz = gz_.data(), *gs0 = gs0_.data();
   float *th = gthr_hi_.data(), *tl = gthr_lo_.data();
   const bool uniform = g_uniform_;

@@ -47,6 +47,9 @@ class PairPeriPMBFast : public PairPeriPMB {
   int find_candidate(int i, int j) const;
   void contact_forces(int eflag);
   void grid_copy_in();
+  // this step's lattice-grid kernel is the mixed one (the copy-in and the kernel must agree): a
+  // step that sums energy or virial takes the double kernel, whose energy is peri/pmb's
+  bool mixed_step() const { return precision_ == PREC_MIXED && !evflag; }
   bool cache_stale() const;
   void break_reverse(int j, tagint itag);
   template <bool PERIODIC> void bond_forces(int eflag);

@@ -142,6 +142,15 @@ double **PeriBonds::r0() const { return fix_->*Access::ptr_r0(); }
 double *PeriBonds::vinter() const { return fix_->*Access::ptr_vinter(); }
 int PeriBonds::maxpartner() const { return fix_->*Access::ptr_maxpartner(); }
 
+int PeriBonds::intact_count(int i) const
+{
+  const tagint *p = partner()[i];
+  const int np = npartner()[i];
+  int n = 0;
+  for (int jj = 0; jj < np; jj++) n += p[jj] != 0;
+  return n;
+}
+
 double PeriBonds::intact_volume(int i) const
 {
   const int n = npartner()[i];

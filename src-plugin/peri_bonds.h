@@ -64,6 +64,9 @@ class PeriBonds {
   int maxpartner() const;
   // Sum of the volumes of atom i's intact partners (the numerator of damage/atom).
   double intact_volume(int i) const;
+  // Number of atom i's intact partner entries (a count over the row without exits, which the
+  // compiler vectorises; npartner()[i] when none is broken).
+  int intact_count(int i) const;
 
  private:
   PeriBonds(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::FixPeriNeigh *fix) : lmp_(lmp), fix_(fix) {}
