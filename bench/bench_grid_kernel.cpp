@@ -2,7 +2,8 @@
 // synthetic grid the size of the full Kalthoff-Winkler plate at 1 mm on one of 2 ranks
 // (101 x 101 x 9 sites, all 61 directions of a 3.015-spacing horizon, every slot filled, small
 // random displacements, nothing breaks): median of repeats per kernel and block size, interleaved;
-// the double kernel also with one threshold for all sites (not loaded per bond);
+// the double kernel also with one threshold for all sites (not loaded per bond), and so with the
+// energy and virial sums of a thermo step;
 // the per-site arrays as the pair style keeps them (site_vector: on cache lines, each at another
 // place in its 4 KiB page), one element off (unaligned), and all at one place in their pages
 // (unstaggered).
@@ -107,9 +108,11 @@ int main(int argc, char **argv)
     bool mixed;
     int block, shift;
     bool uniform;
+    bool ev = false;    // the energy and virial sums (a thermo step's double kernel)
   };
   const Case cases[] = {{"double, unblocked", false, 1 << 24, 0}, {"double, block 4096", false, 4096, 0},
                         {"double, block 4096, one threshold", false, 4096, 0, true},
+                        {"double, block 4096, one threshold, energy and virial", false, 4096, 0, true, true},
                         {"double, block 4096, unaligned", false, 4096, 1},
                         {"double, block 4096, unstaggered", false, 4096, 2},
                         {"mixed, unblocked", true, 1 << 24, 0}, {"mixed, block 4096", true, 4096, 0},
@@ -122,6 +125,7 @@ int main(int argc, char **argv)
     for (int c = 0; c < nc; c++) {
       a.block = cases[c].block;
       a.s0_uniform = cases[c].uniform;
+      a.eng = a.vir = cases[c].ev;
       a.s0_value = 1e30;    // the threshold of every site (s0 above)
       place(cases[c].shift);
       const auto t0 = std::chrono::steady_clock::now();
