@@ -89,6 +89,12 @@ def assert_close(a, b, rel=1e-9):
         assert err <= rel, f"column {c}: relative deviation {err:.3g}"
 
 
+def assert_same_state(a, b, rel=1e-8):
+    """The same broken bonds (damage, column 10, to 1e-12) and the same state per column to rel."""
+    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+    assert_close(a, b, rel=rel)
+
+
 def compare_styles(run, plugin, body, nprocs=1, rel=1e-9, **kw):
     (log_s, wd_s) = run(deck(plugin, "peri/pmb", **kw) + body, nprocs=nprocs)
     (log_f, wd_f) = run(deck(plugin, "peri/pmb/fast", **kw) + body, nprocs=nprocs)
@@ -123,8 +129,7 @@ def test_breaking_gives_the_same_crack(run, plugin):
     (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, body, s0=0.0015)
     a, b = last_snapshot(wd_s), last_snapshot(wd_f)
     assert a[:, 10].sum() > 1.0    # bonds broke
-    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
-    assert_close(a, b, rel=1e-8)
+    assert_same_state(a, b)
 
 
 def test_breaking_with_alpha_and_contact(run, plugin):
@@ -133,8 +138,7 @@ def test_breaking_with_alpha_and_contact(run, plugin):
     (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, body, s0=0.002, alpha=0.25)
     a, b = last_snapshot(wd_s), last_snapshot(wd_f)
     assert a[:, 10].sum() > 1.0
-    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
-    assert_close(a, b, rel=1e-8)
+    assert_same_state(a, b)
 
 
 FIRST_STEP = """
@@ -168,8 +172,7 @@ def test_breaking_rule_of_the_host(run, plugin, alpha):
     assert (damage[1] > 0) == first, damage
     assert damage[3] > 0    # and bonds break by step 3 on every host
     for a, b in zip(ss, sf):
-        assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
-        assert_close(a, b, rel=1e-12)
+        assert_same_state(a, b, rel=1e-12)
 
 
 def test_contact_list_is_short(lmp, run, plugin):
@@ -205,8 +208,7 @@ def test_precut_same_crack(run, plugin):
     assert "cracks cut" in log_f
     cut_s = re.search(r"cracks cut (\d+) bonds", log_s).group(1)
     assert cut_s == re.search(r"cracks cut (\d+) bonds", log_f).group(1) and int(cut_s) > 0
-    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
-    assert_close(a, b, rel=1e-8)
+    assert_same_state(a, b)
 
 
 def test_nonuniform_volume_and_periodic(run, plugin):
@@ -216,8 +218,7 @@ def test_nonuniform_volume_and_periodic(run, plugin):
     (log_s, wd_s), (log_f, wd_f) = compare_styles(run, plugin, body, s0=0.002, boundary="s p s")
     a, b = last_snapshot(wd_s), last_snapshot(wd_f)
     assert a[:, 10].sum() > 0.1
-    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
-    assert_close(a, b, rel=1e-8)
+    assert_same_state(a, b)
 
 
 @pytest.mark.parametrize("nprocs", [1, 2])
@@ -268,8 +269,7 @@ def test_one_and_two_ranks_agree(run, plugin):
     log2, wd2 = run(deck(plugin, s0=0.0015) + body, nprocs=2)
     a, b = by_initial_position(last_snapshot(wd1)), by_initial_position(last_snapshot(wd2))
     assert a[:, 10].sum() > 1.0
-    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
-    assert_close(a, b, rel=1e-8)
+    assert_same_state(a, b)
     logs, wds = run(deck(plugin, "peri/pmb", s0=0.0015) + body, nprocs=2)
     assert_close(by_initial_position(last_snapshot(wds)), b, rel=1e-8)
 
@@ -333,8 +333,7 @@ run 30
     assert re.search(r"pair_style\s+peri/pmb/fast|peri/pmb/fast", log_b)
     a, b = last_snapshot(wd_full), last_snapshot(wd_b)
     assert a[:, 10].sum() > 1.0
-    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
-    assert_close(a, b, rel=1e-8)
+    assert_same_state(a, b)
 
 
 @pytest.mark.parametrize("change, message", [
@@ -400,8 +399,7 @@ def test_every_path_agrees_with_stock(run, plugin, path, keywords):
     ss, sf = snapshots(wd_s), snapshots(wd_f)
     assert ss[-1][:, 10].sum() > 1.0    # bonds broke
     for a, b in zip(ss, sf):
-        assert_close(a, b, rel=1e-10)    # sums in another order, 30 steps of a hard impact
-        assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
+        assert_same_state(a, b, rel=1e-10)    # sums in another order, 30 steps of a hard impact
 
 
 @needs_avx512
@@ -490,8 +488,7 @@ def test_grid_updates_on_two_ranks(run, plugin):
     assert "lattice grid updated" in log_f
     a, b = last_snapshot(wd_s), last_snapshot(wd_f)
     assert a[:, 10].sum() > 1.0
-    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
-    assert_close(a, b, rel=1e-8)
+    assert_same_state(a, b)
 
 
 def test_one_threshold_for_all_is_found_and_the_run_stays_stock(run, plugin):
@@ -516,8 +513,7 @@ def test_one_threshold_for_all_is_found_and_the_run_stays_stock(run, plugin):
             assert one <= 2, (double, one)
         a, b = last_snapshot(wd_s), last_snapshot(wd_f)
         assert a[:, 10].sum() > 1.0
-        assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
-        assert_close(a, b, rel=1e-8)
+        assert_same_state(a, b)
 
 
 @pytest.mark.parametrize("nprocs", [1, 2])
@@ -534,8 +530,7 @@ def test_contact_of_lattice_neighbours_in_a_crushing_impact(run, plugin, nprocs)
     m = re.search(r"contact \S+ s \((\d+) contact forces\)", log_f)
     assert m and int(m.group(1)) > 100, log_f[-2000:]    # (rank 0's)
     a, b = last_snapshot(wd_s), last_snapshot(wd_f)
-    assert np.abs(a[:, 10] - b[:, 10]).max() < 1e-12
-    assert_close(a, b, rel=1e-8)
+    assert_same_state(a, b)
 
 
 def test_contact_between_unbonded_blocks(run, plugin):
