@@ -473,9 +473,10 @@ void PairPeriPMBFast::contact_forces(int eflag)
       for (const int g : csites_) {
         const int lo = atom_of_[g], hi = atom_of_[g + off];
         if (lo < 0 || hi < 0) continue;
-        int k = find_candidate(lo, hi);
-        if (k < 0) k = find_candidate(hi, lo);
-        if (k >= 0 && in_reach(ii_of_[(cj_[k] & NEIGHMASK) == hi ? lo : hi], k)) chits_.push_back(k);
+        // the pair's candidate entry, in the list of whichever end holds it
+        int owner = lo, k = find_candidate(lo, hi);
+        if (k < 0) k = find_candidate(owner = hi, lo);
+        if (k >= 0 && in_reach(ii_of_[owner], k)) chits_.push_back(k);
       }
     }
     for (size_t q = 0; q < cfar_k_.size(); q++)
