@@ -74,7 +74,12 @@ def build(work):
 
 
 def run(exe, repeats):
-    out = subprocess.run([str(exe), str(repeats)], check=False, capture_output=True, text=True).stdout
+    # the kernel bench exits 1 when some bond broke (which a variant's wrong arithmetic may do),
+    # anything else is a failure
+    p = subprocess.run([str(exe), str(repeats)], check=False, capture_output=True, text=True)
+    if p.returncode not in (0, 1):
+        sys.exit(f"bench_kernel_bound.py: {exe} failed (exit {p.returncode}):\n{p.stdout}{p.stderr}")
+    out = p.stdout
     got = {}
     for key, row in ROWS.items():
         m = re.search(rf"^\| {re.escape(row)} \| (\S+) \|", out, re.M)
