@@ -53,7 +53,7 @@ foreach(_f lammpsplugin.h version.h PERI/fix_peri_neigh.h PERI/pair_peri_pmb.h)
   endif()
 endforeach()
 
-# ---- the host's version (its src/version.h), which selects the host branch of src-plugin/peri_bonds.*
+# ---- the host's version (its src/version.h), which selects the host branch of src-plugin/host/peri_bonds.*
 file(STRINGS "${LMP_SRC}/version.h" _ver REGEX "LAMMPS_VERSION")
 string(REGEX MATCH "\"([0-9]+) ([A-Za-z]+) ([0-9]+)" _m "${_ver}")
 set(_months Jan Feb Mar Apr May Jun Jul Aug Sep Oct Nov Dec)
@@ -66,7 +66,7 @@ message(STATUS "pericrack: host LAMMPS ${CMAKE_MATCH_1} ${CMAKE_MATCH_2} ${CMAKE
 if(NOT PERICRACK_LAMMPS_DATE EQUAL 20210929 AND NOT PERICRACK_LAMMPS_DATE EQUAL 20250204
    AND NOT PERICRACK_LAMMPS_DATE EQUAL 20260704)
   message(WARNING "pericrack: tested with LAMMPS 29Sep2021, 4Feb2025 and 4Jul2026; ${PERICRACK_LAMMPS_DATE} "
-                  "takes the branch of the nearest older of them (src-plugin/peri_bonds.h)")
+                  "takes the branch of the nearest older of them (src-plugin/host/peri_bonds.h)")
 endif()
 
 # ---- the host build's ABI-relevant options (they change class layouts), from its CMakeCache.txt
@@ -115,7 +115,7 @@ message(STATUS "pericrack: host defines ${PERICRACK_HOST_DEFINES}")
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
-# ---- pure geometry/math library (no LAMMPS headers) --------------------------------------------
+# ---- the pure layers (no LAMMPS headers): the PMB model (pmb/), geometry, the fast pair's kernels --------------------------------------------
 add_library(pericrack_core STATIC
   src-plugin/geometry/crack_rect.cpp
   src-plugin/geometry/crack_grid.cpp
@@ -124,7 +124,7 @@ add_library(pericrack_core STATIC
   src-plugin/geometry/cylinder.cpp
   src-plugin/geometry/crack_cluster.cpp
   src-plugin/geometry/crack_path.cpp
-  src-plugin/geometry/pmb_timestep.cpp
+  src-plugin/pmb/pmb.cpp
   src-plugin/fastpair/cache_kernel.cpp
   src-plugin/fastpair/grid_kernel.cpp
   src-plugin/fastpair/grid_layout.cpp)
@@ -140,9 +140,9 @@ target_compile_options(pericrack_core PRIVATE -Wall -Wextra)
 # ---- the plugin ------------------------------------------------------------------------------
 add_library(pericrackplugin MODULE
   src-plugin/pericrack_plugin.cpp
-  src-plugin/peri_bonds.cpp
-  src-plugin/style_units.cpp
-  src-plugin/style_args.cpp
+  src-plugin/host/peri_bonds.cpp
+  src-plugin/host/style_units.cpp
+  src-plugin/host/style_args.cpp
   src-plugin/fix_peri_precut.cpp
   src-plugin/fix_peri_impactor.cpp
   src-plugin/fix_peri_timestep.cpp
@@ -179,8 +179,7 @@ add_executable(unit_tests
   tests/unit/test_cylinder.cpp
   tests/unit/test_crack_cluster.cpp
   tests/unit/test_crack_path.cpp
-  tests/unit/test_pmb_timestep.cpp
-  tests/unit/test_pmb_energy.cpp
+  tests/unit/test_pmb_model.cpp
   tests/unit/test_fastpair.cpp)
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
 include(GoogleTest)

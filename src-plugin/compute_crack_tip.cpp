@@ -10,8 +10,9 @@
 #include "fix_peri_precut.h"
 #include "geometry/crack_cluster.h"
 #include "geometry/crack_path.h"
-#include "style_args.h"
-#include "style_units.h"
+#include "pmb/pmb.h"
+#include "host/style_args.h"
+#include "host/style_units.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -255,7 +256,7 @@ void ComputeCrackTip::init()
 // vinter, as compute damage/atom.
 double ComputeCrackTip::damage_of(int i, double intact, bool run_only) const
 {
-  const double ref = run_only && precut_ ? precut_->reference_volume(i) : bonds_.vinter()[i];
+  const double ref = run_only && precut_ ? precut_->reference_volume(i) : bonds_.partner_volume(i);
   if (!(ref > 0.0)) return 0.0;
   return std::min(1.0, std::max(0.0, 1.0 - intact / ref));
 }
@@ -285,7 +286,7 @@ void ComputeCrackTip::compute_vector()
       if (region_ && !region_->match(x0[i][0], x0[i][1], x0[i][2])) continue;
       // every partner intact: zero damage, not cracked (threshold >= 0), and no volumes summed
       // (most atoms); else the intact volume once, for both kinds of damage
-      if (bonds_.intact_count(i) == bonds_.npartner()[i]) continue;
+      if (bonds_.intact_count(i) == bonds_.rows().size(i)) continue;
       const double intact = bonds_.intact_volume(i);
       // joined: cracked by total damage (a pre-cut crack can carry the crack on), but only
       // particles cracked during the run can start it at the seed
@@ -420,8 +421,8 @@ double ComputeCrackTip::material_rayleigh()
       const int t = atom->type[i];
       if (t != last_t || atom->rmass[i] != last_rho) {
         const double delta = pmb.cut[t][t];
-        const double young = M_PI * pmb.kspring[t][t] * delta * delta * delta * delta / 12.0;
-        last_c = pericrack::rayleigh_speed(young, 0.25, atom->rmass[i]);    // rmass: density
+        const double young = pericrack::pmb::young_modulus(pmb.kspring[t][t], delta);
+        last_c = pericrack::pmb::rayleigh_speed(young, pericrack::pmb::POISSON, atom->rmass[i]);    // rmass: density
         last_t = t;
         last_rho = atom->rmass[i];
       }

@@ -5,7 +5,7 @@
 
 #include "compute.h"
 #include "geometry/vec3.h"
-#include "peri_bonds.h"
+#include "host/peri_bonds.h"
 
 #include <string>
 #include <vector>

@@ -3,8 +3,8 @@
    style broke them, and their energy at that step is added to the dissipated energy. */
 #include "fix_peri_energy.h"
 
-#include "geometry/pmb_energy.h"
-#include "peri_bonds.h"
+#include "pmb/pmb.h"
+#include "host/peri_bonds.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -167,7 +167,7 @@ void FixPeriEnergy::end_of_step()
 // PERI's partner rows have (fixed once the families are built or read from a restart).
 void FixPeriEnergy::ensure_width()
 {
-  const int w = std::max(1, bonds.maxpartner());
+  const int w = std::max(1, bonds.max_row());
   if (snap != nullptr && w <= width) return;
   memory->destroy(snap);
   width = w;
@@ -179,15 +179,13 @@ void FixPeriEnergy::ensure_width()
 void FixPeriEnergy::take_snapshot()
 {
   const int nlocal = atom->nlocal;
-  const int *npartner = bonds.npartner();
-  tagint **partner = bonds.partner();
+  const pericrack::BondRows rows = bonds.rows();
   double removed = 0.0;
   for (int i = 0; i < nlocal; i++) {
-    const tagint *p = partner[i];
     tagint *s = snap[i];
     int n = 0;
-    for (int jj = 0; jj < npartner[i]; jj++)
-      if (p[jj] != 0) s[n++] = p[jj];
+    for (int jj = 0; jj < rows.size(i); jj++)
+      if (rows.intact(i, jj)) s[n++] = rows.tag(i, jj);
     std::sort(s, s + n);
     if (snap_valid && n < nsnap[i] && (atom->mask[i] & groupbit)) removed += 0.5 * (nsnap[i] - n);
     nsnap[i] = n;
@@ -211,19 +209,15 @@ double FixPeriEnergy::half_bond_density(int i, int j, double r0, double *fdens) 
   double **x = atom->x;
   double delx = x[i][0] - x[j][0], dely = x[i][1] - x[j][1], delz = x[i][2] - x[j][2];
   if (domain->xperiodic || domain->yperiodic || domain->zperiodic) pericrack::minimum_image(domain, delx, dely, delz);
-  const double r = sqrt(delx * delx + dely * dely + delz * delz);
   const int it = atom->type[i], jt = atom->type[j];
-  const double c = kspring[it][jt], delta = cut[it][jt], vj = atom->vfrac[j];
+  const pericrack::pmb::Bond b = pericrack::pmb::bond(delx * delx + dely * dely + delz * delz, r0, kspring[it][jt],
+                                                      atom->vfrac[j], cut[it][jt], half_lc);
   if (fdens) {
-    double dr = r - r0;
-    if (fabs(dr) < 2.2204e-016) dr = 0.0;
-    const double rk = (c * vj) * pericrack::pmb_horizon_scale(r0, delta, half_lc) * (dr / r0);
-    const double fbond = r > 0.0 ? -(rk / r) : 0.0;
-    fdens[0] = delx * fbond;
-    fdens[1] = dely * fbond;
-    fdens[2] = delz * fbond;
+    fdens[0] = delx * b.fbond;
+    fdens[1] = dely * b.fbond;
+    fdens[2] = delz * b.fbond;
   }
-  return pericrack::pmb_half_bond_energy_density(c, vj, r, r0, delta, half_lc);
+  return pericrack::pmb::half_bond_energy(b.rk, b.dr);
 }
 
 // Bonds only go from intact to broken, so an atom with as many intact partners as in its
@@ -232,8 +226,7 @@ void FixPeriEnergy::detect_broken()
 {
   if (!snap_valid) return;
   const int nlocal = atom->nlocal;
-  const int *npartner = bonds.npartner();
-  tagint **partner = bonds.partner();
+  const pericrack::BondRows rows = bonds.rows();
   double **x0 = atom->x0;
   const double *vfrac = atom->vfrac, *rmass = atom->rmass;
   double **v = atom->v, **f = atom->f;
@@ -246,13 +239,11 @@ void FixPeriEnergy::detect_broken()
   step_pending += step_next;
   step_next = 0.0;
   for (int i = 0; i < nlocal; i++) {
-    const tagint *p = partner[i];
-    const int np = npartner[i];
-    const int n = bonds.intact_count(i);
+    const int n = rows.intact_count(i);
     if (n == nsnap[i]) continue;
     scratch.clear();
-    for (int jj = 0; jj < np; jj++)
-      if (p[jj] != 0) scratch.push_back(p[jj]);
+    for (int jj = 0; jj < rows.size(i); jj++)
+      if (rows.intact(i, jj)) scratch.push_back(rows.tag(i, jj));
     std::sort(scratch.begin(), scratch.end());
     if (n < nsnap[i]) {
       const bool in_group = (mask[i] & groupbit) != 0;
@@ -312,9 +303,6 @@ void FixPeriEnergy::commit(double *more, int n)
 void FixPeriEnergy::compute_energies(bool peratom)
 {
   const int nlocal = atom->nlocal;
-  const int *npartner = bonds.npartner();
-  tagint **partner = bonds.partner();
-  double **r0 = bonds.r0();
   double **v = atom->v;
   const double *rmass = atom->rmass, *vfrac = atom->vfrac;
   const int *mask = atom->mask;
@@ -326,12 +314,9 @@ void FixPeriEnergy::compute_energies(bool peratom)
     }
     ke += 0.5 * rmass[i] * vfrac[i] * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     double w = 0.0;
-    for (int jj = 0; jj < npartner[i]; jj++) {
-      if (partner[i][jj] == 0) continue;
-      const int j = atom->map(partner[i][jj]);
-      if (j < 0) continue;
-      w += half_bond_density(i, j, r0[i][jj]);
-    }
+    bonds.each_intact(i, [&](int, int j, double r0) {
+      if (j >= 0) w += half_bond_density(i, j, r0);
+    });
     strain += w * vfrac[i];
     if (peratom) out[i][STRAIN_D] = w;
   }

@@ -5,7 +5,7 @@
 #define PERICRACK_FIX_PERI_ENERGY_H
 
 #include "fix.h"
-#include "peri_bonds.h"
+#include "host/peri_bonds.h"
 
 #include <string>
 #include <vector>

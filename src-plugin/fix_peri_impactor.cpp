@@ -11,9 +11,9 @@
      total force in its own half kicks (initial_integrate / final_integrate), i.e. the same
      velocity Verlet as the particles with the same forces at the same instants. */
 #include "fix_peri_impactor.h"
-#include "peri_bonds.h"
-#include "style_args.h"
-#include "style_units.h"
+#include "host/peri_bonds.h"
+#include "host/style_args.h"
+#include "host/style_units.h"
 
 #include "atom.h"
 #include "comm.h"

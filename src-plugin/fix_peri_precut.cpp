@@ -5,9 +5,9 @@
 #include "geometry/crack_file.h"
 #include "geometry/crack_grid.h"
 #include "geometry/crack_population.h"
-#include "peri_bonds.h"
-#include "style_args.h"
-#include "style_units.h"
+#include "host/peri_bonds.h"
+#include "host/style_args.h"
+#include "host/style_units.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -398,9 +398,6 @@ void FixPeriPrecut::apply_cuts(int vflag)
   double *vfrac = atom->vfrac;
   tagint *tag = atom->tag;
   int *mask = atom->mask;
-  int *npartner = bonds.npartner();
-  tagint **partner = bonds.partner();
-  const double *vinter = bonds.vinter();
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
 
   // index the cracks over the reference positions this rank can see
@@ -443,17 +440,15 @@ void FixPeriPrecut::apply_cuts(int vflag)
     bx.clear();
     by.clear();
     bz.clear();
-    for (int jj = 0; jj < npartner[i]; jj++) {
-      if (partner[i][jj] == 0) continue;
-      const int j = atom->map(partner[i][jj]);
-      if (j < 0 || (j < nlocal && tag[j] < tag[i])) continue;
-      if (!(mask[i] & groupbit) && !(mask[j] & groupbit)) continue;
+    bonds.each_intact(i, [&](int jj, int j, double) {
+      if (j < 0 || (j < nlocal && tag[j] < tag[i])) return;
+      if (!(mask[i] & groupbit) && !(mask[j] & groupbit)) return;
       slot.push_back(jj);
       other.push_back(j);
       bx.push_back(x0[j][0]);
       by.push_back(x0[j][1]);
       bz.push_back(x0[j][2]);
-    }
+    });
     const int nb = static_cast<int>(slot.size());
     cut.assign(nb, 0);
     sd.resize(nb);
@@ -493,18 +488,15 @@ void FixPeriPrecut::apply_cuts(int vflag)
     for (int b = 0; b < nb; b++) {
       if (!cut[b]) continue;
       const int j = other[b];
-      partner[i][slot[b]] = 0;
+      bonds.break_bond(i, slot[b]);    // both halves where j is local
       cutvol[i] += vfrac[j];
       if (tag[i] < tag[j]) ncut_local += 1.0;
-      if (j < nlocal) {    // the other half of the bond
-        for (int kk = 0; kk < npartner[j]; kk++)
-          if (partner[j][kk] == tag[i]) partner[j][kk] = 0;
-        cutvol[j] += vfrac[i];
-      }
+      if (j < nlocal) cutvol[j] += vfrac[i];
     }
   }
   for (int i = 0; i < nlocal; i++) {
-    out[i][INIT] = vinter[i] > 0.0 ? cutvol[i] / vinter[i] : 0.0;
+    const double vinter = bonds.partner_volume(i);
+    out[i][INIT] = vinter > 0.0 ? cutvol[i] / vinter : 0.0;
     out[i][RUN] = 0.0;
     work[i][CUT] = cutvol[i];
   }
@@ -555,7 +547,6 @@ void FixPeriPrecut::settle_cuts()
   if (cut_now.empty() && ref_ready) return;
   bool any_ignore = false;
   for (auto *f : fixes) any_ignore = any_ignore || f->ignore_damage;
-  double *vinter = bonds.vinter();
   for (int i = 0; i < atom->nlocal; i++) {
     double *s = work[i];
     if (!ref_ready) {
@@ -565,12 +556,12 @@ void FixPeriPrecut::settle_cuts()
         double counted = 0.0;    // partner volume cut by `damage count` fixes
         for (auto *f : fixes)
           if (!f->ignore_damage) counted += f->work[i][CUT];
-        vinter[i] = counted > 0.0 ? s[REF] + counted : s[REF];
+        bonds.set_partner_volume(i, counted > 0.0 ? s[REF] + counted : s[REF]);
       }
     } else {    // a fix added after an earlier run: bonds broken in that run stay run damage
       for (auto *f : cut_now) {
         s[REF] -= f->work[i][CUT];
-        if (f->ignore_damage) vinter[i] -= f->work[i][CUT];
+        if (f->ignore_damage) bonds.set_partner_volume(i, bonds.partner_volume(i) - f->work[i][CUT]);
       }
     }
     s[NINTACT] = -1.0;    // refresh every atom's run damage next

@@ -5,7 +5,7 @@
 
 #include "fix.h"
 #include "geometry/crack_rect.h"
-#include "peri_bonds.h"
+#include "host/peri_bonds.h"
 
 #include <string>
 #include <vector>

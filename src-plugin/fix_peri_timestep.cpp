@@ -11,8 +11,8 @@
 #include "pair.h"
 #include "update.h"
 
-#include "geometry/pmb_timestep.h"
-#include "style_args.h"
+#include "pmb/pmb.h"
+#include "host/style_args.h"
 
 #include <cmath>
 #include <algorithm>
@@ -110,9 +110,6 @@ void FixPeriTimestep::measure(int vflag)
   const pericrack::PmbCoeffs pmb = pericrack::pmb_coeffs(force->pair);
   const double lc = domain->lattice->xlattice;
   const int nlocal = atom->nlocal;
-  const int *npartner = bonds.npartner();
-  tagint **partner = bonds.partner();
-  double **r0 = bonds.r0();
   const double *vfrac = atom->vfrac, *rmass = atom->rmass;
   const int *type = atom->type, *mask = atom->mask;
   const tagint *tag = atom->tag;
@@ -125,15 +122,13 @@ void FixPeriTimestep::measure(int vflag)
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     double k = 0.0;
-    for (int s = 0; s < npartner[i]; s++) {
-      if (partner[i][s] == 0) continue;
-      const int j = atom->map(partner[i][s]);
-      if (j < 0) continue;    // beyond this rank's ghosts: peri/pmb skips it too
+    bonds.each_intact(i, [&](int, int j, double r0) {
+      if (j < 0) return;    // beyond this rank's ghosts: peri/pmb skips it too
       const double delta = pmb.cut[type[i]][type[j]];
-      k += pericrack::pmb_bond_stiffness(pmb.kspring[type[i]][type[j]], vfrac[j], r0[i][s], delta, lc);
-    }
+      k += pericrack::pmb::bond_stiffness(pmb.kspring[type[i]][type[j]], vfrac[j], r0, delta, lc);
+    });
     // in atom_style peri the per-atom "mass" is the density
-    const double dt = pericrack::critical_timestep(rmass[i], k);
+    const double dt = pericrack::pmb::critical_timestep(rmass[i], k);
     if (dt < mine.dt) {
       mine.dt = dt;
       mine_atom = tag[i];

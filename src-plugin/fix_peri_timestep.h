@@ -5,7 +5,7 @@
 #define PERICRACK_FIX_PERI_TIMESTEP_H
 
 #include "fix.h"
-#include "peri_bonds.h"
+#include "host/peri_bonds.h"
 
 namespace LAMMPS_NS {
 

@@ -4,9 +4,8 @@
 #include "fastpair/cache_kernel.h"
 #include "fastpair/grid_kernel.h"
 #include "fastpair/grid_layout.h"
-#include "fastpair/pmb_bond.h"
-#include "geometry/pmb_timestep.h"
-#include "style_args.h"
+#include "pmb/pmb.h"
+#include "host/style_args.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -37,11 +36,11 @@ constexpr int PREFETCH_AHEAD = 4;
 
 // The rows of a later atom: its cached slots start mid-row, where the hardware prefetcher has not
 // yet caught on.
-inline void prefetch_rows(const double *r0row, const tagint *prow, int n)
+inline void prefetch_rows(const pericrack::BondRows &rows, int i, int n)
 {
-  const char *pr = reinterpret_cast<const char *>(r0row);
+  const char *pr = static_cast<const char *>(rows.length_address(i));
   for (int b = 0; b < n * static_cast<int>(sizeof(double)); b += 64) __builtin_prefetch(pr + b);
-  const char *pp = reinterpret_cast<const char *>(prow);
+  const char *pp = static_cast<const char *>(rows.row_address(i));
   for (int b = 0; b < n * static_cast<int>(sizeof(tagint)); b += 64) __builtin_prefetch(pp + b);
 }
 
@@ -217,7 +216,7 @@ void PairPeriPMBFast::init_style()
                      "lattice spacing {} (spacing^3 = {}); forgot 'set ... volume'? (atom_style peri "
                      "starts every particle at volume 1)", vlo, vhi, lc_, v3);
   }
-  const double contact = std::min(pericrack::fastpair::CONTACT_LC * lc_, cutmax);
+  const double contact = std::min(pericrack::pmb::CONTACT_LC * lc_, cutmax);
   short_list_ = (vlo == vhi || vlo > vhi) && contact < cutmax;
 
   // where the host cannot cut the list at the contact range, the contact pairs are copied out of
@@ -284,8 +283,7 @@ PairPeriPMBFast::~PairPeriPMBFast()
 bool PairPeriPMBFast::cache_stale() const
 {
   return !have_cache_ || neighbor->ago == 0 || atom->nlocal != c_nlocal_ ||
-      atom->nghost != c_nghost_ || bonds_.npartner() != c_npartner_ ||
-      bonds_.partner() != c_partner_ || bonds_.built() != c_built_;
+      atom->nghost != c_nghost_ || !bonds_.rows().same_storage(c_rows_) || bonds_.built() != c_built_;
 }
 
 void PairPeriPMBFast::rebuild_cache()
@@ -328,8 +326,8 @@ void PairPeriPMBFast::rebuild_cache()
 // the partner rows into the bond cache (fastpair/bond_cache.h)
 bool PairPeriPMBFast::cache_pass(bool assume_symmetric)
 {
-  return build_bond_cache(atom->nlocal, atom->tag, bonds_.npartner(), bonds_.partner(), bonds_.r0(),
-                          bonds_.maxpartner(), [this](tagint t) { return atom->map(t); }, assume_symmetric, cache_);
+  return build_bond_cache(atom->nlocal, atom->tag, bonds_.rows(), bonds_.max_row(),
+                          [this](tagint t) { return atom->map(t); }, assume_symmetric, cache_);
 }
 
 void PairPeriPMBFast::rebuild_contacts()
@@ -340,7 +338,7 @@ void PairPeriPMBFast::rebuild_contacts()
   double **x = atom->x, **x0 = atom->x0;
   const bool copy = !short_list_ || trim_contacts_;
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
-  const double reach = pericrack::fastpair::CONTACT_LC * lc_ + neighbor->skin;
+  const double reach = pericrack::pmb::CONTACT_LC * lc_ + neighbor->skin;
   const double reach2 = reach * reach;
   coff_.assign(list->inum + 1, 0);
   cj_.clear();
@@ -357,14 +355,14 @@ void PairPeriPMBFast::rebuild_contacts()
       double dx0 = x0[i][0] - x0[j][0], dy0 = x0[i][1] - x0[j][1], dz0 = x0[i][2] - x0[j][2];
       if (periodic) pericrack::minimum_image(domain, dx0, dy0, dz0);
       cj_.push_back(jl[k]);
-      creach_.push_back(pericrack::fastpair::contact_reach_rsq(dx0 * dx0 + dy0 * dy0 + dz0 * dz0, lc_));
+      creach_.push_back(pericrack::pmb::contact_reach_rsq(dx0 * dx0 + dy0 * dy0 + dz0 * dz0, lc_));
     }
     coff_[ii + 1] = static_cast<int>(cj_.size());
   }
   if (copy && timing_)
     utils::logmesg(lmp, "peri/pmb/fast contacts: {} candidate pairs copied from the full list\n", cj_.size());
 
-  const int mp = std::max(1, bonds_.maxpartner());
+  const int mp = std::max(1, bonds_.max_row());
   for (auto *v : {&kj_, &ks_, &kt_}) v->resize(mp);
   for (auto *v : {&kdx_, &kdy_, &kdz_, &kr0_, &kst_, &kfi_, &kfj_, &kdr_, &kri_, &krj_, &kvj_, &kK_, &kD_}) v->resize(mp);
 
@@ -373,8 +371,7 @@ void PairPeriPMBFast::rebuild_contacts()
   have_cache_ = true;
   c_nlocal_ = nlocal;
   c_nghost_ = atom->nghost;
-  c_npartner_ = bonds_.npartner();
-  c_partner_ = bonds_.partner();
+  c_rows_ = bonds_.rows();
   c_built_ = bonds_.built();
   nbuilds_++;
 }
@@ -499,12 +496,12 @@ void PairPeriPMBFast::contact_forces(int eflag)
     const double rsq0 = delx0 * delx0 + dely0 * dely0 + delz0 * delz0;
     const int itype = type[i], jtype = type[j];
     const double r = sqrt(rsq);
-    const double d_ij = pericrack::fastpair::contact_distance(rsq0, lc_);
+    const double d_ij = pericrack::pmb::contact_distance(rsq0, lc_);
     if (!(r < d_ij)) continue;
     ncontacts_++;
     const double dr = r - d_ij;
-    const double rk = (15.0 * kspring[itype][jtype] * vfrac[j]) * (dr / cut[itype][jtype]);
-    const double fpair = r > 0.0 ? -(rk / r) : 0.0;
+    const double rk = pericrack::pmb::contact_force_density(kspring[itype][jtype], vfrac[j], dr, cut[itype][jtype]);
+    const double fpair = pericrack::pmb::force_factor(rk, r);
     f[i][0] += delx * fpair;
     f[i][1] += dely * fpair;
     f[i][2] += delz * fpair;
@@ -513,20 +510,12 @@ void PairPeriPMBFast::contact_forces(int eflag)
       f[j][1] -= dely * fpair;
       f[j][2] -= delz * fpair;
     }
-    if (eflag) evdwl = 0.5 * rk * dr;
+    if (eflag) evdwl = pericrack::pmb::bond_energy(rk, dr);
     if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair * vfrac[i], delx, dely, delz);
   }
 }
 
 // zeroes j's partner entry of itag: the other half of a bond that breaks, or a partner gone
-void PairPeriPMBFast::break_reverse(int j, tagint itag)
-{
-  const int n = bonds_.npartner()[j];
-  tagint *p = bonds_.partner()[j];
-  for (int s = 0; s < n; s++)
-    if (p[s] == itag) p[s] = 0;
-}
-
 void PairPeriPMBFast::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
@@ -575,7 +564,7 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
   if (smin_lean) {
     const int nall = nlocal + atom->nghost;
     thr_.resize(nall);
-    for (int a = 0; a < nall; a++) thr_[a] = s00[1][1] - alpha[1][1] * smin[a];
+    for (int a = 0; a < nall; a++) thr_[a] = pericrack::pmb::threshold_candidate(s00[1][1], alpha[1][1], smin[a]);
     thr_ptr_ = thr_.data();
     tr_s00_ = 0.0;
     tr_alpha_ = 1.0;
@@ -600,7 +589,7 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
     const bool none = std::isinf(s0_new[i]);
     if (smin_lean) {
       smin[i] = none ? -DBL_MAX : 0.0 - s0_new[i];
-      s0[i] = none ? DBL_MAX : s00[1][1] - alpha[1][1] * smin[i];
+      s0[i] = none ? DBL_MAX : pericrack::pmb::threshold_candidate(s00[1][1], alpha[1][1], smin[i]);
     } else {
       s0[i] = none ? DBL_MAX : s0_new[i];
       if (smin) smin[i] = std::isinf(smin_new_[i]) ? -DBL_MAX : smin_new_[i];
@@ -623,8 +612,7 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
   const int nlocal = atom->nlocal;
   const int nt1 = atom->ntypes + 1;
   const bool one = atom->ntypes == 1;
-  tagint **partner = bonds_.partner();
-  double **r0 = bonds_.r0();
+  const pericrack::BondRows rows = bonds_.rows();
   const double half_lc = 0.5 * lc_;
   const double *tk = ktab_k_.data(), *td = ktab_d_.data();
   const double *ts00 = ktab_s00_.data(), *ta = ktab_a_.data();
@@ -642,12 +630,12 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
     if (e0 == cache_.off[i + 1]) continue;
     const double xi = xb[3 * i], yi = xb[3 * i + 1], zi = xb[3 * i + 2];
     const int itype = type[i];
-    tagint *prow = partner[i];
-    const double *r0row = r0[i];
+    const tagint *prow = rows.tag_row(i);
+    const double *r0row = rows.length_row(i);
 
     if (prefetch_ && i + PREFETCH_AHEAD < nlocal) {
       const int ia = i + PREFETCH_AHEAD;
-      prefetch_rows(r0[ia], partner[ia], cache_.off[ia + 1] - cache_.off[ia]);
+      prefetch_rows(rows, ia, cache_.off[ia + 1] - cache_.off[ia]);
     }
 
     // gather the cached bonds of i still intact (its first slots, see rebuild_cache)
@@ -691,7 +679,7 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
       fy += kdy[k] * fbi;
       fz += kdz[k] * fbi;
       const double stretch = kst[k];
-      const double s0n = one ? s001 - (a1 * stretch) : ts00[kt[k]] - (ta[kt[k]] * stretch);
+      const double s0n = pericrack::pmb::threshold_candidate(one ? s001 : ts00[kt[k]], one ? a1 : ta[kt[k]], stretch);
       s0i = std::max(s0i, s0n);
       if (both) {
         const double fbj = kfj[k];
@@ -704,19 +692,20 @@ template <bool PERIODIC> void PairPeriPMBFast::bond_forces(int eflag)
       if (smin) smi = std::min(smi, stretch);
       if (evflag) {
         // tallied as peri/pmb does for each half: newton off, I-I, factor 1/2
-        const double ei = eflag ? 0.5 * kri[k] * kdr[k] : 0.0;
+        const double ei = eflag ? pericrack::pmb::bond_energy(kri[k], kdr[k]) : 0.0;
         ev_tally(i, i, nlocal, 0, 0.5 * ei, 0.0, 0.5 * fbi * vfrac[i], kdx[k], kdy[k], kdz[k]);
         if (both) {
-          const double ej = eflag ? 0.5 * krj[k] * kdr[k] : 0.0;
+          const double ej = eflag ? pericrack::pmb::bond_energy(krj[k], kdr[k]) : 0.0;
           ev_tally(j, j, nlocal, 0, 0.5 * ej, 0.0, 0.5 * kfj[k] * vfrac[j], kdx[k], kdy[k], kdz[k]);
         }
       }
       // the state of the previous step at both ends, by the host's rule
-      const bool brk = smin ? stretch > (one ? s001 : ts00[kt[k]]) - (one ? a1 : ta[kt[k]]) * MAX(smin[i], smin[j])
-                            : stretch > MIN(s0_i, s0[j]);
+      const bool brk = smin ? pericrack::pmb::breaks_smin(stretch, one ? s001 : ts00[kt[k]], one ? a1 : ta[kt[k]],
+                                                          smin[i], smin[j])
+                            : pericrack::pmb::breaks_min_s0(stretch, s0_i, s0[j]);
       if (brk) {
-        prow[ks[k]] = 0;
-        if (both) break_reverse(j, tag[i]);
+        rows.break_entry(i, ks[k]);
+        if (both) rows.break_reverse(j, tag[i]);
       }
     }
     fb[3 * i] += fx;
@@ -737,8 +726,7 @@ template <bool EV> void PairPeriPMBFast::bond_forces_uniform(int eflag)
   double *fb = atom->f[0];
   const double *s0 = thr_ptr_;    // the breaking thresholds (see compute)
   const tagint *tag = atom->tag;
-  tagint **partner = bonds_.partner();
-  double **r0 = bonds_.r0();
+  const pericrack::BondRows rows = bonds_.rows();
   const double kv = kspring[1][1] * atom->vfrac[0];    // = kspring * vfrac[j] for every j
   const double delta = ktab_d_[nt1 + 1], s001 = tr_s00_, a1 = tr_alpha_;
   const double half_lc = 0.5 * lc_;
@@ -780,18 +768,18 @@ template <bool EV> void PairPeriPMBFast::bond_forces_uniform(int eflag)
     if (n == 0) continue;
     if (prefetch_ && i + PREFETCH_AHEAD < nlocal) {
       const int ia = i + PREFETCH_AHEAD;
-      prefetch_rows(r0[ia], partner[ia], cache_.off[ia + 1] - cache_.off[ia]);
+      prefetch_rows(rows, ia, cache_.off[ia + 1] - cache_.off[ia]);
     }
     const double xi = xb[3 * i], yi = xb[3 * i + 1], zi = xb[3 * i + 2];
     const int *erow = bent + e0;
-    tagint *prow = partner[i];
+    const tagint *prow = rows.tag_row(i);
     for (int k = 0; k < n; k++) {
       const int j = erow[k] & JMASK;
       kdx[k] = xi - xb[3 * j];
       kdy[k] = yi - xb[3 * j + 1];
       kdz[k] = zi - xb[3 * j + 2];
     }
-    cache_bonds_uniform(n, kdx, kdy, kdz, r0[i], kv, delta, half_lc, kfb, kst, krk, kdr);
+    cache_bonds_uniform(n, kdx, kdy, kdz, rows.length_row(i), kv, delta, half_lc, kfb, kst, krk, kdr);
 
     // two partial sums per component, so that the adds into them do not wait on each other
     double fx[2] = {0.0, 0.0}, fy[2] = {0.0, 0.0}, fz[2] = {0.0, 0.0};
@@ -807,7 +795,7 @@ template <bool EV> void PairPeriPMBFast::bond_forces_uniform(int eflag)
       fz[k & 1] += ddz;
       const double stretch = kst[k];
       // with alpha = 0 every candidate is s00 itself: no max needed
-      const double cand = alpha0 ? s001 : s001 - (a1 * stretch);
+      const double cand = alpha0 ? s001 : pericrack::pmb::threshold_candidate(s001, a1, stretch);
       s0i = s0i > cand ? s0i : cand;
       if (ent & BOTH) {
         fb[3 * j] -= ddx;
@@ -818,13 +806,13 @@ template <bool EV> void PairPeriPMBFast::bond_forces_uniform(int eflag)
       }
       if (EV) {
         // one vfrac: both halves carry the same energy and virial
-        const double evdwl = eflag ? 0.5 * krk[k] * kdr[k] : 0.0;
+        const double evdwl = eflag ? pericrack::pmb::bond_energy(krk[k], kdr[k]) : 0.0;
         tally_half(i, 0.5 * evdwl, 0.5 * f1 * vf, kdx[k], kdy[k], kdz[k]);
         if (ent & BOTH) tally_half(j, 0.5 * evdwl, 0.5 * f1 * vf, kdx[k], kdy[k], kdz[k]);
       }
-      if (stretch > MIN(s0_i, s0[j])) {
-        prow[k] = 0;
-        if (ent & BOTH) break_reverse(j, tag[i]);
+      if (pericrack::pmb::breaks_min_s0(stretch, s0_i, s0[j])) {
+        rows.break_entry(i, k);
+        if (ent & BOTH) rows.break_reverse(j, tag[i]);
       }
     }
     fb[3 * i] += fx[0] + fx[1];
@@ -858,16 +846,14 @@ void PairPeriPMBFast::release_grid()
 // is written once one is new: the caller then starts again with the larger set).
 int PairPeriPMBFast::grid_scan_atom(int i, bool fill)
 {
-  int *npartner = bonds_.npartner();
-  tagint *prow = bonds_.partner()[i];
-  const double *r0row = bonds_.r0()[i];
+  const pericrack::BondRows rows = bonds_.rows();
   const int *li = &glat_[3 * i];
   int added = 0;
-  for (int s = 0; s < npartner[i]; s++) {
-    if (prow[s] == 0) continue;
-    const int j = atom->map(prow[s]);
+  for (int s = 0; s < rows.size(i); s++) {
+    if (!rows.intact(i, s)) continue;
+    const int j = atom->map(rows.tag(i, s));
     if (j < 0) {
-      prow[s] = 0;    // as peri/pmb: a partner this rank cannot see is dropped
+      rows.break_entry(i, s);    // as peri/pmb: a partner this rank cannot see is dropped
       continue;
     }
     bool lower, fresh;
@@ -876,7 +862,7 @@ int PairPeriPMBFast::grid_scan_atom(int i, bool fill)
     added += fresh;
     if (!fill || added) continue;
     // the class of r0 in direction d: its exact bit pattern
-    const int c = dirs_.r0_class(d, r0row[s], grid_maxcls_);
+    const int c = dirs_.r0_class(d, rows.length(i, s), grid_maxcls_);
     if (c < 0) return -1;
     uint8_t &slot = gslot_[static_cast<size_t>(d) * gn_ + (lower ? g_of_[i] : g_of_[j])];
     if ((slot & (G_LO | G_HI)) && (slot & G_CLS) != c) return -1;
@@ -970,7 +956,7 @@ bool PairPeriPMBFast::build_grid()
   for (int d = 0; d < dirs_.size(); d++) {
     double *t = dirs_.table(d);
     for (int c = 0; c < dirs_.classes()[d]; c++)
-      t[G_NCLS + c] = kv * pericrack::pmb_horizon_scale(t[c], cut[1][1], 0.5 * lc_);
+      t[G_NCLS + c] = kv * pericrack::pmb::horizon_scale(t[c], cut[1][1], 0.5 * lc_);
   }
   for (auto *v : {&gx_, &gy_, &gz_, &gs0_, &gfx_, &gfy_, &gfz_}) v->assign(gn + G_PAD, 0.0);
   gsm_.assign(gn + G_PAD, -std::numeric_limits<double>::infinity());
@@ -1017,11 +1003,11 @@ bool PairPeriPMBFast::grid_update()
       if (!gone) continue;
       // a partner this rank no longer sees: dropped at its local ends, as peri/pmb does
       if (g + off < gn_ && (gslot_[up] & G_HI)) {
-        if (is_local(g + off)) break_reverse(atom_of_[g + off], prev_tag[g]);
+        if (is_local(g + off)) bonds_.rows().break_reverse(atom_of_[g + off], prev_tag[g]);
         clear(up, G_HI);
       }
       if (g >= off && (gslot_[down] & G_LO)) {
-        if (is_local(g - off)) break_reverse(atom_of_[g - off], prev_tag[g]);
+        if (is_local(g - off)) bonds_.rows().break_reverse(atom_of_[g - off], prev_tag[g]);
         clear(down, G_LO);
       }
     }
@@ -1131,26 +1117,27 @@ void PairPeriPMBFast::bond_forces_grid(int eflag)
       gsm_[g] = -inf;
     } else {
       if (std::isinf(gsmin_[g]) && gsmin_[g] > 0) s0_new[i] = -inf;
-      else s0_new[i] = tr_alpha_ == 0.0 ? tr_s00_ : tr_s00_ - tr_alpha_ * static_cast<double>(gsmin_[g]);
+      else s0_new[i] = tr_alpha_ == 0.0 ? tr_s00_ : pericrack::pmb::threshold_candidate(tr_s00_, tr_alpha_, static_cast<double>(gsmin_[g]));
       gsmin_[g] = std::numeric_limits<float>::infinity();
     }
   }
 
   // bonds that broke: both local halves in the partner rows, and the slot
   const tagint *tag = atom->tag;
+  const pericrack::BondRows rows = bonds_.rows();
   for (long b : gbreaks_) {
     const int d = static_cast<int>(b / gn_), g = static_cast<int>(b % gn_);
     uint8_t &slot = gslot_[b];
     const int ilo = atom_of_[g], ihi = atom_of_[g + dirs_.offset(d)];
     // both local halves in the partner rows (damage/atom, precut and crack/tip read them)
-    if (slot & G_LO) break_reverse(ilo, tag[ihi]), ghalves_--;
-    if (slot & G_HI) break_reverse(ihi, tag[ilo]), ghalves_--;
+    if (slot & G_LO) rows.break_reverse(ilo, tag[ihi]), ghalves_--;
+    if (slot & G_HI) rows.break_reverse(ihi, tag[ilo]), ghalves_--;
     slot = 0;
   }
 }
 
 // energy and virial through ev_tally for each local half (per-atom tallies, tally computes):
-// the bond arithmetic of the kernel, scalar (fastpair/pmb_bond.h)
+// the bond arithmetic of the kernel, scalar (pmb/pmb.h)
 void PairPeriPMBFast::grid_tally_scalar(int eflag)
 {
   const int nlocal = atom->nlocal;
@@ -1162,8 +1149,8 @@ void PairPeriPMBFast::grid_tally_scalar(int eflag)
     for (int g = 0; g + off < gn_; g++) {
       if (!(sl[g] & (G_LO | G_HI))) continue;
       const double dx = gx_[g] - gx_[g + off], dy = gy_[g] - gy_[g + off], dz = gz_[g] - gz_[g + off];
-      const PmbBond b = pmb_bond(dx * dx + dy * dy + dz * dz, t[sl[g] & G_CLS], t[G_NCLS + (sl[g] & G_CLS)]);
-      const double ehalf = eflag ? pmb_half_energy(b.rk, b.dr) : 0.0;
+      const pericrack::pmb::Bond b = pericrack::pmb::bond(dx * dx + dy * dy + dz * dz, t[sl[g] & G_CLS], t[G_NCLS + (sl[g] & G_CLS)]);
+      const double ehalf = eflag ? pericrack::pmb::half_bond_energy(b.rk, b.dr) : 0.0;
       if (sl[g] & G_LO) {
         const int i = atom_of_[g];
         ev_tally(i, i, nlocal, 0, ehalf, 0.0, 0.5 * b.fbond * vf, dx, dy, dz);

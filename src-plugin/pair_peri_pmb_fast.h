@@ -12,7 +12,7 @@
 #include "fastpair/bond_cache.h"
 #include "fastpair/grid_kernel.h"
 #include "fastpair/grid_layout.h"
-#include "peri_bonds.h"
+#include "host/peri_bonds.h"
 
 #include <cstdint>
 #include <string>
@@ -51,7 +51,6 @@ class PairPeriPMBFast : public PairPeriPMB {
   // step that sums energy or virial takes the double kernel, whose energy is peri/pmb's
   bool mixed_step() const { return precision_ == PREC_MIXED && !evflag; }
   bool cache_stale() const;
-  void break_reverse(int j, tagint itag);
   template <bool PERIODIC> void bond_forces(int eflag);
   template <bool EV> void bond_forces_uniform(int eflag);
   bool build_grid();
@@ -111,7 +110,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   double g_s0_first_ = 0.0;
   // contact candidates, from the neighbour list at each re-neighbouring (only the close pairs where
   // the list is the full-horizon one): per list entry its range in cj_; per pair j as the list
-  // has it and the squared distance it must come below to be in contact (contact_reach_rsq)
+  // has it and the squared distance it must come below to be in contact (pmb::contact_reach_rsq)
   std::vector<int> coff_, cj_;
   std::vector<float> creach_;
   // on the lattice grid (classify_contacts): the site offsets whose candidates are found each step
@@ -124,8 +123,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   // state the cache was built for
   bool have_cache_ = false;
   int c_nlocal_ = -1, c_nghost_ = -1;
-  int *c_npartner_ = nullptr;
-  tagint **c_partner_ = nullptr;
+  pericrack::BondRows c_rows_;
   bool c_built_ = false;
   bigint nbuilds_ = 0, nasym_ = 0;
   double time_[4];    // cache, contact, bonds, of these the lattice-grid kernels (seconds, this rank)

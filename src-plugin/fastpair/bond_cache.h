@@ -42,17 +42,17 @@ struct BondCache {
 // false if some local-local bond turns out intact on one side only.
 // Tag: LAMMPS' tagint; map(tag): local or ghost index of an atom ID, -1 when this rank does not
 // see it. Partner entries of atoms not seen are set to 0 (as peri/pmb does).
-template <class Tag, class Map>
-bool build_bond_cache(int nlocal, const Tag *tag, const int *npartner, Tag **partner, double **r0, int maxpartner,
-                      Map map, bool assume_symmetric, BondCache &cache)
+template <class Tag, class Rows, class Map>
+bool build_bond_cache(int nlocal, const Tag *tag, const Rows &rows, int maxpartner, Map map, bool assume_symmetric,
+                      BondCache &cache)
 {
   std::vector<int> &off = cache.off;
   std::vector<int> &ent = cache.ent;
   off.resize(nlocal + 1);
 
   auto intact_at = [&](int j, Tag t) {
-    for (int s = 0; s < npartner[j]; s++)
-      if (partner[j][s] == t) return true;
+    for (int s = 0; s < rows.size(j); s++)
+      if (rows.tag(j, s) == t) return true;
     return false;
   };
   // -1: evaluated from the other end; 0: this half only; BOTH: both halves here
@@ -76,16 +76,16 @@ bool build_bond_cache(int nlocal, const Tag *tag, const int *npartner, Tag **par
   if (ent.size() < ent.capacity()) ent.resize(ent.capacity());
   for (int i = 0; i < nlocal; i++) {
     off[i] = static_cast<int>(e);
-    const int n = npartner[i];
+    const int n = rows.size(i);
     if (ent.size() < e + n) ent.resize(std::max(e + n, ent.size() + ent.size() / 4));
     bool ordered = true, seen_rest = false;
     int prev = -1;
     for (int s = 0; s < n; s++) {
-      const Tag t = partner[i][s];
+      const Tag t = rows.tag(i, s);
       int j = -1;
       if (t != 0) {
         j = map(t);
-        if (j < 0) partner[i][s] = 0;
+        if (j < 0) rows.break_entry(i, s);
       }
       if (j < 0) {
         seen_rest = true;
@@ -108,23 +108,19 @@ bool build_bond_cache(int nlocal, const Tag *tag, const int *npartner, Tag **par
     own.clear();
     rest.clear();
     for (int s = 0; s < n; s++) {
-      const Tag t = partner[i][s];
+      const Tag t = rows.tag(i, s);
       const int c = t == 0 ? -1 : classify(i, map(t));
-      if (c >= 0) own.push_back({map(t) | c, t, r0[i][s]});
-      else rest.push_back({0, t, r0[i][s]});
+      if (c >= 0) own.push_back({map(t) | c, t, rows.length(i, s)});
+      else rest.push_back({0, t, rows.length(i, s)});
     }
     std::sort(own.begin(), own.end(),
               [](const Slot &a, const Slot &b) { return (a.ent & JMASK) < (b.ent & JMASK); });
     int s = 0;
     for (const Slot &o : own) {
       ent[off[i] + s] = o.ent;
-      partner[i][s] = o.tag;
-      r0[i][s++] = o.r0;
+      rows.set_entry(i, s++, o.tag, o.r0);
     }
-    for (const Slot &o : rest) {
-      partner[i][s] = o.tag;
-      r0[i][s++] = o.r0;
-    }
+    for (const Slot &o : rest) rows.set_entry(i, s++, o.tag, o.r0);
   }
   off[nlocal] = static_cast<int>(e);
   // sized to what is used plus one row, so that the next pass over the same bonds fits without

@@ -1,7 +1,6 @@
 #include "fastpair/cache_kernel.h"
 
-#include "fastpair/pmb_bond.h"
-#include "geometry/pmb_timestep.h"
+#include "pmb/pmb.h"
 
 #include <cmath>
 
@@ -31,13 +30,13 @@ inline __attribute__((always_inline)) void cache_body(const CacheBonds &b)
     const double K = ONE ? k1 : kk[k];
     const double D = ONE ? delta1 : delta[k];
     const double r = std::sqrt(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
-    const double dr = pmb_extension(r, r0[k]);
-    const double scale = pmb_horizon_scale(r0[k], D, half_lc);
+    const double dr = pmb::extension(r, r0[k]);
+    const double scale = pmb::horizon_scale(r0[k], D, half_lc);
     const double stretch = dr / r0[k];
-    const double ri = pmb_rk((K * vfj[k]) * scale, stretch);
-    const double rj = pmb_rk((K * vfi) * scale, stretch);
-    fi[k] = pmb_force_factor(ri, r);
-    fj[k] = pmb_force_factor(rj, r);
+    const double ri = pmb::force_density((K * vfj[k]) * scale, stretch);
+    const double rj = pmb::force_density((K * vfi) * scale, stretch);
+    fi[k] = pmb::force_factor(ri, r);
+    fj[k] = pmb::force_factor(rj, r);
     st[k] = stretch;
     dro[k] = dr;
     rki[k] = ri;
@@ -65,10 +64,10 @@ PERICRACK_CLONES void cache_bonds_uniform(int n, const double *__restrict dx, co
 #pragma omp simd
   for (int k = 0; k < n; k++) {
     const double r = std::sqrt(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
-    const double e = pmb_extension(r, r0[k]);
+    const double e = pmb::extension(r, r0[k]);
     const double s = e / r0[k];
-    const double q = pmb_rk(kv * pmb_horizon_scale(r0[k], delta, half_lc), s);
-    fb[k] = pmb_force_factor(q, r);
+    const double q = pmb::force_density(kv * pmb::horizon_scale(r0[k], delta, half_lc), s);
+    fb[k] = pmb::force_factor(q, r);
     stretch[k] = s;
     rk[k] = q;
     dr[k] = e;

@@ -1,5 +1,5 @@
 // The bond-cache kernels of pair_style peri/pmb/fast: the PMB bonds of one atom, gathered by the
-// pair style into contiguous arrays, evaluated in peri/pmb's arithmetic (fastpair/pmb_bond.h) so
+// pair style into contiguous arrays, evaluated in peri/pmb's arithmetic (pmb/pmb.h) so
 // that they vectorise and round exactly like the stock pair (built without FMA contraction).
 // No LAMMPS headers: unit-tested in tests/unit/test_fastpair.cpp.
 #ifndef PERICRACK_FASTPAIR_CACHE_KERNEL_H

@@ -1,6 +1,6 @@
 #include "fastpair/grid_kernel.h"
 
-#include "fastpair/pmb_bond.h"
+#include "pmb/pmb.h"
 
 #include <algorithm>
 #include <cfloat>
@@ -71,7 +71,7 @@ class Hits {
 };
 
 // Double precision, 8 sites at a time: the bond between site g and g + off in the floating-point
-// operations of peri/pmb (fastpair/pmb_bond.h: the two halves of a bond see negated differences,
+// operations of peri/pmb (pmb/pmb.h: the two halves of a bond see negated differences,
 // so the same r, stretch and force factor bit for bit), applied with masked vector updates. Sites
 // g and g + off of one vector may overlap for small offsets; each update is a separate
 // load-modify-store in program order, so that only changes the order of a sum. The sites are
@@ -88,7 +88,7 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std:
   const __m512i signbit = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ULL));
   const __m512i absmask = _mm512_set1_epi64(0x7FFFFFFFFFFFFFFFLL);
   const __m512i vlo = _mm512_set1_epi64(G_LO), vhi = _mm512_set1_epi64(G_HI), vcls = _mm512_set1_epi64(G_CLS);
-  const __m512d eps = _mm512_set1_pd(DR_ROUNDOFF);
+  const __m512d eps = _mm512_set1_pd(pmb::DR_ROUNDOFF);
   const __m512d vs00 = _mm512_set1_pd(a.s00), valpha = _mm512_set1_pd(a.alpha), vvf = _mm512_set1_pd(a.vf);
   const __m512i bit16 = _mm512_set1_epi64(16);
   const __m512d vuni = _mm512_set1_pd(a.s0_value);
@@ -173,7 +173,7 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std:
         *hp = (static_cast<uint64_t>(g) << 16) | mk;
         hp += mk != 0;
         if (EV) {
-          // per local half, as peri/pmb tallies it: energy pmb_half_energy, virial with
+          // per local half, as peri/pmb tallies it: energy pmb::half_bond_energy, virial with
           // fpair = 0.5 fbond vfrac (both halves alike: the products of two differences agree)
           const __m512d e = _mm512_mul_pd(half, _mm512_mul_pd(_mm512_mul_pd(half, rk), dr));
           esum = _mm512_mask_add_pd(esum, mlo, esum, e);

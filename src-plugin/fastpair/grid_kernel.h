@@ -2,7 +2,7 @@
 // sites, stored as slots (direction, site of the bond's lower end), evaluated over contiguous
 // per-site arrays (AVX-512). No LAMMPS headers: the pair style fills the arrays from the atoms
 // and applies the results; tests/unit/test_fastpair.cpp checks the kernels against a scalar
-// evaluation of fastpair/pmb_bond.h on synthetic grids.
+// evaluation of pmb/pmb.h on synthetic grids.
 //
 // A bond in direction d joins site g (lower end) and g + off[d] (upper end). Its slot byte holds
 // the index of its r0 in the direction's table (bits 0-5) and which ends are local here (G_LO,

@@ -42,10 +42,6 @@ struct PathResult {
 
 PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const PathOptions &opt);
 
-// Rayleigh wave speed of an isotropic elastic solid: the root in (0, 1) of the Rayleigh
-// equation for xi = c_R / c_s, with c_s = sqrt(mu / rho), c_p = sqrt((lambda + 2 mu) / rho).
-double rayleigh_speed(double young, double poisson, double density);
-
 }    // namespace pericrack
 
 #endif

@@ -8,7 +8,6 @@
 using pericrack::crack_path;
 using pericrack::PathOptions;
 using pericrack::PathResult;
-using pericrack::rayleigh_speed;
 using pericrack::Vec3;
 
 namespace {
@@ -185,25 +184,6 @@ TEST(CrackPath, SameAnswerForAnyOrderOfEqualPoints)
   const PathResult b = crack_path(p, Vec3(0, 0, 0), opts());
   EXPECT_DOUBLE_EQ(a.length, b.length);
   EXPECT_EQ(a.branches, b.branches);
-}
-
-TEST(RayleighSpeed, PoissonSolidHasTheClosedForm)
-{
-  // nu = 1/4 (lambda = mu): c_R / c_s = sqrt(2 - 2 / sqrt(3)) (Rayleigh 1885)
-  const double E = 191e9, rho = 8000.0, nu = 0.25;
-  const double cs = std::sqrt(E / (2 * (1 + nu)) / rho);
-  EXPECT_NEAR(rayleigh_speed(E, nu, rho) / cs, std::sqrt(2.0 - 2.0 / std::sqrt(3.0)), 1e-9);
-  EXPECT_NEAR(rayleigh_speed(E, nu, rho), 2842.0, 2.0);
-}
-
-TEST(RayleighSpeed, TabulatedRatiosForOtherPoisson)
-{
-  // c_R / c_s from the literature's tables (e.g. Achenbach, Wave Propagation in Elastic Solids)
-  const double nu[] = {0.0, 0.3}, ratio[] = {0.8740, 0.9274};
-  for (int k = 0; k < 2; k++) {
-    const double cs = std::sqrt(1.0 / (2 * (1 + nu[k])));
-    EXPECT_NEAR(rayleigh_speed(1.0, nu[k], 1.0) / cs, ratio[k], 5e-4) << nu[k];
-  }
 }
 
 TEST(CrackPath, SeedHalfASpacingOffTheLatticeKeepsTheColumnsLinked)

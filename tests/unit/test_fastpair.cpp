@@ -5,8 +5,7 @@
 #include "fastpair/cache_kernel.h"
 #include "fastpair/grid_kernel.h"
 #include "fastpair/grid_layout.h"
-#include "fastpair/pmb_bond.h"
-#include "geometry/pmb_timestep.h"
+#include "pmb/pmb.h"
 
 #include <gtest/gtest.h>
 
@@ -20,52 +19,6 @@
 
 using namespace pericrack;
 using namespace pericrack::fastpair;
-
-TEST(PmbBond, StretchAndForceOfAStretchedBond)
-{
-  // a bond of 3 mm stretched by 0.5 %: force density c V lambda s, pulling the ends together
-  const double r0 = 3e-3, s = 0.005, ks = 2.5e8;
-  const PmbBond b = pmb_bond((r0 * (1 + s)) * (r0 * (1 + s)), r0, ks);
-  EXPECT_NEAR(b.stretch, s, 1e-15);
-  EXPECT_NEAR(b.dr, r0 * s, 1e-18);
-  // the force on i is fbond * (x_i - x_j): attractive, magnitude ks * s
-  EXPECT_LT(b.fbond, 0.0);
-  EXPECT_NEAR(-b.fbond * b.r, ks * s, 1e-6 * ks * s);
-  // compression pushes apart
-  EXPECT_GT(pmb_bond((r0 * 0.99) * (r0 * 0.99), r0, ks).fbond, 0.0);
-  // coincident points: no force (peri/pmb applies none), no division by zero
-  EXPECT_EQ(pmb_bond(0.0, r0, ks).fbond, 0.0);
-  // peri/pmb's round-off guard: an extension below 2.2204e-16 is none
-  EXPECT_EQ(pmb_extension(r0 + 1e-16, r0), 0.0);
-  EXPECT_NE(pmb_extension(r0 + 1e-15, r0), 0.0);
-}
-
-TEST(PmbBond, ContactReachNeverPassesOverAPairInContact)
-{
-  // peri/pmb's contact: r < min(0.9 r0, 1.35 lc), r and d in double as the pair computes them.
-  // Pairs at the edge of contact (r within a few ulps of d) on both sides of the 1.35 lc switch:
-  // every one in contact must be below the reach; and the reach (a float) is no looser than
-  // 1.2e-7 (float's rounding, upwards) above d^2.
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  int inside = 0;
-  for (int t = 0; t < 200000; t++) {
-    const double lc = std::pow(10.0, -4.0 + 2.0 * u(rng));
-    const double r0 = lc * (0.5 + 3.0 * u(rng));
-    const double rsq0 = r0 * r0;
-    const double d = std::min(0.9 * std::sqrt(rsq0), 1.35 * lc);
-    double r = d * (1.0 + 4e-16 * (u(rng) - 0.5) * 8);
-    if (t % 4 == 0) r = d * u(rng);
-    const double rsq = r * r;
-    const bool contact = std::sqrt(rsq) < d;
-    if (contact) {
-      inside++;
-      EXPECT_LT(rsq, contact_reach_rsq(rsq0, lc)) << "r0 " << r0 << " lc " << lc << " r " << r;
-    }
-    EXPECT_LT(contact_reach_rsq(rsq0, lc), d * d * (1.0 + 1.2e-7));
-  }
-  EXPECT_GT(inside, 50000);
-}
 
 TEST(CacheKernel, UniformAndGeneralKernelsMatchTheTextbookBond)
 {
@@ -599,11 +552,9 @@ namespace {
 // Synthetic partner rows: atoms 0..5 local, 6..7 ghosts, IDs = index + 1; ID 99 is a partner this
 // rank does not see. r0 of bond (a, b) = 100 min + max, so that a moved entry can be followed.
 struct Rows {
-  std::vector<std::vector<int>> p;
-  std::vector<std::vector<double>> r;
-  std::vector<int *> pp;
-  std::vector<double *> rp;
-  std::vector<int> n, tag;
+  mutable std::vector<std::vector<int>> p;
+  mutable std::vector<std::vector<double>> r;
+  std::vector<int> n, ids;
   Rows(const std::vector<std::pair<int, int>> &bonds, int natoms)
   {
     p.resize(natoms);
@@ -616,12 +567,18 @@ struct Rows {
       }
     for (int i = 0; i < natoms; i++) {
       n.push_back(static_cast<int>(p[i].size()));
-      tag.push_back(i + 1);
+      ids.push_back(i + 1);
     }
-    for (int i = 0; i < natoms; i++) {
-      pp.push_back(p[i].data());
-      rp.push_back(r[i].data());
-    }
+  }
+  // the interface of the host's bond rows (host/peri_bonds.h BondRows) that build_bond_cache uses
+  int size(int i) const { return n[i]; }
+  int tag(int i, int s) const { return p[i][s]; }
+  double length(int i, int s) const { return r[i][s]; }
+  void break_entry(int i, int s) const { p[i][s] = 0; }
+  void set_entry(int i, int s, int t, double l) const
+  {
+    p[i][s] = t;
+    r[i][s] = l;
   }
 };
 
@@ -635,7 +592,7 @@ TEST(BondCache, EachLocalBondOnceGhostBondsAtTheLocalEndRowsReordered)
   const std::vector<std::pair<int, int>> bonds = {{0, 3}, {0, 1}, {2, 0}, {1, 2}, {5, 4}, {3, 6}, {4, 7}, {4, 99}, {5, 2}};
   Rows R(bonds, 8);
   BondCache c;
-  ASSERT_TRUE(build_bond_cache(6, R.tag.data(), R.n.data(), R.pp.data(), R.rp.data(), 4, id_map, true, c));
+  ASSERT_TRUE(build_bond_cache(6, R.ids.data(), R, 4, id_map, true, c));
   // every bond with a local end evaluated exactly once per local half: local-local once with
   // BOTH at the lower index, local-ghost at the local end
   std::multiset<std::pair<int, int>> seen;
@@ -658,7 +615,7 @@ TEST(BondCache, EachLocalBondOnceGhostBondsAtTheLocalEndRowsReordered)
   EXPECT_EQ(std::count(R.p[4].begin(), R.p[4].end(), 99), 0);
   EXPECT_GT(c.reordered, 0);
   const long first = c.reordered;
-  ASSERT_TRUE(build_bond_cache(6, R.tag.data(), R.n.data(), R.pp.data(), R.rp.data(), 4, id_map, true, c));
+  ASSERT_TRUE(build_bond_cache(6, R.ids.data(), R, 4, id_map, true, c));
   EXPECT_EQ(c.reordered, first);
 }
 
@@ -668,8 +625,8 @@ TEST(BondCache, ABondBrokenOnOneSideIsEvaluatedOnItsIntactSide)
   R.p[2][0] = 0;    // bond (1, 2) cut at atom 2 only
   BondCache c;
   // the symmetric guess is caught by the fingerprint sums
-  EXPECT_FALSE(build_bond_cache(6, R.tag.data(), R.n.data(), R.pp.data(), R.rp.data(), 2, id_map, true, c));
-  ASSERT_TRUE(build_bond_cache(6, R.tag.data(), R.n.data(), R.pp.data(), R.rp.data(), 2, id_map, false, c));
+  EXPECT_FALSE(build_bond_cache(6, R.ids.data(), R, 2, id_map, true, c));
+  ASSERT_TRUE(build_bond_cache(6, R.ids.data(), R, 2, id_map, false, c));
   // atom 1: (1, 0) is evaluated at 0 with BOTH; its half of (1, 2) here, alone
   ASSERT_EQ(c.off[2] - c.off[1], 1);
   EXPECT_EQ(c.ent[c.off[1]], 2);    // j = 2 without BOTH

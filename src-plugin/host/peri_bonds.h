@@ -48,6 +48,60 @@ constexpr int host_date = PERICRACK_LAMMPS_DATE;
 // True when the host's peri/pmb breaks bonds by the per-atom minimum stretch rule (see above).
 constexpr bool host_smin_rule = PERICRACK_HOST_SMIN_RULE;
 
+// One pass over the bond families (a setup, one step of a pair style): valid while LAMMPS does not
+// grow, sort or exchange the atoms. Each local atom i has a row of partner entries s = 0..size(i)-1,
+// intact (the partner's global ID) or broken; each entry has its reference length. A style reads
+// through this view and breaks only through it. The rows are contiguous per atom, so a kernel may
+// read a whole row (tag_row, length_row).
+class BondRows {
+ public:
+  BondRows() = default;
+  int size(int i) const { return npartner_[i]; }
+  bool intact(int i, int s) const { return partner_[i][s] != 0; }
+  LAMMPS_NS::tagint tag(int i, int s) const { return partner_[i][s]; }     // 0: broken
+  double length(int i, int s) const { return r0_[i][s]; }                  // reference length
+  const LAMMPS_NS::tagint *tag_row(int i) const { return partner_[i]; }
+  const double *length_row(int i) const { return r0_[i]; }
+  // one half of a bond: local atom i's entry s
+  void break_entry(int i, int s) const { partner_[i][s] = 0; }
+  // the other half: local atom j's entries of the partner ID itag
+  void break_reverse(int j, LAMMPS_NS::tagint itag) const
+  {
+    LAMMPS_NS::tagint *p = partner_[j];
+    const int n = npartner_[j];
+    for (int s = 0; s < n; s++)
+      if (p[s] == itag) p[s] = 0;
+  }
+  // Number of atom i's intact entries (a count over the row without exits, which the compiler
+  // vectorises; size(i) when none is broken).
+  int intact_count(int i) const
+  {
+    const LAMMPS_NS::tagint *p = partner_[i];
+    const int np = npartner_[i];
+    int n = 0;
+    for (int s = 0; s < np; s++) n += p[s] != 0;
+    return n;
+  }
+  // rewrites entry s of row i: for a reordering of the row's own entries (the fast pair's cache
+  // keeps its ghost bonds at the rows' ends)
+  void set_entry(int i, int s, LAMMPS_NS::tagint tag, double r0) const
+  {
+    partner_[i][s] = tag;
+    r0_[i][s] = r0;
+  }
+  // the same rows in the same storage (LAMMPS has not reallocated them since `o` was taken)
+  bool same_storage(const BondRows &o) const { return npartner_ == o.npartner_ && partner_ == o.partner_; }
+  // the row pointers, for the pair's prefetch of later rows (no access through them)
+  const void *row_address(int i) const { return partner_[i]; }
+  const void *length_address(int i) const { return r0_[i]; }
+
+ private:
+  friend class PeriBonds;
+  int *npartner_ = nullptr;
+  LAMMPS_NS::tagint **partner_ = nullptr;
+  double **r0_ = nullptr;
+};
+
 class PeriBonds {
  public:
   // Finds the PERI_NEIGH fix that the peri pair styles add during init(); nullptr when absent.
@@ -57,19 +111,30 @@ class PeriBonds {
   bool valid() const { return fix_ != nullptr; }
   bool built() const;                     // bond families exist (first run set up, or restart)
   void build(int vflag);                  // build them now, as FixPeriNeigh::setup() would
-  int *npartner() const;                  // per local atom
-  LAMMPS_NS::tagint **partner() const;    // global IDs, 0 = broken
-  double **r0() const;                    // reference bond lengths
-  double *vinter() const;                 // sum of partner volumes (denominator of damage/atom)
-  int maxpartner() const;
+  BondRows rows() const;                  // this pass's view of the rows
+  int max_row() const;                    // the longest row (the rows' allocated width)
+
+  // For each intact bond of local atom i: f(s, j, r0) with j the partner's local or ghost index
+  // (atom->map; -1 when this rank does not see it) and r0 its reference length.
+  template <class F> void each_intact(int i, F &&f) const
+  {
+    const BondRows r = rows();
+    const int n = r.size(i);
+    for (int s = 0; s < n; s++)
+      if (r.intact(i, s)) f(s, map(r.tag(i, s)), r.length(i, s));
+  }
+  // Breaks the bond of local atom i's entry s: both halves where the partner is a local atom.
+  void break_bond(int i, int s) const;
+  int intact_count(int i) const { return rows().intact_count(i); }
   // Sum of the volumes of atom i's intact partners (the numerator of damage/atom).
   double intact_volume(int i) const;
-  // Number of atom i's intact partner entries (a count over the row without exits, which the
-  // compiler vectorises; npartner()[i] when none is broken).
-  int intact_count(int i) const;
+  // PERI's partner volume of atom i, the denominator of damage/atom (FixPeriNeigh::vinter).
+  double partner_volume(int i) const;
+  void set_partner_volume(int i, double v) const;
 
  private:
   PeriBonds(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::FixPeriNeigh *fix) : lmp_(lmp), fix_(fix) {}
+  int map(LAMMPS_NS::tagint tag) const;
   LAMMPS_NS::LAMMPS *lmp_;
   LAMMPS_NS::FixPeriNeigh *fix_;
 };

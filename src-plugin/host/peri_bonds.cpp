@@ -1,4 +1,4 @@
-#include "peri_bonds.h"
+#include "host/peri_bonds.h"
 
 #include "atom.h"
 #include "domain.h"
@@ -136,33 +136,37 @@ PeriBonds PeriBonds::find(LAMMPS *lmp) { return PeriBonds(lmp, find_peri_neigh(l
 
 bool PeriBonds::built() const { return fix_->*Access::ptr_first() == 0; }
 void PeriBonds::build(int vflag) { fix_->setup(vflag); }
-int *PeriBonds::npartner() const { return fix_->*Access::ptr_npartner(); }
-tagint **PeriBonds::partner() const { return fix_->*Access::ptr_partner(); }
-double **PeriBonds::r0() const { return fix_->*Access::ptr_r0(); }
-double *PeriBonds::vinter() const { return fix_->*Access::ptr_vinter(); }
-int PeriBonds::maxpartner() const { return fix_->*Access::ptr_maxpartner(); }
-
-int PeriBonds::intact_count(int i) const
+BondRows PeriBonds::rows() const
 {
-  const tagint *p = partner()[i];
-  const int np = npartner()[i];
-  int n = 0;
-  for (int jj = 0; jj < np; jj++) n += p[jj] != 0;
-  return n;
+  BondRows r;
+  r.npartner_ = fix_->*Access::ptr_npartner();
+  r.partner_ = fix_->*Access::ptr_partner();
+  r.r0_ = fix_->*Access::ptr_r0();
+  return r;
+}
+int PeriBonds::max_row() const { return fix_->*Access::ptr_maxpartner(); }
+int PeriBonds::map(tagint tag) const { return lmp_->atom->map(tag); }
+
+void PeriBonds::break_bond(int i, int s) const
+{
+  const BondRows r = rows();
+  const tagint jtag = r.tag(i, s);
+  r.break_entry(i, s);
+  const int j = map(jtag);
+  if (j >= 0 && j < lmp_->atom->nlocal) r.break_reverse(j, lmp_->atom->tag[i]);
 }
 
 double PeriBonds::intact_volume(int i) const
 {
-  const int n = npartner()[i];
-  const tagint *p = partner()[i];
   const double *vfrac = lmp_->atom->vfrac;
   double sum = 0.0;
-  for (int jj = 0; jj < n; jj++) {
-    if (p[jj] == 0) continue;
-    const int j = lmp_->atom->map(p[jj]);
+  each_intact(i, [&](int, int j, double) {
     if (j >= 0) sum += vfrac[j];
-  }
+  });
   return sum;
 }
+
+double PeriBonds::partner_volume(int i) const { return (fix_->*Access::ptr_vinter())[i]; }
+void PeriBonds::set_partner_volume(int i, double v) const { (fix_->*Access::ptr_vinter())[i] = v; }
 
 }    // namespace pericrack

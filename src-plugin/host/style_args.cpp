@@ -1,4 +1,4 @@
-#include "style_args.h"
+#include "host/style_args.h"
 
 #include "domain.h"
 #include "error.h"

@@ -1,4 +1,4 @@
-#include "style_units.h"
+#include "host/style_units.h"
 
 #include "comm.h"
 #include "domain.h"
