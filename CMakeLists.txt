@@ -143,6 +143,7 @@ add_library(pericrackplugin MODULE
   src-plugin/host/peri_bonds.cpp
   src-plugin/host/style_units.cpp
   src-plugin/host/style_args.cpp
+  src-plugin/host/fixes.cpp
   src-plugin/fix_peri_precut.cpp
   src-plugin/fix_peri_impactor.cpp
   src-plugin/fix_peri_timestep.cpp

@@ -55,33 +55,29 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
   size_local_cols = 4;
   size_local_rows = 0;
 
+  pericrack::Args args(lmp, narg, arg, "Compute crack/tip");
   double scale[3];
   pericrack::units_scale(lmp, narg, arg, 7, "Compute crack/tip", scale,
                          {"seed", "link", "capture", "initiation", "edge", "resample", "branch"});
   const double sx = scale[0], sy = scale[1], sz = scale[2];
   const double slen = sx;    // scalar lengths in lattice units use the x spacing
 
-  seed_ = Vec3(sx * number(4, narg, arg, "seed"), sy * number(5, narg, arg, "seed"),
-               sz * number(6, narg, arg, "seed"));
+  seed_ = Vec3(sx * args.number(4, "seed"), sy * args.number(5, "seed"),
+               sz * args.number(6, "seed"));
 
-  auto need = [&](int iarg, int n) {
-    if (iarg + n >= narg)
-      error->all(FLERR, "Compute crack/tip: keyword {} needs {} value(s)", arg[iarg], n);
-  };
-  pericrack::KeywordOnce once(lmp, "Compute crack/tip");
-  once.see("seed");
+  args.once("seed");
   int iarg = 7;
   while (iarg < narg) {
     const std::string key = arg[iarg];
-    once.see(key);
+    args.once(key);
     if (key == "threshold") {
-      need(iarg, 1);
-      threshold_ = number(iarg + 1, narg, arg, "threshold");
+      args.need(iarg, 1);
+      threshold_ = args.number(iarg + 1, "threshold");
       if (threshold_ < 0.0 || threshold_ >= 1.0)
         error->all(FLERR, "Compute crack/tip threshold must be in [0,1), not {}", threshold_);
       iarg += 2;
     } else if (key == "damage") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       if (strcmp(arg[iarg + 1], "run") == 0) damage_mode_ = RUN;
       else if (strcmp(arg[iarg + 1], "total") == 0) damage_mode_ = TOTAL;
       else if (strcmp(arg[iarg + 1], "joined") == 0) damage_mode_ = JOINED;
@@ -89,8 +85,8 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
         error->all(FLERR, "Compute crack/tip damage must be run, total or joined, not '{}'", arg[iarg + 1]);
       iarg += 2;
     } else if (key == "link" || key == "capture" || key == "initiation" || key == "edge") {
-      need(iarg, 1);
-      const double v = slen * number(iarg + 1, narg, arg, key.c_str());
+      args.need(iarg, 1);
+      const double v = slen * args.number(iarg + 1, key.c_str());
       const bool zero_ok = key == "edge" || key == "initiation";
       if (!(zero_ok ? v >= 0.0 : v > 0.0))
         error->all(FLERR, "Compute crack/tip {} must be {}, not {}", key,
@@ -101,23 +97,21 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
       else edge_ = v, edge_set_ = true;
       iarg += 2;
     } else if (key == "region") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       region_id_ = arg[iarg + 1];
       if (pericrack::find_region(lmp, region_id_) == nullptr)
         error->all(FLERR, "Compute crack/tip region {} does not exist", region_id_);
       iarg += 2;
     } else if (key == "direction") {
-      need(iarg, 3);
+      args.need(iarg, 3);
       // a direction, not a length: lattice scaling of each component would bend it
-      const Vec3 d(number(iarg + 1, narg, arg, "direction"), number(iarg + 2, narg, arg, "direction"),
-                   number(iarg + 3, narg, arg, "direction"));
-      const double n = pericrack::norm(d);
-      if (!(n > 0.0)) error->all(FLERR, "Compute crack/tip direction must be a non-zero vector");
-      dir_ = (1.0 / n) * d;
+      const Vec3 d(args.number(iarg + 1, "direction"), args.number(iarg + 2, "direction"),
+                   args.number(iarg + 3, "direction"));
+      if (!pericrack::unit_vector(d, dir_)) args.fail("direction", "must be a non-zero vector");
       have_dir_ = true;
       iarg += 4;
     } else if (key == "faces") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       const std::string f = arg[iarg + 1];
       bool ok = !f.empty() && f != "none";
       faces_[0] = faces_[1] = faces_[2] = false;
@@ -130,37 +124,37 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
         error->all(FLERR, "Compute crack/tip faces must be a combination of x, y, z or none, not '{}'", f);
       iarg += 2;
     } else if (key == "thickness") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       const std::string a = arg[iarg + 1];
       if (a == "x" || a == "y" || a == "z") axis_ = a[0] - 'x';
       else if (a == "none") axis_ = -1;
       else error->all(FLERR, "Compute crack/tip thickness must be x, y, z or none, not '{}'", a);
       iarg += 2;
     } else if (key == "through") {
-      need(iarg, 1);
-      through_ = number(iarg + 1, narg, arg, "through");
+      args.need(iarg, 1);
+      through_ = args.number(iarg + 1, "through");
       if (!(through_ > 0.0 && through_ <= 1.0))
         error->all(FLERR, "Compute crack/tip through must be in (0,1], not {}", arg[iarg + 1]);
       iarg += 2;
     } else if (key == "resample" || key == "branch") {
-      need(iarg, 1);
-      const double v = slen * number(iarg + 1, narg, arg, key.c_str());
+      args.need(iarg, 1);
+      const double v = slen * args.number(iarg + 1, key.c_str());
       if (!(v > 0.0)) error->all(FLERR, "Compute crack/tip {} must be positive, not {}", key, arg[iarg + 1]);
       (key == "resample" ? resample_ : branch_) = v;
       iarg += 2;
     } else if (key == "jump") {
-      need(iarg, 1);
-      jump_ = number(iarg + 1, narg, arg, "jump");
+      args.need(iarg, 1);
+      jump_ = args.number(iarg + 1, "jump");
       if (!(jump_ > 0.0)) error->all(FLERR, "Compute crack/tip jump must be positive, not {}", arg[iarg + 1]);
       iarg += 2;
     } else if (key == "rayleigh") {
-      need(iarg, 1);
-      rayleigh_ = number(iarg + 1, narg, arg, "rayleigh");    // a speed: no lattice scaling
+      args.need(iarg, 1);
+      rayleigh_ = args.number(iarg + 1, "rayleigh");    // a speed: no lattice scaling
       if (!(rayleigh_ > 0.0))
         error->all(FLERR, "Compute crack/tip rayleigh must be a positive speed, not {}", arg[iarg + 1]);
       iarg += 2;
     } else if (key == "units") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       iarg += 2;    // handled above
     } else {
       error->all(FLERR, "Unknown compute crack/tip keyword '{}'", key);
@@ -175,17 +169,6 @@ ComputeCrackTip::~ComputeCrackTip()
 {
   delete[] vector;
   memory->destroy(flag_);
-}
-
-// A number for keyword `key`; the error names the keyword (utils::numeric alone would not).
-double ComputeCrackTip::number(int iarg, int narg, char **arg, const char *key)
-{
-  if (iarg >= narg) error->all(FLERR, "Compute crack/tip: keyword {} is missing a value", key);
-  if (!utils::is_double(arg[iarg]))
-    error->all(FLERR, "Compute crack/tip: keyword {} expects a number, not '{}'", key, arg[iarg]);
-  const double v = utils::numeric(FLERR, arg[iarg], false, lmp);
-  if (!std::isfinite(v)) error->all(FLERR, "Compute crack/tip: keyword {} value is not finite", key);
-  return v;
 }
 
 void ComputeCrackTip::init()

@@ -67,7 +67,6 @@ class ComputeCrackTip : public Compute {
 
   double damage_of(int i, double intact, bool run_only) const;
   double material_rayleigh();
-  double number(int iarg, int narg, char **arg, const char *key);
 };
 
 }    // namespace LAMMPS_NS

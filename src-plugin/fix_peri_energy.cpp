@@ -4,7 +4,10 @@
 #include "fix_peri_energy.h"
 
 #include "pmb/pmb.h"
+#include "fix_peri_impactor.h"
+#include "host/fixes.h"
 #include "host/peri_bonds.h"
+#include "host/style_args.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -45,26 +48,17 @@ FixPeriEnergy::FixPeriEnergy(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   maxexchange = 3;
   for (double &v : vec) v = 0.0;
 
-  std::set<std::string> seen;
+  pericrack::Args args(lmp, narg, arg, "Fix peri/energy");
   int iarg = 3;
   while (iarg < narg) {
     const std::string key = arg[iarg];
     if (key != "every" && key != "impactor" && key != "peratom")
       error->all(FLERR, "Unknown fix peri/energy keyword '{}'", key);
-    if (!seen.insert(key).second)
-      error->all(FLERR, "Fix peri/energy keyword {} given twice", key);
-    if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix peri/energy command: keyword {} needs a value", key);
-    const char *val = arg[iarg + 1];
-    if (key == "every") {
-      nevery = utils::inumeric(FLERR, val, false, lmp);
-      if (nevery <= 0) error->all(FLERR, "Fix peri/energy every must be a positive integer, not {}", val);
-    } else if (key == "impactor") {
-      impactor_id = val;
-    } else {
-      peratom_every = utils::inumeric(FLERR, val, false, lmp);
-      if (peratom_every <= 0)
-        error->all(FLERR, "Fix peri/energy peratom must be a positive integer, not {}", val);
-    }
+    args.once(key);
+    args.need(iarg, 1);
+    if (key == "every") nevery = args.integer(iarg + 1, key, 1);
+    else if (key == "impactor") impactor_id = arg[iarg + 1];
+    else peratom_every = args.integer(iarg + 1, key, 1);
     iarg += 2;
   }
   if (peratom_every > 0 && peratom_every % nevery != 0)
@@ -106,10 +100,7 @@ void FixPeriEnergy::init()
     error->all(FLERR, "Fix peri/energy requires pair_style peri/pmb, peri/pmb/omp or peri/pmb/fast");
   kspring = pc.kspring;
   cut = pc.cut;
-  if (domain->lattice == nullptr || !(domain->lattice->xlattice > 0.0))
-    error->all(FLERR, "Fix peri/energy needs the lattice of the peri pair style (repeat the lattice "
-                      "command after read_restart)");
-  half_lc = 0.5 * domain->lattice->xlattice;
+  half_lc = 0.5 * pericrack::lattice_spacing(lmp, "Fix peri/energy");
   bonds = pericrack::PeriBonds::find(lmp);
   if (!bonds.valid())
     error->all(FLERR, "Fix peri/energy found no PERI_NEIGH fix (the peri pair style adds it)");
@@ -123,14 +114,11 @@ void FixPeriEnergy::init()
 
   impactor = nullptr;
   if (!impactor_id.empty()) {
-    const int ifix = modify->find_fix(impactor_id);
-    if (ifix < 0) error->all(FLERR, "Fix peri/energy impactor: fix {} does not exist", impactor_id);
-    impactor = modify->fix[ifix];
-    if (strcmp(impactor->style, "peri/impactor") != 0)
-      error->all(FLERR, "Fix peri/energy impactor: fix {} is {}, not peri/impactor", impactor_id,
-                 impactor->style);
-    if (!impactor->vector_flag || impactor->size_vector < 15)
-      error->all(FLERR, "Fix peri/energy impactor: fix {} has no 15-value vector", impactor_id);
+    Fix *f = pericrack::find_fix(lmp, impactor_id);
+    if (f == nullptr) error->all(FLERR, "Fix peri/energy impactor: fix {} does not exist", impactor_id);
+    impactor = dynamic_cast<FixPeriImpactor *>(f);
+    if (impactor == nullptr)
+      error->all(FLERR, "Fix peri/energy impactor: fix {} is {}, not peri/impactor", impactor_id, f->style);
   }
 }
 
@@ -326,8 +314,8 @@ void FixPeriEnergy::compute_energies(bool peratom)
   vec[KE] = sums[0];
   vec[STRAIN] = sums[1];
   vec[DISSIPATED] = diss_all;
-  vec[IMP_KE] = impactor ? impactor->compute_vector(10) : 0.0;
-  vec[CONTACT_E] = impactor ? impactor->compute_vector(14) : 0.0;
+  vec[IMP_KE] = impactor ? impactor->kinetic_energy() : 0.0;
+  vec[CONTACT_E] = impactor ? impactor->contact_energy() : 0.0;
   vec[BREAK_STEP] = step_all;
   vec[TOTAL] = vec[KE] + vec[STRAIN] + vec[DISSIPATED] + vec[BREAK_STEP] + vec[IMP_KE] + vec[CONTACT_E];
   vec[BODY_WORK] = vec[KE] + vec[STRAIN] + vec[DISSIPATED] + vec[BREAK_STEP] - body_ref;

@@ -43,7 +43,7 @@ class FixPeriEnergy : public Fix {
  private:
   int peratom_every = 0;              // per-atom strain energy density refreshed every N steps (0: no array)
   std::string impactor_id;            // optional fix peri/impactor
-  Fix *impactor = nullptr;            // found again in every init()
+  class FixPeriImpactor *impactor = nullptr;    // found again in every init()
   pericrack::PeriBonds bonds;         // found again in every init()
   double **kspring = nullptr, **cut = nullptr;    // the pair's coefficients (pericrack::pmb_coeffs)
   double half_lc = 0.0;               // half the lattice spacing (peri/pmb's partial volume)

@@ -69,10 +69,7 @@ FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   pericrack::units_scale(lmp, narg, arg, 4, "Fix peri/impactor", scale,
                          {"center", "radius", "length", "velocity"});
 
-  auto need = [&](int iarg, int n) {
-    if (iarg + n >= narg)
-      error->all(FLERR, "Illegal fix peri/impactor command: keyword {} needs {} value(s)", arg[iarg], n);
-  };
+  pericrack::Args args(lmp, narg, arg, "Fix peri/impactor");
 
   int axis = -1;
   double center[3] = {0, 0, 0}, radius = 0.0, length = 0.0;
@@ -81,20 +78,14 @@ FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   mass = 0.0;
   vel[0] = vel[1] = vel[2] = 0.0;
 
-  pericrack::KeywordOnce once(lmp, "Fix peri/impactor");
   int iarg = 4;
   // a number of the keyword at arg[iarg]; 1e400 reads as inf: every number must be finite
-  auto num = [&](int k) {
-    const double v = utils::numeric(FLERR, arg[k], false, lmp);
-    if (!std::isfinite(v))
-      error->all(FLERR, "Fix peri/impactor {} value {} is not finite", arg[iarg], arg[k]);
-    return v;
-  };
+  auto num = [&](int k) { return args.number(k, arg[iarg]); };
   while (iarg < narg) {
     const std::string key = arg[iarg];
-    once.see(key);
+    args.once(key);
     if (key == "axis") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       const std::string a = arg[iarg + 1];
       if (a == "x") axis = 0;
       else if (a == "y") axis = 1;
@@ -103,41 +94,41 @@ FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
       have_axis = true;
       iarg += 2;
     } else if (key == "center") {
-      need(iarg, 3);
+      args.need(iarg, 3);
       for (int k = 0; k < 3; k++) center[k] = num(iarg + 1 + k);
       have_center = true;
       iarg += 4;
     } else if (key == "radius") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       radius = num(iarg + 1);
       if (!(radius > 0.0)) error->all(FLERR, "Fix peri/impactor radius must be positive, not {}", radius);
       have_radius = true;
       iarg += 2;
     } else if (key == "length") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       length = num(iarg + 1);
       if (!(length > 0.0)) error->all(FLERR, "Fix peri/impactor length must be positive, not {}", length);
       have_length = true;
       iarg += 2;
     } else if (key == "mass") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       mass = num(iarg + 1);
       if (!(mass > 0.0)) error->all(FLERR, "Fix peri/impactor mass must be positive, not {}", mass);
       have_mass = true;
       iarg += 2;
     } else if (key == "velocity") {
-      need(iarg, 3);
+      args.need(iarg, 3);
       for (int k = 0; k < 3; k++) vel[k] = num(iarg + 1 + k);
       have_velocity = true;
       iarg += 4;
     } else if (key == "contact") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       const std::string mode = arg[iarg + 1];
       if (mode == "kinematic") {
         penalty = false;
         iarg += 2;
       } else if (mode == "penalty") {
-        need(iarg, 2);
+        args.need(iarg, 2);
         kpenalty = num(iarg + 2);
         if (!(kpenalty > 0.0))
           error->all(FLERR, "Fix peri/impactor contact penalty K must be positive, not {}", kpenalty);
@@ -147,7 +138,7 @@ FixPeriImpactor::FixPeriImpactor(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
         error->all(FLERR, "Fix peri/impactor contact must be kinematic or penalty, not '{}'", mode);
       }
     } else if (key == "units") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       iarg += 2;    // handled above
     } else {
       error->all(FLERR, "Unknown fix peri/impactor keyword '{}'", key);
@@ -454,10 +445,14 @@ double FixPeriImpactor::compute_vector(int n)
   if (n < 6) return vel[n - 3];
   if (n < 9) return fcontact[n - 6];
   if (n == 9) return ncontact;
-  if (n == 10)
-    return 0.5 * force->mvv2e * mass * (vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]);
+  if (n == 10) return kinetic_energy();
   if (n < 14) return impulse[n - 11];
-  return epenalty;
+  return contact_energy();
+}
+
+double FixPeriImpactor::kinetic_energy() const
+{
+  return 0.5 * force->mvv2e * mass * (vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]);
 }
 
 void FixPeriImpactor::write_restart(FILE *fp)

@@ -23,6 +23,10 @@ class FixPeriImpactor : public Fix {
   void final_integrate() override;
   void reset_dt() override;
   double compute_vector(int) override;
+  // for fix peri/energy: the impactor's kinetic energy and the penalty contact's stored energy
+  // (energy units; 0 for kinematic contact)
+  double kinetic_energy() const;
+  double contact_energy() const { return epenalty; }
   void write_restart(FILE *) override;
   void restart(char *) override;
   // per-atom contact force (3 columns), carried with the atoms between its step and the output

@@ -5,6 +5,7 @@
 #include "geometry/crack_file.h"
 #include "geometry/crack_grid.h"
 #include "geometry/crack_population.h"
+#include "host/fixes.h"
 #include "host/peri_bonds.h"
 #include "host/style_args.h"
 #include "host/style_units.h"
@@ -65,20 +66,15 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
                          {"plane", "segment", "random"});
   const double scale = scales[0];    // PERI needs a cubic lattice: one spacing for all lengths
 
-  auto need = [&](int iarg, int n) {
-    if (iarg + n >= narg)
-      error->all(FLERR, "Illegal fix peri/precut command: keyword {} needs {} value(s)", arg[iarg], n);
-  };
-  auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
+  pericrack::Args args(lmp, narg, arg, "Fix peri/precut");    // damage, units, every: once each
   std::vector<std::string> writes;
-
-  pericrack::KeywordOnce once(lmp, "Fix peri/precut");    // damage, units, every: once each
   int iarg = 3;
+  auto num = [&](int k) { return args.number(k, arg[iarg]); };
   while (iarg < narg) {
     const std::string key = arg[iarg];
-    if (key == "damage" || key == "units" || key == "every") once.see(key);
+    if (key == "damage" || key == "units" || key == "every") args.once(key);
     if (key == "plane") {
-      need(iarg, 11);
+      args.need(iarg, 11);
       double v[11];
       for (int k = 0; k < 11; k++) v[k] = num(iarg + 1 + k);
       CrackRect c;
@@ -88,7 +84,7 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
       cracks_.push_back(c);
       iarg += 12;
     } else if (key == "segment") {
-      need(iarg, 6);
+      args.need(iarg, 6);
       double v[6];
       for (int k = 0; k < 6; k++) v[k] = scale * num(iarg + 1 + k);
       CrackRect c;
@@ -97,26 +93,26 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
       cracks_.push_back(c);
       iarg += 7;
     } else if (key == "file") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       read_file(arg[iarg + 1]);
       iarg += 2;
     } else if (key == "random") {
       iarg = parse_random(iarg, narg, arg, scale);
     } else if (key == "write") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       writes.emplace_back(arg[iarg + 1]);
       iarg += 2;
     } else if (key == "damage") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       if (strcmp(arg[iarg + 1], "count") == 0) ignore_damage = false;
       else if (strcmp(arg[iarg + 1], "ignore") == 0) ignore_damage = true;
       else error->all(FLERR, "Fix peri/precut damage must be count or ignore, not '{}'", arg[iarg + 1]);
       iarg += 2;
     } else if (key == "units") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       iarg += 2;    // handled above
     } else if (key == "every") {
-      need(iarg, 1);
+      args.need(iarg, 1);
       nevery = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
       if (nevery <= 0) error->all(FLERR, "Fix peri/precut every must be a positive integer");
       peratom_freq = nevery;
@@ -172,11 +168,9 @@ int FixPeriPrecut::parse_random(int iarg, int narg, char **arg, double scale)
   Region *region = nullptr;
   std::vector<Region *> excluded;
   bool have_len = false, have_z = false, have_seed = false;
-  auto need = [&](int n) {
-    if (iarg + n >= narg)
-      error->all(FLERR, "Fix peri/precut random: keyword {} needs {} value(s)", arg[iarg], n);
-  };
-  auto num = [&](int k) { return utils::numeric(FLERR, arg[k], false, lmp); };
+  const pericrack::Args args(lmp, narg, arg, "Fix peri/precut random");
+  auto need = [&](int n) { args.need(iarg, n); };
+  auto num = [&](int k) { return args.number(k, arg[iarg]); };
   auto find_region = [&](const char *name) {
     Region *r = pericrack::find_region(lmp, name);
     if (r == nullptr) error->all(FLERR, "Fix peri/precut random: region {} does not exist", name);
@@ -351,12 +345,7 @@ void FixPeriPrecut::init()
                           "bonds intact now", id);
 }
 
-FixPeriPrecut *FixPeriPrecut::owner(LAMMPS *lmp)
-{
-  for (int ifix = 0; ifix < lmp->modify->nfix; ifix++)
-    if (auto *f = dynamic_cast<FixPeriPrecut *>(lmp->modify->fix[ifix])) return f;
-  return nullptr;
-}
+FixPeriPrecut *FixPeriPrecut::owner(LAMMPS *lmp) { return pericrack::first_fix_of<FixPeriPrecut>(lmp); }
 
 // Before the setup force evaluation: on the first run the bond families do not exist yet
 // (FixPeriNeigh builds them in its setup(), after every other fix's), so build them here. The
@@ -367,9 +356,8 @@ FixPeriPrecut *FixPeriPrecut::owner(LAMMPS *lmp)
 void FixPeriPrecut::setup_pre_force(int vflag)
 {
   if (this == owner_) {
-    for (int ifix = 0; ifix < modify->nfix; ifix++)
-      if (auto *f = dynamic_cast<FixPeriPrecut *>(modify->fix[ifix]))
-        if (!f->applied) f->apply_cuts(vflag);
+    for (auto *f : pericrack::fixes_of<FixPeriPrecut>(lmp))
+      if (!f->applied) f->apply_cuts(vflag);
     settle_cuts();
   }
   if (!applied) apply_cuts(vflag);
@@ -538,12 +526,10 @@ void FixPeriPrecut::apply_cuts(int vflag)
 // reference volume of the run damage and, for `damage ignore`, into PERI's partner volume vinter.
 void FixPeriPrecut::settle_cuts()
 {
-  std::vector<FixPeriPrecut *> fixes, cut_now;
-  for (int ifix = 0; ifix < modify->nfix; ifix++)
-    if (auto *f = dynamic_cast<FixPeriPrecut *>(modify->fix[ifix])) {
-      fixes.push_back(f);
-      if (f->pending) cut_now.push_back(f);
-    }
+  const std::vector<FixPeriPrecut *> fixes = pericrack::fixes_of<FixPeriPrecut>(lmp);
+  std::vector<FixPeriPrecut *> cut_now;
+  for (auto *f : fixes)
+    if (f->pending) cut_now.push_back(f);
   if (cut_now.empty() && ref_ready) return;
   bool any_ignore = false;
   for (auto *f : fixes) any_ignore = any_ignore || f->ignore_damage;

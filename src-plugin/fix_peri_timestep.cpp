@@ -38,10 +38,10 @@ FixPeriTimestep::FixPeriTimestep(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   restart_global = 1;
 
-  pericrack::KeywordOnce once(lmp, "Fix peri/timestep");
+  pericrack::Args args(lmp, narg, arg, "Fix peri/timestep");
   for (int iarg = 3; iarg < narg; iarg += 2) {
     const char *key = arg[iarg];
-    once.see(key);
+    args.once(key);
     if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix peri/timestep command: keyword {} needs a value", key);
     const char *val = arg[iarg + 1];
     if (strcmp(key, "set") == 0) {
@@ -84,8 +84,7 @@ void FixPeriTimestep::init()
   if (force->pair == nullptr || pericrack::pmb_coeffs(force->pair).kspring == nullptr)
     error->all(FLERR, "Fix peri/timestep requires pair_style peri/pmb (or peri/pmb/omp, "
                "peri/pmb/fast): its bound is that of bond-based PMB");
-  const std::string why = pericrack::lattice_problem(lmp);
-  if (!why.empty()) error->all(FLERR, "Fix peri/timestep requires {}", why);
+  pericrack::lattice_spacing(lmp, "Fix peri/timestep");
   bonds = pericrack::PeriBonds::find(lmp);
   if (!bonds.valid()) error->all(FLERR, "Fix peri/timestep found no PERI_NEIGH fix");
 }

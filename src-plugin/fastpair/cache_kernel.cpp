@@ -32,7 +32,7 @@ inline __attribute__((always_inline)) void cache_body(const CacheBonds &b)
     const double r = std::sqrt(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
     const double dr = pmb::extension(r, r0[k]);
     const double scale = pmb::horizon_scale(r0[k], D, half_lc);
-    const double stretch = dr / r0[k];
+    const double stretch = pmb::stretch(dr, r0[k]);
     const double ri = pmb::force_density((K * vfj[k]) * scale, stretch);
     const double rj = pmb::force_density((K * vfi) * scale, stretch);
     fi[k] = pmb::force_factor(ri, r);
@@ -65,7 +65,7 @@ PERICRACK_CLONES void cache_bonds_uniform(int n, const double *__restrict dx, co
   for (int k = 0; k < n; k++) {
     const double r = std::sqrt(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
     const double e = pmb::extension(r, r0[k]);
-    const double s = e / r0[k];
+    const double s = pmb::stretch(e, r0[k]);
     const double q = pmb::force_density(kv * pmb::horizon_scale(r0[k], delta, half_lc), s);
     fb[k] = pmb::force_factor(q, r);
     stretch[k] = s;

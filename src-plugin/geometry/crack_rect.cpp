@@ -25,13 +25,15 @@ std::string make_plane(const Vec3 &c, const Vec3 &n, const Vec3 &u, double lu, d
   if (!finite(c) || !finite(n) || !finite(u) || !std::isfinite(lu) || !std::isfinite(lv))
     return "non-finite value";
   if (lu <= 0.0 || lv <= 0.0) return "lengths must be positive";
-  const double nn = norm(n), nu = norm(u);
+  // scaled by powers of two: an axis like 0 1e200 0 is that of 0 1 0
+  const Vec3 ns = pow2_scaled(n), us = pow2_scaled(u);
+  const double nn = norm(ns), nu = norm(us);
   if (nn == 0.0) return "normal is the zero vector";
   if (nu == 0.0) return "in-plane axis u is the zero vector";
-  if (std::fabs(dot(n, u)) > 1.0e-6 * nn * nu) return "in-plane axis u is not perpendicular to the normal";
+  if (std::fabs(dot(ns, us)) > 1.0e-6 * nn * nu) return "in-plane axis u is not perpendicular to the normal";
   out.c = c;
-  out.n = (1.0 / nn) * n;
-  Vec3 uu = u - dot(u, out.n) * out.n;
+  out.n = (1.0 / nn) * ns;
+  const Vec3 uu = us - dot(us, out.n) * out.n;
   out.u = (1.0 / norm(uu)) * uu;
   out.v = cross(out.n, out.u);
   out.hu = 0.5 * lu;

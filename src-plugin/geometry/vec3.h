@@ -27,6 +27,28 @@ inline bool finite(const Vec3 &a)
   return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
 }
 
+// a times the power of two that brings its largest component into [1, 2): exact, so that lengths,
+// dot products and directions computed from it are those of a, scaled, without overflow or
+// underflow. a itself when zero or not finite.
+inline Vec3 pow2_scaled(const Vec3 &a)
+{
+  const double m = std::fmax(std::fabs(a.x), std::fmax(std::fabs(a.y), std::fabs(a.z)));
+  if (!(m > 0.0) || !std::isfinite(m)) return a;
+  const int e = std::ilogb(m);
+  return {std::scalbn(a.x, -e), std::scalbn(a.y, -e), std::scalbn(a.z, -e)};
+}
+
+// a / |a| from pow2_scaled(a): bit for bit a / |a| wherever |a| does not overflow, and right where
+// it would. False, and out untouched, when a is zero or not finite.
+inline bool unit_vector(const Vec3 &a, Vec3 &out)
+{
+  if (!finite(a)) return false;
+  const Vec3 s = pow2_scaled(a);
+  if (!(norm(s) > 0.0)) return false;
+  out = (1.0 / norm(s)) * s;
+  return true;
+}
+
 }    // namespace pericrack
 
 #endif

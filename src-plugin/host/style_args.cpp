@@ -1,4 +1,9 @@
 #include "host/style_args.h"
+#include "host/peri_bonds.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
 
 #include "domain.h"
 #include "error.h"
@@ -8,10 +13,78 @@
 
 namespace pericrack {
 
+void Args::fail(const std::string &key, const std::string &what) const
+{
+  lmp_->error->all(FLERR, "{} {}: {}", style_, key, what);
+}
+
+void Args::need(int iarg, int n) const
+{
+  if (iarg + n >= narg_) fail(arg_[iarg], fmt::format("needs {} value(s), got {}", n, narg_ - iarg - 1));
+}
+
+double Args::number(int k, const std::string &key) const
+{
+  if (k >= narg_) fail(key, "is missing a value");
+  if (!LAMMPS_NS::utils::is_double(arg_[k])) fail(key, fmt::format("expects a number, not '{}'", arg_[k]));
+  const double v = LAMMPS_NS::utils::numeric(FLERR, arg_[k], false, lmp_);
+  if (!std::isfinite(v)) fail(key, fmt::format("value {} is not finite", arg_[k]));
+  return v;
+}
+
+double Args::positive(int k, const std::string &key) const
+{
+  const double v = number(k, key);
+  if (!(v > 0.0)) fail(key, fmt::format("must be positive, not {}", arg_[k]));
+  return v;
+}
+
+double Args::non_negative(int k, const std::string &key) const
+{
+  const double v = number(k, key);
+  if (!(v >= 0.0)) fail(key, fmt::format("must be non-negative, not {}", arg_[k]));
+  return v;
+}
+
+int Args::integer(int k, const std::string &key, int lo) const
+{
+  if (k >= narg_) fail(key, "is missing a value");
+  if (!LAMMPS_NS::utils::is_integer(arg_[k])) fail(key, fmt::format("expects an integer, not '{}'", arg_[k]));
+  const long long v = std::strtoll(arg_[k], nullptr, 10);
+  if (v < lo || v > 2147483647LL) fail(key, fmt::format("must be an integer of at least {}, not {}", lo, arg_[k]));
+  return static_cast<int>(v);
+}
+
+int Args::one_of(int k, const std::string &key, std::initializer_list<const char *> words) const
+{
+  if (k >= narg_) fail(key, "is missing a value");
+  int i = 0;
+  std::string list;
+  for (const char *w : words) {
+    if (std::strcmp(arg_[k], w) == 0) return i;
+    list += (i ? (i + 1 == static_cast<int>(words.size()) ? " or " : ", ") : "") + std::string(w);
+    i++;
+  }
+  fail(key, fmt::format("must be {}, not '{}'", list, arg_[k]));
+  return -1;
+}
+
+void Args::once(const std::string &key)
+{
+  if (!seen_.insert(key).second) fail(key, "given twice (each keyword may appear only once)");
+}
+
 void KeywordOnce::see(const std::string &key)
 {
   if (!seen_.insert(key).second)
     lmp_->error->all(FLERR, "{}: keyword {} given twice (each keyword may appear only once)", style_, key);
+}
+
+double lattice_spacing(LAMMPS_NS::LAMMPS *lmp, const char *style)
+{
+  const std::string why = lattice_problem(lmp);
+  if (!why.empty()) lmp->error->all(FLERR, "{} requires {}", style, why);
+  return lmp->domain->lattice->xlattice;
 }
 
 std::string lattice_problem(LAMMPS_NS::LAMMPS *lmp)

@@ -2,6 +2,7 @@
 #ifndef PERICRACK_STYLE_ARGS_H
 #define PERICRACK_STYLE_ARGS_H
 
+#include <initializer_list>
 #include <set>
 #include <string>
 
@@ -10,6 +11,36 @@ class LAMMPS;
 }
 
 namespace pericrack {
+
+// The words of one command (arg[0..narg)) as its parsing loop reads them, for every pericrack
+// style: errors of the form "<style> <keyword>: ..." naming what is wrong. `style` starts each
+// message, e.g. "Fix peri/impactor".
+class Args {
+ public:
+  Args(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg, const char *style)
+      : lmp_(lmp), narg_(narg), arg_(arg), style_(style) {}
+  // the keyword at arg[iarg] needs n values after it
+  void need(int iarg, int n) const;
+  // arg[k], a value of keyword `key`: a finite number
+  double number(int k, const std::string &key) const;
+  double positive(int k, const std::string &key) const;        // > 0
+  double non_negative(int k, const std::string &key) const;    // >= 0
+  // arg[k], an integer of at least `lo`
+  int integer(int k, const std::string &key, int lo) const;
+  // arg[k], one of `words`: its index
+  int one_of(int k, const std::string &key, std::initializer_list<const char *> words) const;
+  // a keyword given a second time is an error naming it (otherwise the last value would silently win)
+  void once(const std::string &key);
+  // an error "<style> <key>: <what>" on every rank (does not return)
+  void fail(const std::string &key, const std::string &what) const;
+
+ private:
+  LAMMPS_NS::LAMMPS *lmp_;
+  int narg_;
+  char **arg_;
+  std::string style_;
+  std::set<std::string> seen_;
+};
 
 // The keywords of one command as its parsing loop meets them: a keyword given a second time is
 // an error naming it (otherwise the last value would silently win). `style` starts the message,
@@ -29,6 +60,8 @@ class KeywordOnce {
 // factor of bonds near the horizon and in the contact distance. Empty when the current lattice
 // can give it, else what is wrong (the default lattice "none 1.0" would mean a spacing of 1).
 std::string lattice_problem(LAMMPS_NS::LAMMPS *lmp);
+// The lattice spacing; an error "<style> requires <the problem>" when the lattice cannot give it.
+double lattice_spacing(LAMMPS_NS::LAMMPS *lmp, const char *style);
 
 }    // namespace pericrack
 

@@ -31,6 +31,9 @@ inline double extension(double r, double r0)
   return std::fabs(dr) < DR_ROUNDOFF ? 0.0 : dr;
 }
 
+// stretch s = (r - r0) / r0 from the extension
+inline double stretch(double dr, double r0) { return dr / r0; }
+
 // peri/pmb's partial-volume factor lambda: 1 inside, falling linearly to 0 over the last lattice
 // spacing (2 half_lc) centred on the horizon delta. Without a branch in the arithmetic: the
 // vectorised kernels evaluate it the same way.
@@ -63,7 +66,7 @@ inline Bond bond(double rsq, double r0, double ks)
   Bond b;
   b.r = std::sqrt(rsq);
   b.dr = extension(b.r, r0);
-  b.stretch = b.dr / r0;
+  b.stretch = stretch(b.dr, r0);
   b.rk = force_density(ks, b.stretch);
   b.fbond = force_factor(b.rk, b.r);
   return b;

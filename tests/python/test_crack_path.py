@@ -117,7 +117,7 @@ def test_ranks_agree(run, plugin):
 BAD = [("thickness w", "thickness must be x, y, z or none"), ("through 0", "through must be in (0,1]"),
        ("through 1.5", "through must be in (0,1]"), ("resample -1", "resample must be positive"),
        ("branch 0", "branch must be positive"), ("jump 0", "jump must be positive"),
-       ("rayleigh -3", "rayleigh must be a positive speed"), ("jump x", "jump expects a number")]
+       ("rayleigh -3", "rayleigh must be a positive speed"), ("jump x", "jump: expects a number")]
 
 
 @pytest.mark.parametrize("args,msg", BAD, ids=[m for _, m in BAD])

@@ -373,16 +373,29 @@ def test_restart_keeps_dissipation_and_reference(run, plugin):
         assert rows[-1][key] == pytest.approx(last[key], rel=1e-9, abs=1e-9 * last["f_en[6]"]), key
 
 
+def test_restart_without_lattice_is_refused(run, fails, plugin):
+    # after read_restart the lattice is "none 1.0" until a lattice command: PERI's spacing would be
+    # 1 m, the partial volumes of the bonds near the horizon wrong and the strain energy 40 % low
+    first = split_bar(plugin, "peri/pmb", dump=0, tail="run 5\nwrite_restart r.bin\n")
+    _, wd = run(first)
+    coeff = next(line for line in first.splitlines() if line.startswith("pair_coeff"))
+    cont = (f"units si\natom_style peri\nplugin load {plugin}\nread_restart {wd / 'r.bin'}\n"
+            f"pair_style peri/pmb\n{coeff}\nneighbor 0.0001 bin\nfix 1 all nve\n"
+            "fix en all peri/energy\nrun 1\n")
+    assert "Fix peri/energy requires a lattice command giving the particle spacing" in fails(cont)
+
+
 # ---- 5. bad input ----------------------------------------------------------------------------
 
 @pytest.mark.parametrize("args,message", [
-    ("every 2 every 3", "keyword every given twice"),
-    ("impactor imp peratom 2 impactor imp", "keyword impactor given twice"),
+    ("every 2 every 3", "every: given twice"),
+    ("impactor imp peratom 2 impactor imp", "impactor: given twice"),
     ("foo 1", "Unknown fix peri/energy keyword 'foo'"),
-    ("every 0", "every must be a positive integer"),
-    ("peratom -1", "peratom must be a positive integer"),
+    ("every 0", "every: must be an integer of at least 1, not 0"),
+    ("every 2.5", "every: expects an integer, not '2.5'"),
+    ("peratom -1", "peratom: must be an integer of at least 1, not -1"),
     ("every 2 peratom 3", "peratom 3 must be a multiple of every 2"),
-    ("impactor", "keyword impactor needs a value"),
+    ("impactor", "impactor: needs 1 value(s)"),
     ("impactor nope", "fix nope does not exist"),
     ("impactor 1", "fix 1 is nve, not peri/impactor"),
 ])

@@ -257,8 +257,8 @@ def test_fix_order_and_later_runs_give_same_cuts(run, plugin):
 BAD = [
     ("fix cut all peri/precut", "no crack"),
     ("fix cut all peri/precut bogus 1", "Unknown fix peri/precut keyword 'bogus'"),
-    ("fix cut all peri/precut plane 1 2 3", "plane needs 11"),
-    ("fix cut all peri/precut plane 1 2 3 0 0 1 1 0 0 x 1", "Expected floating point"),
+    ("fix cut all peri/precut plane 1 2 3", "plane: needs 11"),
+    ("fix cut all peri/precut plane 1 2 3 0 0 1 1 0 0 x 1", "plane: expects a number, not 'x'"),
     ("fix cut all peri/precut plane 1 2 3 0 0 1 1 0 0 0 1", "lengths must be positive"),
     ("fix cut all peri/precut plane 1 2 3 0 0 1 1 0 0 -2 1", "lengths must be positive"),
     ("fix cut all peri/precut plane 1 2 3 0 0 0 1 0 0 1 1", "normal is the zero vector"),
@@ -278,9 +278,9 @@ BAD = [
     ("fix cut all peri/precut file does-not-exist.txt", "cannot open crack file does-not-exist.txt"),
     ("fix cut all peri/precut damage maybe segment 1 1 2 2 0 1", "damage must be count or ignore"),
     ("fix cut all peri/precut units meters segment 1 1 2 2 0 1", "units must be box or lattice"),
-    ("fix cut all peri/precut damage count segment 1 1 2 2 0 1 damage ignore", "keyword damage given twice"),
-    ("fix cut all peri/precut every 5 segment 1 1 2 2 0 1 every 1", "keyword every given twice"),
-    ("fix cut all peri/precut units lattice segment 1 1 2 2 0 1 units box", "keyword units given twice"),
+    ("fix cut all peri/precut damage count segment 1 1 2 2 0 1 damage ignore", "damage: given twice"),
+    ("fix cut all peri/precut every 5 segment 1 1 2 2 0 1 every 1", "every: given twice"),
+    ("fix cut all peri/precut units lattice segment 1 1 2 2 0 1 units box", "units: given twice"),
 ]
 
 

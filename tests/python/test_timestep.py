@@ -202,9 +202,9 @@ run 5
     ("set 1.5", "above its own limit"),
     ("set", "needs a value"),
     ("every 3", "Unknown fix peri/timestep keyword 'every'"),
-    ("set 0.5 set 0.4", "keyword set given twice"),
-    ("limit 2 action warn limit 3", "keyword limit given twice"),
-    ("action warn action error", "keyword action given twice"),
+    ("set 0.5 set 0.4", "set: given twice"),
+    ("limit 2 action warn limit 3", "limit: given twice"),
+    ("action warn action error", "action: given twice"),
 ])
 def test_bad_input(fails, plugin, args, message):
     from conftest import host_date

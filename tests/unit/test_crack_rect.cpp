@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 using namespace pericrack;
@@ -122,4 +123,48 @@ TEST(CrackRect, DistanceToRectangle)
   EXPECT_DOUBLE_EQ(distance(k, Vec3(4, 0, 0)), 3.0);                     // beyond the u edge
   EXPECT_DOUBLE_EQ(distance(k, Vec3(4, 6, 0)), std::hypot(3.0, 4.0));    // beyond a corner
   EXPECT_DOUBLE_EQ(distance(k, Vec3(1, 2, 0)), 0.0);                     // on the corner
+}
+
+TEST(CrackRect, AxesOfAnyScaleGiveTheSameRectangle)
+{
+  // 0 1e200 0 overflows |u|^2 and 1e-200 underflows it: both must be the axis 0 1 0
+  CrackRect ref, big, tiny;
+  ASSERT_EQ(make_plane(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), 2.0, 4.0, ref), "");
+  ASSERT_EQ(make_plane(Vec3(0, 0, 0), Vec3(1e200, 0, 0), Vec3(0, 1e200, 0), 2.0, 4.0, big), "");
+  ASSERT_EQ(make_plane(Vec3(0, 0, 0), Vec3(1e-200, 0, 0), Vec3(0, 3e-300, 0), 2.0, 4.0, tiny), "");
+  for (const CrackRect *k : {&big, &tiny})
+    for (int c = 0; c < 3; c++) {
+      EXPECT_EQ(k->n[c], ref.n[c]);
+      EXPECT_EQ(k->u[c], ref.u[c]);
+      EXPECT_EQ(k->v[c], ref.v[c]);
+    }
+  // a bond beyond the rectangle's u extent is not cut, however the axis was scaled
+  EXPECT_FALSE(cuts(big, Vec3(-0.5, 1.5, 0), Vec3(0.5, 1.5, 0)));
+  EXPECT_TRUE(cuts(big, Vec3(-0.5, 0.5, 0), Vec3(0.5, 0.5, 0)));
+  // an oblique axis: its direction, bit for bit, at every scale where |u| does not overflow
+  CrackRect a, b;
+  ASSERT_EQ(make_plane(Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(3, 7, 0), 1.0, 1.0, a), "");
+  ASSERT_EQ(make_plane(Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(3e150, 7e150, 0), 1.0, 1.0, b), "");
+  EXPECT_NEAR(a.u[0], 3 / std::sqrt(58.0), 1e-16);
+  EXPECT_NEAR(b.u[0], a.u[0], 1e-16);
+}
+
+TEST(Vec3, UnitVectorOfAnyScale)
+{
+  Vec3 u;
+  ASSERT_TRUE(unit_vector(Vec3(0, 1e200, 0), u));
+  EXPECT_EQ(u.y, 1.0);
+  ASSERT_TRUE(unit_vector(Vec3(3e-310, 4e-310, 0), u));    // subnormal components
+  EXPECT_NEAR(u.x, 0.6, 1e-12);
+  EXPECT_NEAR(u.y, 0.8, 1e-12);
+  EXPECT_FALSE(unit_vector(Vec3(0, 0, 0), u));
+  EXPECT_FALSE(unit_vector(Vec3(INFINITY, 0, 0), u));
+  EXPECT_FALSE(unit_vector(Vec3(NAN, 1, 0), u));
+  // bit for bit a / |a| in the ordinary range
+  const Vec3 a(0.3, -1.7, 2.9);
+  ASSERT_TRUE(unit_vector(a, u));
+  const double n = std::sqrt(dot(a, a));
+  EXPECT_EQ(u.x, (1.0 / n) * a.x);
+  EXPECT_EQ(u.y, (1.0 / n) * a.y);
+  EXPECT_EQ(u.z, (1.0 / n) * a.z);
 }
