@@ -11,6 +11,7 @@
 #include "geometry/crack_cluster.h"
 #include "geometry/crack_path.h"
 #include "pmb/pmb.h"
+#include "host/fixes.h"
 #include "host/style_args.h"
 #include "host/style_units.h"
 
@@ -56,6 +57,8 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
   size_local_rows = 0;
 
   pericrack::Args args(lmp, narg, arg, "Compute crack/tip");
+  // precut fixes of a restart file not defined again so far (LAMMPS drops the list at init)
+  restart_precut_ = pericrack::unclaimed_restart_fixes(lmp, "peri/precut");
   double scale[3];
   pericrack::units_scale(lmp, narg, arg, 7, "Compute crack/tip", scale,
                          {"seed", "link", "capture", "initiation", "edge", "resample", "branch"});
@@ -178,6 +181,19 @@ void ComputeCrackTip::init()
     error->all(FLERR, "Compute crack/tip found no PERI_NEIGH fix: it needs a peri pair style "
                       "(pair_style peri/pmb, peri/lps, ...)");
   precut_ = FixPeriPrecut::owner(lmp);
+  // run damage leaves out the cuts of the peri/precut fixes: without them it would count the
+  // notches and micro-cracks as damage of the run
+  if (damage_mode_ == RUN && precut_ == nullptr) {
+    if (had_precut_)
+      error->all(FLERR, "Compute crack/tip {}: damage run, but the peri/precut fixes of earlier runs are "
+                        "gone (unfix, plugin unload): their cuts would count as run damage", id);
+    const std::vector<std::string> &lost = restart_precut_;
+    if (!lost.empty())
+      error->all(FLERR, "Compute crack/tip {}: damage run, but the restart file's peri/precut fix {} is "
+                        "not defined again: define the precut fixes (in their order) after read_restart, "
+                        "or its cuts count as run damage", id, lost.front());
+  }
+  had_precut_ = had_precut_ || precut_ != nullptr;
 
   region_ = nullptr;
   if (!region_id_.empty()) {

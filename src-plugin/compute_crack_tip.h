@@ -39,6 +39,8 @@ class ComputeCrackTip : public Compute {
   bool faces_[3] = {true, true, false};  // boundary test along these axes
   pericrack::PeriBonds bonds_;
   class FixPeriPrecut *precut_ = nullptr;    // owner of the pre-cut reference volume, if any
+  bool had_precut_ = false;                  // an earlier init found one
+  std::vector<std::string> restart_precut_;  // the restart file's precut fixes not yet defined again
   double body_lo_[3], body_hi_[3];       // x0 bounding box of the group
   bool warned_seed_ = false;
   double spacing_ = 0.0;                 // particle spacing, from the largest volume

@@ -95,6 +95,7 @@ int FixPeriEnergy::setmask()
 
 void FixPeriEnergy::init()
 {
+  pericrack::require_verlet(lmp, "Fix peri/energy");
   const pericrack::PmbCoeffs pc = pericrack::pmb_coeffs(force->pair);
   if (pc.kspring == nullptr || pc.cut == nullptr)
     error->all(FLERR, "Fix peri/energy requires pair_style peri/pmb, peri/pmb/omp or peri/pmb/fast");
@@ -126,6 +127,7 @@ void FixPeriEnergy::setup(int vflag)
 {
   // on the first run PERI's bond fix builds the families in its own setup, after ours
   if (!bonds.built()) bonds.build(vflag);
+  bonds.check_ids("Fix peri/energy");
   // the setup's force evaluation no longer has the bonds broken in the last step of the previous
   // run: their force does not act in the next half kick
   step_next = 0.0;
@@ -300,7 +302,7 @@ void FixPeriEnergy::compute_energies(bool peratom)
       if (peratom) out[i][STRAIN_D] = 0.0;
       continue;
     }
-    ke += 0.5 * rmass[i] * vfrac[i] * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    ke += force->mvv2e * (0.5 * rmass[i] * vfrac[i] * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]));
     double w = 0.0;
     bonds.each_intact(i, [&](int, int j, double r0) {
       if (j >= 0) w += half_bond_density(i, j, r0);

@@ -184,8 +184,7 @@ int FixPeriImpactor::setmask()
 
 void FixPeriImpactor::init()
 {
-  if (utils::strmatch(update->integrate_style, "^respa"))
-    error->all(FLERR, "Fix peri/impactor does not support run_style respa");
+  pericrack::require_verlet(lmp, "Fix peri/impactor");
   if (group->count(igroup) == 0)
     error->all(FLERR, "Fix peri/impactor group {} has no atoms", group->names[igroup]);
   // the particle spacing: cube root of the smallest particle volume of the group
@@ -194,6 +193,7 @@ void FixPeriImpactor::init()
     if (atom->mask[i] & groupbit) vmin = std::min(vmin, atom->vfrac[i]);
   MPI_Allreduce(&vmin, &all, 1, MPI_DOUBLE, MPI_MIN, world);
   spacing = all > 0.0 ? std::cbrt(all) : 0.0;
+  pericrack::check_particle_volumes(lmp, groupbit, "Fix peri/impactor");
   reset_dt();
 }
 
@@ -205,20 +205,27 @@ void FixPeriImpactor::check_step_length()
   if (!(spacing > 0.0)) return;
   const double speed = std::hypot(std::hypot(vel[0], vel[1]), vel[2]);
   if (!std::isfinite(speed)) check_finite("time step check");
-  const double per_step = speed * update->dt / spacing;
+  // the smallest length the step must resolve: the particle spacing, or a thinner impactor
+  // (a disc thinner than its step passes through the body without a contact)
+  const double size = std::min(spacing, std::min(cyl.r, 2.0 * cyl.h));
+  const double per_step = speed * update->dt / size;
   if (!(per_step > STEP_WARN)) return;
-  const std::string what = fmt::format(
-      "Fix peri/impactor: the impactor moves {:.3g} particle spacings per step (speed {:.6g} x "
-      "timestep {:.6g}; spacing {:.6g}, the cube root of the smallest particle volume of group {})",
-      per_step, speed, update->dt, spacing, group->names[igroup]);
+  const std::string what = size == spacing
+      ? fmt::format("Fix peri/impactor: the impactor moves {:.3g} particle spacings per step (speed {:.6g} x "
+                    "timestep {:.6g}; spacing {:.6g}, the cube root of the smallest particle volume of group {})",
+                    per_step, speed, update->dt, spacing, group->names[igroup])
+      : fmt::format("Fix peri/impactor: the impactor moves {:.3g} times its {} per step (speed {:.6g} x "
+                    "timestep {:.6g}; {} {:.6g}, below the particle spacing {:.6g})",
+                    per_step, size == cyl.r ? "radius" : "length", speed, update->dt,
+                    size == cyl.r ? "radius" : "length", size, spacing);
   if (per_step > STEP_ERROR)
     error->all(FLERR, "{}: above {} it tunnels through layers of particles and gives the body far "
                "too little momentum; use timestep {:.6g} or less", what, STEP_ERROR,
-               STEP_WARN * spacing / speed);
+               STEP_WARN * size / speed);
   if (comm->me == 0)
     error->warning(FLERR, "{}: above {} the momentum it gives the body falls short (about 1 % at "
                    "0.1, 9 % at 0.5); timestep {:.6g} or less avoids that", what, STEP_WARN,
-                   STEP_WARN * spacing / speed);
+                   STEP_WARN * size / speed);
 }
 
 void FixPeriImpactor::reset_dt()

@@ -123,6 +123,11 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   }
   if (cracks_.empty()) error->all(FLERR, "Fix peri/precut defines no crack");
   for (const auto &name : writes) write_file(name);
+  // LAMMPS calls no method of a fix defined between runs until a run's set-up: `run N pre no`
+  // skips it, and the cracks would never be cut
+  if (update->first_update && comm->me == 0)
+    error->warning(FLERR, "Fix peri/precut {} is defined after a run: it cuts in the next run's set-up, "
+                          "so that run must not use 'pre no'", id);
 
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
@@ -321,6 +326,7 @@ void FixPeriPrecut::write_file(const std::string &name) const
 
 void FixPeriPrecut::init()
 {
+  pericrack::require_verlet(lmp, "Fix peri/precut");
   if (force->pair == nullptr || force->pair_match("^peri", 0) == nullptr)
     error->all(FLERR, "Fix peri/precut requires a peri pair style (pair_style peri/pmb)");
   if (force->pair_match("^peri/pmb", 0) == nullptr)

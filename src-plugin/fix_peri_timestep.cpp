@@ -81,10 +81,12 @@ int FixPeriTimestep::setmask()
 
 void FixPeriTimestep::init()
 {
+  pericrack::require_verlet(lmp, "Fix peri/timestep");
   if (force->pair == nullptr || pericrack::pmb_coeffs(force->pair).kspring == nullptr)
     error->all(FLERR, "Fix peri/timestep requires pair_style peri/pmb (or peri/pmb/omp, "
                "peri/pmb/fast): its bound is that of bond-based PMB");
   pericrack::lattice_spacing(lmp, "Fix peri/timestep");
+  pericrack::check_particle_volumes(lmp, groupbit, "Fix peri/timestep");
   bonds = pericrack::PeriBonds::find(lmp);
   if (!bonds.valid()) error->all(FLERR, "Fix peri/timestep found no PERI_NEIGH fix");
 }
@@ -106,6 +108,7 @@ void FixPeriTimestep::setup(int)
 void FixPeriTimestep::measure(int vflag)
 {
   if (!bonds.built()) bonds.build(vflag);
+  bonds.check_ids("Fix peri/timestep");
   const pericrack::PmbCoeffs pmb = pericrack::pmb_coeffs(force->pair);
   const double lc = domain->lattice->xlattice;
   const int nlocal = atom->nlocal;
@@ -127,7 +130,8 @@ void FixPeriTimestep::measure(int vflag)
       k += pericrack::pmb::bond_stiffness(pmb.kspring[type[i]][type[j]], vfrac[j], r0, delta, lc);
     });
     // in atom_style peri the per-atom "mass" is the density
-    const double dt = pericrack::pmb::critical_timestep(rmass[i], k);
+    // (the integrator's acceleration is ftm2v f / rho: the conversion of the host's unit style)
+    const double dt = pericrack::pmb::critical_timestep(rmass[i], force->ftm2v * k);
     if (dt < mine.dt) {
       mine.dt = dt;
       mine_atom = tag[i];

@@ -19,6 +19,10 @@ std::vector<LAMMPS_NS::Fix *> all_fixes(LAMMPS_NS::LAMMPS *lmp);
 // the fix of that ID, nullptr when none
 LAMMPS_NS::Fix *find_fix(LAMMPS_NS::LAMMPS *lmp, const std::string &id);
 
+// IDs of the fixes of that style whose per-atom state a restart file brought and no fix defined
+// since has taken (the fix was not defined again after read_restart)
+std::vector<std::string> unclaimed_restart_fixes(LAMMPS_NS::LAMMPS *lmp, const std::string &style);
+
 // every fix of class T, in the order of definition
 template <class T> std::vector<T *> fixes_of(LAMMPS_NS::LAMMPS *lmp)
 {

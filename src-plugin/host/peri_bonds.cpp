@@ -1,6 +1,9 @@
 #include "host/peri_bonds.h"
 
 #include "atom.h"
+#include "comm.h"
+
+#include <cmath>
 #include "domain.h"
 #include "error.h"
 #include "fix_peri_neigh.h"
@@ -164,6 +167,28 @@ double PeriBonds::intact_volume(int i) const
     if (j >= 0) sum += vfrac[j];
   });
   return sum;
+}
+
+void PeriBonds::check_ids(const char *style) const
+{
+  Atom *atom = lmp_->atom;
+  Domain *domain = lmp_->domain;
+  const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  double **x0 = atom->x0;
+  bigint mine = 0, all = 0;
+  for (int i = 0; i < atom->nlocal; i++)
+    each_intact(i, [&](int, int j, double r0) {
+      if (j < 0) return;
+      double d[3] = {x0[i][0] - x0[j][0], x0[i][1] - x0[j][1], x0[i][2] - x0[j][2]};
+      if (periodic) minimum_image(domain, d[0], d[1], d[2]);
+      const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (!(std::fabs(r - r0) <= 1e-6 * r0)) mine++;
+    });
+  MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, lmp_->world);
+  if (all > 0)
+    lmp_->error->all(FLERR, "{}: {} bond entries of PERI's families name atoms at another distance than "
+                            "their bond's length: the atom IDs were renumbered after the families were "
+                            "built (use delete_atoms ... compress no; do not reset_atoms id)", style, all);
 }
 
 double PeriBonds::partner_volume(int i) const { return (fix_->*Access::ptr_vinter())[i]; }

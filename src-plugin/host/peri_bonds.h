@@ -131,6 +131,11 @@ class PeriBonds {
   // PERI's partner volume of atom i, the denominator of damage/atom (FixPeriNeigh::vinter).
   double partner_volume(int i) const;
   void set_partner_volume(int i, double v) const;
+  // Stops with an error naming `style` when an intact entry names an atom at another reference
+  // distance than the bond's length: the atom IDs were renumbered after the families were built
+  // (delete_atoms with compress yes, reset_atoms id), and every bond would join the wrong atoms.
+  // Collective; call once the families are built.
+  void check_ids(const char *style) const;
 
  private:
   PeriBonds(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::FixPeriNeigh *fix) : lmp_(lmp), fix_(fix) {}

@@ -1,13 +1,17 @@
 #include "host/style_args.h"
 #include "host/peri_bonds.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 
 #include "domain.h"
 #include "error.h"
+#include "atom.h"
+#include "comm.h"
 #include "lattice.h"
+#include "update.h"
 #include "utils.h"
 #include "lammps.h"
 
@@ -78,6 +82,34 @@ void KeywordOnce::see(const std::string &key)
 {
   if (!seen_.insert(key).second)
     lmp_->error->all(FLERR, "{}: keyword {} given twice (each keyword may appear only once)", style_, key);
+}
+
+void check_particle_volumes(LAMMPS_NS::LAMMPS *lmp, int groupbit, const char *style)
+{
+  if (!lattice_problem(lmp).empty()) return;
+  const LAMMPS_NS::Atom *atom = lmp->atom;
+  double mine[2] = {INFINITY, INFINITY}, all[2];    // the smallest volume and minus the largest
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) {
+      mine[0] = std::min(mine[0], atom->vfrac[i]);
+      mine[1] = std::min(mine[1], -atom->vfrac[i]);
+    }
+  MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MIN, lmp->world);
+  const double vmin = all[0], vmax = -all[1];
+  if (!(vmin <= vmax)) return;    // no atoms
+  const double lc = lmp->domain->lattice->xlattice, v0 = lc * lc * lc;
+  // a factor 8 in volume is a factor 2 in spacing: no lattice of PERI's points is that far off
+  if (lmp->comm->me == 0 && (!(vmin > v0 / 8.0) || !(vmax < 8.0 * v0)))
+    lmp->error->warning(FLERR, "{}: particle volumes {:.6g} to {:.6g} are far from the lattice spacing "
+                               "cubed, {:.6g} (PERI's default volume is 1: set ... volume)",
+                        style, vmin, vmax, v0);
+}
+
+void require_verlet(LAMMPS_NS::LAMMPS *lmp, const char *style)
+{
+  if (LAMMPS_NS::utils::strmatch(lmp->update->integrate_style, "^respa"))
+    lmp->error->all(FLERR, "{} does not support run_style respa (it does its set-up and per-step work "
+                           "in the hooks of run_style verlet): use run_style verlet", style);
 }
 
 double lattice_spacing(LAMMPS_NS::LAMMPS *lmp, const char *style)

@@ -60,6 +60,15 @@ class KeywordOnce {
 // factor of bonds near the horizon and in the contact distance. Empty when the current lattice
 // can give it, else what is wrong (the default lattice "none 1.0" would mean a spacing of 1).
 std::string lattice_problem(LAMMPS_NS::LAMMPS *lmp);
+// A warning (rank 0) when the particle volumes of the group are far from the lattice spacing
+// cubed (PERI's default volume is 1 in the box's units: a deck without `set ... volume` has
+// forces far too large and diverges). Nothing without a usable lattice. Collective.
+void check_particle_volumes(LAMMPS_NS::LAMMPS *lmp, int groupbit, const char *style);
+
+// An error unless the run style is verlet: the styles do their set-up and per-step work in its
+// hooks, which run_style respa does not call.
+void require_verlet(LAMMPS_NS::LAMMPS *lmp, const char *style);
+
 // The lattice spacing; an error "<style> requires <the problem>" when the lattice cannot give it.
 double lattice_spacing(LAMMPS_NS::LAMMPS *lmp, const char *style);
 

@@ -356,6 +356,22 @@ def test_lattice_units_need_lattice(fails, plugin):
     assert "units lattice needs a lattice command" in fails(s)
 
 
+def test_run_damage_without_its_precut_fixes_is_refused(run, fails, plugin):
+    """Run damage leaves out the precut fixes' cuts; once those fixes are gone (unfix, or not
+    defined again after read_restart) the notch counted as damage of the run, silently."""
+    notch = f"fix n all peri/precut segment 8.1 {YC} 12.1 {YC} -1 3 units lattice\n"
+    s = script(plugin, [notch], "damage run")
+    msg = fails(s + "unfix n\nrun 1\n")
+    assert "damage run, but the peri/precut fixes of earlier runs are gone" in msg
+    _, wd = run(s + "write_restart r.bin\n")
+    again = (f"plugin load {plugin}\nread_restart {wd / 'r.bin'}\nlattice sc {DX}\n"
+             f"compute tip all crack/tip seed {SEED[0]} {SEED[1]} {SEED[2]} threshold {THR} damage run\n"
+             "thermo_style custom step c_tip[7]\n")
+    msg = fails(again + "run 1\n")
+    assert "the restart file's peri/precut fix n is not defined again" in msg
+    run(again.replace("compute tip", notch + "compute tip") + "run 1\n")
+
+
 def test_restart_keeps_crack_restarts_history(run, plugin):
     """Broken bonds come back from the restart file, the compute's history does not (documented):
     the tip is right at once, the path starts again from the seed, initiation is re-detected."""

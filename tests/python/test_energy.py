@@ -432,3 +432,16 @@ def test_budget_plot_tool(run, plugin):
     assert float(row[1]) == pytest.approx(last[2], rel=1e-4)      # kinetic
     assert float(row[3]) == pytest.approx(last[4], rel=1e-4)      # dissipated
     assert last[4] > 0
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_renumbered_atoms_are_refused(run, fails, plugin, nprocs):
+    """delete_atoms renumbers the atom IDs (compress yes, its default) that PERI's bond families
+    store: every bond then joins other atoms (the strain energy jumped 98 J -> 3,707 J). LAMMPS
+    does not see it; fix peri/energy and fix peri/timestep stop. compress no keeps the IDs."""
+    base = body(plugin, "peri/pmb", 8, 6, 4) + "fix 1 all nve\nfix dtc all peri/timestep set 0.25\n" \
+        "fix en all peri/energy\nrun 2\nregion corner block INF 1.5 INF 1.5 INF INF units lattice\n"
+    msg = fails(base + "delete_atoms region corner\nrun 2\n", nprocs=nprocs)
+    assert "the atom IDs were renumbered after the families were built" in msg
+    assert "compress no" in msg
+    run(base + "delete_atoms region corner compress no\nrun 2\n", nprocs=nprocs)

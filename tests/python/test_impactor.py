@@ -375,6 +375,26 @@ def test_tunnelling_impactor_is_refused(fails, plugin):
     assert m and float(m.group(1)) * 30000.0 == pytest.approx(0.1 * DX, rel=1e-5)
 
 
+def test_an_impactor_thinner_than_its_step_is_refused(fails, run, plugin):
+    """A disc 1 um thick moving 5 um per step (50 m/s at 1e-7 s, 0.0025 spacings) passed through
+    the block without a contact: the step is now measured against the impactor's own length too."""
+    thin = through_block(plugin, 50.0, 1e-7, 10).replace("length 0.02", "length 1e-6")
+    msg = fails(thin)
+    assert "moves 5 times its length per step" in msg and "tunnels" in msg
+    run(through_block(plugin, 50.0, 1e-7, 2))    # the usual impactor at that speed is fine
+
+
+def test_a_forgotten_volume_warns(run, plugin):
+    """PERI's default particle volume is 1 (m^3 in si): without `set ... volume` the forces are
+    10^8 times too large at a 2 mm spacing, and the run diverged without a word before a crash."""
+    deck = through_block(plugin, 10.0, 1e-8, 1)
+    assert "volume" in deck
+    no_volume = "\n".join(line for line in deck.splitlines() if "volume" not in line) + "\n"
+    log = run(no_volume)[0]
+    assert "particle volumes 1 to 1 are far from the lattice spacing cubed" in log
+    assert "far from the lattice spacing cubed" not in run(deck)[0]
+
+
 def test_time_step_change_is_checked_too(fails, run, plugin):
     """A typed step fine for the impactor (0.005 spacings) that fix peri/timestep then raises to
     0.9 x the PMB limit: at 10 km/s that is more than a spacing per step, refused at the change."""

@@ -362,3 +362,38 @@ def test_bonds_broken_in_the_setup_evaluation_are_run_damage(lmp, plugin, runs_b
     run_damage = lmp.extract_compute("rd", LMP_STYLE_GLOBAL, 0)
     assert total > 10.0                            # the pull broke bonds across the plane
     assert run_damage == pytest.approx(total, rel=1e-12)    # all of them in the run
+
+
+def test_runs_that_skip_the_set_up_are_refused(fails, plugin):
+    """run_style respa never calls the hooks in which precut cuts (and peri/timestep measures): it
+    used to run on without the cracks and without the time-step guard."""
+    crack = "fix cut all peri/precut plane 4.5 3 1 1 0 0 0 1 0 3 3\n"
+    base = block(8, 6, 3, DX, plugin=plugin)
+    assert "Fix peri/precut does not support run_style respa" in \
+        fails(base + "run_style respa 2 2\n" + crack + "run 1\n")
+    assert "Fix peri/timestep does not support run_style respa" in \
+        fails(base + "run_style respa 2 2\nfix dtc all peri/timestep set 0.25\nrun 1\n")
+
+
+
+def test_a_fix_defined_between_runs_warns_about_pre_no(run, plugin):
+    """LAMMPS calls no method of a fix defined between runs until a run's set-up, so a following
+    `run N pre no` leaves its cracks uncut: the fix says so when it is defined."""
+    crack = "fix cut all peri/precut plane 4.5 3 1 1 0 0 0 1 0 3 3\n"
+    log = run(block(8, 6, 3, DX, plugin=plugin) + "run 1\n" + crack + "run 1 pre no\n")[0]
+    assert "Fix peri/precut cut is defined after a run" in log and "'pre no'" in log
+    log = run(block(8, 6, 3, DX, plugin=plugin) + crack + "run 1\n")[0]
+    assert "defined after a run" not in log
+
+
+def test_axes_of_any_scale_cut_the_same_bonds(run, plugin):
+    """An in-plane axis 0 1e200 0 is the axis 0 1 0: its square overflowed, the axis became the
+    zero vector and the rectangle lost its size limits (1,368 bonds cut instead of 88)."""
+    counts = []
+    for axis, normal in (("0 1 0", "1 0 0"), ("0 1e200 0", "1 0 0"), ("0 1e-200 0", "1e200 0 0")):
+        log = run(block(10, 10, 4, DX, plugin=plugin) +
+                  f"fix cut all peri/precut plane 4.5 4.5 1.5 {normal} {axis} 3 2\n"
+                  "thermo_style custom step f_cut[1]\nrun 0\n")[0]
+        counts.append(float(re.findall(r"^\s+0\s+(\S+)", log, re.M)[-1]))
+    assert counts[0] > 0
+    assert counts[1] == counts[0] and counts[2] == counts[0]
