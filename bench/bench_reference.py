@@ -68,8 +68,8 @@ def run(variant, nprocs, workdir, plugin=PLUGIN):
 
 def metrics(tips):
     """The paper-definition metrics of the right crack from the run's tips.txt."""
-    r = subprocess.run([sys.executable, str(ROOT / "tools/crack_metrics.py"), str(tips)], capture_output=True,
-                       text=True, check=True)
+    r = subprocess.run([sys.executable, "-m", "pericrack", "metrics", str(tips)], capture_output=True,
+                       text=True, check=True, cwd=ROOT)      # the checkout's package
     return r.stdout
 
 
@@ -123,7 +123,7 @@ def main():
                      ("-" if key[0] == "stock" else " / ".join(f"{med(q):.1f}" for q in own)) +
                      f" | {base / med('loop'):.2f}x |")
     lines += ["", "Sections: LAMMPS' timing breakdown of the loop, average over ranks (s). Metrics of the "
-              "first run of each variant (tools/crack_metrics.py on its tips.txt):", ""]
+              "first run of each variant (python3 -m pericrack metrics on its tips.txt):", ""]
     for key in keys:
         lines += [f"{name(key)}:", "", "    " + metrics(rows[key][0]["tips"]).strip().replace("\n", "\n    "), ""]
     if len(plugins) > 1:

@@ -1,6 +1,6 @@
 # Writes OUT: the sha256 of the plugin's sources as they are when the plugin is linked (every file
 # under src-plugin/ and CMakeLists.txt, by relative path and content, in sorted order). Run after
-# each link of pericrackplugin (POST_BUILD); tools/kw_worker.py records it with a result, so that a
+# each link of pericrackplugin (POST_BUILD); pericrack/run/worker.py records it with a result, so that a
 # rebuild of the same sources on another machine (other bytes: paths, time stamps) still reuses the
 # results of a study, and any change of the sources does not.
 #   cmake -DROOT=<source dir> -DOUT=<file> -P cmake/source_id.cmake

@@ -46,7 +46,7 @@ from energy_budget import read_ave_time  # noqa: E402  (the project's fix ave/ti
 
 
 def read_tips(path):
-    """tips.txt of fix ave/time: a dict column name -> array (tools/energy_budget.py reads it)."""
+    """tips.txt of fix ave/time: a dict column name -> array (pericrack.analysis.energy reads it)."""
     names, data = read_ave_time(path)
     return {n: data[:, k] for k, n in enumerate(names)}
 

@@ -1,16 +1,19 @@
 """Shared fixtures of the LAMMPS-level tests: the plugin, a LAMMPS instance, MPI runs."""
-import functools
 import os
 import pathlib
 import re
-import shutil
 import subprocess
 import sys
 
 import pytest
 
+from pericrack.run.lammps import PLUGIN, child_env, lammps_version, lmp_command
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-PLUGIN = pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "pericrackplugin.so"))
+# the package's command line; the checkout goes on the children's PYTHONPATH (child_env), so a
+# test's child finds the package from any working directory
+PERICRACK = [sys.executable, "-m", "pericrack"]
+os.environ.update(PYTHONPATH=child_env()["PYTHONPATH"])
 
 
 # What the supported hosts do where they differ (read in each host's source, checked by the tests
@@ -28,16 +31,9 @@ HOSTS = {
 }
 
 
-@functools.lru_cache(maxsize=None)
 def host_date():
-    """The host LAMMPS' version number (e.g. 20210929), asked in a child process (a LAMMPS
-    instance here would initialise MPI in pytest itself and, on newer hosts, keep plugins)."""
-    code = ("from lammps import lammps\nl = lammps(cmdargs=['-log', 'none', '-screen', 'none', '-nocite'])\n"
-            "print(l.version())\nl.close()\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                         env=dict(os.environ, OMP_NUM_THREADS="1"))
-    assert out.returncode == 0, out.stderr[-2000:]
-    return int(out.stdout.split()[-1])
+    """The host LAMMPS' version number (e.g. 20210929): the package's probe."""
+    return lammps_version()
 
 
 def host():
@@ -76,12 +72,8 @@ def run_lmp(script, workdir, nprocs=1, timeout=600, extra=()):
     workdir = pathlib.Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "in.lmp").write_text(script)
-    cmd = ["lmp", "-in", "in.lmp", "-log", "log.lammps", "-nocite", *extra]
-    if nprocs > 1:
-        cmd = [shutil.which("mpirun") or "mpirun", "--allow-run-as-root", "--oversubscribe",
-               "-np", str(nprocs), *cmd]
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout, env=env)
+    proc = subprocess.run(lmp_command(["-in", "in.lmp", "-log", "log.lammps", "-nocite", *extra], nprocs),
+                          cwd=workdir, capture_output=True, text=True, timeout=timeout, env=child_env())
     log = (workdir / "log.lammps").read_text() if (workdir / "log.lammps").exists() else ""
     if proc.returncode != 0:
         raise AssertionError(f"lmp failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-2000:]}")
@@ -93,11 +85,8 @@ def lammps_error(script, workdir, nprocs=1):
     workdir = pathlib.Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "in.lmp").write_text(script)
-    cmd = ["lmp", "-in", "in.lmp", "-log", "none", "-nocite"]
-    if nprocs > 1:
-        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs), *cmd]
-    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=120,
-                          env=dict(os.environ, OMP_NUM_THREADS="1"))
+    proc = subprocess.run(lmp_command(["-in", "in.lmp", "-log", "none", "-nocite"], nprocs), cwd=workdir,
+                          capture_output=True, text=True, timeout=120, env=child_env())
     out = proc.stdout + proc.stderr
     m = re.search(r"ERROR.*", out)
     assert proc.returncode != 0 and m, f"expected a LAMMPS error, got rc={proc.returncode}:\n{out[-2000:]}"

@@ -1,16 +1,16 @@
-"""tools/accuracy_study.py and tools/tip_lengths.py on synthetic results whose answers are known:
+"""pericrack.studies.accuracy and pericrack.analysis.tip_lengths on synthetic results whose answers are known:
 a straight crack along +x from the notch tip at a given speed, sampled every 4.35 us."""
 import json
 import pathlib
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-import accuracy_study as acc  # noqa: E402
+from pericrack.studies import accuracy as acc
+
+from conftest import PERICRACK
 
 SAMPLE = 4.35e-6
 T = np.arange(28) * SAMPLE
@@ -90,7 +90,7 @@ def test_first_agreeing_level_and_saving(tmp_path):
 
 def test_cli_writes_tables_plot_and_tips(levels, tmp_path):
     out = tmp_path / "out" / "res"
-    subprocess.run([sys.executable, str(ROOT / "tools" / "accuracy_study.py"), *map(str, levels),
+    subprocess.run([*PERICRACK, "study", "accuracy", *map(str, levels),
                     "--agree-with", "0.001", "--fixed-horizon", "3.015e-3", "--tips", str(tmp_path / "tips"),
                     "--out", str(out)], check=True, capture_output=True)
     md = (tmp_path / "out" / "res.md").read_text()
@@ -99,7 +99,7 @@ def test_cli_writes_tables_plot_and_tips(levels, tmp_path):
     assert sorted(p.name for p in (tmp_path / "tips").iterdir()) == \
         ["dx0.00075_tips.csv", "dx0.001_tips.csv", "dx0.002_tips.csv"]
     # tip_lengths on the published series: 0.75 vs 1 mm differ by 10 m/s x the time since 26.1 us
-    r = subprocess.run([sys.executable, str(ROOT / "tools" / "tip_lengths.py"),
+    r = subprocess.run([*PERICRACK, "tips",
                         f"a={tmp_path / 'tips' / 'dx0.00075_tips.csv'}", f"b={tmp_path / 'tips' / 'dx0.001_tips.csv'}"],
                        check=True, capture_output=True, text=True)
     assert "b vs a: largest difference 0.6 mm" in r.stdout

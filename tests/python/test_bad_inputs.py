@@ -1,11 +1,8 @@
 """tools/bad_inputs.py: every bad input of the list gets what it must (an error, or at least a
 warning: never silent acceptance of garbage), the controls run, and nothing crashes or hangs."""
-import pathlib
-import sys
 import time
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-import bad_inputs  # noqa: E402
+import bad_inputs
 
 
 def test_no_bad_input_is_accepted_silently(plugin):

@@ -1,16 +1,16 @@
-"""tools/crack_metrics.py on synthetic series whose metrics are known in closed form."""
+"""pericrack.analysis.metrics on synthetic series whose metrics are known in closed form."""
 import json
 import math
 import pathlib
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-import crack_metrics as cm  # noqa: E402
+from pericrack.analysis import metrics as cm
+
+from conftest import PERICRACK
 
 DT = 0.5e-6
 T = np.arange(0, 241) * DT                      # 0 .. 120 us
@@ -96,13 +96,13 @@ def test_load_csv_ave_time_and_print(tmp_path):
 def test_cli_json_and_plot(tmp_path):
     _write_csv(tmp_path / "s.csv")
     png = tmp_path / "crack.png"
-    proc = subprocess.run([sys.executable, str(ROOT / "tools" / "crack_metrics.py"), str(tmp_path / "s.csv"),
+    proc = subprocess.run([*PERICRACK, "metrics", str(tmp_path / "s.csv"),
                            "--json", "--plot", str(png)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     r = json.loads(proc.stdout)
     assert r["average_speed"] == pytest.approx(V2) and r["edge_time"] == pytest.approx(87e-6)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
-    bad = subprocess.run([sys.executable, str(ROOT / "tools" / "crack_metrics.py"), str(tmp_path / "s.csv"),
+    bad = subprocess.run([*PERICRACK, "metrics", str(tmp_path / "s.csv"),
                           "--length", "nosuch"], capture_output=True, text=True)
     assert bad.returncode == 2 and "column 'nosuch' not found" in bad.stderr
 
@@ -187,8 +187,7 @@ def test_crack_angle_takes_the_last_sample_at_or_before():
 
 def test_driver_angle_at_the_last_sample_at_or_before_91_4us():
     """Before issue 12 the driver took the first sample at or after 91.4 us (95.7 us)."""
-    sys.path.insert(0, str(ROOT / "tools"))
-    import pericrack_driver as drv
+    from pericrack import cli as drv
     tx, ty = _paper_tips()
     l3 = np.hypot(tx - SEED[0], ty - SEED[1])
     series = {"time": list(PT), "imp_vy": [-20.0] * 28}
@@ -212,7 +211,7 @@ def test_cli_both_definitions_from_a_tips_file(tmp_path):
                  " ".join(f"c_tipR[{k}]" for k in range(1, 10)) + "\n")
         for k in range(28):
             fh.write(f"{50 * k} {PT[k]!r} {tx[k]!r} {ty[k]!r} 0.004 {l3[k]!r} {l3[k]!r} 0 0 -1 -1\n")
-    proc = subprocess.run([sys.executable, str(ROOT / "tools" / "crack_metrics.py"), str(tmp_path / "tips.txt"),
+    proc = subprocess.run([*PERICRACK, "metrics", str(tmp_path / "tips.txt"),
                            "--tip", "tipR", "--horizon", "3.015e-3", "--side", "-0.1", "0.1", "--json"],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
@@ -220,7 +219,7 @@ def test_cli_both_definitions_from_a_tips_file(tmp_path):
     assert r["paper"]["initiation_time"] == pytest.approx(30.45e-6)
     assert r["paper"]["average_speed"] == pytest.approx(0.075 / 60.9e-6)
     assert r["initiation_time"] == pytest.approx(30.45e-6)       # project: 3-D length > --horizon
-    txt = subprocess.run([sys.executable, str(ROOT / "tools" / "crack_metrics.py"), str(tmp_path / "tips.txt"),
+    txt = subprocess.run([*PERICRACK, "metrics", str(tmp_path / "tips.txt"),
                           "--tip", "tipR", "--horizon", "3.015e-3", "--side", "-0.1", "0.1"],
                          capture_output=True, text=True).stdout
     assert "paper definition" in txt and "1231.53" in txt

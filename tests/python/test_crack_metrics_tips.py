@@ -1,15 +1,16 @@
-"""tools/crack_metrics.py reads the Kalthoff-Winkler deck's tips.txt without column flags: both
+"""pericrack.analysis.metrics reads the Kalthoff-Winkler deck's tips.txt without column flags: both
 crack/tip computes (tipL, tipR), the project initiation the compute's own (value 8), not the first
 sample with any length (issue 19: 'no length column', and 34.8 us where the compute said 47.8)."""
 import json
 import pathlib
 import subprocess
-import sys
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-TOOL = ROOT / "tools" / "crack_metrics.py"
+from conftest import PERICRACK
+
+TOOL = [*PERICRACK, "metrics"]
 T = [4.35e-6 * k for k in range(28)]
 
 
@@ -31,21 +32,21 @@ def tips_file(path):
 
 def test_tips_file_without_flags(tmp_path):
     tips_file(tmp_path / "tips.txt")
-    proc = subprocess.run([sys.executable, str(TOOL), str(tmp_path / "tips.txt"), "--json"],
+    proc = subprocess.run([*TOOL, str(tmp_path / "tips.txt"), "--json"],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     r = json.loads(proc.stdout)
     assert set(r) == {"tipL", "tipR"}
     assert r["tipR"]["initiation_time"] == pytest.approx(47.85e-6)      # the compute's, not 30.45 us
     assert r["tipL"]["initiation_time"] is None
-    txt = subprocess.run([sys.executable, str(TOOL), str(tmp_path / "tips.txt")], capture_output=True, text=True)
+    txt = subprocess.run([*TOOL, str(tmp_path / "tips.txt")], capture_output=True, text=True)
     assert txt.returncode == 0 and "== compute tipL" in txt.stdout and "== compute tipR" in txt.stdout
     # one compute by name, and a threshold given: the threshold decides
-    one = subprocess.run([sys.executable, str(TOOL), str(tmp_path / "tips.txt"), "--tip", "tipR", "--json",
+    one = subprocess.run([*TOOL, str(tmp_path / "tips.txt"), "--tip", "tipR", "--json",
                           "--init-length", "0"], capture_output=True, text=True)
     assert one.returncode == 0 and json.loads(one.stdout)["initiation_time"] == pytest.approx(30.45e-6)
     # a compute the file does not have: the message names the ones it has
-    bad = subprocess.run([sys.executable, str(TOOL), str(tmp_path / "tips.txt"), "--tip", "tipX"],
+    bad = subprocess.run([*TOOL, str(tmp_path / "tips.txt"), "--tip", "tipX"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "compute(s) tipL, tipR: give --tip ID" in bad.stderr
     assert "Traceback" not in bad.stderr

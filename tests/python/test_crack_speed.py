@@ -1,14 +1,13 @@
-"""tools/crack_speed.py on synthetic series whose answers are known by construction."""
+"""pericrack.analysis.speed on synthetic series whose answers are known by construction."""
 import math
-import pathlib
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-import crack_speed as cs  # noqa: E402
+from pericrack.analysis import speed as cs
+
+from conftest import PERICRACK
 
 DX = 0.001
 DT = 0.87e-6
@@ -87,6 +86,6 @@ def test_cli_reads_a_deck_path_file(tmp_path):
                  " ".join(f"c_tipR[{k}]" for k in range(10, 18)) + "\n")
         for i, t in enumerate(s["t"]):
             fh.write(f"{i * 10} {t:.10g} " + " ".join(f"{s[k][i]:.10g}" for k in cs.FIELDS) + "\n")
-    out = subprocess.run([sys.executable, str(pathlib.Path(cs.__file__)), str(f), "--dx", str(DX)],
+    out = subprocess.run([*PERICRACK, "speed", str(f), "--dx", str(DX)],
                          capture_output=True, text=True, check=True).stdout
     assert '"window_speed": 1' in out

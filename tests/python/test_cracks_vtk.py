@@ -1,13 +1,11 @@
-"""tools/cracks_vtk.py: the rectangles of fix peri/precut's own crack file as VTK triangles."""
+"""pericrack.output.vtk: the rectangles of fix peri/precut's own crack file as VTK triangles."""
 import pathlib
 import re
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-import cracks_vtk  # noqa: E402
+from pericrack.output import vtk as cracks_vtk
 
 
 def read_vtk(path):

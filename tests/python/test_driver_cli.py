@@ -1,29 +1,35 @@
-"""tools/pericrack_driver.py's command line: help for every subcommand and argument, --seeds as a
+"""pericrack.cli's command line: help for every subcommand and argument, --seeds as a
 count or a list, results outside the checkout by default, user mistakes as messages (no
 traceback). Nothing here runs LAMMPS."""
 import os
 import pathlib
 import subprocess
-import sys
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-DRIVER = ROOT / "tools" / "pericrack_driver.py"
+from conftest import PERICRACK
 
 
 def cli(*args, env=None):
     e = dict(os.environ, **(env or {}))
-    return subprocess.run([sys.executable, str(DRIVER), *args], capture_output=True, text=True, env=e, timeout=60)
+    return subprocess.run([*PERICRACK, *args], capture_output=True, text=True, env=e, timeout=60)
 
 
 def test_every_subcommand_has_help():
+    from pericrack.__main__ import STUDIES, VERBS
     top = cli("--help")
     assert top.returncode == 0
-    for sub in ("run", "sweep", "report", "list", "gen-crescent"):
-        assert sub in top.stdout
+    for sub in ("run", "sweep", "report", "list", "gen-crescent", "deck", "study", "vtk", "render", "energy"):
+        assert f"\n  {sub} " in top.stdout
+    for sub in set(VERBS) - {"study"}:
         h = cli(sub, "--help")
-        assert h.returncode == 0 and h.stdout.startswith("usage:"), h.stderr
+        assert h.returncode == 0 and h.stdout.startswith(f"usage: python3 -m pericrack {sub} "), (sub, h.stderr)
+    for s in STUDIES:
+        h = cli("study", s, "--help")
+        assert h.returncode == 0 and h.stdout.startswith(f"usage: python3 -m pericrack study {s} "), (s, h.stderr)
+    assert cli("nosuch").returncode == 2 and "no verb 'nosuch'" in cli("nosuch").stderr
+    assert cli("study", "nosuch").returncode == 2
     run = cli("run", "--help").stdout.replace("\n", " ")
     for name in ("reference", "crescent", "density_<m>_s<k>", "area_<A>_s<k>"):
         assert name in run
@@ -37,8 +43,7 @@ def test_every_subcommand_has_help():
 def test_options_without_help_text_none():
     """argparse shows an option without help as its name alone: none of the driver's."""
     import argparse
-    sys.path.insert(0, str(ROOT / "tools"))
-    import pericrack_driver as drv
+    from pericrack import cli as drv
     captured = []
     orig = argparse.ArgumentParser.add_argument
 
@@ -72,7 +77,7 @@ def test_seeds_count_or_list(tmp_path, seeds, want, absent):
 def test_results_outside_the_checkout_by_default(tmp_path):
     e = {k: v for k, v in os.environ.items() if k != "PERICRACK_RESULTS"}
     e["HOME"] = str(tmp_path)
-    out = subprocess.run([sys.executable, str(DRIVER), "report", "reference", "--dx", "0.004", "--pair",
+    out = subprocess.run([*PERICRACK, "report", "reference", "--dx", "0.004", "--pair",
                           "peri/pmb/fast"], capture_output=True, text=True, env=e, timeout=60)
     want = tmp_path / "pericrack-results" / "kw-dx4mm-fast"
     assert out.returncode == 2 and f"no results folder {want}" in out.stderr
@@ -82,7 +87,7 @@ def test_results_outside_the_checkout_by_default(tmp_path):
 
 @pytest.mark.parametrize("args, msg", [
     (["run", "density_x_s1"], "unknown case 'density_x_s1'"),
-    (["run", "area_A7_s1"], "unknown case 'area_A7_s1' (the names: reference, crescent"),
+    (["run", "area_A7_s1"], "unknown case 'area_A7_s1' (the names: reference (kw), crescent"),
     (["list", "densities", "--seeds", "0"], "seeds: a count must be at least 1"),
     (["list", "densities", "--seeds", "1", "x"], "--seeds: 'x' is not a number"),
     (["list", "densities", "--seeds", "1", "1"], "seeds: 1 given twice"),

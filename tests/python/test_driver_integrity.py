@@ -1,4 +1,4 @@
-"""tools/pericrack_driver.py: a result is tied to the plugin build and the host LAMMPS that made it,
+"""pericrack.cli: a result is tied to the plugin build and the host LAMMPS that made it,
 a worker dies with its driver, and a result folder has one writer. Tiny runs (4 mm plate)."""
 import hashlib
 import json
@@ -13,11 +13,11 @@ import time
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-import pericrack_driver as drv  # noqa: E402
-import kw_worker  # noqa: E402  (owns PLUGIN and the build a result records)
+from pericrack import cli as drv
+from pericrack.run import worker as kw_worker   # the build a result records
 
-DRIVER = ROOT / "tools" / "pericrack_driver.py"
+from conftest import PERICRACK
+
 LONG = 2000         # samples of a run that is killed long before it would end (about 5 s per 100)
 
 
@@ -74,7 +74,7 @@ def test_result_of_another_build_is_not_reused(tmp_path, monkeypatch):
     assert json.loads((res / "reference" / "result.json").read_text()) == first
     # the command line refuses too, with the message and without a traceback
     env = dict(os.environ, PERICRACK_PLUGIN=str(so))
-    cli = subprocess.run([sys.executable, str(DRIVER), "run", "reference", "--dx", "0.004", "--nsample", "1",
+    cli = subprocess.run([*PERICRACK, "run", "reference", "--dx", "0.004", "--nsample", "1",
                           "--results", str(res)], capture_output=True, text=True, env=env, timeout=120)
     assert cli.returncode == 2 and "another build" in cli.stderr and "Traceback" not in cli.stderr
     # --force redoes it with the new build and keeps the old result aside
@@ -184,7 +184,7 @@ def kill_all(pids):
 def test_worker_dies_with_its_driver_killed_by_sigkill(tmp_path):
     res = tmp_path / "res"
     env = dict(os.environ, PERICRACK_PLUGIN=str(kw_worker.PLUGIN))
-    driver = subprocess.Popen([sys.executable, str(DRIVER), "run", "reference", "--dx", "0.004",
+    driver = subprocess.Popen([*PERICRACK, "run", "reference", "--dx", "0.004",
                                "--nsample", str(LONG), "--results", str(res)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
     pids = []
@@ -206,7 +206,7 @@ def start_worker(d, nsample=LONG):
     params = drv.case_params("reference", 0.004, nsample)
     env = dict(os.environ, PERICRACK_PLUGIN=str(kw_worker.PLUGIN), OMP_NUM_THREADS="1")
     out = open(d.parent / f"{d.name}.{time.time_ns()}.out", "w")
-    proc = subprocess.Popen([sys.executable, str(DRIVER), "_worker", json.dumps(params), str(d)], cwd=d,
+    proc = subprocess.Popen([sys.executable, "-m", "pericrack.run.worker", "_worker", json.dumps(params), str(d)], cwd=d,
                             stdout=out, stderr=subprocess.STDOUT, env=env)
     return proc, pathlib.Path(out.name)
 

@@ -404,13 +404,12 @@ def test_wrong_styles(fails, plugin):
 
 
 def test_budget_plot_tool(run, plugin):
-    """tools/energy_budget.py plot reads a fix ave/time file of the fix's values."""
+    """python3 -m pericrack energy plot reads a fix ave/time file of the fix's values."""
     import subprocess
-    import sys
-    from conftest import ROOT
+    from conftest import PERICRACK
     tail = "variable t equal time\nfix eb all ave/time 10 1 10 v_t f_en[*] file budget.txt\nrun 40\n"
     _, wd = run(split_bar(plugin, "peri/pmb", dump=0, tail=tail))
-    out = subprocess.run([sys.executable, str(ROOT / "tools" / "energy_budget.py"), "plot",
+    out = subprocess.run([*PERICRACK, "energy", "plot",
                           str(wd / "budget.txt")], capture_output=True, text=True, check=True).stdout
     assert (wd / "budget.png").stat().st_size > 10000
     header, _, row = (line.split("|")[1:-1] for line in out.splitlines()[:3])

@@ -7,15 +7,15 @@ import math
 import os
 import pathlib
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-import pericrack_driver as drv  # noqa: E402
-import kw_worker  # noqa: E402  (owns PLUGIN)
+from pericrack import cli as drv
+from pericrack.run import worker as kw_worker   # owns PLUGIN
+
+from conftest import PERICRACK
 
 KW = ROOT / "examples" / "kalthoff-winkler"
 
@@ -405,8 +405,8 @@ def test_driver_runs_and_reports(coarse):
     assert r["horizon"] == pytest.approx(3.015 * 0.004) and r["plate_x"] == pytest.approx([-0.1, 0.1])
     for side in "LR":
         assert m[side]["pd_initiation_us"] is not None and m[side]["pd_angle_deg"] is not None
-    # the tips as CSV, readable by tools/crack_metrics.py with the deck's compute IDs
-    proc = subprocess.run([sys.executable, str(ROOT / "tools" / "crack_metrics.py"),
+    # the tips as CSV, readable by pericrack.analysis.metrics with the deck's compute IDs
+    proc = subprocess.run([*PERICRACK, "metrics",
                            str(res / "reference" / "tips.csv"), "--tip", "tipR", "--horizon", repr(r["horizon"]),
                            "--side", "-0.1", "0.1", "--json"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
@@ -438,9 +438,9 @@ def test_driver_runs_and_reports(coarse):
 
 
 def test_paper_figures_show_what_the_runs_hold(coarse, tmp_path):
-    """The report's figures (tools/kw_figures.py) from the coarse runs: the numbers they mark are
+    """The report's figures (pericrack.output.figures) from the coarse runs: the numbers they mark are
     the runs' own, the notch slots drawn where the deck has no particle, every micro-crack drawn."""
-    import kw_figures
+    from pericrack.output import figures as kw_figures
     res, _, _ = coarse
     figs = drv.make_figures("f", ["reference", "density_1.00_s1"], res, tmp_path)
     assert (tmp_path / "f_speed.png").exists() and (tmp_path / "f_microcracks.png").exists()
@@ -448,7 +448,7 @@ def test_paper_figures_show_what_the_runs_hold(coarse, tmp_path):
     (panel, cases), = marked.items()
     assert panel.startswith("density series") and list(cases) == ["reference", "n0"]
     # the reference's two cracks are mirror images: the median is theirs, and its largest value in
-    # the window is the largest local continuous speed tools/crack_speed.py finds in it (the table's)
+    # the window is the largest local continuous speed pericrack.analysis.speed finds in it (the table's)
     ref = drv.load_results(["reference"], res)["reference"]["path_metrics"]
     assert cases["reference"]["cracks"] == 2
     assert cases["reference"]["max"][1] == pytest.approx(ref["R"]["max_speed_window"], rel=1e-9)

@@ -11,14 +11,13 @@ import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import kw_cases  # noqa: E402
-import kw_report  # noqa: E402
-import kw_results  # noqa: E402
-import kw_worker  # noqa: E402
-import pericrack_driver as drv  # noqa: E402
-from test_crack_metrics import HORIZON, PT, SEED, SIDE, _paper_tips  # noqa: E402
+from pericrack import cli as drv
+from pericrack.analysis import results as kw_results
+from pericrack.cases import kw as kw_cases
+from pericrack.output import report as kw_report
+from pericrack.run import worker as kw_worker
+
+from test_crack_metrics import HORIZON, PT, SEED, SIDE, _paper_tips
 
 PARTS = (kw_cases, kw_results, kw_worker, kw_report)
 
@@ -31,8 +30,7 @@ def test_the_library_imports_without_lammps_or_mpi():
             "        if name.split('.')[0] in ('lammps', 'mpi4py'):\n"
             "            raise ImportError('blocked: ' + name)\n"
             "sys.meta_path.insert(0, Block())\n"
-            f"sys.path.insert(0, {str(ROOT / 'tools')!r})\n"
-            "import kw_cases, kw_results, kw_worker, kw_report, pericrack_driver\n"
+            "import pericrack.cases.kw, pericrack.analysis.results, pericrack.run.worker, pericrack.output.report, pericrack.cli\n"
             "print('imported', 'lammps' in sys.modules)\n")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert p.returncode == 0, p.stderr
@@ -95,6 +93,6 @@ def test_a_report_from_a_results_folder(tmp_path):
 
 def test_the_worker_command_runs_the_worker_module():
     cmd = kw_worker._worker_cmd(1, {"case": "x"}, pathlib.Path("/tmp/x"))
-    assert cmd[1:3] == [str(ROOT / "tools" / "kw_worker.py"), "_worker"]
-    p = subprocess.run([sys.executable, str(ROOT / "tools" / "kw_worker.py")], capture_output=True, text=True)
-    assert p.returncode != 0 and "usage: kw_worker.py _worker PARAMS_JSON FOLDER" in p.stderr
+    assert cmd[:4] == [sys.executable, "-m", "pericrack.run.worker", "_worker"]
+    p = subprocess.run(cmd[:3], capture_output=True, text=True)
+    assert p.returncode != 0 and "usage: python3 -m pericrack.run.worker _worker PARAMS_JSON FOLDER" in p.stderr

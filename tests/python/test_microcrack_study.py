@@ -1,15 +1,13 @@
-"""tools/microcrack_study.py on a tiny plan at 4 mm: the cells' deck variables reach the deck,
+"""pericrack.studies.microcrack on a tiny plan at 4 mm: the cells' deck variables reach the deck,
 the jittered references differ, a finished study is not rerun, the report holds every
 configuration with its interval."""
 import json
 import pathlib
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-import microcrack_study as ms  # noqa: E402
+from pericrack.studies import microcrack as ms
 
 DX = 0.004
 PLAN = [("T3", {"mclen": 0.003, "zscale": 1, "mcgap": 0.001}, ["area_A1"])]

@@ -1,11 +1,8 @@
-"""tools/stability_study.py: what it reads from a run's screen output."""
-import pathlib
-import sys
+"""pericrack.studies.stability: what it reads from a run's screen output."""
 
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-import stability_study as st  # noqa: E402
+from pericrack.studies import stability as st
 
 KW = ("KW: dx 0.002 atoms 25495 notch cut nz 5 dt 1.74e-07 (0.459 x stable 3.794e-07) steps 675 "
       "sample 25 notch x 0.0255 tip y 0.0495 c 1 delta 0.00603 s0 0.01\nTotal wall time: 0:00:04\n")

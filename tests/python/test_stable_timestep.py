@@ -1,11 +1,8 @@
-"""tools/stable_timestep.py: the Silling-Askari limit against counting and against LAMMPS runs."""
-import pathlib
-import sys
+"""pericrack.analysis.timestep: the Silling-Askari limit against counting and against LAMMPS runs."""
 
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-import stable_timestep as st  # noqa: E402
+from pericrack.analysis import timestep as st
 
 
 def test_family_sizes_by_counting_lattice_points():

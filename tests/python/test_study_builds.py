@@ -1,12 +1,9 @@
-"""tools/study_builds.py: which plugin sources a study's archived runs stand for."""
-import pathlib
-import sys
+"""pericrack.studies.builds: which plugin sources a study's archived runs stand for."""
 
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-import study_builds as sb  # noqa: E402
-import sweep  # noqa: E402
+from pericrack.run import sweep
+from pericrack.studies import builds as sb
 
 A, B, C = "a" * 64, "b" * 64, "c" * 64
 

@@ -1,14 +1,11 @@
-"""tools/study_stats.py against known distributions: coverage of its intervals measured by
+"""pericrack.studies.stats against known distributions: coverage of its intervals measured by
 simulation, equivalence and difference decisions on samples whose truth is known, the censored
 median on a textbook case."""
-import pathlib
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-import study_stats as st  # noqa: E402
+from pericrack.studies import stats as st
 
 
 def coverage(n, trials=300, level=0.95):

@@ -1,18 +1,17 @@
-"""tools/sweep.py: a user's own deck (a tiny PMB block written here, not a Kalthoff-Winkler deck)
+"""pericrack.run.sweep: a user's own deck (a tiny PMB block written here, not a Kalthoff-Winkler deck)
 over a 2 x 2 grid of -var values and 2 seeds through the API; the table holds what the deck
 computed; a second call reruns nothing; a changed variable is never silently reused."""
 import csv
 import json
-import os
 import pathlib
 import subprocess
-import sys
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT))
-from tools import sweep  # noqa: E402
+from pericrack.run import sweep
+
+from conftest import PERICRACK
 
 # A block of n^3 particles (lattice sc, one spacing apart, the region half a spacing around
 # them) translated at v along y. A uniform translation stretches no bond, so the centre of mass
@@ -217,7 +216,7 @@ def test_progress_estimate():
 
 def test_cli_runs_a_deck_and_helps(tmp_path):
     (tmp_path / "in.block").write_text(DECK)
-    cli = [sys.executable, str(ROOT / "tools" / "sweep.py")]
+    cli = [*PERICRACK, "deck"]
     h = subprocess.run(cli + ["run", "--help"], capture_output=True, text=True)
     assert h.returncode == 0 and "--seeds" in h.stdout and "--var NAME VALUE" in h.stdout.replace("\n", " ")
     args = ["in.block", "--var", "n", "3", "4", "--seeds", "2", "--results", "res", "--thermo", "Atoms",

@@ -1,16 +1,14 @@
 """fix peri/timestep: the Silling-Askari limit of the actual bond families (against the lattice tool
 and a brute-force sum over the particles), the guard, `set`, the non-finite stop, MPI, restart."""
 import math
-import pathlib
 import re
-import sys
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-import stable_timestep as st  # noqa: E402
-from peri_setup import E, RHO, block, micromodulus  # noqa: E402
+from pericrack.analysis import timestep as st
+
+from peri_setup import E, RHO, block, micromodulus
 
 DX = 0.002
 

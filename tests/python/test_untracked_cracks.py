@@ -1,9 +1,6 @@
-"""tools/untracked_cracks.py reads the dumps' run-damage column by name."""
-import pathlib
-import sys
+"""pericrack.analysis.untracked reads the dumps' run-damage column by name."""
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-import untracked_cracks as uc  # noqa: E402
+from pericrack.analysis import untracked as uc
 
 BASE = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "c_dmg"]
 IMP = ["f_imp[1]", "f_imp[2]", "f_imp[3]"]

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Stability on stiff and extreme cases: the Kalthoff-Winkler deck pushed past the paper.
 
 Runs examples/kalthoff-winkler/kw.in (reference case, no micro-cracks) once per case with one
@@ -7,12 +6,12 @@ stiffness relative to the impactor's own limit, time step relative to the Sillin
 and records what happened: completed, or stopped with which error; the warnings; whether any
 output (log, tips.txt, dumps) holds a non-finite number; the impactor's final velocity, the
 crack length at the end and the right crack's initiation and edge times defined the paper's way
-(tools/crack_metrics.py paper_metrics: in-plane distance from the notch tip above one horizon, tip
+(pericrack.analysis.metrics paper_metrics: in-plane distance from the notch tip above one horizon, tip
 within one horizon of a side). Writes a markdown table; with --tips DIR each case's tips.txt as
 DIR/<case>_tips.csv.
 
     . ~/.cache/pericrack/lammps-*/env.sh
-    /usr/bin/python3 tools/stability_study.py [--dx 0.002] [--pair peri/pmb/fast] [--only NAME...] \
+    /usr/bin/python3 -m pericrack study stability [--dx 0.002] [--pair peri/pmb/fast] [--only NAME...] \
         [--keep results/stability] [--tips docs/figures/stability] [--out docs/stability.md]
 
 With --out the table replaces the part of that file between the markers
@@ -20,22 +19,19 @@ With --out the table replaces the part of that file between the markers
 """
 import argparse
 import math
-import os
 import pathlib
 import re
 import shutil
 import subprocess
 import tempfile
-import sys
 import time
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-DECK = ROOT / "examples" / "kalthoff-winkler" / "kw.in"
-PLUGIN = pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "pericrackplugin.so"))
+from ..analysis import files, metrics as crack_metrics
+from ..analysis.files import tips_csv
+from ..cases.kw import DECK
+from ..run.lammps import PLUGIN, child_env, lmp_command, mpi_prefix
+
 RHO = 8000.0
-sys.path.insert(0, str(ROOT / "tools"))
-import crack_metrics  # noqa: E402
-import render_3d  # noqa: E402  (reads .gz dumps)
 
 
 def penalty_allowed(dt, dx, mass):
@@ -77,7 +73,7 @@ def nonfinite_files(folder):
     bad = []
     for p in sorted(folder.iterdir()):
         if p.is_file() and (p.suffix in (".txt", ".lammpstrj", ".lammps") or p.name.endswith(".lammpstrj.gz")):
-            text = render_3d.read_text(p) if p.suffix == ".gz" else p.read_text(errors="replace")
+            text = files.read_text(p) if p.suffix == ".gz" else p.read_text(errors="replace")
             if p.name == "log.lammps":    # the input echo may spell "inf" in a command
                 text = "\n".join(l for l in text.splitlines() if re.match(r"^\s*\d+\s", l))
             if NONFINITE.search(text):
@@ -108,15 +104,14 @@ def parse_output(out, rc):
 def run_case(vars_, dx, pair, workdir, nprocs=1, timeout=900):
     workdir.mkdir(parents=True, exist_ok=True)
     v = {"dx": dx, "pair": pair, "out": str(workdir), "kwdir": str(DECK.parent), "plugin": str(PLUGIN), **vars_}
-    cmd = ["stdbuf", "-oL", "-eL", "lmp", "-in", str(DECK), "-log", str(workdir / "log.lammps"), "-nocite"]
+    args = ["-in", DECK, "-log", workdir / "log.lammps", "-nocite"]
     for k, val in v.items():
-        cmd += ["-var", k, str(val)]
-    if nprocs > 1:
-        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs)] + cmd
+        args += ["-var", k, val]
+    cmd = mpi_prefix(nprocs) + ["stdbuf", "-oL", "-eL"] + lmp_command(args)     # line-buffered: a timeout keeps the output
     t0 = time.time()
     try:
         proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout,
-                              env=dict(os.environ, OMP_NUM_THREADS="1"))
+                              env=child_env())
         out, rc = proc.stdout + proc.stderr, proc.returncode
     except subprocess.TimeoutExpired as e:
         out, rc = (e.stdout or b"").decode(errors="replace") if isinstance(e.stdout, bytes) else (e.stdout or ""), "timeout"
@@ -138,14 +133,6 @@ def run_case(vars_, dx, pair, workdir, nprocs=1, timeout=900):
         p = crack_metrics.paper_metrics(t, tx, ty, (tx[0], ty[0]), ratio * dx, (-xs, xs))
         res.update(pd_init=p["initiation_time"], pd_edge=p["edge_time"])
     return res
-
-
-def tips_csv(src, dst):
-    """tips.txt (fix ave/time) as CSV with the deck's column names (as tools/pericrack_driver.py)."""
-    lines = pathlib.Path(src).read_text().splitlines()
-    names = [l for l in lines if l.startswith("#")][-1][1:].split()
-    body = [",".join(l.split()) for l in lines if l.strip() and not l.startswith("#")]
-    pathlib.Path(dst).write_text(",".join(names) + "\n" + "".join(b + "\n" for b in body))
 
 
 def short(msg, n=150):
@@ -172,7 +159,7 @@ def table(results):
     return "\n".join(lines)
 
 
-def main():
+def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, default=0.002)
     ap.add_argument("--pair", default="peri/pmb/fast")
@@ -181,7 +168,7 @@ def main():
     ap.add_argument("--keep", help="folder for the runs (default: a temporary one)")
     ap.add_argument("--out", help="markdown file whose stability-table section is replaced")
     ap.add_argument("--tips", help="folder for each case's tips series as <case>_tips.csv")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     if not PLUGIN.exists():
         ap.error(f"{PLUGIN} not built (tools/build.sh)")
     # absolute: each case runs inside its own folder
@@ -210,7 +197,7 @@ def main():
         text = p.read_text()
         s, e = "<!-- stability-table -->", "<!-- /stability-table -->"
         i, j = text.index(s) + len(s), text.index(e)
-        cmd = "    /usr/bin/python3 tools/stability_study.py " + \
+        cmd = "    /usr/bin/python3 -m pericrack study stability " + \
             f"--dx {a.dx:g} --pair {a.pair} --np {a.nprocs}" + (f" --keep {a.keep}" if a.keep else "") + \
             (f" --tips {a.tips}" if a.tips else "") + f" --out {a.out}"
         p.write_text(text[:i] + f"\n{cmd}\n\nplate: {ref['natoms']} points at dx = {a.dx * 1e3:g} mm, "
@@ -218,7 +205,3 @@ def main():
                      f"{ref['dt']:.4g} s; {a.pair}, {a.nprocs} rank(s)\n\n" + md + "\n" + text[j:])
     if not a.keep:
         shutil.rmtree(base, ignore_errors=True)
-
-
-if __name__ == "__main__":
-    main()

@@ -1,11 +1,10 @@
-#!/usr/bin/env python3
 """The in-plane crack length of one tip, sample by sample, for several runs side by side: the
 distance in the x-y plane from the tip's first reported position (the seed, sample 0) to its
-position at each sample (tools/crack_metrics.py paper_metrics' l_k). Works on unfinished runs
+position at each sample (pericrack.analysis.metrics paper_metrics' l_k). Works on unfinished runs
 too (a tips.txt the deck writes every sample), so a level that was stopped can still be compared
 over the samples it reached.
 
-    /usr/bin/python3 tools/tip_lengths.py LABEL=FILE... [--tip tipR] [--out table.md]
+    /usr/bin/python3 -m pericrack tips LABEL=FILE... [--tip tipR] [--out table.md]
 
 FILE: the deck's tips.txt or the driver's tips.csv. Prints a markdown table (time [us], one
 column per run [mm]; '-' past a run's last sample) and the largest difference of each run from
@@ -13,12 +12,10 @@ the first one over their common samples.
 """
 import argparse
 import pathlib
-import sys
 
 import numpy as np
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import crack_metrics  # noqa: E402
+from . import metrics as crack_metrics
 
 
 def lengths(path, tip):
@@ -27,12 +24,12 @@ def lengths(path, tip):
     return np.asarray(s["time"]), np.hypot(x - x[0], y - y[0])
 
 
-def main():
+def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", help="LABEL=FILE")
     ap.add_argument("--tip", default="tipR")
     ap.add_argument("--out")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     runs = []
     for r in a.runs:
         label, _, path = r.partition("=")
@@ -58,7 +55,3 @@ def main():
     if a.out:
         pathlib.Path(a.out).write_text(md)
     print(md)
-
-
-if __name__ == "__main__":
-    main()

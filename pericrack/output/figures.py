@@ -1,12 +1,11 @@
-#!/usr/bin/env python3
-"""Figures of the Kalthoff-Winkler study as a paper prints them (tools/pericrack_driver.py report
+"""Figures of the Kalthoff-Winkler study as a paper prints them (pericrack.cli report
 makes them from a results folder; these functions take plain inputs).
 
   damage_maps     damage at 91.4 us of one seed per case: the mid-thickness layer of particles,
                   axes in mm, damage 0-1 on a perceptual colour map (viridis) with a colour bar
   speed_series    crack speed against time in the paper's window 52.2-91.4 us, one panel per
                   series (the density series as the paper's Fig. 9, the zone-area series as its
-                  Fig. 12): the continuous speed of the crack path (tools/crack_speed.py
+                  Fig. 12): the continuous speed of the crack path (pericrack.analysis.speed
                   continuous_speed: least-squares slope over 5 spacings of advance), median and
                   inter-quartile band over the seeds and both cracks of each case; the initial
                   speed (the median's first sample in the window, circle) and the maximum (the
@@ -17,14 +16,12 @@ makes them from a results folder; these functions take plain inputs).
                   `write`: microcracks.txt)."""
 import math
 import pathlib
-import sys
 import warnings
 
 import numpy as np
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import crack_speed  # noqa: E402
-import cracks_vtk  # noqa: E402
+from . import vtk as cracks_vtk
+from ..analysis import speed as crack_speed
 
 WINDOW = crack_speed.WINDOW
 ZONE_RADIUS = {"A1": 0.010, "A0": 0.015, "A2": 0.020}

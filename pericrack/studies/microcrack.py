@@ -1,16 +1,15 @@
-#!/usr/bin/env python3
 """The micro-crack toughening study (issue 14): a factorial design over micro-crack length and
 zone size, the paper's five configurations in each cell, an orientation contrast, and perturbed
 reference runs that measure the model's own run-to-run spread; resumable, with the tables made
 from the finished results by one command.
 
-    /usr/bin/python3 tools/microcrack_study.py run    [--results DIR] [--seeds 20] [--dx 0.001] [--np 2]
-    /usr/bin/python3 tools/microcrack_study.py report [--results DIR] [--out FOLDER] [--page PAGE]
+    /usr/bin/python3 -m pericrack study microcrack run    [--results DIR] [--seeds 20] [--dx 0.001] [--np 2]
+    /usr/bin/python3 -m pericrack study microcrack report [--results DIR] [--out FOLDER] [--page PAGE]
     (DIR: default studies/microcracks, the study's folder in the repository; see ARCHIVE)
-    /usr/bin/python3 tools/microcrack_study.py plan   [--seeds 20]       # what would run
-    /usr/bin/python3 tools/microcrack_study.py check-build [--runs R1,R2]  # after a plugin change
+    /usr/bin/python3 -m pericrack study microcrack plan   [--seeds 20]       # what would run
+    /usr/bin/python3 -m pericrack study microcrack check-build [--runs R1,R2]  # after a plugin change
     (check-build: archived runs rerun with this plugin; the same results: its sources are
-    recorded in builds.json and the study resumes with it; see tools/study_builds.py)
+    recorded in builds.json and the study resumes with it; see pericrack.studies.builds)
     --cells L3_R30,L3_R15 (run, report, plan): only these cells, in this order (default: all)
 
 Design (deck variables of examples/kalthoff-winkler/microcracks_random.in):
@@ -18,7 +17,7 @@ Design (deck variables of examples/kalthoff-winkler/microcracks_random.in):
               x zone R15, R30 (A0's radius 15 or 30 mm, A1 and A2 scaled alike: zscale 1, 2)
   configs     density 0.75, 1.00, 1.25 n0 in A0; A1 and A2 at n0 (the paper's five), per cell
   gap         least distance between two micro-cracks = link + dx = 2.5 dx (compute crack/tip's
-              link is 1.5 dx). Measured at 1 mm (tools/microcrack_chains.py, 2 seeds each): with
+              link is 1.5 dx). Measured at 1 mm (pericrack.studies.chains, 2 seeds each): with
               2 mm cracks at 1.25 n0 no cluster of cracked particles holds two micro-cracks; with
               5 mm cracks 3 of 37 clusters do (particles cracked beyond a crack's ends lie up to
               1.55 mm from it), none at a 3.5 mm gap, but 3.5 mm does not fit the densest
@@ -33,25 +32,23 @@ Design (deck variables of examples/kalthoff-winkler/microcracks_random.in):
               its face lie in the notch slots; docs/microcracks.md)
 Sequential stopping: seeds run in rounds of `round` (default 5); after a round, a configuration
 whose continuous window speed is resolved against the jittered reference or equivalent to it
-(tools/study_stats.py compare, margin 50 m/s) with at least `min_seeds` seeds gets no further
+(pericrack.studies.stats compare, margin 50 m/s) with at least `min_seeds` seeds gets no further
 rounds. Every decision uses only finished runs, so a resumed study takes the same ones.
 """
 import argparse
 import json
 import pathlib
-import sys
 
 import numpy as np
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import kw_figures  # noqa: E402
-import kw_cases  # noqa: E402
-from crack_speed import km_median  # noqa: E402
-from kw_results import crack_paths, load_results  # noqa: E402
-import kw_worker  # noqa: E402
-from kw_worker import run_cases  # noqa: E402
-import study_builds  # noqa: E402
-import study_stats  # noqa: E402
+from . import builds as study_builds, stats as study_stats
+from .. import ROOT
+from ..analysis.results import crack_paths, load_results
+from ..analysis.speed import km_median
+from ..cases import kw as kw_cases
+from ..output import figures as kw_figures
+from ..run import worker as kw_worker
+from ..run.worker import run_cases
 
 LENGTHS = {"L2": 0.002, "L3": 0.003, "L5": 0.005}
 ZONES = {"R15": 1, "R30": 2}
@@ -69,7 +66,7 @@ JITTER_SEED = 14
 # report and the resume need, result.json and path.txt, and of seed 1 (reference j1) the damage
 # map's mid-thickness layer; the dumps and logs stay on the machine that ran them
 # (studies/microcracks/.gitignore). A fresh clone resumes the study and reports it.
-ARCHIVE = kw_cases.ROOT / "studies" / "microcracks"
+ARCHIVE = ROOT / "studies" / "microcracks"
 LAYER = "damage_91.4us_layer.npz"
 KEPT = ("result.json", "path.txt", LAYER)
 # check-build reruns these archived runs (no micro-cracks; the densest and the widest
@@ -619,7 +616,3 @@ def main(argv=None):
             ap.error(f"--page: {e}")
         print("wrote the table into", a.page)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

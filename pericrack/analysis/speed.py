@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Crack speed from compute crack/tip's path outputs (issue 13): continuous propagation apart from
 coalescence jumps, with the lattice's uncertainty, and seed statistics of random cases.
 
@@ -28,25 +27,23 @@ Seeds (`seed_stats`): median and inter-quartile range (25 and 75 % of numpy's li
 interpolation) and n; edge times of runs that never reach the edge are censored at the run's end
 and the median is the Kaplan-Meier one (`km_median`: None when fewer than half reached it).
 
-    /usr/bin/python3 tools/crack_speed.py RESULT/path.txt --tip tipR --dx 0.001
+    /usr/bin/python3 -m pericrack speed RESULT/path.txt --tip tipR --dx 0.001
 """
 import argparse
 import json
 import math
-import pathlib
-import sys
 
 import numpy as np
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from crack_metrics import WINDOW, _read  # noqa: E402
+from .files import read_columns
+from .metrics import WINDOW
 
 FIELDS = ["arc", "vcont", "veff", "lcont", "ljump", "njump", "nbranch", "nbranchpt"]
 
 
 def load_path(path, tip):
     """Arrays t and FIELDS of compute `tip` from a path.txt-like file."""
-    names, data = _read(path)
+    names, data = read_columns(path)
     if names is None:
         raise ValueError(f"{path}: no column names")
     low = [n.lower() for n in names]
@@ -193,7 +190,3 @@ def main(argv=None):
     res = speed_metrics(load_path(a.file, a.tip), a.dx, (a.window[0] * 1e-6, a.window[1] * 1e-6), a.advance,
                         a.initiation)
     print(json.dumps(res, indent=1))
-
-
-if __name__ == "__main__":
-    main()

@@ -1,53 +1,16 @@
-#!/usr/bin/env python3
 """A 3-D picture of one Kalthoff-Winkler output frame, as OVITO would show it, made from the
 files OVITO reads (the damage dump, the crack-path local dumps, the impactor position from
 tips.txt): particles with damage above a threshold coloured by damage (viridis), the plate's
 outline, the crack paths of compute crack/tip as lines, the impactor's flat face.
 
-    /usr/bin/python3 tools/render_3d.py RESULT_FOLDER --step 1050 --out picture.png
+    /usr/bin/python3 -m pericrack render RESULT_FOLDER --step 1050 --out picture.png
 """
 import argparse
-import gzip
 import pathlib
-import re
-import sys
 
 import numpy as np
 
-# a numbered dump of the decks, plain or gzip-compressed (kw.in -var gzip yes)
-DUMP_NAME = re.compile(r"^dump\.(\d+)\.lammpstrj(\.gz)?$")
-
-
-def read_text(path):
-    """The text of a file, gunzipped where its name ends in .gz."""
-    path = pathlib.Path(path)
-    if path.suffix == ".gz":
-        with gzip.open(path, "rt") as fh:
-            return fh.read()
-    return path.read_text()
-
-
-def dump_files(folder):
-    """{step: path} of a result folder's numbered dumps (dump.STEP.lammpstrj or .lammpstrj.gz)."""
-    out = {}
-    for p in pathlib.Path(folder).iterdir():
-        m = DUMP_NAME.match(p.name)
-        if m:
-            out[int(m.group(1))] = p
-    return dict(sorted(out.items()))
-
-
-def read_dump(path):
-    text = read_text(path)
-    time = float(text.split("ITEM: TIME\n")[1].split()[0]) if "ITEM: TIME" in text else None
-    body = text.split("ITEM: ATOMS")[1].splitlines()
-    head = body[0].split()
-    return head, np.array([l.split() for l in body[1:] if l.strip()], float), time
-
-
-def read_local(path):
-    body = pathlib.Path(path).read_text().split("ITEM: ENTRIES")[1].splitlines()[1:]
-    return np.array([l.split() for l in body if l.strip()], float).reshape(-1, 4)
+from ..analysis.files import dump_files, read_dump, read_local
 
 
 def impactor_y(folder, time):
@@ -116,7 +79,3 @@ def main(argv=None):
     a = ap.parse_args(argv)
     print(render(a.folder, a.step, a.out, a.threshold))
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

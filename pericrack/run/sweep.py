@@ -1,9 +1,8 @@
-#!/usr/bin/env python3
 """Run a LAMMPS input deck over a grid of `-var` values and seeds, each case in its own folder,
 resumably; collect what the deck wrote (rows of `fix ave/time` files, thermo values of the log);
 tabulate (CSV and markdown). docs/driver.md has a worked example.
 
-    from tools import sweep                    # with the checkout on sys.path (PYTHONPATH)
+    from pericrack.run import sweep
     s = sweep.DeckSweep("in.block", grid={"v": [1, 2], "n": [4, 5]}, seeds=[1, 2],
                         results="~/pericrack-results/block",
                         outputs={"natoms": sweep.thermo("Atoms"),
@@ -26,7 +25,7 @@ is never silently reused nor overwritten) unless force (the old folder is moved 
 unfinished attempt is moved aside and run again. The folder's writer holds `worker.lock`
 (fcntl.flock; a second writer refuses) and dies with the process that started it.
 
-The same runner (`run_cases`, `Case`) runs the Kalthoff-Winkler cases of tools/pericrack_driver.py.
+The same runner (`run_cases`, `Case`) runs the Kalthoff-Winkler cases of pericrack.cli.
 
 Progress: one line per started and finished case with cases done / running / left, the elapsed
 time and the estimated remaining time (the mean wall time of the cases finished in this call x
@@ -48,6 +47,8 @@ import subprocess
 import sys
 import time
 
+from ..analysis.files import read_ave_time
+from .lammps import lammps_version_line, mpi_prefix
 LOCK = "worker.lock"
 RESULT = "result.json"
 PR_SET_PDEATHSIG = 1
@@ -76,6 +77,11 @@ def die_with_parent_preexec():
     so the child only makes the system call)."""
     prctl, me = _libc_prctl(), os.getpid()
     return lambda: _set_pdeathsig(prctl, me)
+
+
+def die_with_parent():
+    """This process gets SIGTERM when its parent dies (exits now if the parent is gone already)."""
+    _set_pdeathsig(_libc_prctl(), os.getppid())
 
 
 def lock_folder(d):
@@ -125,14 +131,6 @@ def file_sha256(path):
         for chunk in iter(lambda: fh.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
-
-
-def mpi_prefix(np_):
-    """The launcher words for np_ ranks ([] for one): Open MPI's mpirun, allowed as root and
-    past the core count."""
-    if np_ <= 1:
-        return []
-    return [shutil.which("mpirun") or "mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(np_)]
 
 
 # ---------------------------------------------------------------------------------- runner --
@@ -390,34 +388,6 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
 
 
 # ------------------------------------------------------------------------------- collecting --
-def read_ave_time(path):
-    """Column names and rows of a `fix ave/time` file. Scalar mode: one row per output
-    (names from its last '#' line: TimeStep and the values). Vector mode (a '# TimeStep
-    Number-of-rows' line, then blocks): the rows of the last block, names from the '# Row ...'
-    line."""
-    lines = pathlib.Path(path).read_text().splitlines()
-    heads = [l[1:].split() for l in lines if l.startswith("#")]
-    body = [l.split() for l in lines if l.strip() and not l.startswith("#")]
-    if not heads:
-        raise ValueError(f"{path}: no '#' line naming the columns (not a fix ave/time file)")
-    if len(heads) >= 2 and heads[-2][:2] == ["TimeStep", "Number-of-rows"]:
-        names = heads[-1]
-        blocks, k = [], 0
-        while k < len(body):
-            n = int(body[k][1])
-            blocks.append(body[k + 1:k + 1 + n])
-            k += 1 + n
-        body = blocks[-1] if blocks else []
-    else:
-        names = heads[-1]
-    rows = []
-    for r in body:
-        if len(r) != len(names):
-            raise ValueError(f"{path}: a row of {len(r)} values under {len(names)} names")
-        rows.append([float(v) for v in r])
-    return names, rows
-
-
 def read_thermo(path):
     """The thermo blocks of a LAMMPS log (one per run, thermo_style one/custom), each
     (column names, rows of floats); a run without thermo output is no block. A block starts
@@ -601,17 +571,6 @@ def case_name(point):
 
 
 # ---------------------------------------------------------------------------- deck sweeps --
-def lammps_version_line(lmp):
-    """The version line of `lmp -h` ('Large-scale Atomic/Molecular Massively Parallel Simulator -
-    29 Sep 2021'), what a reused result must have been made with."""
-    out = subprocess.run([lmp, "-h"], capture_output=True, text=True, timeout=60,
-                         env=dict(os.environ, OMP_NUM_THREADS="1"))
-    for line in out.stdout.splitlines():
-        if "Parallel Simulator" in line:
-            return line.strip()
-    raise RuntimeError(f"{lmp} -h printed no LAMMPS version line (exit {out.returncode}): {out.stderr.strip()[-300:]}")
-
-
 def deck_label(deck):
     """A deck's short name: in.block -> block, kw.in -> kw."""
     name = pathlib.Path(deck).name
@@ -843,7 +802,7 @@ SEEDS_HELP = ("seeds: one number N = a count, seeds 1..N (--seeds 5); several nu
               "(--seeds 1 2 7); ranges A-B too (--seeds 3-5 9; one seed K alone: --seeds K-K)")
 
 
-def _cli(argv=None):
+def main(argv=None):
     desc = __doc__.split("\n\n")[0]
     ap = argparse.ArgumentParser(description=desc, epilog="Each subcommand has its own --help. docs/driver.md "
                                  "has the API and a worked example.")
@@ -919,7 +878,3 @@ def _cli(argv=None):
               file=sys.stderr)
         return 1
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(_cli())

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Statistics of seeded random cases against a reference (issue 14): intervals, differences,
 equivalence, censored edge times. numpy only (no scipy on a bare machine).
 
@@ -19,7 +18,7 @@ Definitions (x, y: values, e.g. a window speed per crack; groups: the run of eac
                     90 % interval lies inside (-margin, +margin); neither = not resolved either way
   km_median_ci(t, censored, groups)
                     Kaplan-Meier median of times with runs that end without the event censored
-                    at their end (tools/crack_speed.py km_median) and its bootstrap interval
+                    at their end (pericrack.analysis.speed km_median) and its bootstrap interval
                     (runs resampled; resamples whose survival never reaches one half count as
                     beyond the run: the upper bound is then None)
 A bootstrap interval of n runs under-covers at small n: a nominal 95 % covers 91 % at n = 10 and
@@ -29,13 +28,10 @@ A bootstrap interval of n runs under-covers at small n: a nominal 95 % covers 91
 print(t.coverage(10, trials=1000), t.coverage(20, trials=1000), t.coverage_bimodal(10,
 trials=1000), t.coverage_bimodal(20, trials=1000))"`); read an interval with the n beside it.
 """
-import pathlib
-import sys
 
 import numpy as np
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from crack_speed import km_median  # noqa: E402
+from ..analysis.speed import km_median
 
 N_BOOT = 10000
 RNG_SEED = 20261215

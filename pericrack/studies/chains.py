@@ -1,21 +1,19 @@
-#!/usr/bin/env python3
 """Do micro-cracks chain for compute crack/tip? Sets the Kalthoff-Winkler deck up (no step run)
 with a micro-crack population, takes the particles cracked by the cuts alone (damage/atom above
 the compute's threshold 0.3), links those closer than the compute's link (1.5 dx) and counts the
 clusters that hold more than one micro-crack (each cracked particle belongs to its nearest
 segment). Needs python3-scipy.
 
-    /usr/bin/python3 tools/microcrack_chains.py --dx 0.001 --gap 0.0025 --length 0.005 --mult 1.25 --seed 1
+    /usr/bin/python3 -m pericrack study chains --dx 0.001 --gap 0.0025 --length 0.005 --mult 1.25 --seed 1
 """
 import argparse
 import pathlib
-import sys
 import tempfile
 
 import numpy as np
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-KW = ROOT / "examples" / "kalthoff-winkler"
+from ..cases.kw import KWDIR as KW
+from ..run.lammps import PLUGIN
 
 
 def chains(dx, gap, length, area="A0", mult=1.0, zscale=1, seed=1, plugin=None, threshold=0.3):
@@ -23,7 +21,7 @@ def chains(dx, gap, length, area="A0", mult=1.0, zscale=1, seed=1, plugin=None, 
     import scipy.sparse as sp
     from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
-    plugin = plugin or str(ROOT / "build" / "pericrackplugin.so")
+    plugin = plugin or str(PLUGIN)
     with tempfile.TemporaryDirectory() as out:
         v = dict(dx=dx, out=out, kwdir=KW, plugin=plugin, norun=1, mc="random", mcgap=gap, mclen=length,
                  area=area, mult=mult, zscale=zscale, seed=seed)
@@ -65,7 +63,3 @@ def main(argv=None):
     a = ap.parse_args(argv)
     print(chains(a.dx, a.gap, a.length, a.area, a.mult, a.zscale, a.seed))
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

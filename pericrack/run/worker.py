@@ -1,28 +1,25 @@
 """Running Kalthoff-Winkler cases: the worker that drives LAMMPS through its Python module (one
 case, all MPI ranks; it reads the crack tips and the impactor through the library interface every
 sample, writes result.json, the damage map at 91.35 us and the tips series), the build a result
-records (the plugin's sha256, the host LAMMPS version), and run_cases (tools/sweep.py's runner:
+records (the plugin's sha256, the host LAMMPS version), and run_cases (pericrack.run.sweep's runner:
 resume, one writer per folder, progress lines).
 
-    /usr/bin/python3 tools/kw_worker.py _worker PARAMS_JSON FOLDER    # what run_cases starts
+    /usr/bin/python3 -m pericrack.run.worker _worker PARAMS_JSON FOLDER    # what run_cases starts
 
 The plugin is $PERICRACK_PLUGIN, else build/pericrackplugin.so of the checkout (PLUGIN)."""
-import functools
-import hashlib
 import json
 import os
 import pathlib
-import subprocess
 import sys
 import time
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import sweep  # noqa: E402  (the runner: resume, one writer per folder, progress; shared with any deck)
-from sweep import lock_folder, _libc_prctl, _set_pdeathsig, write_json as _write_json  # noqa: E402
-from kw_cases import ROOT, KWDIR, DECK, MAP_SAMPLE, SAMPLE_US, canonical, case_dir, case_params  # noqa: E402
-from kw_results import case_metrics  # noqa: E402
+from . import sweep  # the runner: resume, one writer per folder, progress; shared with any deck
+from .lammps import PLUGIN, child_env, lammps_version, python_command
+from .sweep import die_with_parent, file_sha256, lock_folder, write_json
+from ..analysis.files import tips_csv
+from ..cases.kw import KWDIR, DECK, MAP_SAMPLE, SAMPLE_US, canonical, case_dir, case_params
+from ..analysis.results import case_metrics
 
-PLUGIN = pathlib.Path(os.environ.get("PERICRACK_PLUGIN", ROOT / "build" / "pericrackplugin.so"))
 TIP_FIELDS = ["tx", "ty", "tz", "length", "path", "speed", "n", "tinit", "tedge"]
 
 
@@ -30,13 +27,7 @@ def plugin_sha256(path=None):
     """sha256 of the plugin file's bytes (any rebuild with other code changes it); None when
     there is no such file (LAMMPS then reports the failed load)."""
     path = pathlib.Path(path or PLUGIN)
-    if not path.is_file():
-        return None
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
+    return file_sha256(path) if path.is_file() else None
 
 
 def plugin_source_sha256(path=None):
@@ -49,19 +40,6 @@ def plugin_source_sha256(path=None):
     except OSError:
         return None
     return v if len(v) == 64 and all(c in "0123456789abcdef" for c in v) else None
-
-
-@functools.lru_cache(maxsize=None)
-def lammps_version():
-    """The host LAMMPS' version number (e.g. 20210929), asked in a child process: LAMMPS would
-    initialise MPI in the driver itself, whose children then inherit that."""
-    code = ("from lammps import lammps\nl = lammps(cmdargs=['-log', 'none', '-screen', 'none', '-nocite'])\n"
-            "print(l.version())\nl.close()\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                         env=dict(os.environ, OMP_NUM_THREADS="1"))
-    if out.returncode != 0:
-        raise RuntimeError(f"cannot ask the host LAMMPS its version: {out.stderr.strip()[-500:]}")
-    return int(out.stdout.split()[-1])
 
 
 def build_id():
@@ -92,7 +70,7 @@ def worker(params, outdir):
     Every rank dies with its parent (the driver, or mpirun). Rank 0 holds the folder's lock; all
     files are written relative to the folder, the working directory of every rank."""
     global PLUGIN
-    _set_pdeathsig(_libc_prctl(), os.getppid())
+    die_with_parent()
     PLUGIN = PLUGIN.resolve()    # before the worker moves into its folder
     import numpy as np
     comm = None
@@ -211,34 +189,20 @@ def worker(params, outdir):
               "notch": notch_info, "microcracks": mc_info, "build": build, "series": series}
     result["metrics"] = case_metrics(result)
     tips_csv(outdir / "tips.txt", outdir / "tips.csv")
-    _write_json(outdir / "result.json", result)
+    write_json(outdir / "result.json", result)
     lock.close()
     return result
 
 
-def tips_csv(src, dst):
-    """The deck's tips.txt (fix ave/time) as CSV with the deck's column names (TimeStep, v_t,
-    c_tipL[1..9], c_tipR[1..9], f_imp[2], f_imp[5], f_imp[8]): tools/crack_metrics.py reads it
-    with --tip tipL / tipR."""
-    lines = pathlib.Path(src).read_text().splitlines()
-    names = [l for l in lines if l.startswith("#")][-1][1:].split()
-    rows = [l.split() for l in lines if l.strip() and not l.startswith("#")]
-    with open(dst, "w") as fh:
-        fh.write(",".join(names) + "\n")
-        for r in rows:
-            fh.write(",".join(r) + "\n")
-
-
 def state_of(results, name, params, build=None):
     """'done', 'failed', 'partial', 'new', 'mismatch' (other parameters), 'rebuilt' (another
-    build) or 'running' of a case folder (tools/sweep.py state_of)."""
+    build) or 'running' of a case folder (pericrack.run.sweep state_of)."""
     return sweep.state_of(case_dir(results, name), params, build)
 
 
 def _worker_cmd(np_, params, outdir):
     # the worker runs in outdir (its working directory); the path is passed for its messages
-    return sweep.mpi_prefix(np_) + [sys.executable, str(pathlib.Path(__file__).resolve()), "_worker",
-                                    json.dumps(params), str(outdir)]
+    return python_command(["-m", "pericrack.run.worker", "_worker", json.dumps(params), str(outdir)], np_)
 
 
 def _watch(folder):
@@ -258,12 +222,12 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
     version), raises RuntimeError unless force (moved aside and run again); accept_build keeps a
     result of another build as done; build: the function a reused result's build is compared
     with (default build_id). A folder whose worker still runs raises RuntimeError.
-    The runner is tools/sweep.py's run_cases; each worker takes its folder's lock itself."""
+    The runner is pericrack.run.sweep's run_cases; each worker takes its folder's lock itself."""
     # absolute: each worker runs inside its case folder
     results = pathlib.Path(results or default_results(dx, pair)).expanduser().resolve()
     results.mkdir(parents=True, exist_ok=True)
     names = list(dict.fromkeys(canonical(n) for n in names))
-    env = dict(os.environ, OMP_NUM_THREADS="1", PERICRACK_PLUGIN=str(PLUGIN.resolve()))
+    env = child_env(PERICRACK_PLUGIN=PLUGIN.resolve())
     cases = []
     for n in names:
         p = case_params(n, dx, nsample, s0_rule, pair, deck_vars)
@@ -292,5 +256,5 @@ def worker_main(argv):
 
 if __name__ == "__main__":
     if len(sys.argv) != 4 or sys.argv[1] != "_worker":
-        sys.exit("usage: kw_worker.py _worker PARAMS_JSON FOLDER (started by run_cases)")
+        sys.exit("usage: python3 -m pericrack.run.worker _worker PARAMS_JSON FOLDER (started by run_cases)")
     sys.exit(worker_main(sys.argv[1:]))

@@ -2,17 +2,18 @@
 """One run of 250 steps against the same run split 150 + 100 (two run commands): the largest
 position and velocity difference at the end. docs/restart.md quotes its output.
 
-  /usr/bin/python3 tools/split_check.py [--styles precut,impactor,tstep,crack] [--dt 5e-8] [--s0 0.002] [--np 1]
+  PYTHONPATH=. /usr/bin/python3 tests/python/split_check.py [--styles precut,impactor,tstep,crack] [--dt 5e-8] [--s0 0.002] [--np 1]
 """
 import argparse
-import os
 import pathlib
 import subprocess
 import tempfile
 
 import numpy as np
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+from pericrack.run.lammps import child_env, lmp_command
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 DX = 0.002
 STYLES = {
     "precut": "fix cut all peri/precut segment 10.5 -1 10.5 4.5 -1 6",
@@ -56,10 +57,8 @@ def final_state(script, wd, nprocs):
     wd.mkdir(parents=True, exist_ok=True)
     (wd / "in.lmp").write_text(script + "dump f all custom 1 final.txt id x y z vx vy vz\n"
                                "dump_modify f sort id format float %.17g\nrun 0 post no\n")
-    cmd = ["lmp", "-in", "in.lmp", "-log", "log.lammps", "-nocite", "-screen", "none"]
-    if nprocs > 1:
-        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs)] + cmd
-    subprocess.run(cmd, cwd=wd, check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
+    subprocess.run(lmp_command(["-in", "in.lmp", "-log", "log.lammps", "-nocite", "-screen", "none"], nprocs),
+                   cwd=wd, check=True, env=child_env())
     d = np.loadtxt(wd / "final.txt", skiprows=9)
     return d[np.argsort(d[:, 0])]
 

@@ -1,11 +1,10 @@
-#!/usr/bin/env python3
 """Error against run time: the Kalthoff-Winkler reference case at several spacings, horizon ratios
 or time steps.
 
-Reads the finished reference results of tools/pericrack_driver.py (one folder per level, as
+Reads the finished reference results of pericrack.cli (one folder per level, as
 `run reference --dx DX --np 2 --pair peri/pmb/fast --results FOLDER` leaves them), recomputes the
 crack metrics from each result's tip series with the driver's definitions (both: the paper's,
-tools/crack_metrics.py paper_metrics, and the project's, the compute's own values), takes the
+pericrack.analysis.metrics paper_metrics, and the project's, the compute's own values), takes the
 finest level as the reference, and writes
 
   OUT.md    two markdown tables (paper definitions, project definitions; with --fixed-horizon H a
@@ -19,22 +18,18 @@ finest level as the reference, and writes
   TIPS/<folder name>_tips.csv   (with --tips TIPS) the tip series behind each row (the deck's
             tips.txt as CSV: time, both computes' 9 values, impactor y, v_y, F_y)
 
-    /usr/bin/python3 tools/accuracy_study.py RESULTS_DIR... [--by dx|dt|m] [--agree-with 0.001] \
+    /usr/bin/python3 -m pericrack study accuracy RESULTS_DIR... [--by dx|dt|m] [--agree-with 0.001] \
         [--tips docs/figures/accuracy/resolution_tips] [--fixed-horizon 3.015e-3] \
         --out docs/figures/accuracy/resolution
 """
 import argparse
 import csv
 import json
-import math
 import pathlib
 import shutil
-import sys
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import crack_metrics  # noqa: E402
-import kw_results  # noqa: E402  (the metrics of a result; imports no LAMMPS)
-from kw_cases import SAMPLE_US  # noqa: E402
+from ..analysis import metrics as crack_metrics, results as kw_results  # (imports no LAMMPS)
+from ..cases.kw import SAMPLE_US
 # (key, label, paper value, kind): kind t = a sample time [us], v = a speed (error also in %), a = other
 PAPER_Q = [("pd_initiation_us", "initiation [us]", 30.5, "t"), ("pd_edge_us", "edge [us]", 91.4, "t"),
            ("pd_avg_speed", "avg speed init-edge [m/s]", 1345.0, "v"),
@@ -229,7 +224,7 @@ def plot(rows, path, by="dx"):
     plt.close(fig)
 
 
-def main():
+def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", nargs="+")
     ap.add_argument("--out", default="accuracy", help="prefix of OUT.md, OUT.csv, OUT.png")
@@ -240,9 +235,9 @@ def main():
     ap.add_argument("--fixed-horizon", type=float,
                     help="a third table: the paper's definitions with initiation and edge thresholds "
                          "fixed at this length [m] (e.g. 3.015e-3, the 1 mm horizon) at every level")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     rows = load(a.folders, a.by, a.fixed_horizon)
-    md = ("Paper definitions (tools/crack_metrics.py paper_metrics), right crack:\n\n"
+    md = ("Paper definitions (pericrack.analysis.metrics paper_metrics), right crack:\n\n"
           + table(rows, "paper", a.by, a.agree_with)
           + "\n\nProject definitions (the compute's own values), right crack:\n\n"
           + table(rows, "project", a.by, a.agree_with) + "\n")
@@ -260,7 +255,3 @@ def main():
         for r in rows:
             shutil.copyfile(pathlib.Path(r["folder"]) / "reference" / "tips.csv", d / f"{r['name']}_tips.csv")
     print(md)
-
-
-if __name__ == "__main__":
-    main()

@@ -1,10 +1,9 @@
-#!/usr/bin/env python3
 """Crack rectangles (fix peri/precut's `write` file: notches, micro-cracks) and the impactor's
 cylinder as legacy VTK triangle meshes, which OVITO (File > Load File, VTK) and ParaView read.
 
-    /usr/bin/python3 tools/cracks_vtk.py RESULT/microcracks.txt -o cracks.vtk
-    /usr/bin/python3 tools/cracks_vtk.py --cylinder 0 0.15 0.004 y 0.025 0.1 -o impactor.vtk
-    /usr/bin/python3 tools/cracks_vtk.py --impactor RESULT -o RESULT/vtk    # one per dump time
+    /usr/bin/python3 -m pericrack vtk RESULT/microcracks.txt -o cracks.vtk
+    /usr/bin/python3 -m pericrack vtk --cylinder 0 0.15 0.004 y 0.025 0.1 -o impactor.vtk
+    /usr/bin/python3 -m pericrack vtk --impactor RESULT -o RESULT/vtk    # one per dump time
 
 Crack lines: `segment x1 y1 x2 y2 zlo zhi` (a rectangle from (x1, y1) to (x2, y2), extruded from
 zlo to zhi) and `plane cx cy cz nx ny nz ux uy uz lu lv` (centre c, normal n, u the direction of
@@ -23,12 +22,10 @@ import argparse
 import json
 import math
 import pathlib
-import sys
 
 import numpy as np
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from render_3d import dump_files, read_text  # noqa: E402
+from ..analysis.files import dump_files, read_text
 
 
 def rectangles(text):
@@ -171,7 +168,3 @@ def main(argv=None):
         tri += [(4 * k, 4 * k + 1, 4 * k + 2), (4 * k, 4 * k + 2, 4 * k + 3)]
         ids += [k + 1, k + 1]
     write_vtk(a.out, pts, tri, ids, title=f"pericrack cracks from {a.cracks}")
-
-
-if __name__ == "__main__":
-    main()

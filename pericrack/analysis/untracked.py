@@ -1,24 +1,21 @@
-#!/usr/bin/env python3
 """Which cracks of a Kalthoff-Winkler sweep has the path not followed, and why: for every crack
-whose continuous length (compute crack/tip value 13, tools/crack_speed.py) stays below --min mm,
+whose continuous length (compute crack/tip value 13, pericrack.analysis.speed) stays below --min mm,
 the run-cracked particles (run damage > 0.3) of its half of the plate at the 30.5 us dump and the
 one nearest the notch tip. Near the tip (a few mm): the crack starts at the notch but the path had
 no root; far up the notch's flank: the crack starts at the flank next to a micro-crack, not at the
 tip the compute is seeded at.
 
-    /usr/bin/python3 tools/untracked_cracks.py RESULTS [--min 20]
+    /usr/bin/python3 -m pericrack untracked RESULTS [--min 20]
 """
 import argparse
 import json
 import pathlib
-import sys
 
 import numpy as np
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import crack_speed as cs  # noqa: E402
-from crack_metrics import WINDOW  # noqa: E402
-from render_3d import dump_files, read_dump  # noqa: E402
+from . import speed as cs
+from .files import dump_files, read_dump
+from .metrics import WINDOW
 
 
 def run_damage_column(head):
@@ -68,7 +65,3 @@ def main(argv=None):
         near = "-" if r["nearest_mm"] is None else "%.1f" % r["nearest_mm"]
         print(f"| {r['case']} | {r['crack']} | {r['continuous_mm']:.1f} | {r['run_cracked']} | {near} | {at} |")
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

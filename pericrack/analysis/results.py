@@ -1,22 +1,19 @@
 """The numbers of a finished Kalthoff-Winkler case: both cracks' metrics in the paper's and the
-project's definitions (tools/crack_metrics.py) from its sampled series, and the crack-path
-metrics (tools/crack_speed.py) from its path.txt. Pure Python: imports no LAMMPS.
+project's definitions (pericrack.analysis.metrics) from its sampled series, and the crack-path
+metrics (pericrack.analysis.speed) from its path.txt. Pure Python: imports no LAMMPS.
 
   case_metrics(result)         {L, R: metrics} of a result (result.json's content)
   load_results(names, folder)  the results of cases, metrics recomputed with these definitions"""
 import json
 import math
 import pathlib
-import sys
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import crack_metrics  # noqa: E402
-import crack_speed  # noqa: E402
-from kw_cases import WINDOW, canonical, case_dir  # noqa: E402
+from . import metrics as crack_metrics, speed as crack_speed
+from ..cases.kw import WINDOW, canonical, case_dir
 
 METRICS = ["initiation_us", "edge_us", "avg_speed", "t_max_speed_us", "max_speed", "angle_deg",
            "impactor_vy_end"]
-# the paper's definitions (tools/crack_metrics.py paper_metrics): in-plane length beyond one
+# the paper's definitions (pericrack.analysis.metrics paper_metrics): in-plane length beyond one
 # horizon, tip within one horizon of a side, length at the edge / (edge - initiation), window
 # difference 52.2-91.35 us, time of the maximum in-plane tip speed in the window and over the run
 PD_METRICS = ["pd_initiation_us", "pd_edge_us", "pd_avg_speed", "pd_window_speed", "pd_t_max_speed_window_us",
@@ -29,7 +26,7 @@ PAPER_COLS = {"initiation_us": "initiation_us", "edge_us": "edge_us",
 
 def crack_metrics_of(series, side, seed_xy, window=WINDOW, horizon=None, plate_x=None):
     """One crack's numbers from the sampled series (SI in, us and m/s out), both definitions
-    (tools/crack_metrics.py): the project's (keys of METRICS: the compute's 3-D initiation and
+    (pericrack.analysis.metrics): the project's (keys of METRICS: the compute's 3-D initiation and
     edge times, 3-D length window average, compute speed) and, when horizon and plate_x (the x of
     the side columns) are given, the paper's (keys of PD_METRICS: in-plane, one horizon)."""
     import numpy as np
@@ -105,7 +102,7 @@ def crack_paths(d, dx):
 
 
 def path_metrics(d, result):
-    """tools/crack_speed.py's metrics of both cracks from the case's path.txt (compute crack/tip's
+    """pericrack.analysis.speed's metrics of both cracks from the case's path.txt (compute crack/tip's
     path outputs every `tipevery` steps), or None for results made before it existed."""
     dx = result["params"]["dx"]
     paths = crack_paths(d, dx)

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Stable explicit time step of bond-based PMB peridynamics (Silling and Askari 2005).
 
     dt_crit = sqrt(2 rho / sum_j V_j c / |xi_j|)
@@ -9,7 +8,7 @@ is the stiffness the pair style really uses). Surface points have smaller famili
 limits: the interior value is the binding one.
 
 Importable (stable_timestep(), family(), micromodulus()) and a command line:
-    /usr/bin/python3 tools/stable_timestep.py --dx 0.001 --m 3.015 --E 191e9 --rho 8000 [--lattice sc]
+    /usr/bin/python3 -m pericrack timestep --dx 0.001 --m 3.015 --E 191e9 --rho 8000 [--lattice sc]
 prints dt_crit in seconds (and the family size)."""
 import argparse
 import itertools
@@ -61,7 +60,7 @@ def stable_timestep(a, m, E, rho, lattice="sc", c=None):
     return math.sqrt(2.0 * rho / stiffness), len(lengths)
 
 
-def main():
+def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, default=0.001, help="cube edge of the lattice [m]")
     ap.add_argument("--m", type=float, default=3.015, help="horizon / nearest spacing")
@@ -69,10 +68,6 @@ def main():
     ap.add_argument("--rho", type=float, default=8000.0)
     ap.add_argument("--c", type=float, default=None, help="micromodulus (overrides --E)")
     ap.add_argument("--lattice", choices=sorted(BASIS), default="sc")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     dt, n = stable_timestep(a.dx, a.m, a.E, a.rho, a.lattice, a.c)
     print(f"dt_crit = {dt:.6e} s  (family of {n} partners)")
-
-
-if __name__ == "__main__":
-    main()

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Crack metrics of the paper from a crack-tip time series (compute crack/tip output), defined two
 ways side by side: the paper's way (in-plane, horizon-based; `paper_metrics`) and the project's
 way (the compute's own 3-D values; `metrics`).
@@ -59,6 +58,8 @@ import sys
 
 import numpy as np
 
+from .files import read_columns
+
 WINDOW = (52.2e-6, 91.4e-6)
 ALIASES = {
     "time": ["time", "v_time", "t", "v_t"],
@@ -71,29 +72,6 @@ ALIASES = {
     "tedge": ["tedge", "v_tedge", "c_tip[9]"],
     "step": ["step", "timestep"],
 }
-
-
-def _read(path):
-    """Column names (or None) and the data rows of a CSV / fix ave/time / fix print file."""
-    names, data = None, []
-    with open(path) as fh:
-        lines = fh.read().splitlines()
-    comments = [l for l in lines if l.startswith("#")]
-    body = [l for l in lines if l.strip() and not l.startswith("#")]
-    if comments and len(comments[-1][1:].split()) > 1:
-        names = comments[-1][1:].split()          # fix ave/time: '# TimeStep c_tip[4] ...'
-    if body and "," in body[0]:
-        rows = [l.split(",") for l in body]
-        try:
-            [float(v) for v in rows[0]]
-        except ValueError:                        # CSV header
-            names, rows = [v.strip() for v in rows[0]], rows[1:]
-        data = [[float(v) for v in r] for r in rows]
-    else:
-        data = [[float(v) for v in l.split()] for l in body]
-    if not data:
-        raise ValueError(f"{path}: no data rows")
-    return names, np.array(data, dtype=float)
 
 
 def _pick(names, want, given, tip="tip"):
@@ -121,7 +99,7 @@ def load_series(path, columns=None, time=None, length=None, path_col=None, speed
     tx, ty (tip position), path, speed, tedge. columns: names for a file without a header (e.g.
     fix print output). tip: the compute ID whose columns c_ID[k] are read (default 'tip').
     Without a time column, time = step * dt."""
-    names, data = _read(path)
+    names, data = read_columns(path)
     if columns is not None:
         names = list(columns)
     if names is not None and len(names) != data.shape[1]:
@@ -374,7 +352,7 @@ def main(argv=None):
         if a.tip is None:
             # no --tip: the file's own crack/tip computes (the Kalthoff-Winkler tips.txt has tipL and
             # tipR: both), else the plain names ('tip', or length/time columns)
-            names, _ = _read(a.file)
+            names, _ = read_columns(a.file)
             found = tip_ids(names) if a.columns is None else []
             tips = found if found and "tip" not in found else ["tip"]
         out = {t: _cli_metrics(a, t) for t in tips}
@@ -450,7 +428,3 @@ def _cli_metrics(a, tip):
 
 def _num(v):
     return "-" if v is None else f"{v:.6g}"
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,6 +1,6 @@
 """Tables and figures of Kalthoff-Winkler cases from finished results only (runs nothing): the
 paper-definition and project-definition tables with the paper's numbers beside them, the
-crack-path table, the paper's figures (tools/kw_figures.py), the reference's comparison lines.
+crack-path table, the paper's figures (pericrack.output.figures), the reference's comparison lines.
 
   write_tables(label, names, folder, out)   CSV and markdown; returns their paths
   make_figures(label, names, folder, out)   damage maps, speed per series, tips, impactor, layouts
@@ -9,15 +9,13 @@ import csv
 import math
 import pathlib
 import shutil
-import sys
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import crack_speed  # noqa: E402
-import kw_figures  # noqa: E402
-from sweep import write_json as _write_json  # noqa: E402
-from kw_cases import (MAP_SAMPLE, RAYLEIGH_STEEL, SAMPLE_US, WINDOW, _titled, canonical, case_dir,  # noqa: E402
+from . import figures as kw_figures
+from ..analysis import speed as crack_speed
+from ..run.sweep import write_json
+from ..cases.kw import (MAP_SAMPLE, RAYLEIGH_STEEL, SAMPLE_US, WINDOW, titled, canonical, case_dir,
                       case_groups, group_of, load_paper, paper_label, series_groups)
-from kw_results import METRICS, PAPER_COLS, PD_METRICS, crack_paths, load_results  # noqa: E402
+from ..analysis.results import METRICS, PAPER_COLS, PD_METRICS, crack_paths, load_results
 
 def path_rows(names, results):
     """Median and quartiles over seeds and both cracks of the path metrics (issue 13), per group;
@@ -127,7 +125,7 @@ def write_tables(sweep, names, results, out=None):
     def runs(r):
         return str(r["runs"]) + (f", FAILED: {r['failed']}" if r["failed"] else "") + \
             (f", missing: {r['missing']}" if r["missing"] else "")
-    lines = ["Paper definitions (tools/crack_metrics.py paper_metrics):", "",
+    lines = ["Paper definitions (pericrack.analysis.metrics paper_metrics):", "",
              "| case | crack | runs | initiation [us] (paper) | edge [us] (paper) | avg speed init-edge [m/s] (paper) "
              "| avg speed 52.2-91.4 us [m/s] (paper) | t of max speed in 52.2-91.4 us [us] (paper) "
              "| t of max speed [us] | angle [deg] | impactor v_y end [m/s] |",
@@ -152,7 +150,7 @@ def write_tables(sweep, names, results, out=None):
                      f"{cell(r, 'angle_deg', 1, False)} | {cell(r, 'impactor_vy_end', 2, False)} |")
     prow = path_rows(names, results)
     if prow:
-        lines += ["", "Crack path (compute crack/tip values 10-17, tools/crack_speed.py; issue 13): continuous "
+        lines += ["", "Crack path (compute crack/tip values 10-17, pericrack.analysis.speed; issue 13): continuous "
                   "propagation apart from jumps (arc increments faster than 0.9 c_R = 2558 m/s):", "",
                   "| case | runs (cracks, tracked) | continuous speed 52.2-91.4 us [m/s] | its std [m/s] | max continuous "
                   "speed in window [m/s] | max over the run [m/s] | jumps | length by jumps [mm] | edge [us] "
@@ -224,7 +222,7 @@ def make_figures(sweep, names, results, out=None):
         paths.append(p)
 
     # damage maps: first seed of each group, mid-thickness layer, reference positions
-    panels = [(f"{_titled(paper_label(g), members[0])}, {MAP_SAMPLE * SAMPLE_US:.2f} us",
+    panels = [(f"{titled(paper_label(g), members[0])}, {MAP_SAMPLE * SAMPLE_US:.2f} us",
                case_dir(results, members[0]) / "damage_91.4us.npz")
               for g, members in groups.items() if (case_dir(results, members[0]) / "damage_91.4us.npz").exists()]
     if panels:
@@ -247,7 +245,7 @@ def make_figures(sweep, names, results, out=None):
         marked = kw_figures.speed_series(series, p, WINDOW, c_r=RAYLEIGH_STEEL)
         paths.append(p)
         # the marked numbers beside the figure: {panel: {case: initial/max (t [s], v [m/s]), cracks}}
-        _write_json(out / f"{sweep}_speed.json", marked)
+        write_json(out / f"{sweep}_speed.json", marked)
 
     def per_group(key_fn):
         data = {}
@@ -303,7 +301,7 @@ def make_figures(sweep, names, results, out=None):
                 continue
             spec = res[m]["params"]
             radius = kw_figures.ZONE_RADIUS.get(spec.get("area")) if spec.get("mc") == "random" else None
-            panels.append((_titled(paper_label(g, title), m), case_dir(results, m) / "microcracks.txt",
+            panels.append((titled(paper_label(g, title), m), case_dir(results, m) / "microcracks.txt",
                            {k: tuple(v) for k, v in res[m]["seeds"].items()}, spec["dx"], radius))
         if panels:
             rows[title.split(" (")[0]] = panels
@@ -316,7 +314,7 @@ def make_figures(sweep, names, results, out=None):
 
 def comparison_row(results, name="reference"):
     """Printable lines per crack: this run next to the paper, the paper's definitions first
-    (tools/crack_metrics.py paper_metrics), then the project's (the compute's own values)."""
+    (pericrack.analysis.metrics paper_metrics), then the project's (the compute's own values)."""
     rows = [r for r in table_rows([name], results) if r["crack"] != "both"]
     out = [f"{'case':10s} {'crack':5s} {'definition':10s} {'init us':>13s} {'edge us':>13s} {'avg m/s':>12s} "
            f"{'52.2-91.4 m/s':>13s} {'t_vmax us':>13s} {'angle':>6s} {'v_imp end':>9s}   (paper in parentheses)"]
@@ -337,5 +335,5 @@ def comparison_row(results, name="reference"):
                        + ", ".join(f"{t_:.2f}" for t_ in ties) + " us (equal steps on the lattice)")
     out.append("paper: in-plane tip distance, initiation > 1 horizon, edge within 1 horizon of a side, avg = length "
                "at edge / (edge - initiation), 52.2-91.4 = sample difference, t_vmax in 52.2-91.4 us; project: "
-               "3-D length, edge within 1.5 dx, interpolated window, t_vmax over the run (tools/crack_metrics.py)")
+               "3-D length, edge within 1.5 dx, interpolated window, t_vmax over the run (pericrack.analysis.metrics)")
     return "\n".join(out)

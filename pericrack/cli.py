@@ -1,21 +1,20 @@
-#!/usr/bin/env python3
 """Kalthoff-Winkler cases of the paper through LAMMPS' Python module (examples/kalthoff-winkler/kw.in).
 
-Commands (see --help of each):
-  run CASE...            run the named cases (reference, crescent, density_<m>_s<k>, area_<A>_s<k>)
+Verbs of `python3 -m pericrack` (see --help of each):
+  run CASE...            run the named cases (kw = reference, crescent, density_<m>_s<k>, area_<A>_s<k>)
   sweep NAME             run a sweep: reference | densities | areas | crescent | all, then tabulate
   report NAME|CASE...    tables and figures of a sweep or of named cases from finished results only
   list NAME|CASE...      the cases and their state
   gen-crescent           rewrite examples/kalthoff-winkler/microcracks_crescent.in
 
 Results: ~/pericrack-results/kw-dx<mm>mm[-fast]/<case>/ unless --results ($PERICRACK_RESULTS sets
-the root), outside the checkout. Figures (report, run, sweep; tools/kw_figures.py): damage maps at
+the root), outside the checkout. Figures (report, run, sweep; pericrack.output.figures): damage maps at
 91.35 us in mm with a colour bar, crack speed per series in the 52.2-91.4 us window (the paper's
 Figs. 9 and 12, marked values also in <label>_speed.json), micro-crack layouts (Figs. 7 and 10),
 tip paths, impactor velocity, continuous speed per case.
 
 Each case runs in its own process (`mpirun -np N` when N > 1; the worker uses mpi4py), several cases
-side by side when the cores allow (--jobs). The runner is tools/sweep.py's (the same for any deck):
+side by side when the cores allow (--jobs). The runner is pericrack.run.sweep's (the same for any deck):
 a case folder holding a finished result.json is never run again (resume); if its parameters differ
 from the requested ones the driver stops, naming what differs, unless --force, which moves the old
 folder aside (never deletes it). A result records the build that made it (sha256 of the plugin's
@@ -28,32 +27,30 @@ holds the lock of its case folder (worker.lock, fcntl.flock) while it runs: a se
 same folder refuses to start, and a driver leaves a locked folder alone. The worker writes only
 relative to its folder (its working directory), so a folder renamed under it keeps its writer.
 
-The driver is this command line over a small library, one module per part, each importable with
-tools/ on sys.path and tested as a library (tests/python/test_kw_library.py):
-  tools/kw_cases.py    the cases: names, deck variables, parameters, sweeps, the paper's labels
-  tools/kw_worker.py   the worker that drives LAMMPS, the build a result records, run_cases()
-  tools/kw_results.py  the metrics of a finished case: case_metrics(), load_results()
-  tools/kw_report.py   tables and figures from finished results: write_tables(), make_figures()
-This module re-exports their public functions (`from tools import pericrack_driver`:
+The driver is this command line over a small library, one module per part, each importable
+(tests/python/test_kw_library.py):
+  pericrack.cases.kw    the cases: names, deck variables, parameters, sweeps, the paper's labels
+  pericrack.run.worker   the worker that drives LAMMPS, the build a result records, run_cases()
+  pericrack.analysis.results  the metrics of a finished case: case_metrics(), load_results()
+  pericrack.output.report   tables and figures from finished results: write_tables(), make_figures()
+This module re-exports their public functions (`from pericrack import cli`:
 sweep_cases(), run_cases(), case_metrics(), write_tables(), make_figures(), ...). Your own deck:
-tools/sweep.py."""
+pericrack.run.sweep."""
 import argparse
 import math
 import pathlib
 import re
 import sys
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import sweep  # noqa: E402
-import kw_worker  # noqa: E402
-from kw_cases import (AREAS, CASE_NAMES, DECK, DENSITIES, KWDIR, MAP_SAMPLE, PAPER_CSV, RAYLEIGH_STEEL,  # noqa: E402
+from .run import sweep
+from .cases.kw import (AREAS, CASE_ALIASES, CASE_NAMES, DECK, DENSITIES, KWDIR, MAP_SAMPLE, PAPER_CSV, RAYLEIGH_STEEL,
                       ROOT, SAMPLE_US, SWEEPS, WINDOW, canonical, case_dir, case_groups, case_params, case_spec,
                       crescent_include, crescent_segments, deck_hash, group_of, load_paper, paper_label,
                       series_groups, sweep_cases)
-from kw_results import (METRICS, PD_METRICS, case_metrics, crack_metrics_of, load_results,  # noqa: E402
+from .analysis.results import (METRICS, PD_METRICS, case_metrics, crack_metrics_of, load_results,
                         path_metrics, plate_geometry)
-from kw_worker import build_id, default_results, lammps_version, plugin_sha256, run_cases, state_of  # noqa: E402
-from kw_report import comparison_row, make_figures, path_rows, publish_tips, table_rows, write_tables  # noqa: E402
+from .run.worker import build_id, default_results, lammps_version, plugin_sha256, run_cases, state_of
+from .output.report import comparison_row, make_figures, path_rows, publish_tips, table_rows, write_tables
 
 __all__ = [  # the library's public names, re-exported from their modules
     "AREAS", "CASE_NAMES", "DECK", "DENSITIES", "KWDIR", "MAP_SAMPLE", "METRICS", "PAPER_CSV", "PD_METRICS",
@@ -68,13 +65,11 @@ __all__ = [  # the library's public names, re-exported from their modules
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    if argv and argv[0] == "_worker":
-        return kw_worker.worker_main(argv)
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="Results go to ~/pericrack-results/kw-dx<mm>mm[-fast]/ unless --results (outside the checkout; "
                "$PERICRACK_RESULTS sets the root). Each subcommand has its own --help. Your own deck over a grid "
-               "of variables and seeds: tools/sweep.py --help. docs/driver.md has worked examples.")
+               "of variables and seeds: python3 -m pericrack deck --help. docs/driver.md has worked examples.")
     sub = ap.add_subparsers(dest="cmd", required=True, metavar="{run,sweep,report,list,gen-crescent}")
     select = argparse.ArgumentParser(add_help=False)      # which results: every subcommand but gen-crescent
     select.add_argument("--dx", type=float, default=0.002,
@@ -145,13 +140,13 @@ def main(argv=None):
         seeds = sweep.parse_seeds(a.seeds)
         results = pathlib.Path(a.results).expanduser() if a.results else default_results(a.dx, a.pair)
         if a.cmd == "run":
-            names = a.cases
+            names = [CASE_ALIASES.get(c, c) for c in a.cases]
         elif a.cmd == "sweep":
             names = sweep_cases(a.sweep, seeds)
         else:
             names = []
             for w in a.what:
-                names += sweep_cases(w, seeds) if w in SWEEPS else [w]
+                names += sweep_cases(w, seeds) if w in SWEEPS else [CASE_ALIASES.get(w, w)]
         for n in names:
             case_spec(n)
         label = a.sweep if a.cmd == "sweep" else (a.what[0] if a.cmd in ("report", "list") and len(a.what) == 1
@@ -173,7 +168,7 @@ def main(argv=None):
             states = run_cases(names, a.dx, results, a.np_, a.jobs, a.nsample, a.s0_rule, a.force,
                                pair=a.pair, deck_vars=dict(a.var), accept_build=a.accept_build)
     except (ValueError, RuntimeError) as e:
-        print(f"pericrack_driver: {e}", file=sys.stderr)
+        print(f"pericrack: {e}", file=sys.stderr)
         return 2
     csv_p, md_p = write_tables(label, names, results, a.out)
     figs = make_figures(label, names, results, a.out)
@@ -193,8 +188,3 @@ def main(argv=None):
         print(f"[driver] FAILED cases: {' '.join(failed)}", file=sys.stderr)
         return 1
     return 0
-
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,12 +1,11 @@
-#!/usr/bin/env python3
 """peri/pmb/fast precision mixed against precision double on the Kalthoff-Winkler runs: the
 reference case and micro-crack seeds at the same spacing, each run in both precisions; per metric
 the per-run difference next to the double path's seed-to-seed spread, and the momentum balance of
 plate and impactor.
 
     . ~/.cache/pericrack/lammps-*/env.sh
-    /usr/bin/python3 tools/precision_study.py run    [--dx 0.001] [--seeds 1 2 3 4] [--results DIR]
-    /usr/bin/python3 tools/precision_study.py report [--dx 0.001] [--seeds 1 2 3 4] [--results DIR]
+    /usr/bin/python3 -m pericrack study precision run    [--dx 0.001] [--seeds 1 2 3 4] [--results DIR]
+    /usr/bin/python3 -m pericrack study precision report [--dx 0.001] [--seeds 1 2 3 4] [--results DIR]
 
 Results: DIR/double and DIR/mixed, one driver folder per case (default
 ~/pericrack-results/precision-dx<mm>mm). `report` prints a markdown table.
@@ -17,13 +16,11 @@ import json
 import numpy as np
 import pathlib
 import statistics
-import sys
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import kw_cases  # noqa: E402
-from kw_worker import run_cases  # noqa: E402
-import render_3d    # noqa: E402
-import sweep    # noqa: E402
+from ..analysis.files import read_dump
+from ..cases import kw as kw_cases
+from ..run import sweep
+from ..run.worker import run_cases
 
 METRICS = [("pd_initiation_us", "initiation [us]"), ("pd_edge_us", "edge [us]"),
            ("pd_avg_speed", "avg speed init-edge [m/s]"), ("pd_window_speed", "avg speed 52.2-91.4 us [m/s]"),
@@ -82,7 +79,7 @@ def report(a):
               "largest position difference [m] | largest velocity difference / largest speed | wall s double / mixed |",
               "|---|---|---|---|---|---|---|"]
     for n in names:
-        (head, a, _), (_, b, _) = (render_3d.read_dump(kw_cases.case_dir(f[p], kw_cases.canonical(n)) / "dump.1050.lammpstrj")
+        (head, a, _), (_, b, _) = (read_dump(kw_cases.case_dir(f[p], kw_cases.canonical(n)) / "dump.1050.lammpstrj")
                                    for p in ("double", "mixed"))
         col = {c: head.index(c) for c in ("x", "y", "z", "vx", "vy", "vz", "c_dmg")}
         pos = [col["x"], col["y"], col["z"]]
@@ -108,7 +105,3 @@ def main(argv=None):
     ap.add_argument("--results", default=None)
     a = ap.parse_args(argv)
     (run if a.what == "run" else report)(a)
-
-
-if __name__ == "__main__":
-    main()

@@ -1,0 +1,137 @@
+"""The energy budget of fix peri/energy: plot it, run it on the Kalthoff-Winkler plate (the
+measurements of docs/energy.md: tests/python/energy_check.py).
+
+  python3 -m pericrack energy plot budget.txt [--out budget.png] [--id en]
+      a fix ave/time file with the fix's values (`fix eb all ave/time N 1 N v_t f_en[*] file
+      budget.txt`): stacked areas of the stores, the residual as a line; prints the last row
+  python3 -m pericrack energy kw [--dx 0.002] [--np 2] [--out DIR]
+      the Kalthoff-Winkler deck with the fix added: budget.txt, budget.png, the effective energy
+      release rate of the two cracks against G0
+"""
+import argparse
+import math
+import pathlib
+import re
+import subprocess
+
+import numpy as np
+
+from .. import ROOT
+from .files import read_columns
+from ..cases.kw import DECK, KWDIR
+from ..run.lammps import PLUGIN, child_env, lmp_command
+
+# value index (1-based) -> label, in the order they are stacked
+STORES = [(1, "kinetic (body)"), (2, "strain (intact bonds)"), (3, "dissipated (bonds at breaking)"),
+          (12, "breaking-step work"), (4, "impactor kinetic"), (5, "penalty contact")]
+
+
+def budget_columns(names, fid):
+    cols = {}
+    for k, name in enumerate(names):
+        m = re.fullmatch(rf"f_{re.escape(fid)}\[(\d+)\]", name)
+        if m:
+            cols[int(m.group(1))] = k
+    missing = [i for i in (1, 2, 3, 4, 5, 8, 12) if i not in cols]
+    if missing:
+        raise SystemExit(f"values {missing} of fix {fid} are not in the file (write f_{fid}[*])")
+    return cols
+
+
+def plot(args):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    names, data = read_columns(args.file)
+    cols = budget_columns(names, args.id)
+    if "v_t" in names:
+        t, xlabel = data[:, names.index("v_t")] * 1e6, "time [us]"
+    else:
+        t, xlabel = data[:, 0], "step"
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    ax.stackplot(t, *[data[:, cols[i]] for i, _ in STORES], labels=[lab for _, lab in STORES])
+    ax.plot(t, data[:, cols[8]], "k--", label="residual E - E0 (kinematic: contact loss)")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("energy [J]")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set_title(pathlib.Path(args.file).name)
+    fig.tight_layout()
+    out = args.out or str(pathlib.Path(args.file).with_suffix(".png"))
+    fig.savefig(out, dpi=120)
+    last = data[-1]
+    print(f"| {xlabel} | " + " | ".join(lab for _, lab in STORES) + " | residual |")
+    print("|---" * (len(STORES) + 2) + "|")
+    print(f"| {t[-1]:.4g} | " + " | ".join(f"{last[cols[i]]:.5g}" for i, _ in STORES) +
+          f" | {last[cols[8]]:.4g} |")
+    print(f"wrote {out}")
+
+
+def kw(args):
+    out = pathlib.Path(args.out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    wrapper = out / "kw-energy.in"
+    wrapper.write_text(
+        f"include {DECK}\n"
+        "fix en all peri/energy impactor imp\n"
+        "fix eb all ave/time ${ne} 1 ${ne} v_t f_en[*] c_tipL[13] c_tipR[13] c_tipL[14] c_tipR[14] "
+        f"file {out / 'budget.txt'}\n"
+        "thermo_style custom step time f_en[1] f_en[2] f_en[3] f_en[4] f_en[8] c_tipR[4]\n"
+        "run ${nsteps}\n")
+    args_ = ["-in", wrapper, "-var", "dx", args.dx, "-var", "out", out, "-var", "norun", 1, "-var", "kwdir", KWDIR,
+             "-var", "plugin", PLUGIN, "-var", "pair", args.pair, "-log", out / "log.lammps", "-nocite"]
+    for name, value in args.var or []:
+        args_ += ["-var", name, value]
+    subprocess.run(lmp_command(args_, args.np), check=True, cwd=ROOT, stdout=subprocess.DEVNULL, env=child_env())
+    plot(argparse.Namespace(file=str(out / "budget.txt"), out=None, id="en"))
+    names, data = read_columns(out / "budget.txt")
+    line = re.search(r"^KW: dx .*$", (out / "log.lammps").read_text(), re.M).group(0)
+    c = float(re.search(r" c (\S+) delta", line).group(1))
+    delta = float(re.search(r" delta (\S+) s0", line).group(1))
+    s0 = float(re.search(r" s0 (\S+)", line).group(1))
+    nz = int(re.search(r" nz (\d+)", line).group(1))
+    thick = nz * args.dx
+    g0 = math.pi * c * s0 ** 2 * delta ** 5 / 10
+    last = data[-1]
+    length = last[names.index("c_tipL[13]")] + last[names.index("c_tipR[13]")]
+    jumps = last[names.index("c_tipL[14]")] + last[names.index("c_tipR[14]")]
+    diss = last[names.index("f_en[3]")]
+    print(f"dx {args.dx}: thickness {thick:.4g} m, continuous crack length (both) {length:.4g} m "
+          f"(+ {jumps:.3g} m by jumps), dissipated {diss:.4g} J")
+    if length > 0:
+        g = diss / (thick * length)
+        print(f"G = D / (B L) = {g:.4g} J/m^2 = {g / g0:.3f} G0 (G0 = {g0:.4g} J/m^2); D includes "
+              "the damage under the impactor")
+    # the effective energy release rate over time: dissipated energy / (thickness x continuous
+    # crack length of both cracks), where the cracks have grown by at least one horizon
+    t = data[:, names.index("v_t")]
+    L = data[:, names.index("c_tipL[13]")] + data[:, names.index("c_tipR[13]")]
+    D = data[:, names.index("f_en[3]")]
+    res = data[:, names.index("f_en[8]")]
+    e0 = data[-1, names.index("f_en[10]")]
+    with open(out / "g_t.csv", "w") as fh:
+        fh.write("time_us,dissipated_J,length_m,G_over_G0,residual_J,residual_over_E0\n")
+        for ti, Li, Di, ri in zip(t, L, D, res):
+            g = Di / (thick * Li) / g0 if Li > 2 * delta else float("nan")
+            fh.write(f"{ti * 1e6:.4f},{Di:.6g},{Li:.6g},{g:.4g},{ri:.6g},{ri / e0:.4g}\n")
+    print(f"residual at the end {res[-1]:.4g} J = {res[-1] / e0:.4%} of the initial energy {e0:.4g} J; "
+          f"largest |residual| {np.abs(res).max() / e0:.4%}; G(t) in {out / 'g_t.csv'}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("plot")
+    p.add_argument("file")
+    p.add_argument("--out")
+    p.add_argument("--id", default="en", help="ID of the fix peri/energy (default en)")
+    p.set_defaults(func=plot)
+    k = sub.add_parser("kw")
+    k.add_argument("--dx", type=float, default=0.002)
+    k.add_argument("--np", type=int, default=2)
+    k.add_argument("--out", default="/tmp/pericrack-kw-energy")
+    k.add_argument("--pair", default="peri/pmb/fast")
+    k.add_argument("--var", nargs=2, action="append", metavar=("NAME", "VALUE"),
+                   help="a further deck variable, e.g. --var mc random (repeatable)")
+    k.set_defaults(func=kw)
+    args = ap.parse_args(argv)
+    args.func(args)

@@ -1,0 +1,1 @@
+"""The Kalthoff-Winkler cases of the paper (examples/kalthoff-winkler/kw.in)."""

@@ -1,0 +1,1 @@
+"""Tables, figures, VTK for ParaView, 3-D pictures."""

@@ -1,0 +1,1 @@
+"""The studies: micro-cracks, accuracy, stability, precision, their statistics and builds."""
