@@ -15,7 +15,10 @@
 #   PERICRACK_JOBS         parallel compile jobs (default: nproc)
 #   PERICRACK_FETCH_ONLY=1 only fetch (or find) the Debian source tree and print its path
 #   PERICRACK_NO_APT=1     do not install packages nor add apt sources (they must already be there)
+#   PERICRACK_DEBIAN_MIRROR  the Debian archive of the deb-src entry this script adds (default: the
+#                          one the machine's apt sources use for its own suite, see debian_mirror)
 # Prints the path of env.sh on its last line.
+# `bootstrap-lammps.sh --print-mirror [APT_DIR]` only prints that mirror (APT_DIR default /etc/apt).
 set -euo pipefail
 
 die() { echo "bootstrap-lammps: error: $*" >&2; exit 1; }
@@ -31,7 +34,8 @@ case "$HOST" in   # Debian version, suite, source folder in the cache
   *) die "PERICRACK_LAMMPS=$HOST: expected 2021, 2025 or 2026" ;;
 esac
 APT_PACKAGES="build-essential cmake dpkg-dev openmpi-bin libopenmpi-dev python3-dev python3-numpy
-  python3-pytest python3-matplotlib python3-mpi4py python3-ase libpng-dev libjpeg-dev libgtest-dev zlib1g-dev"
+  python3-pytest python3-matplotlib python3-mpi4py python3-ase python3-setuptools python3-venv python3-pip
+  libpng-dev libjpeg-dev libgtest-dev zlib1g-dev"
 CMAKE_OPTIONS="-DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=on -DBUILD_MPI=on -DBUILD_OMP=on
   -DPKG_PERI=on -DPKG_PLUGIN=on -DPKG_OPENMP=on -DPKG_PYTHON=on -DLAMMPS_EXCEPTIONS=on
   -DWITH_PNG=on -DWITH_JPEG=on -DWITH_FFMPEG=off -DWITH_GZIP=on -DLAMMPS_SIZES=smallbig
@@ -50,6 +54,41 @@ install_deps() {
     || die "apt-get install failed for:$missing"
 }
 
+debian_mirror() {   # apt_dir -> the URI of the machine's Debian archive, from its own apt sources
+  # deb822 (sources.list.d/*.sources) first, then one-line (sources.list, sources.list.d/*.list):
+  # the first enabled `deb` entry of a suite that is not a -security/-updates/-backports one
+  local dir=$1 uri f
+  for f in "$dir"/sources.list.d/*.sources; do
+    [ -f "$f" ] || continue
+    uri=$(awk 'BEGIN{RS=""; FS="\n"}
+      { types=""; uris=""; suites=""; enabled="yes"
+        for (i = 1; i <= NF; i++) {
+          line = $i; if (line ~ /^[ \t]*#/) continue
+          split(line, kv, ":"); key = tolower(kv[1]); val = substr(line, length(kv[1]) + 2); gsub(/^[ \t]+/, "", val)
+          if (key == "types") types = val; else if (key == "uris") uris = val
+          else if (key == "suites") suites = val; else if (key == "enabled") enabled = tolower(val)
+        }
+        if (enabled == "no" || (" " types " ") !~ / deb / || uris == "") next
+        n = split(suites, s, /[ \t]+/)
+        for (k = 1; k <= n; k++) if (s[k] != "" && s[k] !~ /-(security|updates|backports)$/ && s[k] !~ /\//) {
+          split(uris, u, /[ \t]+/); print u[1]; exit }
+      }' "$f")
+    [ -n "$uri" ] && { echo "${uri%/}"; return 0; }
+  done
+  for f in "$dir/sources.list" "$dir"/sources.list.d/*.list; do
+    [ -f "$f" ] || continue
+    uri=$(awk '$1 == "deb" { k = 2; if ($k ~ /^\[/) { while (k <= NF && $k !~ /\]$/) k++; k++ }
+      if ($(k + 1) !~ /-(security|updates|backports)$/ && $(k + 1) !~ /\//) { print $k; exit } }' "$f")
+    [ -n "$uri" ] && { echo "${uri%/}"; return 0; }
+  done
+  return 1
+}
+
+if [ "${1:-}" = --print-mirror ]; then
+  debian_mirror "${2:-/etc/apt}" || die "no Debian archive in the apt sources of ${2:-/etc/apt}"
+  exit 0
+fi
+
 enable_deb_src() {   # a deb-src entry for $SUITE main, unless one exists (PERICRACK_NO_APT=1: never added)
   local f
   [ "${PERICRACK_NO_APT:-0}" = 1 ] && return 0
@@ -60,12 +99,15 @@ enable_deb_src() {   # a deb-src entry for $SUITE main, unless one exists (PERIC
       && return 0
   done
   grep -Eqs "^deb-src .* $SUITE( |\$)" /etc/apt/sources.list /etc/apt/sources.list.d/*.list 2>/dev/null && return 0
-  log "adding a deb-src entry for $SUITE main"
+  local mirror=${PERICRACK_DEBIAN_MIRROR:-}
+  [ -n "$mirror" ] || mirror=$(debian_mirror /etc/apt) \
+    || die "no Debian archive in the apt sources of /etc/apt: set PERICRACK_DEBIAN_MIRROR to your mirror"
+  log "adding a deb-src entry for $SUITE main from $mirror"
   local name=pericrack-src.sources
   [ "$SUITE" = bookworm ] || name="pericrack-src-$SUITE.sources"
   cat > "/etc/apt/sources.list.d/$name" <<SRC
 Types: deb-src
-URIs: http://deb.debian.org/debian
+URIs: $mirror
 Suites: $SUITE
 Components: main
 Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg
