@@ -185,3 +185,25 @@ add_executable(unit_tests
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(unit_tests)
+
+# ---- install: cmake --install build --prefix P ------------------------------------------------
+# P/lib/pericrack/pericrackplugin.so and its .source (the identity the Python package records).
+# The 4Feb2025 and 4Jul2026 hosts load every *plugin.so of the folders in LAMMPS_PLUGIN_PATH at
+# start-up (LAMMPS_PLUGIN_PATH=P/lib/pericrack); 29Sep2021 needs `plugin load` of the file.
+# P/share/pericrack: the decks the package runs (its PERICRACK_ROOT) and env.sh, which sets
+# LAMMPS_PLUGIN_PATH, PERICRACK_PLUGIN and PERICRACK_ROOT for that prefix.
+# linked as installed: the file is copied, not rewritten (its run path comes from MPI's link flags)
+set_target_properties(pericrackplugin PROPERTIES BUILD_WITH_INSTALL_RPATH ON)
+install(TARGETS pericrackplugin LIBRARY DESTINATION lib/pericrack)
+install(FILES $<TARGET_FILE:pericrackplugin>.source DESTINATION lib/pericrack)
+install(DIRECTORY examples/kalthoff-winkler DESTINATION share/pericrack/examples)
+install(DIRECTORY potentials DESTINATION share/pericrack)
+install(CODE [[
+  file(WRITE "$ENV{DESTDIR}${CMAKE_INSTALL_PREFIX}/share/pericrack/env.sh"
+"# source me: pericrack installed under ${CMAKE_INSTALL_PREFIX}
+export LAMMPS_PLUGIN_PATH=\"${CMAKE_INSTALL_PREFIX}/lib/pericrack\${LAMMPS_PLUGIN_PATH:+:\$LAMMPS_PLUGIN_PATH}\"
+export PERICRACK_PLUGIN=\"${CMAKE_INSTALL_PREFIX}/lib/pericrack/pericrackplugin.so\"
+export PERICRACK_ROOT=\"${CMAKE_INSTALL_PREFIX}/share/pericrack\"
+")
+  message(STATUS "Installing: ${CMAKE_INSTALL_PREFIX}/share/pericrack/env.sh")
+]])
