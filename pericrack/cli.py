@@ -50,14 +50,14 @@ from .cases.kw import (AREAS, CASE_ALIASES, CASE_NAMES, DECK, DENSITIES, KWDIR, 
 from .analysis.results import (METRICS, PD_METRICS, case_metrics, crack_metrics_of, load_results,
                         path_metrics, plate_geometry)
 from .run.worker import build_id, default_results, lammps_version, plugin_sha256, run_cases, state_of
-from .output.report import comparison_row, make_figures, path_rows, publish_tips, table_rows, write_tables
+from .output.report import main_table, make_figures, path_rows, publish_tips, table_rows, write_tables
 
 __all__ = [  # the library's public names, re-exported from their modules
     "AREAS", "CASE_NAMES", "DECK", "DENSITIES", "KWDIR", "MAP_SAMPLE", "METRICS", "PAPER_CSV", "PD_METRICS",
     "RAYLEIGH_STEEL", "ROOT", "SAMPLE_US", "SWEEPS", "WINDOW", "build_id", "canonical", "case_dir",
-    "case_groups", "case_metrics", "case_params", "case_spec", "comparison_row", "crack_metrics_of",
+    "case_groups", "case_metrics", "case_params", "case_spec", "crack_metrics_of",
     "crescent_include", "crescent_segments", "deck_hash", "default_results", "group_of", "lammps_version",
-    "load_paper", "load_results", "make_figures", "paper_label", "path_metrics", "path_rows",
+    "load_paper", "load_results", "main_table", "make_figures", "paper_label", "path_metrics", "path_rows",
     "plate_geometry", "plugin_sha256", "publish_tips", "run_cases", "series_groups", "state_of",
     "sweep_cases", "table_rows", "write_tables",
 ]
@@ -176,11 +176,8 @@ def main(argv=None):
         tips = publish_tips(label, names, results, a.out)
         if tips:
             print(f"[driver] tips series: {len(tips)} file(s) in {tips[0].parent}")
-    print(md_p.read_text())
-    for g in dict.fromkeys(group_of(n) for n in names):
-        if g in ("reference", "crescent"):
-            print(comparison_row(results, g))
-    print(f"[driver] tables: {csv_p} {md_p}")
+    print(main_table(names, results))
+    print(f"[driver] tables of every definition: {csv_p} {md_p}")
     for f in figs:
         print(f"[driver] figure: {f}")
     failed = [n for n, s in states.items() if s == "failed"]

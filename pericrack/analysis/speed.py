@@ -158,13 +158,13 @@ def plot_speeds(cases, out, c_r=None, window=WINDOW):
                 med, q25, q75 = np.nanmedian(S, 0), np.nanpercentile(S, 25, 0), np.nanpercentile(S, 75, 0)
                 um = np.nanmedian(U, 0)
         ax.axvspan(window[0] * 1e6, window[1] * 1e6, color="0.92", zorder=0)
-        ax.fill_between(t, q25, q75, color="C0", alpha=0.3, lw=0, label="25-75 % of runs")
+        ax.fill_between(t, q25, q75, color="C0", alpha=0.3, lw=0, label="25-75 % of cracks")
         ax.plot(t, med, color="C0", lw=1.2, label="median")
         ax.plot(t, med + um, color="C0", lw=0.6, ls="--", label="+- lattice unc.")
         ax.plot(t, med - um, color="C0", lw=0.6, ls="--")
         if c_r:
             ax.axhline(c_r, color="k", lw=0.6, ls=":", label="c_R")
-        ax.set_title(f"{label} ({len(runs)} runs)", fontsize=8)
+        ax.set_title(f"{label} ({len(runs)} cracks)", fontsize=8)     # both cracks of each run
         ax.set_xlabel("time [us]", fontsize=8)
         ax.tick_params(labelsize=7)
     for ax in axs.flat[n:]:

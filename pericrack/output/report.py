@@ -4,14 +4,14 @@ crack-path table, the paper's figures (pericrack.output.figures), the reference'
 
   write_tables(label, names, folder, out)   CSV and markdown; returns their paths
   make_figures(label, names, folder, out)   damage maps, speed per series, tips, impactor, layouts
-  comparison_row(folder, name)              printable lines: a run next to the paper"""
-import csv
+  main_table(names, folder)                 the one table the command line prints"""
 import math
 import pathlib
 import shutil
 
 from . import figures as kw_figures
 from ..analysis import speed as crack_speed
+from .tables import markdown, write_csv
 from ..run.sweep import write_json
 from ..cases.kw import (MAP_SAMPLE, RAYLEIGH_STEEL, SAMPLE_US, WINDOW, titled, canonical, case_dir,
                       case_groups, group_of, load_paper, paper_label, series_groups)
@@ -106,11 +106,7 @@ def write_tables(sweep, names, results, out=None):
     for k in METRICS + PD_METRICS:
         keys += [k, k + "_std", k + "_n"]
     keys += ["paper_" + k for k in PAPER_COLS]
-    with open(csv_path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, keys)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if r[k] is None else r[k]) for k in keys})
+    write_csv(csv_path, keys, rows)
 
     def cell(r, k, nd=1, paper=True):
         txt = _fmt(r[k], r[k + "_std"], r[k + "_n"], nd)
@@ -125,41 +121,39 @@ def write_tables(sweep, names, results, out=None):
     def runs(r):
         return str(r["runs"]) + (f", FAILED: {r['failed']}" if r["failed"] else "") + \
             (f", missing: {r['missing']}" if r["missing"] else "")
-    lines = ["Paper definitions (pericrack.analysis.metrics paper_metrics):", "",
-             "| case | crack | runs | initiation [us] (paper) | edge [us] (paper) | avg speed init-edge [m/s] (paper) "
-             "| avg speed 52.2-91.4 us [m/s] (paper) | t of max speed in 52.2-91.4 us [us] (paper) "
-             "| t of max speed [us] | angle [deg] | impactor v_y end [m/s] |",
-             "|" + "---|" * 11]
-    for r in rows:
-        lines.append(f"| {r['case']} | {r['crack']} | {runs(r)} | {cell(r, 'pd_initiation_us', 2)} | "
-                     f"{cell(r, 'pd_edge_us', 2)} | {cell(r, 'pd_avg_speed', 0)} | {cell(r, 'pd_window_speed', 0)} | "
-                     f"{cell(r, 'pd_t_max_speed_window_us', 2)} | {cell(r, 'pd_t_max_speed_us', 2, False)} | "
-                     f"{cell(r, 'pd_angle_deg', 1, False)} | {cell(r, 'impactor_vy_end', 2, False)} |")
+    lines = ["Paper definitions (pericrack.analysis.metrics paper_metrics):", ""] + markdown(
+        ["case", "crack", "runs", "initiation [us] (paper)", "edge [us] (paper)", "avg speed init-edge [m/s] (paper)",
+         "avg speed 52.2-91.4 us [m/s] (paper)", "t of max speed in 52.2-91.4 us [us] (paper)", "t of max speed [us]",
+         "angle [deg]", "impactor v_y end [m/s]"],
+        [[r["case"], r["crack"], runs(r), cell(r, "pd_initiation_us", 2), cell(r, "pd_edge_us", 2),
+          cell(r, "pd_avg_speed", 0), cell(r, "pd_window_speed", 0), cell(r, "pd_t_max_speed_window_us", 2),
+          cell(r, "pd_t_max_speed_us", 2, False), cell(r, "pd_angle_deg", 1, False),
+          cell(r, "impactor_vy_end", 2, False)] for r in rows])
     lines += ["", "Initiation = first sample with the tip's in-plane distance from the seed above one horizon; "
               "edge = first sample with the tip within one horizon of a side boundary (x); avg speed init-edge = "
               "in-plane length at the edge / (edge - initiation); 52.2-91.4 us = in-plane length difference "
               "between the samples at 52.2 and 91.35 us; max speed = in-plane tip displacement per sample; "
               "angle = seed-to-tip line vs the notch axis at the last sample at or before min(edge, 91.4 us).",
-              "", "Project definitions (the compute's own values):", "",
-              "| case | crack | runs | initiation [us] (paper) | edge [us] (paper) | avg speed 52.2-91.4 us [m/s] (paper) "
-              "| t of max speed [us] (paper) | max speed [m/s] | angle [deg] | impactor v_y end [m/s] |",
-              "|" + "---|" * 10]
-    for r in rows:
-        lines.append(f"| {r['case']} | {r['crack']} | {runs(r)} | {cell(r, 'initiation_us', 2)} | {cell(r, 'edge_us', 2)} | "
-                     f"{cell(r, 'avg_speed', 0)} | {cell(r, 't_max_speed_us', 2)} | {cell(r, 'max_speed', 0, False)} | "
-                     f"{cell(r, 'angle_deg', 1, False)} | {cell(r, 'impactor_vy_end', 2, False)} |")
+              "", "Project definitions (the compute's own values):", ""]
+    lines += markdown(
+        ["case", "crack", "runs", "initiation [us] (paper)", "edge [us] (paper)", "avg speed 52.2-91.4 us [m/s] (paper)",
+         "t of max speed [us] (paper)", "max 3-D tip speed [m/s] (not a crack speed)", "angle [deg]",
+         "impactor v_y end [m/s]"],
+        [[r["case"], r["crack"], runs(r), cell(r, "initiation_us", 2), cell(r, "edge_us", 2), cell(r, "avg_speed", 0),
+          cell(r, "t_max_speed_us", 2), cell(r, "max_speed", 0, False), cell(r, "angle_deg", 1, False),
+          cell(r, "impactor_vy_end", 2, False)] for r in rows])
     prow = path_rows(names, results)
     if prow:
         lines += ["", "Crack path (compute crack/tip values 10-17, pericrack.analysis.speed; issue 13): continuous "
-                  "propagation apart from jumps (arc increments faster than 0.9 c_R = 2558 m/s):", "",
-                  "| case | runs (cracks, tracked) | continuous speed 52.2-91.4 us [m/s] | its std [m/s] | max continuous "
-                  "speed in window [m/s] | max over the run [m/s] | jumps | length by jumps [mm] | edge [us] "
-                  "(KM median, reached) |", "|" + "---|" * 9]
-        for r in prow:
-            lines.append(f"| {r['case']} | {r['runs']} ({r['cracks']}, {r['tracked']}) | {_mq(r['window_speed'])} ± {r['unc']:.0f} | "
-                         f"{_fmt(r['std_window_speed'], nd=0)} | {_mq(r['max_speed_window'])} | "
-                         f"{_mq(r['max_speed_run'])} | {_mq(r['jumps'])} | {_mq(r['jump_length'], 1e3, 1)} | "
-                         f"{_fmt(r['edge_km_us'], nd=2)} ({r['edge_reached']}/{r['cracks']}) |")
+                  "propagation apart from jumps (arc increments faster than 0.9 c_R = 2558 m/s):", ""]
+        lines += markdown(
+            ["case", "runs (cracks, tracked)", "continuous speed 52.2-91.4 us [m/s]", "its std [m/s]",
+             "max continuous speed in window [m/s]", "max over the run [m/s]", "jumps", "length by jumps [mm]",
+             "edge [us] (KM median, reached)"],
+            [[r["case"], f"{r['runs']} ({r['cracks']}, {r['tracked']})", f"{_mq(r['window_speed'])} ± {r['unc']:.0f}",
+              _fmt(r["std_window_speed"], nd=0), _mq(r["max_speed_window"]), _mq(r["max_speed_run"]), _mq(r["jumps"]),
+              _mq(r["jump_length"], 1e3, 1), f"{_fmt(r['edge_km_us'], nd=2)} ({r['edge_reached']}/{r['cracks']})"]
+             for r in prow])
         lines += ["", "Median [25 %, 75 %] over seeds and both cracks; ± = the lattice uncertainty of a window "
                   "speed (one spacing over the window); std = sample standard deviation of the window speeds; "
                   "tracked = cracks whose path from the notch tip grew beyond one horizon by 91.4 us (initiated "
@@ -172,7 +166,8 @@ def write_tables(sweep, names, results, out=None):
                  "over the k of n cracks that reached the event (the others did not within the run); '-' = not reached "
                  "in the run or not reported; paper values in parentheses. Project: initiation = 3-D seed-to-tip "
                  "length above one horizon; edge = tip within 1.5 dx of the plate's x or y faces; avg speed = "
-                 "3-D length interpolated at 52.2 and 91.4 us; max speed = the compute's 3-D tip speed; "
+                 "3-D length interpolated at 52.2 and 91.4 us; max 3-D tip speed = the compute's tip speed (the tip "
+                 "jumps between lattice sites: no crack speed); "
                  "angle = seed-to-tip line vs the notch axis at the last sample at or before min(edge, 91.4 us).")
     md_path.write_text("\n".join(lines) + "\n")
     return csv_path, md_path
@@ -312,28 +307,43 @@ def make_figures(sweep, names, results, out=None):
     return paths
 
 
-def comparison_row(results, name="reference"):
-    """Printable lines per crack: this run next to the paper, the paper's definitions first
-    (pericrack.analysis.metrics paper_metrics), then the project's (the compute's own values)."""
-    rows = [r for r in table_rows([name], results) if r["crack"] != "both"]
-    out = [f"{'case':10s} {'crack':5s} {'definition':10s} {'init us':>13s} {'edge us':>13s} {'avg m/s':>12s} "
-           f"{'52.2-91.4 m/s':>13s} {'t_vmax us':>13s} {'angle':>6s} {'v_imp end':>9s}   (paper in parentheses)"]
-    for r in rows:
-        def c(k, nd=1):
-            return f"{_fmt(r[k], nd=nd)} ({r['paper_' + k] or '-'})"
-        out.append(f"{r['case']:10s} {r['crack']:5s} {'paper':10s} {c('pd_initiation_us', 2):>13s} {c('pd_edge_us', 2):>13s} "
-                   f"{c('pd_avg_speed', 0):>12s} {c('pd_window_speed', 0):>13s} {c('pd_t_max_speed_window_us', 2):>13s} "
-                   f"{_fmt(r['pd_angle_deg']):>6s} {_fmt(r['impactor_vy_end'], nd=2):>9s}")
-        out.append(f"{r['case']:10s} {r['crack']:5s} {'project':10s} {c('initiation_us', 2):>13s} {c('edge_us', 2):>13s} "
-                   f"{'-':>12s} {c('avg_speed', 0):>13s} {c('t_max_speed_us', 2):>13s} "
-                   f"{_fmt(r['angle_deg']):>6s} {_fmt(r['impactor_vy_end'], nd=2):>9s}")
-    res = load_results([name], results).get(canonical(name), {})
-    for side in "LR":
-        ties = res.get("metrics", {}).get(side, {}).get("pd_t_max_speed_window_ties_us") or []
-        if len(ties) > 1:
-            out.append(f"{name} {side}: the largest in-plane tip speed in 52.2-91.4 us is reached at "
-                       + ", ".join(f"{t_:.2f}" for t_ in ties) + " us (equal steps on the lattice)")
-    out.append("paper: in-plane tip distance, initiation > 1 horizon, edge within 1 horizon of a side, avg = length "
-               "at edge / (edge - initiation), 52.2-91.4 = sample difference, t_vmax in 52.2-91.4 us; project: "
-               "3-D length, edge within 1.5 dx, interpolated window, t_vmax over the run (pericrack.analysis.metrics)")
-    return "\n".join(out)
+def main_table(names, results):
+    """The one table the command line prints: per case and crack (and both), the paper's
+    definitions next to the paper's numbers, and the continuous crack speed; a short legend."""
+    rows = table_rows(names, results)
+    res = load_results(names, results)
+    groups = case_groups(names)
+    cont = {}          # (case, crack): the continuous speeds 52.2-91.4 us of the runs' cracks
+    for g, members in groups.items():
+        pm = [res[m]["path_metrics"] for m in members if res[m].get("status") == "ok" and res[m].get("path_metrics")]
+        for crack in ("L", "R", "both"):
+            cont[g, crack] = [p[s].get("window_speed") for p in pm for s in ("LR" if crack == "both" else crack)]
+
+    def cell(r, k, nd):
+        full = r["runs"] * (2 if r["crack"] == "both" else 1)
+        txt = _fmt(r[k], r[k + "_std"], r[k + "_n"], nd)
+        if r[k + "_n"] and r[k + "_n"] < full:
+            txt += f" [{r[k + '_n']}/{full}]"
+        return f"{txt} ({r['paper_' + k] or '-'})"
+
+    def continuous(r):
+        m, s, n = _stats(cont.get((r["case"], r["crack"]), []))
+        return _fmt(m, s, n, 0)
+
+    def runs(r):
+        n = r["runs"]
+        txt = f"{n} run{'s' if n != 1 else ''}, {n * (2 if r['crack'] == 'both' else 1)} crack" + \
+            ("s" if n * (2 if r["crack"] == "both" else 1) != 1 else "")
+        return txt + (f", FAILED: {r['failed']}" if r["failed"] else "") + \
+            (f", missing: {r['missing']}" if r["missing"] else "")
+    lines = markdown(["case", "crack", "runs", "initiation [us]", "edge [us]", "speed initiation-edge [m/s]",
+                      "speed 52.2-91.4 us [m/s]", "continuous speed 52.2-91.4 us [m/s]"],
+                     [[r["case"], r["crack"], runs(r), cell(r, "pd_initiation_us", 2), cell(r, "pd_edge_us", 2),
+                       cell(r, "pd_avg_speed", 0), cell(r, "pd_window_speed", 0), continuous(r)] for r in rows])
+    lines += ["", "Paper's definitions on the tip's in-plane distance from the notch tip: initiation = first sample "
+              "beyond one horizon; edge = first sample within one horizon of a side; speed initiation-edge = "
+              "length at the edge / (edge - initiation); 52.2-91.4 us = length difference between the samples at "
+              "52.2 and 91.35 us / the time between them. Continuous = least-squares slope of the crack path's length without jumps (compute crack/tip value 13) "
+              "over 52.2-91.4 us. Mean ± std over runs (and both cracks), [k/n] = k of n cracks reached it, "
+              "paper in parentheses."]
+    return "\n".join(lines) + "\n"

@@ -31,7 +31,6 @@ Progress: one line per started and finished case with cases done / running / lef
 time and the estimated remaining time (the mean wall time of the cases finished in this call x
 the cases left and running / the cases side by side, less the time the running ones have had)."""
 import argparse
-import csv
 import ctypes
 import fcntl
 import hashlib
@@ -49,6 +48,7 @@ import time
 
 from ..analysis.files import read_ave_time
 from .lammps import lammps_version_line, mpi_prefix
+from ..output.tables import markdown, write_csv
 LOCK = "worker.lock"
 RESULT = "result.json"
 PR_SET_PDEATHSIG = 1
@@ -739,16 +739,9 @@ def write_tables(rows, stem, outputs, keys, over=None):
     stem = pathlib.Path(stem)
     csv_path, md_path = stem.with_suffix(".csv"), stem.with_suffix(".md")
     cols = ["case"] + list(keys) + ["state"] + list(outputs) + ["errors"]
-    with open(csv_path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(cols)
-        for r in rows:
-            w.writerow(["" if r.get(c) is None else (json.dumps(r[c]) if isinstance(r[c], list) else r[c])
-                        for c in cols])
+    write_csv(csv_path, cols, [{c: json.dumps(v) if isinstance(v, list) else v for c, v in r.items()} for r in rows])
     shown = [c for c in cols if c != "errors"]
-    lines = ["| " + " | ".join(shown) + " |", "|" + "---|" * len(shown)]
-    for r in rows:
-        lines.append("| " + " | ".join(_cell(r.get(c)) for c in shown) + " |")
+    lines = markdown(shown, [[_cell(r.get(c)) for c in shown] for r in rows])
     errs = [f"- {r['case']}: {r['errors']}" for r in rows if r.get("errors")]
     if errs:
         lines += ["", "Outputs that could not be read:", ""] + errs
@@ -757,8 +750,8 @@ def write_tables(rows, stem, outputs, keys, over=None):
         groups = {}
         for r in rows:
             groups.setdefault(tuple(r.get(k) for k in rest), []).append(r)
-        lines += ["", f"Mean ± sample standard deviation over {over} (cases = the finished ones):", "",
-                  "| " + " | ".join(rest + ["cases"] + list(outputs)) + " |", "|" + "---|" * (len(rest) + 1 + len(outputs))]
+        lines += ["", f"Mean ± sample standard deviation over {over} (cases = the finished ones):", ""]
+        table = []
         for key, g in groups.items():
             ok = [r for r in g if r.get("state") == "ok"]
             cells = list(map(str, key)) + [str(len(ok))]
@@ -770,7 +763,8 @@ def write_tables(rows, stem, outputs, keys, over=None):
                 m = sum(v) / len(v)
                 s = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else 0.0
                 cells.append(f"{m:.6g} ± {s:.2g}" if len(v) > 1 else f"{m:.6g}")
-            lines.append("| " + " | ".join(cells) + " |")
+            table.append(cells)
+        lines += markdown(rest + ["cases"] + list(outputs), table)
     md_path.write_text("\n".join(lines) + "\n")
     return csv_path, md_path
 

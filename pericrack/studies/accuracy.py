@@ -23,13 +23,14 @@ finest level as the reference, and writes
         --out docs/figures/accuracy/resolution
 """
 import argparse
-import csv
 import json
 import pathlib
 import shutil
 
 from ..analysis import metrics as crack_metrics, results as kw_results  # (imports no LAMMPS)
 from ..cases.kw import SAMPLE_US
+from ..output import tables
+from ..output.tables import markdown
 # (key, label, paper value, kind): kind t = a sample time [us], v = a speed (error also in %), a = other
 PAPER_Q = [("pd_initiation_us", "initiation [us]", 30.5, "t"), ("pd_edge_us", "edge [us]", 91.4, "t"),
            ("pd_avg_speed", "avg speed init-edge [m/s]", 1345.0, "v"),
@@ -138,23 +139,21 @@ def table(rows, defn, by="dx", agree_with=None):
     if agree_with is not None:
         agree_ref = min(rows, key=lambda r: abs(r["dx"] - agree_with) if by == "dx" else
                         abs(r["dt"] - agree_with) if by == "dt" else abs(r["m"] - agree_with))
-    head = "| dx [mm] | m | delta [mm] | points | dt [s] | ranks | wall [s] | MB/rank | " + " | ".join(
-        f"{label} (err vs {ref})" for _, label, _, _ in quants) + " |"
-    ncol = 8 + len(quants)
+    header = ["dx [mm]", "m", "delta [mm]", "points", "dt [s]", "ranks", "wall [s]", "MB/rank"] + [
+        f"{label} (err vs {ref})" for _, label, _, _ in quants]
     if agree_ref is not None:
-        head += (f" agrees with {_ref_label(agree_ref, by)} (initiation, edge within one sample; "
-                 f"{'avg speed 52.2-91.4 us' if defn == 'project' else 'avg speed init-edge'} within 5 %) |")
-        ncol += 1
-    lines = [head, "|" + "---|" * ncol]
+        header.append(f"agrees with {_ref_label(agree_ref, by)} (initiation, edge within one sample; "
+                      f"{'avg speed 52.2-91.4 us' if defn == 'project' else 'avg speed init-edge'} within 5 %)")
+    cells = []
     for r in rows:
-        cells = [_cell(r[q], fine[q], kind) for q, _, _, kind in quants]
-        line = (f"| {r['dx'] * 1e3:g} | {r['m']:.4g} | {r['delta'] * 1e3:.4g} | {r['natoms']} | {r['dt']:.3g} | "
-                f"{r['ranks']} | {r['wall']:.1f} | {r['mem']:.0f} | " + " | ".join(cells) + " |")
+        c = [f"{r['dx'] * 1e3:g}", f"{r['m']:.4g}", f"{r['delta'] * 1e3:.4g}", r["natoms"], f"{r['dt']:.3g}",
+             r["ranks"], f"{r['wall']:.1f}", f"{r['mem']:.0f}"] + [_cell(r[q], fine[q], kind) for q, _, _, kind in quants]
         if agree_ref is not None:
-            line += (" (itself) |" if r is agree_ref else (" yes |" if agrees(r, agree_ref, keys) else " no |"))
-        lines.append(line)
-    lines.append("| paper (1 mm) | 3.015 | 3.015 | 180873 | 8.7e-08 | | | | " + " | ".join(
-        "-" if p is None else f"{p:g}" for _, _, p, _ in quants) + (" |" if agree_ref is None else " | |"))
+            c.append("(itself)" if r is agree_ref else ("yes" if agrees(r, agree_ref, keys) else "no"))
+        cells.append(c)
+    cells.append(["paper (1 mm)", "3.015", "3.015", "180873", "8.7e-08", "", "", ""]
+                 + ["-" if p is None else f"{p:g}" for _, _, p, _ in quants] + ([] if agree_ref is None else [""]))
+    lines = markdown(header, cells)
     notes = []
     if defn == "paper":
         for r in rows:
@@ -182,11 +181,7 @@ def table(rows, defn, by="dx", agree_with=None):
 def write_csv(rows, path):
     keys = ["name", "dx", "m", "delta", "natoms", "dt", "ranks", "wall", "mem"] + \
         [q for q, _, _, _ in PAPER_Q] + [q for q, _, _, _ in PROJECT_Q + FIXED_Q]
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, keys, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if r[k] is None else r[k]) for k in keys})
+    tables.write_csv(path, keys, rows)
 
 
 def plot(rows, path, by="dx"):

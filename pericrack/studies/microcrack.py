@@ -47,6 +47,7 @@ from ..analysis.results import crack_paths, load_results
 from ..analysis.speed import km_median
 from ..cases import kw as kw_cases
 from ..output import figures as kw_figures
+from ..output.tables import markdown, replace_section
 from ..run import worker as kw_worker
 from ..run.worker import run_cases
 
@@ -431,8 +432,7 @@ def study_cost(results):
 
 
 def report_table(rows, cost=None):
-    lines = ["| " + " | ".join(h for _, h in COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    lines += ["| " + " | ".join(str(r[k]) for k, _ in COLUMNS) + " |" for r in rows]
+    lines = markdown([h for _, h in COLUMNS], [[r[k] for k, _ in COLUMNS] for r in rows])
     if cost is not None:
         lines += ["", f"{cost[0]} finished runs in the study folder, {cost[1] / 3600:.2f} h of worker wall time "
                   f"({cost[1] / max(cost[0], 1):.0f} s per run)."]
@@ -534,15 +534,9 @@ PAGE_BEGIN, PAGE_END = "<!-- BEGIN study table: tools/microcrack_study.py report
 
 
 def write_into_page(page, text):
-    """Replace the text between the page's study-table markers with text; ValueError naming the
-    page when it lacks them."""
-    page = pathlib.Path(page)
-    s = page.read_text()
-    if s.count(PAGE_BEGIN) != 1 or s.count(PAGE_END) != 1 or s.index(PAGE_BEGIN) > s.index(PAGE_END):
-        raise ValueError(f"{page}: needs one line {PAGE_BEGIN!r} and, after it, one {PAGE_END!r}")
-    head, rest = s.split(PAGE_BEGIN)
-    _, tail = rest.split(PAGE_END)
-    page.write_text(head + PAGE_BEGIN + "\n" + text + PAGE_END + tail)
+    """Replace the text between the page's study-table markers with text (ValueError naming the
+    page when it lacks them)."""
+    replace_section(page, PAGE_BEGIN, PAGE_END, text)
 
 
 def main(argv=None):

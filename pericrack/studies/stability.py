@@ -29,6 +29,7 @@ import time
 from ..analysis import files, metrics as crack_metrics
 from ..analysis.files import tips_csv
 from ..cases.kw import DECK
+from ..output.tables import markdown
 from ..run.lammps import PLUGIN, child_env, lmp_command, mpi_prefix
 
 RHO = 8000.0
@@ -141,22 +142,21 @@ def short(msg, n=150):
 
 
 def table(results):
-    head = ("| case | varied | setting | dt / dt_crit | outcome | warnings | non-finite in outputs | end time [us] | "
-            "impactor v_y end [m/s] | crack R length [mm] | R initiation [us] | R edge [us] | wall [s] |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    lines = [head]
+    header = ["case", "varied", "setting", "dt / dt_crit", "outcome", "warnings", "non-finite in outputs",
+              "end time [us]", "impactor v_y end [m/s]", "crack R length [mm]", "R initiation [us]", "R edge [us]",
+              "wall [s]"]
+    rows = []
     for (name, what, setting, _), r in results:
         outcome = "completed" if r["completed"] else f"stopped: {short(r['error'] or 'rc ' + str(r['rc']))}"
         warns = "; ".join(short(w, 110) for w in r["warnings"]) or "-"
         nf = ", ".join(r["nonfinite"]) or "none"
-        fmt = lambda k, f: (f.format(r[k]) if r.get(k) is not None and math.isfinite(r[k]) else "-")
+        fmt = lambda k, f: (f.format(r[k]) if r.get(k) is not None and math.isfinite(r[k]) else "-")   # noqa: E731
         t_end = f"{r['t_end'] * 1e6:.1f}" if r.get("t_end") is not None else "-"
         ratio = f"{r['dt'] / r['dt_crit']:.3f}" if r.get("dt") and r.get("dt_crit") else "-"
         us = lambda k: f"{r[k] * 1e6:.2f}" if r.get(k) is not None else "-"   # noqa: E731
-        lines.append(f"| {name} | {what} | {setting} | {ratio} | {outcome} | {warns} | {nf} | {t_end} | "
-                     f"{fmt('vy_end', '{:.2f}')} | {fmt('crack_mm', '{:.1f}')} | {us('pd_init')} | {us('pd_edge')} | "
-                     f"{r['wall']:.0f} |")
-    return "\n".join(lines)
+        rows.append([name, what, setting, ratio, outcome, warns, nf, t_end, fmt("vy_end", "{:.2f}"),
+                     fmt("crack_mm", "{:.1f}"), us("pd_init"), us("pd_edge"), f"{r['wall']:.0f}"])
+    return "\n".join(markdown(header, rows))
 
 
 def main(argv=None):

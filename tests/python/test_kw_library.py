@@ -87,8 +87,19 @@ def test_a_report_from_a_results_folder(tmp_path):
     for side in "LR":
         assert f"| reference | {side} | 1 | 30.45 (30.5) | 91.35 (91.4) | 1232 (1345) | 1098 (1345) |" in md
     assert "Crack path" not in md
-    lines = kw_report.comparison_row(tmp_path, "reference").splitlines()
-    assert any(l.startswith("reference  R     paper") and "1232 (1345)" in l for l in lines)
+    # the one table the command line prints: the paper's definitions against the paper; no path.txt,
+    # so no continuous speed; one run is one run of two cracks
+    table = kw_report.main_table(["reference"], tmp_path)
+    head, sep, *rows = table.split("\n\n")[0].splitlines()
+    assert head.startswith("| case | crack | runs | initiation [us] | edge [us] | speed initiation-edge [m/s] |")
+    assert "continuous speed 52.2-91.4 us [m/s]" in head and "tip speed" not in table
+    assert rows[:2] == [f"| reference | {c} | 1 run, 1 crack | 30.45 (30.5) | 91.35 (91.4) | 1232 (1345) | 1098 (1345) | - |"
+                        for c in "LR"]
+    # both: the mean and the spread of the two cracks (alike here)
+    assert rows[2] == ("| reference | both | 1 run, 2 cracks | 30.45 ± 0.00 (30.5) | 91.35 ± 0.00 (91.4) | 1232 ± 0 (1345) "
+                       "| 1098 ± 0 (1345) | - |")
+    legend = table.split("\n\n")[1]
+    assert legend.count("\n") == 1 and "initiation = first sample beyond one horizon" in legend
 
 
 def test_the_worker_command_runs_the_worker_module():
