@@ -1,5 +1,6 @@
 """tools/bootstrap-lammps.sh takes the Debian archive of the deb-src entry it adds from the
 machine's own apt sources (deb822 or one-line), never from an address written in the repository."""
+import os
 import pathlib
 import subprocess
 
@@ -10,8 +11,10 @@ BOOTSTRAP = ROOT / "tools" / "bootstrap-lammps.sh"
 
 
 def mirror(apt):
+    # without tools/sanitize.sh's LD_PRELOAD: bash and awk are not under test
+    env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
     return subprocess.run(["bash", str(BOOTSTRAP), "--print-mirror", str(apt)], capture_output=True, text=True,
-                          timeout=30)
+                          timeout=30, env=env)
 
 
 def apt_dir(tmp_path, sources=None, lists=None, one_line=None):
@@ -83,7 +86,8 @@ def test_deb822_before_one_line_and_no_archive_is_an_error(tmp_path):
 def test_no_archive_address_in_the_repository():
     # an address of the archive written anywhere tracked (the bootstrap used to hard-code it)
     addr = "deb." + "debian.org"
-    r = subprocess.run(["git", "-C", str(ROOT), "grep", "-n", "-i", addr], capture_output=True, text=True)
+    env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
+    r = subprocess.run(["git", "-C", str(ROOT), "grep", "-n", "-i", addr], capture_output=True, text=True, env=env)
     if r.returncode == 128:
         pytest.skip("not a git checkout")
     assert r.returncode == 1 and r.stdout == "", r.stdout

@@ -10,6 +10,8 @@ import pytest
 
 from conftest import PLUGIN, ROOT, host as host_facts
 
+# the tools that are not under test (cmake, venv, pip) run without tools/sanitize.sh's LD_PRELOAD
+NOT_UNDER_TEST = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
 STYLES = [("pair", "peri/pmb/fast"), ("fix", "peri/precut"), ("fix", "peri/impactor"), ("fix", "peri/timestep"),
           ("fix", "peri/energy"), ("compute", "crack/tip")]
 
@@ -22,7 +24,7 @@ def prefix(tmp_path_factory):
         pytest.skip(f"{PLUGIN} is not in a CMake build folder (no cmake_install.cmake)")
     p = tmp_path_factory.mktemp("prefix")
     r = subprocess.run(["cmake", "--install", str(build), "--prefix", str(p)], capture_output=True, text=True,
-                       timeout=120)
+                       timeout=120, env=NOT_UNDER_TEST)
     assert r.returncode == 0, r.stdout + r.stderr
     return p
 
@@ -72,9 +74,10 @@ def test_venv_install_offline_runs_outside_the_checkout(prefix, tmp_path):
     """The README's install: a venv that sees the system's packages (numpy, LAMMPS' module),
     pip with no index and no build isolation (Debian's setuptools builds it)."""
     venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True, timeout=120)
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True, timeout=120,
+                   env=NOT_UNDER_TEST)
     r = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", "--no-build-isolation", "--no-index", str(ROOT)],
-                       capture_output=True, text=True, timeout=300)
+                       capture_output=True, text=True, timeout=300, env=NOT_UNDER_TEST)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PERICRACK_ROOT", "PERICRACK_PLUGIN")}
     away = tmp_path / "elsewhere"
