@@ -41,13 +41,13 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 DEFAULT_REF = HERE / "ha_bobaru_2010_fig11d_digitized.csv"
-sys.path.insert(0, str(HERE.parents[1] / "tools"))
-from energy_budget import read_ave_time  # noqa: E402  (the project's fix ave/time reader)
+sys.path.insert(0, str(HERE.parents[1]))     # the checkout: a script of it uses its package
+from pericrack.analysis.files import read_columns  # noqa: E402  (the project's fix ave/time reader)
 
 
 def read_tips(path):
-    """tips.txt of fix ave/time: a dict column name -> array (pericrack.analysis.energy reads it)."""
-    names, data = read_ave_time(path)
+    """tips.txt of fix ave/time: a dict column name -> array."""
+    names, data = read_columns(path)
     return {n: data[:, k] for k, n in enumerate(names)}
 
 

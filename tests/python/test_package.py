@@ -15,7 +15,7 @@ def test_the_package_is_the_folder_at_the_top():
     assert (PKG / "__init__.py").exists() and (PKG / "__main__.py").exists()
     assert {p.parent.name for p in SOURCES} >= {"pericrack", "run", "cases", "analysis", "studies", "output"}
     # tools/ keeps the shell scripts only
-    assert sorted(p.name for p in (ROOT / "tools").iterdir()) == [
+    assert sorted(p.name for p in (ROOT / "tools").iterdir() if p.name != "__pycache__") == [
         "bootstrap-lammps.sh", "build.sh", "run-main.sh", "run-tests.sh", "sanitize.sh"]
 
 
