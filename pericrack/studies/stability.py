@@ -29,7 +29,7 @@ import time
 from ..analysis import files, metrics as crack_metrics
 from ..analysis.files import tips_csv
 from ..cases.kw import DECK
-from ..output.tables import markdown
+from ..output.tables import markdown, replace_section
 from ..run.lammps import PLUGIN, child_env, lmp_command, mpi_prefix
 
 RHO = 8000.0
@@ -193,15 +193,12 @@ def main(argv=None):
     md = table(results)
     print(md)
     if a.out:
-        p = pathlib.Path(a.out)
-        text = p.read_text()
-        s, e = "<!-- stability-table -->", "<!-- /stability-table -->"
-        i, j = text.index(s) + len(s), text.index(e)
         cmd = "    /usr/bin/python3 -m pericrack study stability " + \
             f"--dx {a.dx:g} --pair {a.pair} --np {a.nprocs}" + (f" --keep {a.keep}" if a.keep else "") + \
             (f" --tips {a.tips}" if a.tips else "") + f" --out {a.out}"
-        p.write_text(text[:i] + f"\n{cmd}\n\nplate: {ref['natoms']} points at dx = {a.dx * 1e3:g} mm, "
-                     f"mass {plate_mass:.3f} kg, Silling-Askari limit {ref['dt_crit']:.4g} s, deck time step "
-                     f"{ref['dt']:.4g} s; {a.pair}, {a.nprocs} rank(s)\n\n" + md + "\n" + text[j:])
+        replace_section(a.out, "<!-- stability-table -->", "<!-- /stability-table -->",
+                        f"{cmd}\n\nplate: {ref['natoms']} points at dx = {a.dx * 1e3:g} mm, "
+                        f"mass {plate_mass:.3f} kg, Silling-Askari limit {ref['dt_crit']:.4g} s, deck time step "
+                        f"{ref['dt']:.4g} s; {a.pair}, {a.nprocs} rank(s)\n\n" + md + "\n")
     if not a.keep:
         shutil.rmtree(base, ignore_errors=True)
