@@ -10,14 +10,12 @@ import pathlib
 
 import numpy as np
 
-from ..analysis.files import dump_files, read_dump, read_local
+from ..analysis.files import dump_files, read_columns, read_dump, read_local
 
 
 def impactor_y(folder, time):
     """The impactor's centre y at the sample nearest the time (tips.txt column f_imp[2])."""
-    lines = (pathlib.Path(folder) / "tips.txt").read_text().splitlines()
-    head = lines[1].lstrip("# ").split()
-    rows = np.array([l.split() for l in lines[2:] if l.strip()], float)
+    head, rows = read_columns(pathlib.Path(folder) / "tips.txt")
     k = int(np.argmin(np.abs(rows[:, head.index("v_t")] - time)))
     return rows[k, head.index("f_imp[2]")]
 

@@ -120,15 +120,16 @@ def run_case(vars_, dx, pair, workdir, nprocs=1, timeout=900):
     res = parse_output(out, rc)
     res.update(wall=wall, nonfinite=nonfinite_files(workdir))
     tips = workdir / "tips.txt"
-    rows = [l.split() for l in tips.read_text().splitlines() if l and not l.startswith("#")] if tips.exists() else []
-    if rows:
-        last = rows[-1]
-        # columns: step, time, tipL[1..9], tipR[1..9], imp y, imp vy, imp fy (kw.in)
-        res.update(t_end=float(last[1]), vy_end=float(last[-2]), crack_mm=1e3 * float(last[2 + 9 + 3]))
+    try:
+        names, rows = files.read_columns(tips)      # kw.in: v_t, c_tipL[1..9], c_tipR[1..9], f_imp[2, 5, 8]
+    except (OSError, ValueError):                   # no file, or no sample written
+        names, rows = None, []
+    if len(rows):
+        col = {n: rows[:, k] for k, n in enumerate(names)}
+        res.update(t_end=float(col["v_t"][-1]), vy_end=float(col["f_imp[5]"][-1]),
+                   crack_mm=1e3 * float(col["c_tipR[4]"][-1]))
         # the right crack the paper's way: seed = the compute's tip before any crack (sample 0)
-        t = [float(r_[1]) for r_ in rows]
-        tx = [float(r_[2 + 9]) for r_ in rows]
-        ty = [float(r_[2 + 9 + 1]) for r_ in rows]
+        t, tx, ty = (list(map(float, col[k])) for k in ("v_t", "c_tipR[1]", "c_tipR[2]"))
         ratio = float(vars_.get("horizon_ratio", 3.015))
         xs = math.floor((0.1 + 0.5 * dx) / dx * (1 + 1e-12)) * dx      # the side columns (kw.in)
         p = crack_metrics.paper_metrics(t, tx, ty, (tx[0], ty[0]), ratio * dx, (-xs, xs))
