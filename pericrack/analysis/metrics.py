@@ -50,7 +50,7 @@ axis); the angle between that line, oriented away from the seed, and the notch a
 Over d_min = 0.2-0.5 it moves by 0.3-0.7 deg at 0.5-1 mm (docs/accuracy.md).
 
 Importable: load_series(), metrics(), paper_metrics(), crack_angle(), band_angle(), plot();
-CLI: crack_metrics.py FILE [options] (both definitions when --horizon and --side are given)."""
+CLI: python3 -m pericrack metrics FILE [options] (both definitions when --horizon and --side are given)."""
 import argparse
 import json
 import math

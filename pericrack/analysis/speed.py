@@ -3,7 +3,7 @@ coalescence jumps, with the lattice's uncertainty, and seed statistics of random
 
 Input: the Kalthoff-Winkler deck's path.txt (fix ave/time every `tipevery` steps of v_t and
 c_<tip>[10..17]: arc length, continuous speed, effective speed, continuous length, jump length,
-jumps, branches, branch points), or any file crack_metrics.py reads with those column names.
+jumps, branches, branch points), or any file pericrack.analysis.files.read_columns reads with those column names.
 
 Definitions (lengths in m, times in s; dx = lattice spacing):
   continuous length Lc(t)  compute crack/tip value 13: the arc length of the main branch gained
