@@ -1,0 +1,612 @@
+"""The micro-crack toughening study (issue 14): a factorial design over micro-crack length and
+zone size, the paper's five configurations in each cell, an orientation contrast, and perturbed
+reference runs that measure the model's own run-to-run spread; resumable, with the tables made
+from the finished results by one command.
+
+    /usr/bin/python3 -m pericrack study microcrack run    [--results DIR] [--seeds 20] [--dx 0.001] [--np 2]
+    /usr/bin/python3 -m pericrack study microcrack report [--results DIR] [--out FOLDER] [--page PAGE]
+    (DIR: default studies/microcracks, the study's folder in the repository; see ARCHIVE)
+    /usr/bin/python3 -m pericrack study microcrack plan   [--seeds 20]       # what would run
+    /usr/bin/python3 -m pericrack study microcrack check-build [--runs R1,R2]  # after a plugin change
+    (check-build: archived runs rerun with this plugin; the same results: its sources are
+    recorded in builds.json and the study resumes with it; see pericrack.studies.builds)
+    --cells L3_R30,L3_R15 (run, report, plan): only these cells, in this order (default: all)
+
+Design (deck variables of examples/kalthoff-winkler/microcracks_random.in):
+  cells       micro-crack length L2, L3, L5 (2, 3, 5 mm: about 0.7, 1 and 1.7 horizons at 1 mm)
+              x zone R15, R30 (A0's radius 15 or 30 mm, A1 and A2 scaled alike: zscale 1, 2)
+  configs     density 0.75, 1.00, 1.25 n0 in A0; A1 and A2 at n0 (the paper's five), per cell
+  gap         least distance between two micro-cracks = link + dx = 2.5 dx (compute crack/tip's
+              link is 1.5 dx). Measured at 1 mm (pericrack.studies.chains, 2 seeds each): with
+              2 mm cracks at 1.25 n0 no cluster of cracked particles holds two micro-cracks; with
+              5 mm cracks 3 of 37 clusters do (particles cracked beyond a crack's ends lie up to
+              1.55 mm from it), none at a 3.5 mm gap, but 3.5 mm does not fit the densest
+              configurations with 5 mm cracks (fix peri/precut places 17-18 of 20 at 1.25 n0),
+              3 mm only 0-2 of 5 seeds. So the rule keeps every configuration placeable, and a
+              chained pair is a coalescence jump in the compute's outputs, not a speed
+  orientation L5 R15 at n0: every crack along (aligned) or across (perpendicular) the reference
+              crack path
+  reference   `jitter` runs without micro-cracks, the impact speed perturbed by up to +-0.5 %
+              (32 (1 + 0.01 (u - 1/2)) m/s, u uniform from a fixed generator): the model's own
+              spread. (An impactor offset below one spacing changes nothing at 1 mm: the edges of
+              its face lie in the notch slots; docs/microcracks.md)
+Sequential stopping: seeds run in rounds of `round` (default 5); after a round, a configuration
+whose continuous window speed is resolved against the jittered reference or equivalent to it
+(pericrack.studies.stats compare, margin 50 m/s) with at least `min_seeds` seeds gets no further
+rounds. Every decision uses only finished runs, so a resumed study takes the same ones.
+"""
+import argparse
+import json
+import pathlib
+
+import numpy as np
+
+from . import builds as study_builds, stats as study_stats
+from .. import ROOT
+from ..analysis.results import crack_paths, load_results
+from ..analysis.speed import km_median
+from ..cases import kw as kw_cases
+from ..output import figures as kw_figures
+from ..output.tables import markdown, replace_section
+from ..run import worker as kw_worker
+from ..run.worker import run_cases
+
+LENGTHS = {"L2": 0.002, "L3": 0.003, "L5": 0.005}
+ZONES = {"R15": 1, "R30": 2}
+CONFIGS = ["density_0.75", "density_1.00", "density_1.25", "area_A1", "area_A2"]
+ORIENTS = ["aligned", "perpendicular"]
+# a configuration's zone radius at zscale 1 [m] and density multiplier (microcracks_random.in)
+ZONE = {"density_0.75": (0.015, 0.75), "density_1.00": (0.015, 1.0), "density_1.25": (0.015, 1.25),
+        "area_A1": (0.010, 1.0), "area_A2": (0.020, 1.0)}
+# its number of micro-cracks per tip in units of A0's at n0 (N0): area x density
+COUNT = {cfg: (radius / ZONE["density_1.00"][0]) ** 2 * mult for cfg, (radius, mult) in ZONE.items()}
+MARGIN = 50.0          # m/s: "no effect" for the equivalence test of claim (2)
+CI_MIN_RUNS = 5        # fewer runs than this: a mean without an interval, and no verdict
+JITTER_SEED = 14
+# The study's folder in the repository (the default --results): of each run it keeps what the
+# report and the resume need, result.json and path.txt, and of seed 1 (reference j1) the damage
+# map's mid-thickness layer; the dumps and logs stay on the machine that ran them
+# (studies/microcracks/.gitignore). A fresh clone resumes the study and reports it.
+ARCHIVE = ROOT / "studies" / "microcracks"
+LAYER = "damage_91.4us_layer.npz"
+KEPT = ("result.json", "path.txt", LAYER)
+# check-build reruns these archived runs (no micro-cracks; the densest and the widest
+# configurations, with the most contact and cracking) and compares them byte for byte
+CHECK_RUNS = ("reference/j1/reference", "L5_R15/density_1.25_s1", "L3_R30/area_A2_s1")
+
+
+def gap(dx):
+    """Least distance between micro-cracks: the tip compute's link (1.5 dx) plus one spacing."""
+    return 2.5 * dx
+
+
+def cells(dx):
+    """[(cell, deck vars, configs)]: the factorial cells, then the orientation contrast."""
+    out = []
+    for ln, length in LENGTHS.items():
+        for zn, zs in ZONES.items():
+            out.append((f"{ln}_{zn}", {"mclen": length, "zscale": zs, "mcgap": gap(dx)}, CONFIGS))
+    for o in ORIENTS:
+        out.append((f"orient_{o}", {"mclen": LENGTHS["L5"], "zscale": 1, "mcgap": gap(dx), "mcorient": o},
+                    ["density_1.00"]))
+    return out
+
+
+VIMP = 32.0            # the deck's impact speed [m/s]
+JITTER_REL = 0.01      # the perturbed references' impact speeds span VIMP (1 +- JITTER_REL / 2)
+
+
+def jitters(n):
+    """Impact speeds [m/s] of the perturbed reference runs, within +-0.5 % of the deck's."""
+    u = np.random.default_rng(JITTER_SEED).random(n)
+    return [float(VIMP * (1.0 + JITTER_REL * (v - 0.5))) for v in u]
+
+
+def case_names(config, seeds):
+    return [f"{config}_s{k}" for k in seeds]
+
+
+def crack_values(results, names):
+    """Per crack (both cracks of every finished case): its run ("case"), continuous window speed
+    [m/s], time of the largest continuous speed in the window [us] (claim 3), edge time [us] or
+    None (never reached), run end [us], paper-definition initiation [us]."""
+    res = load_results(names, results)
+    out = []
+    for n in dict.fromkeys(kw_cases.canonical(x) for x in names):
+        r = res[n]
+        if r.get("status") != "ok" or not r.get("path_metrics"):
+            continue
+        for s in "LR":
+            pm, m = r["path_metrics"][s], r["metrics"][s]
+            t_max = pm.get("max_speed_window_time") if pm.get("window_speed") is not None else None
+            out.append({"case": n, "side": s, "window_speed": pm.get("window_speed"),
+                        "t_max_us": None if t_max is None else 1e6 * t_max, "edge_us": pm["edge_us"],
+                        "t_end_us": pm["t_end_us"], "init_us": m.get("pd_initiation_us")})
+    return out
+
+
+def reference_values(results, n_jitter, dx):
+    """crack_values of the perturbed references; each its own run (case reference/j<k>)."""
+    vals = []
+    for k in range(1, n_jitter + 1):
+        for v in crack_values(pathlib.Path(results) / "reference" / f"j{k}", ["reference"]):
+            vals.append(dict(v, case=f"reference/j{k}"))
+    return vals
+
+
+def compare(vals, ref, key="window_speed", margin=MARGIN):
+    """study_stats.compare of a metric against the references, resampling runs (both cracks of
+    a run together), not cracks."""
+    return study_stats.compare([v[key] for v in vals], [v[key] for v in ref], margin,
+                               gx=[v["case"] for v in vals], gy=[v["case"] for v in ref])
+
+
+def decided(vals, ref, min_seeds):
+    """True when a configuration needs no more seeds: enough of them, and its window speed is
+    resolved against the reference or equivalent to it."""
+    if len({v["case"] for v in vals}) < min_seeds:
+        return False
+    c = compare(vals, ref)
+    return c["resolved"] or c["equivalent"]
+
+
+def select(plan, names):
+    """The plan's cells named in names (a comma-separated string or a list), in that order;
+    ValueError naming an unknown cell."""
+    if not names:
+        return plan
+    names = names.split(",") if isinstance(names, str) else list(names)
+    by = {c[0]: c for c in plan}
+    bad = [n for n in names if n not in by]
+    if bad:
+        raise ValueError(f"unknown cell(s) {', '.join(bad)}; the cells are {', '.join(by)}")
+    return [by[n] for n in names]
+
+
+def simulation(dvars, cfg):
+    """What the deck simulates for a cell's configuration: equal keys, equal runs (seed for seed).
+    A1 with the zone doubled (20 mm) is A2 at zscale 1 (20 mm), at the same density n0."""
+    radius, mult = ZONE[cfg]
+    return (round(float(dvars["mclen"]), 9), round(float(dvars["mcgap"]), 9), dvars.get("mcorient", "random"),
+            round(radius * float(dvars.get("zscale", 1)), 9), mult)
+
+
+def owner(cell, cfg, plan, dx):
+    """(cell, deck vars, config) that runs this cell's configuration: the first in the full
+    design (cells(dx)), then in plan, that simulates the same; so a run is made once and read by
+    every cell that holds it."""
+    key = simulation(plan_vars(plan, cell), cfg)
+    full = cells(dx)
+    for c, dvars, configs in full + [x for x in plan if x[0] not in {f[0] for f in full}]:
+        for k in configs:
+            if simulation(dvars, k) == key:
+                return c, dvars, k
+    raise ValueError(f"{cell} {cfg}: not in the plan")
+
+
+def plan_vars(plan, cell):
+    return next(dvars for c, dvars, _ in plan if c == cell)
+
+
+def cell_values(results, cell, cfg, seeds, plan, dx):
+    """crack_values of a cell's configuration, seeds 1..seeds, read from its owner's folder."""
+    oc, _, ocfg = owner(cell, cfg, plan, dx)
+    return crack_values(pathlib.Path(results) / oc, case_names(ocfg, range(1, seeds + 1)))
+
+
+def keep_layer(folder):
+    """Write LAYER into a finished run's folder from its damage_91.4us.npz (the figures' damage
+    maps draw the mid-thickness layer only); nothing when it is there or the map is missing."""
+    folder = pathlib.Path(folder)
+    full, out = folder / "damage_91.4us.npz", folder / LAYER
+    if out.exists() or not full.exists():
+        return
+    d = np.load(full)
+    mid = kw_figures.mid_layer(d["x0"])
+    np.savez_compressed(out, **{k: d[k][mid] for k in ("x0", "damage", "run_damage")}, time_us=d["time_us"])
+
+
+def damage_map(folder):
+    """The damage map a figure draws of a run: the full one where the run was made here, else
+    the layer the repository keeps; None without either."""
+    for f in (pathlib.Path(folder) / "damage_91.4us.npz", pathlib.Path(folder) / LAYER):
+        if f.exists():
+            return f
+    return None
+
+
+def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seeds=10, nsample=27,
+        pair="peri/pmb/fast", echo=print, plan=None, accept_build=False):
+    """Run what is not finished; plan: the cells (default cells(dx)); accept_build: keep results
+    of another build of the plugin as finished (kw_worker.run_cases)."""
+    results = pathlib.Path(results)
+    plan = cells(dx) if plan is None else plan
+    same = study_builds.load(results)
+
+    def build():
+        return study_builds.canonical_build(kw_worker.build_id(), same)
+    for k, v in enumerate(jitters(n_jitter), 1):
+        run_cases(["reference"], dx=dx, results=results / "reference" / f"j{k}", np_=np_, jobs=jobs,
+                  nsample=nsample, pair=pair, deck_vars={"vimp": v}, echo=echo, accept_build=accept_build,
+                  build=build)
+    keep_layer(results / "reference" / "j1" / "reference")
+    ref = reference_values(results, n_jitter, dx)
+    for start in range(1, seeds + 1, rnd):
+        todo = []
+        for cell, _, configs in plan:
+            for cfg in configs:
+                done = cell_values(results, cell, cfg, start - 1, plan, dx)
+                if start > 1 and decided(done, ref, min_seeds):
+                    continue
+                o = owner(cell, cfg, plan, dx)
+                if o not in todo:
+                    todo.append(o)
+        for cell, dvars, cfg in todo:
+            run_cases(case_names(cfg, range(start, min(start + rnd, seeds + 1))), dx=dx,
+                      results=results / cell, np_=np_, jobs=jobs, nsample=nsample, pair=pair,
+                      deck_vars=dvars, echo=echo, accept_build=accept_build, build=build)
+            keep_layer(results / cell / f"{cfg}_s1")
+
+
+def check_build(results, runs=CHECK_RUNS, np_=2, scratch=None, echo=print):
+    """Rerun archived runs with the current plugin (in scratch, default a new temporary folder)
+    and compare each with its archived result.json (study_builds.result_difference) and path.txt.
+    All the same: the current sources are recorded in the study's builds.json as giving the
+    results of the archive's, so that the study resumes with them; returns True. Any difference:
+    nothing recorded, the differences echoed; returns False."""
+    import tempfile
+    results = pathlib.Path(results)
+    same = study_builds.load(results)
+    current = kw_worker.build_id()
+    src = current.get("plugin_source_sha256")
+    if src is None:
+        raise RuntimeError(f"{kw_worker.PLUGIN}: no .source sidecar (a copy without it, or an older build): "
+                           "its sources are unknown, so no equivalence can be recorded for them")
+    archived = {}
+    for r in runs:
+        f = results / r / "result.json"
+        if not f.exists():
+            raise RuntimeError(f"{f}: no finished run to compare with")
+        archived[r] = json.loads(f.read_text())
+    bases = {study_builds.canonical_sources(res.get("build", {}).get("plugin_source_sha256"), same)
+             for res in archived.values()}
+    if len(bases) != 1 or None in bases:
+        raise RuntimeError(f"the runs {', '.join(runs)} are not of one recorded build ({', '.join(map(str, bases))})")
+    base = bases.pop()
+    if study_builds.canonical_sources(src, same) == base:
+        echo(f"[check-build] the plugin's sources {src[:12]} are those of the archived runs (or recorded as "
+             "giving their results): nothing to check")
+        return True
+    scratch = pathlib.Path(scratch or tempfile.mkdtemp(prefix="pericrack-check-build-"))
+    diffs = {}
+    for r, res in archived.items():
+        p = res["params"]
+        out = scratch / r.replace("/", "_")
+        run_cases([p["case"]], dx=p["dx"], results=out, np_=np_, jobs=1, nsample=p["nsample"], s0_rule=p["s0_rule"],
+                  pair=p["pair"], deck_vars=p.get("vars"), echo=echo)
+        new = json.loads((out / p["case"] / "result.json").read_text())
+        if new.get("params") != p:
+            raise RuntimeError(f"{r}: the rerun's parameters differ from the archived ones (the deck changed?): "
+                               f"{new.get('params')} against {p}")
+        d = study_builds.result_difference(res, new)
+        if (results / r / "path.txt").read_bytes() != (out / p["case"] / "path.txt").read_bytes():
+            d.append("path.txt")
+        echo(f"[check-build] {r}: " + (f"differs in {', '.join(d)}" if d else "the same"))
+        if d:
+            diffs[r] = d
+    if diffs:
+        echo(f"[check-build] the plugin's sources {src[:12]} change results: not recorded; the archived runs are "
+             f"another build for them (reruns kept in {scratch})")
+        return False
+    f = study_builds.record(results, src, base, list(runs), current.get("lammps_version"))
+    echo(f"[check-build] the plugin's sources {src[:12]} give the results of {base[:12]} on {len(runs)} runs: "
+         f"recorded in {f}")
+    return True
+
+
+def _ci(vals, key, nd=0):
+    m, lo, hi, n = study_stats.mean_ci([v[key] for v in vals], groups=[v["case"] for v in vals])
+    if m is None:
+        return "-"
+    if n < CI_MIN_RUNS:
+        return f"{m:.{nd}f} ({n} run{'s' if n > 1 else ''}: no interval)"
+    return f"{m:.{nd}f} [{lo:.{nd}f}, {hi:.{nd}f}]"
+
+
+def _edge_times(vals):
+    """(times, censored) of the edge: a crack that never reaches it is censored at the run's end."""
+    return ([v["edge_us"] if v["edge_us"] is not None else v["t_end_us"] for v in vals],
+            [v["edge_us"] is None for v in vals])
+
+
+def _km(vals):
+    t, c = _edge_times(vals)
+    med, lo, hi = study_stats.km_median_ci(t, c, groups=[v["case"] for v in vals])
+    f = lambda v: "-" if v is None else f"{v:.1f}"   # noqa: E731
+    reached = f"({sum(not x for x in c)}/{len(c)})"
+    if len({v["case"] for v in vals}) < CI_MIN_RUNS:
+        return med, f"{f(med)} {reached}"
+    return med, f"{f(med)} [{f(lo)}, {f(hi) if hi is not None else 'beyond the run'}] {reached}"
+
+
+def _diff(c, nd=0):
+    return "-" if c["lo"] is None else f"{c['diff']:+.{nd}f} [{c['lo']:+.{nd}f}, {c['hi']:+.{nd}f}]"
+
+
+def _verdict(c, unit="m/s"):
+    if c["resolved"]:
+        if unit == "m/s":
+            return "slower" if c["diff"] < 0 else "faster"
+        return "later" if c["diff"] > 0 else "earlier"
+    return f"equivalent (+-{c['margin']:g} {unit})" if c["equivalent"] else "not resolved"
+
+
+def row(cell, cfg, vals, ref):
+    """One table row (formatted columns, and the numbers the figures take: window-speed change
+    [m/s], edge delay of the Kaplan-Meier median [us])."""
+    runs = len({v["case"] for v in vals})
+    speeds = sum(v["window_speed"] is not None for v in vals)
+    edge, edge_txt = _km(vals)
+    half = 0.5 * np.mean([v["window_speed"] for v in ref if v["window_speed"] is not None])
+    slow = sum(v["window_speed"] is not None and v["window_speed"] < half for v in vals)
+    r = {"cell": cell, "config": cfg, "runs": f"{runs} ({speeds} of {len(vals)})", "slow": f"{slow}/{speeds}",
+         "window_speed": _ci(vals, "window_speed"), "t_max": _ci(vals, "t_max_us", 1), "edge": edge_txt,
+         "diff": "-", "verdict": "-", "t_max_diff": "-", "running": "-", "d_speed": None, "d_edge": None,
+         "n_runs": runs}
+    if vals is ref:
+        return r
+    c = compare(vals, ref)
+    # the mixture apart: the cracks that run (at least half the reference's mean speed) against
+    # the reference's cracks above the same line; a shielded tip is counted in "slow" instead
+    run_vals, run_ref = ([v for v in x if v["window_speed"] is not None and v["window_speed"] >= half]
+                         for x in (vals, ref))
+    cr = compare(run_vals, run_ref)
+    ct = compare(vals, ref, "t_max_us", kw_cases.SAMPLE_US)   # margin: one sample
+    ref_edge = km_median(*_edge_times(ref))
+    # too few runs: no interval and no verdict
+    no_verdict = dict(lo=None, resolved=False, equivalent=False)
+    if len({v["case"] for v in run_vals}) < CI_MIN_RUNS:
+        cr = dict(cr, **no_verdict)
+    if runs < CI_MIN_RUNS:
+        c, ct = dict(c, **no_verdict), dict(ct, **no_verdict)
+    r.update(diff=_diff(c), verdict=_verdict(c), t_max_diff=f"{_diff(ct, 1)} {_verdict(ct, 'us')}",
+             running=f"{_diff(cr)} {_verdict(cr)}",
+             d_speed=c["diff"], d_edge=None if edge is None or ref_edge is None else edge - ref_edge,
+             edge_beyond_run=edge is None)
+    return r
+
+
+def report_rows(results, seeds=20, dx=0.001, n_jitter=10, plan=None):
+    results = pathlib.Path(results)
+    plan = cells(dx) if plan is None else plan
+    ref = reference_values(results, n_jitter, dx)
+    rows = [row("reference (jittered)", "-", ref, ref)] if ref else []
+    vals = {}
+    for cell, _, configs in plan:
+        for cfg in configs:
+            vals[cell, cfg] = cell_values(results, cell, cfg, seeds, plan, dx)
+            if vals[cell, cfg] and ref:
+                rows.append(row(cell, cfg, vals[cell, cfg], ref))
+    # the orientation contrast, in these rows "reference" meaning the second cell: across against
+    # along the reference path, then each orientation against the same micro-cracks randomly
+    # oriented where the plan holds that cell (tells their length apart from their orientation)
+    names = [c[0] for c in plan]
+    pairs = ([("orient_perpendicular", "orient_aligned", "")]
+             if "orient_aligned" in names and "orient_perpendicular" in names else [])
+    for o in (f"orient_{x}" for x in ORIENTS):
+        rnd = random_counterpart(plan, o) if o in names else None
+        if rnd:
+            pairs.append((o, rnd, " (random)"))
+    for a, b, tag in pairs:
+        x, y = vals[a, "density_1.00"], vals[b, "density_1.00"]
+        if x and y:
+            rows.append(row(f"{a} against {b}{tag}", "density_1.00", x, y))
+    return rows
+
+
+def random_counterpart(plan, cell):
+    """The plan's cell whose micro-cracks are an orientation cell's, randomly oriented; None
+    where the plan lacks it."""
+    want = {k: v for k, v in plan_vars(plan, cell).items() if k != "mcorient"}
+    return next((c for c, v, _ in plan if v == want), None)
+
+
+COLUMNS = [("cell", "cell"), ("config", "config"), ("runs", "runs (cracks with a speed)"),
+           ("window_speed", "continuous speed 52.2-91.4 us [m/s], mean [95 % CI]"),
+           ("diff", "difference to reference [m/s] [95 % CI]"), ("verdict", "verdict (claims 1, 2)"),
+           ("slow", "cracks below half the reference's speed"),
+           ("running", "the other cracks: difference to the reference's [m/s] [95 % CI], verdict"),
+           ("t_max", "t of max speed [us], mean [95 % CI]"),
+           ("t_max_diff", "its difference to reference [us] (claim 3)"),
+           ("edge", "edge [us], KM median [95 % CI] (reached)")]
+
+
+def study_cost(results):
+    """(finished runs, their summed worker wall time [s]) under the study folder."""
+    walls = []
+    for f in pathlib.Path(results).glob("**/result.json"):
+        r = json.loads(f.read_text())
+        if r.get("status") == "ok":
+            walls.append(float(r.get("wall_s", 0.0)))
+    return len(walls), sum(walls)
+
+
+def report_table(rows, cost=None):
+    lines = markdown([h for _, h in COLUMNS], [[r[k] for k, _ in COLUMNS] for r in rows])
+    if cost is not None:
+        lines += ["", f"{cost[0]} finished runs in the study folder, {cost[1] / 3600:.2f} h of worker wall time "
+                  f"({cost[1] / max(cost[0], 1):.0f} s per run)."]
+    return "\n".join(lines) + "\n"
+
+
+def _runs(results, cell, cfg, seeds, plan, dx):
+    """[(crack_speed.load_path series, dx)] of both cracks of every finished seed."""
+    oc, _, ocfg = owner(cell, cfg, plan, dx)
+    folders = [pathlib.Path(results) / oc / n for n in case_names(ocfg, range(1, seeds + 1))]
+    return [c for d in folders if (d / "result.json").exists() for c in crack_paths(d, dx)]
+
+
+def figures(results, out, seeds=20, dx=0.001, n_jitter=10, plan=None, rows=None):
+    """Per cell: <cell>_speed.png (the density and zone-area series as the paper's Figs. 9 and
+    12, median and 25-75 % band of the continuous speed over both cracks of every seed, the
+    jittered references as the reference), <cell>_damage_91.4us.png (seed 1 of each
+    configuration, reference j1); over the cells: effect_map.png (change of the mean window
+    speed and delay of the Kaplan-Meier median edge time against the references, over
+    micro-crack length x count, one column per zone). Returns the paths."""
+    results, out = pathlib.Path(results), pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    plan = cells(dx) if plan is None else plan
+    ref_dirs = [results / "reference" / f"j{k}" / "reference" for k in range(1, n_jitter + 1)]
+    ref = [c for d in ref_dirs for c in crack_paths(d, dx)]
+    paths = []
+    for cell, _, configs in plan:
+        runs = {"reference": ref}
+        runs.update({cfg: r for cfg in configs for r in [_runs(results, cell, cfg, seeds, plan, dx)] if r})
+        if len(runs) < 2:
+            continue
+        series = {f"{cell}: {title}": [(kw_cases.paper_label(g, title), runs[g]) for g in gs]
+                  for title, gs in kw_cases.series_groups(list(runs)).items()}
+        p = out / f"{cell}_speed.png"
+        kw_figures.speed_series(series, p, kw_cases.WINDOW, c_r=kw_cases.RAYLEIGH_STEEL)
+        paths.append(p)
+        panels = [("reference (j1), 91.35 us", damage_map(ref_dirs[0]))]
+        panels += [(f"{cell} {kw_cases.paper_label(cfg)} seed 1, 91.35 us", damage_map(results / o[0] / f"{o[2]}_s1"))
+                   for cfg in configs for o in [owner(cell, cfg, plan, dx)]]
+        panels = [x for x in panels if x[1] is not None]
+        if panels:
+            p = out / f"{cell}_damage_91.4us.png"
+            kw_figures.damage_maps(panels, p)
+            paths.append(p)
+    rows = report_rows(results, seeds, dx, n_jitter, plan) if rows is None else rows
+    p = effect_map(rows, out / "effect_map.png")
+    return paths + ([p] if p else [])
+
+
+def effect_map(rows, out):
+    """Change of the window speed [m/s] and edge delay [us] over length (rows) x count (columns),
+    one panel pair per zone; a cell that has not run is blank. None when no row has a value."""
+    grid = {}
+    for r in rows:
+        parts = r["cell"].split("_")
+        if len(parts) == 2 and parts[0] in LENGTHS and parts[1] in ZONES and r["config"] in COUNT:
+            grid[(parts[0], parts[1], r["config"])] = r
+    if not grid:
+        return None
+    plt = kw_figures._plt()
+    cfgs = sorted(COUNT, key=COUNT.get)
+    lens = list(LENGTHS)
+    fig, axs = plt.subplots(2, len(ZONES), figsize=(4.6 * len(ZONES), 5.4), squeeze=False, constrained_layout=True)
+    for j, zone in enumerate(ZONES):
+        for i, (key, label, lim) in enumerate([("d_speed", "change of window speed [m/s]", 500.0),
+                                               ("d_edge", "delay of the edge time [us]", 30.0)]):
+            ax = axs[i][j]
+            img = np.full((len(lens), len(cfgs)), np.nan)
+            for a, ln in enumerate(lens):
+                for b, cfg in enumerate(cfgs):
+                    r = grid.get((ln, zone, cfg))
+                    if r is None or r["n_runs"] < CI_MIN_RUNS:
+                        continue
+                    v, txt = r[key], None
+                    if v is not None:
+                        txt = f"{v:+.0f}"
+                    elif key == "d_edge" and r.get("edge_beyond_run"):
+                        v, txt = lim, "median\nbeyond\nthe run"   # fewer than half reach the edge
+                    if txt is not None:
+                        img[a, b] = v
+                        dark = (-v if key == "d_speed" else v) < 0.6 * lim
+                        ax.text(b, a, f"{txt}\n({r['n_runs']})", ha="center", va="center", fontsize=7,
+                                color="white" if dark else "black")
+            sign = -1 if key == "d_speed" else 1
+            im = ax.imshow(sign * img, cmap=kw_figures.CMAP, vmin=0, vmax=lim, origin="lower", aspect="auto")
+            ax.set_xticks(range(len(cfgs)), [f"{kw_cases.paper_label(c)}\n{COUNT[c]:.2f} N0" for c in cfgs], fontsize=7)
+            ax.set_yticks(range(len(lens)), [f"{LENGTHS[ln] * 1e3:g} mm" for ln in lens], fontsize=7)
+            ax.set_title(f"zone x{ZONES[zone]} (A0 {15 * ZONES[zone]} mm): {label}", fontsize=8)
+            ax.set_xlabel("configuration (micro-cracks per tip; N0: A0's count at n0 in this zone)", fontsize=7)
+            ax.set_ylabel("micro-crack length", fontsize=7)
+            cb = fig.colorbar(im, ax=ax, shrink=0.85)
+            cb.set_label(("slowing" if key == "d_speed" else "delay") + " (runs in brackets)", fontsize=7)
+    fig.savefig(out, dpi=160)
+    plt.close(fig)
+    return out
+
+
+PAGE_BEGIN, PAGE_END = "<!-- BEGIN study table: tools/microcrack_study.py report -->", "<!-- END study table -->"
+
+
+def write_into_page(page, text):
+    """Replace the text between the page's study-table markers with text (ValueError naming the
+    page when it lacks them)."""
+    replace_section(page, PAGE_BEGIN, PAGE_END, text)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--results", default=str(ARCHIVE),
+                        help="study folder (one sub-folder per cell, reference/j<k>; default: the repository's "
+                             "studies/microcracks)")
+    common.add_argument("--seeds", type=int, default=20, help="most seeds per configuration (default 20)")
+    common.add_argument("--dx", type=float, default=0.001, help="lattice spacing [m] (default 0.001)")
+    common.add_argument("--jitter", type=int, default=10, help="perturbed reference runs (default 10)")
+    common.add_argument("--cells", help="comma-separated cells to run or report, in this order (default: all)")
+    p = sub.add_parser("run", parents=[common], help="run what is not finished (resumable)")
+    p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per case (default 2)")
+    p.add_argument("--round", type=int, default=5, help="seeds per round of the sequential rule (default 5)")
+    p.add_argument("--min-seeds", type=int, default=10, help="seeds before a configuration may stop (default 10)")
+    p.add_argument("--nsample", type=int, default=27, help="4.35 us samples per run (default 27)")
+    p.add_argument("--accept-build", action="store_true",
+                   help="keep finished runs of another plugin build (other sources) as finished")
+    p = sub.add_parser("report", parents=[common], help="the table from the finished runs")
+    p.add_argument("--out", help="folder for table.md, rows.json and the figures (default: print the table only)")
+    p.add_argument("--page", help="also write the table into this page, between its study-table markers")
+    sub.add_parser("plan", parents=[common], help="list the cells, configurations and offsets")
+    p = sub.add_parser("check-build", parents=[common],
+                       help="rerun archived runs with this plugin; if they come out the same, record its sources "
+                            "in the study's builds.json so that the study resumes with it")
+    p.add_argument("--runs", default=",".join(CHECK_RUNS),
+                   help=f"comma-separated run folders of the study to rerun (default {','.join(CHECK_RUNS)})")
+    p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per run (default 2)")
+    p.add_argument("--scratch", help="folder for the reruns (default: a new temporary folder)")
+    a = ap.parse_args(argv)
+    try:
+        plan = select(cells(a.dx), a.cells)
+    except ValueError as e:
+        ap.error(f"--cells: {e}")
+    if a.cmd == "plan":
+        for cell, dvars, configs in plan:
+            print(cell, dvars, ", ".join(configs), f"seeds 1-{a.seeds}")
+        print("reference impact speeds [m/s]:", ", ".join(f"{v:.4f}" for v in jitters(a.jitter)))
+        return 0
+    if a.cmd == "check-build":
+        try:
+            ok = check_build(a.results, [r for r in a.runs.split(",") if r], a.np_, a.scratch)
+        except RuntimeError as e:
+            ap.error(str(e))
+        return 0 if ok else 1
+    if a.cmd == "run":
+        try:
+            run(a.results, a.seeds, a.dx, a.np_, n_jitter=a.jitter, rnd=a.round, min_seeds=a.min_seeds,
+                nsample=a.nsample, plan=plan, accept_build=a.accept_build)
+        except RuntimeError as e:
+            hint = ("; or, after a plugin change meant to keep every result, `check-build` (reruns archived runs "
+                    "and records the build if they come out the same)") if "another build" in str(e) else ""
+            ap.error(str(e) + hint)
+        return 0
+    rows = report_rows(a.results, a.seeds, a.dx, a.jitter, plan=plan)
+    text = report_table(rows, study_cost(a.results))
+    print(text)
+    if a.out:
+        out = pathlib.Path(a.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "table.md").write_text(text)
+        (out / "rows.json").write_text(json.dumps(rows, indent=1) + "\n")
+        for p in figures(a.results, out, a.seeds, a.dx, a.jitter, plan, rows):
+            print("wrote", p)
+    if a.page:
+        try:
+            write_into_page(a.page, text)
+        except (OSError, ValueError) as e:
+            ap.error(f"--page: {e}")
+        print("wrote the table into", a.page)
+    return 0
