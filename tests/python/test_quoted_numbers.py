@@ -48,8 +48,8 @@ ISSUE_REF = re.compile(r"\bissues?\s*#?\s*\d+|\bissue\s+#\d+|#\d+\b(?=\))", re.I
 
 
 def pages():
-    """README.md, CONTRIBUTING.md and every markdown page under docs/ (generated figure tables
-    included: they are read by users too)."""
+    """README.md and every markdown page under docs/ (generated figure tables included: they are
+    read by users too)."""
     out = [ROOT / "README.md"]
     out += sorted((ROOT / "docs").rglob("*.md"))
     return [p for p in out if p.exists()]
