@@ -44,7 +44,7 @@ COMMENT = re.compile(r"<!--.*?-->", re.S)
 # The reports: each opens with a quoted table of today's numbers, before its first section.
 REPORTS = ["validation.md", "accuracy.md", "microcracks.md", "energy.md", "performance.md",
            "reliability.md"]
-ISSUE_REF = re.compile(r"\bissues?\s*#?\s*\d+|\bissue\s+#\d+|#\d+\b(?=\))", re.I)
+ISSUE_REF = re.compile(r"\bissues?\s*#?\s*\d+|\b(?:since|before|until|after|in|of|see)\s+#\d+|#\d+\b(?=\))", re.I)
 
 
 def pages():
