@@ -383,7 +383,10 @@ void FixPeriPrecut::end_of_step()
 
 void FixPeriPrecut::apply_cuts(int vflag)
 {
-  if (!bonds.built()) bonds.build(vflag);
+  if (!bonds.built()) {
+    bonds.build(vflag);
+    warn_moved_body();
+  }
   MPI_Barrier(world);
   const double t_start = MPI_Wtime();
 
@@ -526,6 +529,24 @@ void FixPeriPrecut::apply_cuts(int vflag)
     if (unused)
       error->warning(FLERR, "Fix peri/precut: {} crack(s) cut no bond (first:{})", unused, first_unused);
   }
+}
+
+// The cracks are placed on PERI's reference positions x0 (where the atoms were created or read),
+// the frame of every other PERI quantity (contact distances, LPS's weighted volume); PERI builds the
+// bonds from the positions at the first run. When the body moved in between (displace_atoms,
+// change_box, a velocity run without PERI), the two frames differ: say so.
+void FixPeriPrecut::warn_moved_body()
+{
+  double mine = 0.0, all = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    for (int k = 0; k < 3; k++) mine = std::max(mine, std::fabs(atom->x[i][k] - atom->x0[i][k]));
+  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+  const double reach = force->pair->cutforce;
+  if (comm->me == 0 && all > 1e-6 * reach)
+    error->warning(FLERR, "Fix peri/precut {}: the atoms moved by up to {:.6g} between their creation and "
+                          "the first run (displace_atoms, change_box, ...): the cracks are placed on the "
+                          "creation positions (PERI's x0), the bonds are built from the current ones; "
+                          "give the crack coordinates in the creation frame", id, all);
 }
 
 // The owner, in setup: fold the cuts made in this setup (by any peri/precut fix) into the one

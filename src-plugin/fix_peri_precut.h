@@ -65,6 +65,7 @@ class FixPeriPrecut : public Fix {
   void read_file(const std::string &name);
   void write_file(const std::string &name) const;
   void apply_cuts(int vflag);
+  void warn_moved_body();
   void settle_cuts();
   void refresh_run_damage();
   void update_run_damage();

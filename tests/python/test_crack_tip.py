@@ -326,7 +326,7 @@ BASE_BAD = [
     ("compute t all crack/tip seed 1 2 1 link", "link: needs 1 value"),
     ("compute t all crack/tip seed 1 2 1 edge -1", "edge must be non-negative"),
     ("compute t all crack/tip seed 1 2 1 region nowhere", "region nowhere does not exist"),
-    ("compute t all crack/tip seed 1 2 1 direction 0 0 0", "direction must be a non-zero vector"),
+    ("compute t all crack/tip seed 1 2 1 direction 0 0 0", "direction: must be a non-zero vector"),
     ("compute t all crack/tip seed 1 2 1 damage some", "damage must be run, total or joined"),
     ("compute t all crack/tip seed 1 2 1 units cm", "units must be box or lattice"),
     ("compute t all crack/tip seed 1 2 1 faces xq", "faces must be a combination"),

@@ -397,3 +397,14 @@ def test_axes_of_any_scale_cut_the_same_bonds(run, plugin):
         counts.append(float(re.findall(r"^\s+0\s+(\S+)", log, re.M)[-1]))
     assert counts[0] > 0
     assert counts[1] == counts[0] and counts[2] == counts[0]
+
+
+def test_a_body_moved_before_the_first_run_warns(run, plugin):
+    """The cracks are placed on PERI's reference positions (where the atoms were created); PERI
+    builds the bonds from the positions at the first run. A displace_atoms in between used to move
+    the body away from its cracks without a word."""
+    crack = "fix cut all peri/precut plane 4.5 3 1 1 0 0 0 1 0 3 3\n"
+    log = run(block(8, 6, 3, DX, plugin=plugin) + "displace_atoms all move 1.3 0 0 units lattice\n" +
+              crack + "run 0\n")[0]
+    assert "the atoms moved by up to 0.0026 between their creation and the first run" in log
+    assert "between their creation" not in run(block(8, 6, 3, DX, plugin=plugin) + crack + "run 0\n")[0]
