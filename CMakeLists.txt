@@ -148,7 +148,11 @@ add_library(pericrackplugin MODULE
   src-plugin/fix_peri_timestep.cpp
   src-plugin/fix_peri_energy.cpp
   src-plugin/compute_crack_tip.cpp
-  src-plugin/pair_peri_pmb_fast.cpp)
+  src-plugin/pair_peri_pmb_fast.cpp
+  src-plugin/fastpair/bond_path.cpp
+  src-plugin/fastpair/cache_path.cpp
+  src-plugin/fastpair/contact_scan.cpp
+  src-plugin/fastpair/grid_path.cpp)
 target_include_directories(pericrackplugin PRIVATE src-plugin ${LMP_SRC} ${LMP_SRC}/PERI ${LMP_SRC}/OPENMP)
 # ABI-relevant defines of the host build (tools/bootstrap-lammps.sh): they change class layouts.
 target_compile_definitions(pericrackplugin PRIVATE ${PERICRACK_HOST_DEFINES})
@@ -162,7 +166,8 @@ add_custom_command(TARGET pericrackplugin POST_BUILD
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/source_id.cmake
   VERBATIM)
 # the scalar tallies of the fast pair round like the stock code too
-set_source_files_properties(src-plugin/pair_peri_pmb_fast.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
+set_source_files_properties(src-plugin/pair_peri_pmb_fast.cpp src-plugin/fastpair/bond_path.cpp
+  src-plugin/fastpair/cache_path.cpp src-plugin/fastpair/contact_scan.cpp src-plugin/fastpair/grid_path.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 
 # ---- benchmark of the lattice-grid kernels alone (bench/, not a test)
 add_executable(bench_grid_kernel bench/bench_grid_kernel.cpp)
