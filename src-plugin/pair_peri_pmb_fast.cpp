@@ -29,7 +29,7 @@ PairPeriPMBFast::PairPeriPMBFast(LAMMPS *lmp) : PairPeriPMB(lmp) {}
 //                          [classes N] [block N]
 void PairPeriPMBFast::settings(int narg, char **arg)
 {
-  pericrack::KeywordOnce once(lmp, "Pair style peri/pmb/fast");
+  pericrack::Args args(lmp, narg, arg, "Pair style peri/pmb/fast");
   path_ = PATH_AUTO;
   precision_ = PREC_DOUBLE;
   timing_ = false;
@@ -37,41 +37,26 @@ void PairPeriPMBFast::settings(int narg, char **arg)
   grid_set_.gather = false;
   grid_set_.max_classes = G_NCLS;
   grid_set_.block = 4096;
-  auto value = [&](int iarg) {
-    if (iarg + 1 >= narg) error->all(FLERR, "Pair style peri/pmb/fast: keyword {} needs a value", arg[iarg]);
-    return arg[iarg + 1];
-  };
-  auto choice = [&](int iarg, std::initializer_list<const char *> words) {
-    const char *v = value(iarg);
-    int k = 0;
-    std::string list;
-    for (const char *w : words) {
-      if (strcmp(v, w) == 0) return k;
-      list += (k ? ", " : "") + std::string(w);
-      k++;
-    }
-    error->all(FLERR, "Pair style peri/pmb/fast: {} must be one of {}, not {}", arg[iarg], list, v);
-    return -1;
-  };
   for (int iarg = 0; iarg < narg; iarg += 2) {
     const std::string key = arg[iarg];
-    once.see(key);
-    if (key == "path") path_ = choice(iarg, {"auto", "grid", "cache", "generic"});
-    else if (key == "precision") precision_ = choice(iarg, {"double", "mixed"});
-    else if (key == "timing") timing_ = choice(iarg, {"no", "yes"}) == 1;
-    else if (key == "prefetch") prefetch_ = choice(iarg, {"no", "yes"}) == 1;
-    else if (key == "lookup") grid_set_.gather = choice(iarg, {"permute", "gather"}) == 1;
-    else if (key == "classes" || key == "block") {
-      const int v = utils::inumeric(FLERR, value(iarg), false, lmp);
-      if (key == "classes") {
-        if (v < 0 || v > G_NCLS)
-          error->all(FLERR, "Pair style peri/pmb/fast: classes must be 0 to {}, not {}", G_NCLS, v);
-        grid_set_.max_classes = v;
-      } else {
-        if (v < 16 || v % 16)
-          error->all(FLERR, "Pair style peri/pmb/fast: block must be a positive multiple of 16, not {}", v);
-        grid_set_.block = v;
-      }
+    args.once(key);
+    auto choice = [&](std::initializer_list<const char *> words) {
+      args.need(iarg, 1);
+      return args.one_of(iarg + 1, key, words);
+    };
+    if (key == "path") path_ = choice({"auto", "grid", "cache", "generic"});
+    else if (key == "precision") precision_ = choice({"double", "mixed"});
+    else if (key == "timing") timing_ = choice({"no", "yes"}) == 1;
+    else if (key == "prefetch") prefetch_ = choice({"no", "yes"}) == 1;
+    else if (key == "lookup") grid_set_.gather = choice({"permute", "gather"}) == 1;
+    else if (key == "classes") {
+      args.need(iarg, 1);
+      grid_set_.max_classes = args.integer(iarg + 1, key, 0);
+      if (grid_set_.max_classes > G_NCLS) args.fail(key, fmt::format("must be 0 to {}, not {}", G_NCLS, arg[iarg + 1]));
+    } else if (key == "block") {
+      args.need(iarg, 1);
+      grid_set_.block = args.integer(iarg + 1, key, 16);
+      if (grid_set_.block % 16) args.fail(key, fmt::format("must be a positive multiple of 16, not {}", arg[iarg + 1]));
     } else
       error->all(FLERR, "Pair style peri/pmb/fast: unknown keyword {} (path, precision, timing, prefetch, "
                  "lookup, classes, block)", key);
@@ -144,8 +129,7 @@ void PairPeriPMBFast::init_style()
   if (!atom->peri_flag) error->all(FLERR, "Pair style peri/pmb/fast requires atom style peri");
   if (atom->map_style == Atom::MAP_NONE)
     error->all(FLERR, "Pair style peri/pmb/fast requires an atom map, see atom_modify");
-  const std::string why = pericrack::lattice_problem(lmp);
-  if (!why.empty()) error->all(FLERR, "Pair style peri/pmb/fast requires {}", why);
+  pericrack::lattice_spacing(lmp, "Pair style peri/pmb/fast");
   if (domain->lattice->xlattice != domain->lattice->ylattice ||
       domain->lattice->xlattice != domain->lattice->zlattice)
     error->all(FLERR, "Pair style peri/pmb/fast requires a lattice identical in x, y, and z");

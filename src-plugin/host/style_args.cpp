@@ -78,12 +78,6 @@ void Args::once(const std::string &key)
   if (!seen_.insert(key).second) fail(key, "given twice (each keyword may appear only once)");
 }
 
-void KeywordOnce::see(const std::string &key)
-{
-  if (!seen_.insert(key).second)
-    lmp_->error->all(FLERR, "{}: keyword {} given twice (each keyword may appear only once)", style_, key);
-}
-
 void check_particle_volumes(LAMMPS_NS::LAMMPS *lmp, int groupbit, const char *style)
 {
   if (!lattice_problem(lmp).empty()) return;

@@ -431,13 +431,15 @@ def test_mixed_precision_is_the_same_physics(run, plugin):
 
 
 @pytest.mark.parametrize("change, message", [
-    ("path fastest", "path must be one of auto, grid, cache, generic, not fastest"),
-    ("precision half", "precision must be one of double, mixed, not half"),
-    ("precision", "keyword precision needs a value"),
+    ("path fastest", "path: must be auto, grid, cache or generic, not 'fastest'"),
+    ("precision half", "precision: must be double or mixed, not 'half'"),
+    ("precision", "precision: needs 1 value(s), got 0"),
     ("path cache precision mixed", "precision mixed needs the lattice-grid path"),
-    ("block 100", "block must be a positive multiple of 16, not 100"),
-    ("classes 65", "classes must be 0 to 64, not 65"),
+    ("block 100", "block: must be a positive multiple of 16, not 100"),
+    ("classes 65", "classes: must be 0 to 64, not 65"),
     ("speed max", "unknown keyword speed"),
+    ("block 8", "block: must be an integer of at least 16, not 8"),
+    ("classes x", "classes: expects an integer, not 'x'"),
     ("precision mixed precision double", "precision"),
 ])
 def test_bad_keywords(fails, plugin, change, message):
