@@ -165,9 +165,8 @@ def test_generated_blocks_are_closed_and_name_an_existing_command():
                     f"{page.relative_to(ROOT)}: block {m.group(1)} names {s}, not in the repository")
 
 
-# Pages another engineer owns while the Python package is written; their issue numbers are theirs
-# to remove (drop a page from here once it is clean).
-NOT_YET_CHECKED_FOR_ISSUES = {"docs/driver.md"}
+# Pages exempt from the issue-number check (none: every user page is checked).
+NOT_YET_CHECKED_FOR_ISSUES = set()
 
 
 def test_no_internal_issue_numbers_in_user_pages():
@@ -181,8 +180,8 @@ def test_no_internal_issue_numbers_in_user_pages():
     assert not bad, "internal issue numbers in user pages:\n" + "\n".join(bad)
 
 
-# Pages other engineers are writing in parallel; a link to them is right once they land.
-PENDING_PAGES = {"docs/architecture.md"}
+# Pages other engineers are writing in parallel; a link to them is right once they land (none now).
+PENDING_PAGES = set()
 
 
 def test_relative_links_resolve():
