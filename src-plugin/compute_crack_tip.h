@@ -1,5 +1,5 @@
 /* compute crack/tip: in-situ tip, length and speed of the macro-crack grown from a seed point.
-   See doc/compute_crack_tip.md. */
+   See docs/reference/compute_crack_tip.md. */
 #ifndef PERICRACK_COMPUTE_CRACK_TIP_H
 #define PERICRACK_COMPUTE_CRACK_TIP_H
 

@@ -1,6 +1,6 @@
 /* fix peri/energy: the energy budget of a bond-based PMB run in energy units of the body
    (kinetic, strain energy of the intact bonds, energy dissipated by bond breaking, impactor and
-   contact), globally and per particle. See doc/fix_peri_energy.md. */
+   contact), globally and per particle. See docs/reference/fix_peri_energy.md. */
 #ifndef PERICRACK_FIX_PERI_ENERGY_H
 #define PERICRACK_FIX_PERI_ENERGY_H
 

@@ -42,7 +42,7 @@ const int RESTART_SIZE = 17;
 const double DT_SAFETY = 0.5;    // fraction of the penalty's own stability limit that dt may use
 // the impactor's travel per step, in particle spacings: above STEP_WARN a warning, above
 // STEP_ERROR an error (measured: the momentum given to a block falls short by 0.6 % at 0.1,
-// 4 % at 0.25, 9 % at 0.5, 55 % at 1 and 78 % at 1.5 spacings per step; doc/fix_peri_impactor.md)
+// 4 % at 0.25, 9 % at 0.5, 55 % at 1 and 78 % at 1.5 spacings per step; docs/reference/fix_peri_impactor.md)
 const double STEP_WARN = 0.1;
 const double STEP_ERROR = 0.5;
 }    // namespace
@@ -436,7 +436,7 @@ void FixPeriImpactor::check_overlap()
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) loc = std::max(loc, hit(atom->x[i]).depth);
   MPI_Allreduce(&loc, &all, 1, MPI_DOUBLE, MPI_MAX, world);
-  const double spacing = domain->lattice ? domain->lattice->xlattice : 0.0;
+  const double spacing = pericrack::lattice_problem(lmp).empty() ? domain->lattice->xlattice : 0.0;
   // any real overlap: the first contact step pushes those particles out at once (a shock no
   // experiment has); a lattice that does not fit the body's size is the usual cause
   if (comm->me == 0 && spacing > 0.0 && all > 1e-6 * spacing)

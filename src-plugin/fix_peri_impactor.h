@@ -1,5 +1,5 @@
 /* fix peri/impactor: a rigid cylinder of finite mass in free translation that exchanges momentum
-   with peridynamic particles (kinematic or penalty contact). See doc/fix_peri_impactor.md. */
+   with peridynamic particles (kinematic or penalty contact). See docs/reference/fix_peri_impactor.md. */
 #ifndef PERICRACK_FIX_PERI_IMPACTOR_H
 #define PERICRACK_FIX_PERI_IMPACTOR_H
 

@@ -292,11 +292,12 @@ void FixPeriPrecut::read_file(const std::string &name)
     std::ifstream in(name);
     if (!in) ok = 0;
     std::stringstream ss;
-    ss << in.rdbuf();
+    if (ok && !(ss << in.rdbuf())) ok = -1;    // opens, but cannot be read (a directory)
     text = ss.str();
   }
   MPI_Bcast(&ok, 1, MPI_INT, 0, world);
-  if (!ok) error->all(FLERR, "Fix peri/precut cannot open crack file {}", name);
+  if (ok == 0) error->all(FLERR, "Fix peri/precut cannot open crack file {}", name);
+  if (ok < 0) error->all(FLERR, "Fix peri/precut cannot read crack file {} (a directory?)", name);
   int len = static_cast<int>(text.size());
   MPI_Bcast(&len, 1, MPI_INT, 0, world);
   text.resize(len);
@@ -345,10 +346,15 @@ void FixPeriPrecut::init()
     applied = false;
     ref_ready = false;
   }
-  if (this == owner_ && applied && !ref_ready && comm->me == 0)
-    error->warning(FLERR, "Fix peri/precut {}: first peri/precut fix now, but not before the restart "
-                          "(define the fixes in the same order); run damage is measured from the "
-                          "bonds intact now", id);
+  if (this == owner_ && applied && !ref_ready && comm->me == 0) {
+    if (restored)
+      error->warning(FLERR, "Fix peri/precut {}: first peri/precut fix now, but not before the restart "
+                            "(define the fixes in the same order); run damage is measured from the "
+                            "bonds intact now", id);
+    else
+      error->warning(FLERR, "Fix peri/precut {}: the first peri/precut fix was removed (unfix): this "
+                            "one owns the run damage now, measured from the bonds intact now", id);
+  }
 }
 
 FixPeriPrecut *FixPeriPrecut::owner(LAMMPS *lmp) { return pericrack::first_fix_of<FixPeriPrecut>(lmp); }
@@ -629,6 +635,7 @@ void FixPeriPrecut::restart(char *buf)
 {
   auto *list = reinterpret_cast<double *>(buf);
   applied = list[0] != 0.0;
+  restored = true;
   bonds_cut = list[1];
   unused_cracks = list[2];
   ref_ready = list[4] != 0.0;

@@ -1,5 +1,5 @@
 /* fix peri/precut: notches and micro-cracks as finite crack planes that cut peridynamic bonds
-   before the run. See doc/fix_peri_precut.md. */
+   before the run. See docs/reference/fix_peri_precut.md. */
 #ifndef PERICRACK_FIX_PERI_PRECUT_H
 #define PERICRACK_FIX_PERI_PRECUT_H
 
@@ -47,6 +47,7 @@ class FixPeriPrecut : public Fix {
   std::vector<pericrack::CrackRect> cracks_;    // box units, given and generated
   bool ignore_damage = false;                   // cut bonds left out of compute damage/atom
   bool applied = false;                         // cut done (also restored from restart)
+  bool restored = false;                        // state read from a restart file
   double bonds_cut = 0.0, unused_cracks = 0.0;
   bool pending = false;                         // cut in this setup, not yet in the reference
   bool ref_ready = false;                       // owner: the reference volume is set

@@ -176,11 +176,16 @@ void FixPeriTimestep::check_limit()
                      update->dt, update->dt / dt_crit, dt_crit, limit);
     return;
   }
+  // with set F this fix chose the step at the run's set-up: something changed it (or the bonds) since
+  const std::string advice = set_fraction > 0.0
+      ? fmt::format("this fix set the step at the run's set-up (set {}), so the step or the bonds changed "
+                    "since (a timestep command, fix dt/reset): remove what changes it", set_fraction)
+      : fmt::format("use timestep {:.6g} or less, or 'fix {} {} peri/timestep set F'", limit * dt_crit, id,
+                    group->names[igroup]);
   const std::string msg = fmt::format(
       "Fix peri/timestep: timestep {:.6g} is {:.4g} x the stable time step {:.6g} of bond-based "
-      "PMB (Silling-Askari, atom {}), above limit {}; use timestep {:.6g} or less, or "
-      "'fix {} {} peri/timestep set F'", update->dt, update->dt / dt_crit, dt_crit, binding_atom,
-      limit, limit * dt_crit, id, group->names[igroup]);
+      "PMB (Silling-Askari, atom {}), above limit {}; {}", update->dt, update->dt / dt_crit, dt_crit,
+      binding_atom, limit, advice);
   if (warn_only) {
     if (comm->me == 0) error->warning(FLERR, msg);
   } else {

@@ -1,6 +1,6 @@
 /* fix peri/timestep: the stable time step of bond-based PMB (Silling-Askari) from the actual bond
    families; sets the time step to a fraction of it, or guards a typed one, and stops a run before
-   a non-finite value is written. See doc/fix_peri_timestep.md. */
+   a non-finite value is written. See docs/reference/fix_peri_timestep.md. */
 #ifndef PERICRACK_FIX_PERI_TIMESTEP_H
 #define PERICRACK_FIX_PERI_TIMESTEP_H
 

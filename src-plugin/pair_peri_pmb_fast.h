@@ -4,7 +4,7 @@
 // Reuses PairPeriPMB's coefficients, init_one and single(); replaces compute() and the neighbour
 // request. This class keeps the keywords, the restart, the choice of path and the step's
 // orchestration; the paths are in fastpair/ (grid_path.h, cache_path.h, contact_scan.h: glue to
-// LAMMPS' atoms; beneath them the pure kernels and layouts). See doc/pair_peri_pmb_fast.md for the
+// LAMMPS' atoms; beneath them the pure kernels and layouts). See docs/reference/pair_peri_pmb_fast.md for the
 // design and its exactness argument.
 #ifndef PERICRACK_PAIR_PERI_PMB_FAST_H
 #define PERICRACK_PAIR_PERI_PMB_FAST_H

@@ -7,7 +7,7 @@ columns; `--tip ID` picks compute ID's columns c_ID[1..9], e.g. tipR in the Kalt
 deck's tips.txt), or a `fix print` file (no names: give --columns). Times in seconds (SI),
 lengths in m. All events are sample times of the series (None when not in the series).
 
-Paper definitions (`paper_metrics`; the paper, Basoglu et al., samples every 50 steps = 4.35 us
+Paper definitions (`paper_metrics`; the paper samples every 50 steps = 4.35 us
 and quotes sample times rounded to 0.1 us: its 91.4 us is the sample at 91.35 us). With seed S =
 (sx, sy) the notch tip, tip T_k = (x_k, y_k) the reported tip at sample k (its z is ignored):
   in-plane length   l_k = |T_k - S| in the x-y plane
@@ -28,7 +28,7 @@ and quotes sample times rounded to 0.1 us: its 91.4 us is the sample at 91.35 us
                     Kalthoff-Winkler notch) at the last sample at or before min(edge_time, t1)
 "At or before" / "at or after" allow 1e-6 of the sample interval for round-off of the times.
 
-Project definitions (`metrics`, what the driver reported before issue 12 and still reports beside):
+Project definitions (`metrics`, reported beside the paper's):
   initiation_time   first time the length exceeds --init-length (the compute's 3-D seed-to-tip
                     length; the driver takes the compute's own initiation time, length > horizon)
   edge_time         the first non-negative value of a 'tedge' column (compute crack/tip c_ID[9]:
@@ -42,7 +42,7 @@ Project definitions (`metrics`, what the driver reported before issue 12 and sti
                     column: the compute's 3-D tip speed, else backward differences of L)
   angle (crack_angle) as above, at min(the project edge time, t1)
 
-Band angle (`band_angle`, the measure of issue 12's table): from a damage map (the driver's
+Band angle (`band_angle`): from a damage map (the driver's
 damage_91.4us.npz: reference positions x0, run damage at 91.35 us), the particles with run damage
 >= d_min (default 0.3) in the crack's half-plane (x beyond the seed's x on the crack's side, y
 below the seed's y), projected on x-y; the total-least-squares line through them (their principal

@@ -41,7 +41,7 @@ def crack_metrics_of(series, side, seed_xy, window=WINDOW, horizon=None, plate_x
            "avg_speed": m["average_speed"], "max_speed": m["max_speed"],
            "t_max_speed_us": m["max_speed_time"] * 1e6 if m["max_speed"] > 0 else None}
     # angle of the seed-to-tip line from the notch axis (-y) at the last sample at or before
-    # min(edge, 91.4 us) (before issue 12: the first sample at or after, i.e. 95.7 us)
+    # min(edge, 91.4 us)
     t_ang = min(te[0] if te else window[1], window[1])
     out["angle_deg"], _ = crack_metrics.crack_angle(t, tx, ty, seed_xy, t_ang)
     k = crack_metrics.sample_at_or_before(t, t_ang)

@@ -1,4 +1,4 @@
-"""Crack speed from compute crack/tip's path outputs (issue 13): continuous propagation apart from
+"""Crack speed from compute crack/tip's path outputs: continuous propagation apart from
 coalescence jumps, with the lattice's uncertainty, and seed statistics of random cases.
 
 Input: the Kalthoff-Winkler deck's path.txt (fix ave/time every `tipevery` steps of v_t and

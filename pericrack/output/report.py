@@ -18,7 +18,7 @@ from ..cases.kw import (MAP_SAMPLE, RAYLEIGH_STEEL, SAMPLE_US, WINDOW, titled, c
 from ..analysis.results import METRICS, PAPER_COLS, PD_METRICS, crack_paths, load_results
 
 def path_rows(names, results):
-    """Median and quartiles over seeds and both cracks of the path metrics (issue 13), per group;
+    """Median and quartiles over seeds and both cracks of the path metrics, per group;
     edge times of runs that never reached the edge are censored at the run's end (Kaplan-Meier)."""
     res = load_results(names, results)
     groups = case_groups(names)
@@ -144,7 +144,7 @@ def write_tables(sweep, names, results, out=None):
           cell(r, "impactor_vy_end", 2, False)] for r in rows])
     prow = path_rows(names, results)
     if prow:
-        lines += ["", "Crack path (compute crack/tip values 10-17, pericrack.analysis.speed; issue 13): continuous "
+        lines += ["", "Crack path (compute crack/tip values 10-17, pericrack.analysis.speed): continuous "
                   "propagation apart from jumps (arc increments faster than 0.9 c_R = 2558 m/s):", ""]
         lines += markdown(
             ["case", "runs (cracks, tracked)", "continuous speed 52.2-91.4 us [m/s]", "its std [m/s]",
@@ -279,7 +279,7 @@ def make_figures(sweep, names, results, out=None):
     ax.legend(fontsize=7)
     save(fig, "impactor")
 
-    # continuous crack speed from the crack path (issue 13): median and quartiles over the runs
+    # continuous crack speed from the crack path: median and quartiles over the runs
     # and both cracks, lattice uncertainty, jumps as markers; cases with a path.txt only
     if runs:
         p = out / f"{sweep}_path_speed.png"

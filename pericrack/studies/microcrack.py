@@ -1,4 +1,4 @@
-"""The micro-crack toughening study (issue 14): a factorial design over micro-crack length and
+"""The micro-crack toughening study: a factorial design over micro-crack length and
 zone size, the paper's five configurations in each cell, an orientation contrast, and perturbed
 reference runs that measure the model's own run-to-run spread; resumable, with the tables made
 from the finished results by one command.

@@ -37,7 +37,7 @@ RHO = 8000.0
 
 def penalty_allowed(dt, dx, mass):
     """Largest penalty K that fix peri/impactor accepts at time step dt: its guard asks for
-    dt <= 0.5 * 2 / omega with omega^2 = K (1/rho + V/M) (doc/fix_peri_impactor.md)."""
+    dt <= 0.5 * 2 / omega with omega^2 = K (1/rho + V/M) (docs/reference/fix_peri_impactor.md)."""
     return 1.0 / (dt * dt * (1.0 / RHO + dx ** 3 / mass))
 
 

@@ -1,4 +1,4 @@
-"""Statistics of seeded random cases against a reference (issue 14): intervals, differences,
+"""Statistics of seeded random cases against a reference: intervals, differences,
 equivalence, censored edge times. numpy only (no scipy on a bare machine).
 
 Definitions (x, y: values, e.g. a window speed per crack; groups: the run of each value):

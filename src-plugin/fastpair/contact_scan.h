@@ -2,7 +2,7 @@
 // neighbour list at each re-neighbouring (only the close pairs where the list is the full-horizon
 // one), and each step the repulsion of those closer than their contact distance
 // (pmb::contact_force_density). On the lattice grid most candidates are found from the grid's site
-// arrays with contiguous loads (fastpair::grid_contact_sites); see doc/pair_peri_pmb_fast.md.
+// arrays with contiguous loads (fastpair::grid_contact_sites); see docs/reference/pair_peri_pmb_fast.md.
 #ifndef PERICRACK_FASTPAIR_CONTACT_SCAN_H
 #define PERICRACK_FASTPAIR_CONTACT_SCAN_H
 

@@ -136,7 +136,7 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std:
         const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off));
         const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
                                           _mm512_mul_pd(dz, dz));
-        // pmb_bond: r, the guarded extension, stretch, rk and -(rk / r) (0 at r = 0)
+        // pmb::bond: r, the guarded extension, stretch, rk and -(rk / r) (0 at r = 0)
         const __m512d r = _mm512_sqrt_pd(rsq);
         __m512d dr = _mm512_sub_pd(r, r0);
         const __m512d adr = _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(dr), absmask));

@@ -3,7 +3,7 @@
 // (direction, site of the lower end) slots (fastpair/grid_layout.h), so that a step runs the
 // kernels of fastpair/grid_kernel.h over contiguous arrays without gathers. This class builds and
 // updates the grid from the atoms and the partner rows, copies each step's positions and
-// thresholds in, and the forces, threshold statistic and breaks out. See doc/pair_peri_pmb_fast.md.
+// thresholds in, and the forces, threshold statistic and breaks out. See docs/reference/pair_peri_pmb_fast.md.
 #ifndef PERICRACK_FASTPAIR_GRID_PATH_H
 #define PERICRACK_FASTPAIR_GRID_PATH_H
 

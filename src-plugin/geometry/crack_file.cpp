@@ -39,6 +39,12 @@ std::string parse_crack(const std::vector<std::string> &w, CrackRect &out)
 
 std::string parse_crack_text(const std::string &text, std::vector<CrackRect> &out)
 {
+  // a crack file is text: a NUL or another control byte means a binary file
+  for (size_t k = 0; k < text.size(); k++) {
+    const unsigned char c = static_cast<unsigned char>(text[k]);
+    if (c == 0 || (c < 32 && c != '\n' && c != '\r' && c != '\t'))
+      return "is not a text file (control byte " + std::to_string(c) + " at offset " + std::to_string(k) + ")";
+  }
   std::istringstream in(text);
   std::string line;
   for (int lineno = 1; std::getline(in, line); lineno++) {

@@ -155,7 +155,11 @@ PopulationResult place_population(const PopulationSpec &spec, const std::vector<
         " crack-to-crack checks (the cap on the work of one population) with " +
         std::to_string(res.cracks.size()) + " of count " + std::to_string(spec.count) +
         " micro-cracks placed in " + std::to_string(res.attempts) +
-        " attempts: too many or too crowded (lower the count, length or spacing)";
+        " attempts: " +
+        (res.cracks.size() == static_cast<size_t>(res.attempts)
+             ? std::string("every attempt succeeded, but the checks grow with the square of the count: "
+                           "too many micro-cracks for one population (split it into several)")
+             : std::string("too many or too crowded (lower the count, length or spacing)"));
     return res;
   }
   if (static_cast<long>(res.cracks.size()) < spec.count)

@@ -51,6 +51,7 @@ std::string make_segment(double x1, double y1, double x2, double y2, double zlo,
       !std::isfinite(zlo) || !std::isfinite(zhi))
     return "non-finite value";
   const double len = std::hypot(x2 - x1, y2 - y1);
+  if (!std::isfinite(len)) return "segment length overflows (its end points are too far apart)";
   if (len <= 0.0) return "segment has zero length";
   if (zhi <= zlo) return "zhi must be larger than zlo";
   const Vec3 u((x2 - x1) / len, (y2 - y1) / len, 0.0);

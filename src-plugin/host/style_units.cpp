@@ -17,7 +17,9 @@ void units_scale(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg, int first, const 
 {
   bool lattice_units = true, given = false;
   for (int i = first; i < narg - 1; i++)
-    if (strcmp(arg[i], "units") == 0) {
+    // the value of a keyword that names a region (a region may be called units)
+    if (strcmp(arg[i], "region") == 0 || strcmp(arg[i], "exclude") == 0) i++;
+    else if (strcmp(arg[i], "units") == 0) {
       given = true;
       if (strcmp(arg[i + 1], "box") == 0) lattice_units = false;
       else if (strcmp(arg[i + 1], "lattice") == 0) lattice_units = true;

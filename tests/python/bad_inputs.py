@@ -3,18 +3,23 @@
 
 Runs a list of inputs (missing and invalid values, unknown and repeated keywords, out-of-range and
 non-finite numbers, missing regions and files, wrong atom or pair style, ...) for fix peri/precut,
-fix peri/impactor, compute crack/tip, fix peri/timestep and pair_style peri/pmb/fast, each in a
+fix peri/impactor, compute crack/tip, fix peri/timestep, fix peri/energy and pair_style peri/pmb/fast
+(and unusual inputs whose results are checked against a twin deck: other unit styles, vectors of
+extreme scale; and runs that skip what the styles rely on: respa, renumbered atoms), each in a
 fresh LAMMPS instance (LAMMPS' Python module, built with exceptions), and records the outcome:
 
   ERROR     LAMMPS stopped with an error (its message's first line is kept)
   WARNING   it ran, printing a warning (the text is kept)
   ACCEPTED  it ran without a word
+  RIGHT     (checked cases) it ran, and its result is its twin deck's (or the analytic value)
+  WRONG     (checked cases) it ran, and its result is not: a silent wrong result -- never acceptable
   CRASH     the process died (signal or exit)          -- never acceptable
   HANG      no answer within the per-case time limit   -- never acceptable
 
 Each case says what it must give: `error` (an ERROR, whose message contains the case's words when
-it names them), `report` (an ERROR or a WARNING: never silent) or `accept` (controls: valid inputs,
-so that a check that refuses everything is noticed).
+it names them), `report` (an ERROR or a WARNING: never silent), `accept` (controls: valid inputs,
+so that a check that refuses everything is noticed) or `right` (an unusual but valid input whose
+result must be that of its twin: the same body in si units, an axis of ordinary size).
 
   /usr/bin/python3 tests/python/bad_inputs.py                          # table on stdout, exit 1 on a problem
   /usr/bin/python3 tests/python/bad_inputs.py --write docs/reliability.md
@@ -44,7 +49,10 @@ DX = 0.002                                   # lattice spacing of the test body 
 DELTA = 3.015 * DX                           # horizon
 C_PMB = 12.0 * 191.0e9 / (math.pi * DELTA ** 4)    # micromodulus of steel at nu = 1/4
 
-Case = collections.namedtuple("Case", "style name shown script must words")
+# must "right": an accepted input whose result is checked; probe: an equal-style expression read
+# after the run, compared with the same expression of the twin deck times factor (relative 1e-6)
+Case = collections.namedtuple("Case", "style name shown script must words probe twin factor",
+                              defaults=(None, None, 1.0))
 
 
 # ---- decks -------------------------------------------------------------------------------------
@@ -415,8 +423,109 @@ def pair_cases():
     return out
 
 
+# per SI unit of the unit styles the twins use: length, time, mass, energy (physical constants)
+KG_PER_GMOL = 1.66053906660e-27
+UNIT_FACTORS = {"si": (1.0, 1.0, 1.0, 1.0),
+                "metal": (1e10, 1e12, 1.0 / KG_PER_GMOL, 1.0 / 1.602176634e-19),
+                "real": (1e10, 1e15, 1.0 / KG_PER_GMOL, 6.02214076e23 / 4184.0)}
+
+
+def units_body(style):
+    """body() written in another LAMMPS unit style, with a velocity ramp that stretches the bonds."""
+    L, T, M, En = UNIT_FACTORS[style]
+    dx = DX * L
+    c = C_PMB * En / L ** 7
+    v = 5.0 * L / T
+    return (f"plugin load {{plugin}}\nunits {style}\nboundary s s s\natom_style peri\natom_modify map array\n"
+            f"lattice sc {dx!r}\nregion box block -0.5 5.5 -0.5 5.5 -0.5 3.5 units lattice\n"
+            f"create_box 1 box\ncreate_atoms 1 box\nset group all density {8000.0 * M / L ** 3!r}\n"
+            f"set group all volume {dx ** 3!r}\npair_style peri/pmb\n"
+            f"pair_coeff * * {c!r} {3.015 * dx!r} 0.01 0.0\nneighbor {0.05 * dx!r} bin\nfix nve all nve\n"
+            f"velocity all ramp vx {-v!r} {v!r} x 0.0 {5 * dx!r} units box\ntimestep {1e-8 * T!r}\n")
+
+
+def energy_cases():
+    out = []
+    add = adder(out, "fix peri/energy", "fix en {group} peri/energy")
+    imp = "fix imp all peri/impactor cylinder axis x center -0.012 0.005 0.003 radius 0.004 length 0.02 " \
+          "mass 1 velocity 10 0 0 units box"
+    add("control: no keyword", "", "accept", post="run 10")
+    add("control: every keyword", "every 2 peratom 4 impactor imp", "accept", pre=imp, post="run 10")
+    add("every 0", "every 0", words="every: must be an integer of at least 1")
+    add("every not an integer", "every 2.5", words="every: expects an integer")
+    add("peratom negative", "peratom -1", words="peratom: must be an integer of at least 1")
+    add("peratom not a multiple of every", "every 2 peratom 3", words="peratom 3 must be a multiple of every 2")
+    add("impactor without value", "impactor", words="impactor: needs 1 value")
+    add("impactor of another style", "impactor nve", words="is nve, not peri/impactor")
+    add("impactor missing", "impactor nope", words="fix nope does not exist")
+    add("every given twice", "every 2 every 3", words="every: given twice")
+    add("unknown keyword", "speed 3", words="Unknown fix peri/energy keyword 'speed'")
+    add("lattice none 1.0 (as after read_restart)", "", pre="lattice none 1.0",
+        words="requires a lattice command giving the particle spacing")
+    add("run_style respa", "", pre="run_style respa 2 2", words="does not support run_style respa")
+    add("atoms renumbered by delete_atoms", "", post="run 1\nregion c block INF 1.5 INF 1.5 INF INF units lattice\n"
+        "delete_atoms region c\nrun 1", words="the atom IDs were renumbered")
+    add("control: delete_atoms compress no", "", "accept", post="run 1\nregion c block INF 1.5 INF 1.5 INF INF "
+        "units lattice\ndelete_atoms region c compress no\nrun 1")
+    add("no pair style", "", deck=body(pair=None), words="requires pair_style peri/pmb")
+    add("atom style atomic", "", deck=atomic(), words="requires atom_style peri")
+    for style in ("metal", "real"):
+        out.append(Case("fix peri/energy", f"kinetic energy in {style} units", f"units {style}\nfix en all peri/energy",
+                        units_body(style) + "fix en all peri/energy\nrun 10\n", "right", None, "f_en[1]",
+                        units_body("si") + "fix en all peri/energy\nrun 10\n", UNIT_FACTORS[style][3]))
+        out.append(Case("fix peri/energy", f"strain energy in {style} units", f"units {style}\nfix en all peri/energy",
+                        units_body(style) + "fix en all peri/energy\nrun 10\n", "right", None, "f_en[2]",
+                        units_body("si") + "fix en all peri/energy\nrun 10\n", UNIT_FACTORS[style][3]))
+    return out
+
+
+def checked_cases():
+    """The other styles' unusual inputs whose results are checked, and the run set-ups they need."""
+    out = []
+    for style in ("metal", "real"):
+        out.append(Case("fix peri/timestep", f"stable step in {style} units", f"units {style}\nfix dtc all peri/timestep",
+                        units_body(style) + "fix dtc all peri/timestep\nrun 0\n", "right", None, "f_dtc[1]",
+                        units_body("si") + "fix dtc all peri/timestep\nrun 0\n", UNIT_FACTORS[style][1]))
+    base = body()
+    for name, args in (("in-plane axis 0 1e200 0", "plane 2.5 2.5 1.5 1 0 0 0 1e200 0 3 2"),
+                       ("in-plane axis 0 1e-200 0", "plane 2.5 2.5 1.5 1 0 0 0 1e-200 0 3 2"),
+                       ("normal 1e200 0 0", "plane 2.5 2.5 1.5 1e200 0 0 0 1 0 3 2")):
+        cmd = f"fix cut all peri/precut {args} units lattice"
+        twin = "fix cut all peri/precut plane 2.5 2.5 1.5 1 0 0 0 1 0 3 2 units lattice"
+        out.append(Case("fix peri/precut", f"{name}: the bonds of the ordinary axis", cmd, base + cmd + "\nrun 0\n",
+                        "right", None, "f_cut[1]", base + twin + "\nrun 0\n"))
+    add = adder(out, "fix peri/precut", "fix cut {group} peri/precut", lattice=True)
+    seg = "segment 1 1 4 4 -1 4"
+    add("run_style respa", seg, pre="run_style respa 2 2", words="does not support run_style respa")
+    add("defined after a run (a run with pre no would skip it)", seg, "report", pre="run 0",
+        words="defined after a run")
+    add("body moved before the first run", seg, "report", pre="displace_atoms all move 0.5 0 0 units lattice",
+        words="the atoms moved")
+    add("segment whose length overflows", "segment -1e308 0 1e308 0 0 1 units box", words="segment length overflows")
+    add("region named units", "random count 3 region units length 1 z -1 4 seed 3 units lattice", "accept",
+        pre="region units block 0 5 0 5 INF INF units lattice")
+    add = adder(out, "fix peri/impactor", "fix imp {group} peri/impactor", lattice=True)
+    add("impactor thinner than its step", IMPACTOR.replace("length 0.02", "length 1e-9").replace(
+        "velocity 10 0 0", "velocity 1000 0 0"), words="times its length per step")
+    add("run_style respa", IMPACTOR, pre="run_style respa 2 2", words="does not support run_style respa")
+    add("particle volumes left at 1", IMPACTOR, "report", deck=body(volume=False), words="far from the lattice spacing")
+    add = adder(out, "fix peri/timestep", "fix dtc {group} peri/timestep")
+    add("run_style respa", "", pre="run_style respa 2 2", words="does not support run_style respa")
+    add("particle volumes left at 1", "set 0.5", "report", deck=body(volume=False), words="far from the lattice spacing")
+    add("atoms renumbered by delete_atoms", "", post="run 1\nregion c block INF 1.5 INF 1.5 INF INF units lattice\n"
+        "delete_atoms region c\nrun 1", words="the atom IDs were renumbered")
+    add = adder(out, "compute crack/tip", "compute tip {group} crack/tip", between="thermo_style custom step c_tip[1]\n",
+                lattice=True)
+    add("damage run after its precut fix was removed", "seed 1 2 1 damage run",
+        pre="fix cut all peri/precut segment 1 1 4 4 -1 4 units lattice", post="run 0\nunfix cut\nrun 0",
+        words="the peri/precut fixes of earlier runs are gone")
+    add("direction 0 1e200 0", "seed 1 2 1 direction 0 1e200 0", "accept")
+    return out
+
+
 def cases():
-    return precut_cases() + impactor_cases() + tip_cases() + timestep_cases() + pair_cases()
+    return (precut_cases() + impactor_cases() + tip_cases() + timestep_cases() + pair_cases() + energy_cases()
+            + checked_cases())
 
 
 # ---- running -----------------------------------------------------------------------------------
@@ -437,8 +546,12 @@ def worker(plugin, fd):
         log = os.path.join(job["dir"], "log.lammps")
         lmp = lammps.lammps(cmdargs=["-log", log, "-screen", "none", "-nocite"])
         outcome, message, fatal = "ACCEPTED", "", False
+        value = None
         try:
             lmp.commands_string(job["script"].replace("{plugin}", plugin))
+            if job.get("probe"):
+                lmp.command(f"variable pericrack_probe equal {job['probe']}")
+                value = lmp.extract_variable("pericrack_probe")
         except lammps.MPIAbortException as e:    # error->one: the instance is gone
             outcome, message, fatal = "ERROR", clean(str(e).splitlines()[0]), True
         except Exception as e:
@@ -453,7 +566,7 @@ def worker(plugin, fd):
         warns = [clean(w) for w in text if w.startswith("WARNING")]
         if outcome == "ACCEPTED" and warns:
             outcome, message = "WARNING", " / ".join(warns)
-        out.write(json.dumps({"outcome": outcome, "message": message}) + "\n")
+        out.write(json.dumps({"outcome": outcome, "message": message, "value": value}) + "\n")
         out.flush()
         if fatal:
             return
@@ -484,6 +597,22 @@ class Runner:
             self.proc = None
 
     def run(self, case, index):
+        res = self.run_script(case.script, case.probe, index)
+        if case.must == "right" and res["outcome"] in ("ACCEPTED", "WARNING"):
+            twin = self.run_script(case.twin, case.probe, f"{index}twin")
+            got, want = res.get("value"), twin.get("value")
+            if got is not None and want is not None:
+                want *= case.factor
+                ok = math.isfinite(got) and abs(got - want) <= 1e-6 * abs(want)
+                res["outcome"] = "RIGHT" if ok else "WRONG"
+                res["message"] = f"{case.probe} = {got:.9g}, its twin's {want:.9g}" + \
+                    (f" ({res['message']})" if res["message"] else "")
+            else:
+                res["outcome"] = "WRONG"
+                res["message"] = f"twin: {twin['outcome']} {twin['message']}"
+        return res
+
+    def run_script(self, script, probe, index):
         if self.proc is None or self.proc.poll() is not None:
             self.stop()
             self.start()
@@ -491,7 +620,7 @@ class Runner:
         os.makedirs(d, exist_ok=True)
         t0 = time.monotonic()
         try:
-            self.proc.stdin.write(json.dumps({"script": case.script, "dir": d}) + "\n")
+            self.proc.stdin.write(json.dumps({"script": script, "dir": d, "probe": probe}) + "\n")
             self.proc.stdin.flush()
         except BrokenPipeError:
             pass
@@ -531,6 +660,10 @@ def problem(case, res):
         return f"must stop with an error, got {o}" + (f" ({msg})" if msg else "")
     if case.must == "report" and o == "ACCEPTED":
         return "must give an error or a warning, was accepted silently"
+    if o == "WRONG":
+        return f"a silent wrong result: {msg}"
+    if case.must == "right" and o != "RIGHT":
+        return f"must give its twin's result, got {o}: {msg}"
     if case.must == "accept" and o != "ACCEPTED":
         return f"a valid input, got {o}: {msg}"
     if case.words and o in ("ERROR", "WARNING") and case.words.lower() not in msg.lower():
@@ -556,26 +689,31 @@ def cell(text):
     return text.replace("|", "\\|").replace("\n", " <br> ")
 
 
+OUTCOMES = ("ERROR", "WARNING", "ACCEPTED", "RIGHT", "WRONG", "CRASH", "HANG")
+
+
 def markdown(selected, results, version):
     lines = ["# Reliability: what each style does with bad input", "",
              f"Generated by `{COMMAND}` (LAMMPS {version}); do not edit by hand.", "",
              "Each row is one input, run in a fresh LAMMPS instance on a 6 x 6 x 4 steel block "
              "(`tests/python/bad_inputs.py` holds the decks). *must*: `error` = it has to stop with an error "
              "(whose message contains the case's words, where it names them), `report` = an error "
-             "or a warning, never silent, `accept` = a valid input (controls). *outcome*: ERROR "
-             "with the message's first line, WARNING with its text, ACCEPTED, CRASH or HANG "
-             "(never acceptable). `tests/python/test_bad_inputs.py` runs the list and fails on "
+             "or a warning, never silent, `accept` = a valid input (controls), `right` = an unusual "
+             "input whose result is checked against its twin deck (the same body in si units, an "
+             "axis of ordinary size). *outcome*: ERROR with the message's first line, WARNING with "
+             "its text, ACCEPTED, RIGHT or WRONG (a silent wrong result) with the checked values, "
+             "CRASH or HANG (WRONG, CRASH and HANG are never acceptable). `tests/python/test_bad_inputs.py` runs the list and fails on "
              "any problem.", ""]
     counts = collections.OrderedDict()
     for c, r in zip(selected, results):
         counts.setdefault(c.style, collections.Counter())[r["outcome"]] += 1
-    lines += ["| style | cases | ERROR | WARNING | ACCEPTED | CRASH | HANG |", "|---|---|---|---|---|---|---|"]
+    lines += ["| style | cases | " + " | ".join(OUTCOMES) + " |", "|---|---|" + "---|" * len(OUTCOMES)]
     for style, cnt in counts.items():
         lines.append(f"| {style} | {sum(cnt.values())} | " +
-                     " | ".join(str(cnt[k]) for k in ("ERROR", "WARNING", "ACCEPTED", "CRASH", "HANG")) + " |")
+                     " | ".join(str(cnt[k]) for k in OUTCOMES) + " |")
     total = collections.Counter(r["outcome"] for r in results)
     lines.append(f"| all | {len(results)} | " +
-                 " | ".join(str(total[k]) for k in ("ERROR", "WARNING", "ACCEPTED", "CRASH", "HANG")) + " |")
+                 " | ".join(str(total[k]) for k in OUTCOMES) + " |")
     bad = [(c, r, problem(c, r)) for c, r in zip(selected, results) if problem(c, r)]
     lines += ["", f"Problems: {len(bad)}." + ("" if not bad else " " + "; ".join(
         f"{c.style}: {c.name}: {p}" for c, r, p in bad)), ""]

@@ -1,4 +1,4 @@
-"""tools/bad_inputs.py: every bad input of the list gets what it must (an error, or at least a
+"""tests/python/bad_inputs.py: every bad input of the list gets what it must (an error, or at least a
 warning: never silent acceptance of garbage), the controls run, and nothing crashes or hangs."""
 import time
 
@@ -10,7 +10,8 @@ def test_no_bad_input_is_accepted_silently(plugin):
     assert len(cases) >= 130
     styles = {c.style for c in cases}
     assert styles == {"fix peri/precut", "fix peri/impactor", "compute crack/tip", "fix peri/timestep",
-                      "pair_style peri/pmb/fast"}
+                      "pair_style peri/pmb/fast", "fix peri/energy"}
+    assert sum(c.must == "right" for c in cases) >= 7    # silent wrong results, checked against twins
     t0 = time.monotonic()
     results = bad_inputs.run_cases(cases, plugin, timeout=20.0)
     problems = [f"{c.style}: {c.name}: {bad_inputs.problem(c, r)}" for c, r in zip(cases, results)

@@ -21,7 +21,7 @@ NAMES = ["tipx", "tipy", "tipz", "length", "path", "speed", "n", "tinit", "tedge
 def prescribed(plugin, advance, samples, start=2.25, extra="", args="thickness z"):
     """A crack cut along y = YC from x = 0.5, growing by `advance` lattice units per sample (no
     segment ends on a lattice coordinate, where a bond crossing at the common end is cut by neither
-    segment: see doc/fix_peri_precut.md)."""
+    segment: see docs/reference/fix_peri_precut.md)."""
     s = block(NX, NY, NZ, dx=DX, plugin=plugin) + f"timestep {DT}\nfix 1 all nve\n" + extra
     s += f"fix c0 all peri/precut segment 0.5 {YC} {start} {YC} -1 {NZ} units lattice\nrun 0\n"
     s += (f"compute tip all crack/tip seed 0.5 {YC} 1 damage total direction 1 0 0 {args} "

@@ -408,3 +408,29 @@ def test_a_body_moved_before_the_first_run_warns(run, plugin):
               crack + "run 0\n")[0]
     assert "the atoms moved by up to 0.0026 between their creation and the first run" in log
     assert "between their creation" not in run(block(8, 6, 3, DX, plugin=plugin) + crack + "run 0\n")[0]
+
+
+@pytest.mark.parametrize("command, message", [
+    # a segment whose length overflows used to be called a non-finite value
+    ("fix cut all peri/precut segment -1e308 0 1e308 0 0 1 units box", "segment length overflows"),
+    # a region may be called units: it is not the units keyword
+    ("region units block 0 5 0 5 INF INF units lattice\n"
+     "fix cut all peri/precut random count 3 region units length 1 z 0 1 seed 1 units lattice", None),
+])
+def test_messages_say_what_is_wrong(fails, run, plugin, command, message):
+    deck = block(8, 6, 3, DX, plugin=plugin) + command + "\nrun 0\n"
+    if message is None:
+        run(deck)
+    else:
+        assert message in fails(deck)
+
+
+def test_crack_files_that_are_no_text_or_no_file(fails, plugin, tmp_path):
+    """A binary file was reported as "unknown crack kind '" (cut at its NUL byte), a directory as
+    defining no crack."""
+    binary = tmp_path / "cracks.bin"
+    binary.write_bytes(b"segment 1 1 2 2 0 1\n\x00\x01\x02")
+    assert "is not a text file (control byte 0 at offset 20)" in \
+        fails(block(8, 6, 3, DX, plugin=plugin) + f"fix cut all peri/precut file {binary}\nrun 0\n")
+    assert "cannot read crack file" in \
+        fails(block(8, 6, 3, DX, plugin=plugin) + f"fix cut all peri/precut file {tmp_path}\nrun 0\n")

@@ -47,3 +47,13 @@ TEST(CrackFile, RoundTripIsExact)
   EXPECT_EQ(c[1].u.z, d[1].u.z);
   EXPECT_EQ(c[1].hu, d[1].hu);
 }
+
+TEST(CrackFile, BinaryTextIsRefusedWithItsOffset)
+{
+  std::vector<CrackRect> got;
+  const std::string text = std::string("segment 1 1 2 2 0 1\n") + '\0' + "x";
+  EXPECT_EQ(parse_crack_text(text, got), "is not a text file (control byte 0 at offset 20)");
+  got.clear();
+  EXPECT_EQ(parse_crack_text("segment 1 1 2 2 0 1\r\n\tsegment 1 1 3 3 0 1\n", got), "");
+  EXPECT_EQ(got.size(), 2u);
+}

@@ -198,3 +198,17 @@ TEST(Population, SplitMixIsUniformish)
   }
   EXPECT_NEAR(sum / 100000, 0.5, 0.005);
 }
+
+// Cracks that may cross: every attempt succeeds, and only the number of checks (which grows with
+// the square of the count) stops the placement. The message used to call that "too crowded".
+TEST(Population, WorkCapWithEveryAttemptPlacedSaysSo)
+{
+  PopulationSpec s = box_spec(POPULATION_MAX_COUNT, 1);
+  s.len_lo = s.len_hi = 5.0;
+  s.allow_crossing = true;
+  auto r = place_population(s, {}, in_box, nothing);
+  ASSERT_NE(r.error.find("gave up after"), std::string::npos) << r.error;
+  EXPECT_EQ(static_cast<long>(r.cracks.size()), r.attempts);
+  EXPECT_NE(r.error.find("every attempt succeeded"), std::string::npos) << r.error;
+  EXPECT_EQ(r.error.find("too crowded"), std::string::npos) << r.error;
+}

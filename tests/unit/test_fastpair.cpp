@@ -233,6 +233,60 @@ TEST(GridKernel, DoubleKernelIsTheBruteForceSumInEveryBlocking)
   }
 }
 
+TEST(GridKernel, BothKernelsAreTheModelBondByBond)
+{
+  // The hand-vectorised kernels translate pmb/pmb.h: per bond the model's stretch, force and
+  // breaking rule (older hosts: stretch > min(s0_i, s0_j)) and threshold statistic, summed per
+  // site. The double kernel must give the model's stretches bit for bit (its statistic is a max of
+  // them) and the model's breaks exactly; the mixed kernel the model's forces to single precision.
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  Grid G(17, 3e-3, 0.0);
+  const int gn = G.gn, nd = static_cast<int>(G.goff.size());
+  std::vector<double> mf[3], scale(gn, 0.0), mstat(gn, -INFINITY);
+  for (auto &v : mf) v.assign(gn, 0.0);
+  std::vector<long> mbreaks;
+  for (int d = 0; d < nd; d++)
+    for (int g = 0; g + G.goff[d] < gn; g++) {
+      const uint8_t sl = G.slot[static_cast<size_t>(d) * gn + g];
+      if (!(sl & (G_LO | G_HI))) continue;
+      const int h = g + G.goff[d];
+      const double dx = G.x[g] - G.x[h], dy = G.y[g] - G.y[h], dz = G.z[g] - G.z[h];
+      const double r0 = G.tab[2 * G_NCLS * d + (sl & G_CLS)], ks = G.tab[2 * G_NCLS * d + G_NCLS + (sl & G_CLS)];
+      const pmb::Bond b = pmb::bond(dx * dx + dy * dy + dz * dz, r0, ks);
+      const double del[3] = {dx, dy, dz};
+      for (int c = 0; c < 3; c++) {
+        if (sl & G_LO) mf[c][g] += b.fbond * del[c];
+        if (sl & G_HI) mf[c][h] -= b.fbond * del[c];
+      }
+      const double cand = pmb::threshold_candidate(0.0, 1.0, b.stretch);    // G.args: s00 0, alpha 1
+      for (const int e : {g, h})
+        if (sl & (e == g ? G_LO : G_HI)) {
+          scale[e] += std::fabs(b.rk);
+          mstat[e] = std::max(mstat[e], cand);
+        }
+      if (pmb::breaks_min_s0(b.stretch, G.s0[g], G.s0[h])) mbreaks.push_back(static_cast<long>(d) * gn + g);
+    }
+  ASSERT_GT(mbreaks.size(), 10u);
+  for (bool mixed : {false, true}) {
+    std::vector<double> f, smax;
+    std::vector<float> smin, hi, lo;
+    GridArgs a = G.args(f, smax, smin, hi, lo);
+    std::vector<long> breaks;
+    if (mixed) grid_forces_mixed(a, breaks);
+    else grid_forces_double(a, breaks);
+    double worst = 0.0;
+    for (int g = 0; g < gn; g++)
+      for (int c = 0; c < 3; c++)
+        if (scale[g] > 0) worst = std::max(worst, std::fabs(f[c * (gn + G_PAD) + g] - mf[c][g]) / scale[g]);
+    EXPECT_LT(worst, mixed ? 2e-6 : 1e-14) << (mixed ? "mixed" : "double");
+    std::sort(breaks.begin(), breaks.end());
+    if (mixed) continue;
+    EXPECT_EQ(breaks, mbreaks);
+    for (int g = 0; g < gn; g++)
+      if (std::isfinite(mstat[g])) EXPECT_EQ(smax[g], mstat[g]) << "site " << g;
+  }
+}
+
 TEST(GridKernel, MixedKernelKeepsSinglePrecisionRelativeToTheStretch)
 {
   if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
