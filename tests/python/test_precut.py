@@ -434,3 +434,13 @@ def test_crack_files_that_are_no_text_or_no_file(fails, plugin, tmp_path):
         fails(block(8, 6, 3, DX, plugin=plugin) + f"fix cut all peri/precut file {binary}\nrun 0\n")
     assert "cannot read crack file" in \
         fails(block(8, 6, 3, DX, plugin=plugin) + f"fix cut all peri/precut file {tmp_path}\nrun 0\n")
+
+
+def test_removing_the_first_precut_fix_says_so(run, plugin):
+    """After an unfix of the first precut fix the next one owns the run damage; the warning used to
+    speak of a restart that never happened."""
+    two = ("fix a all peri/precut plane 2.5 3 1 1 0 0 0 1 0 3 3\n"
+           "fix b all peri/precut plane 5.5 3 1 1 0 0 0 1 0 3 3\nrun 0\nunfix a\nrun 0\n")
+    log = run(block(8, 6, 3, DX, plugin=plugin) + two)[0]
+    assert "Fix peri/precut b: the first peri/precut fix was removed (unfix)" in log
+    assert "before the restart" not in log
