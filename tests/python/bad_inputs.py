@@ -176,18 +176,18 @@ def precut_cases():
     add("random: no length", "random count 5 region r z -1 4 seed 3", words="needs length", pre=reg)
     add("random: zero length", "random count 5 region r length 0 z -1 4 seed 3", words="length", pre=reg)
     add("random: Lmax below L", "random count 5 region r length 2 1 z -1 4 seed 3", words="length", pre=reg)
-    add("random: infinite length", "random count 5 region r length 1e400 z -1 4 seed 3", words="length value is not finite",
+    add("random: infinite length", "random count 5 region r length 1e400 z -1 4 seed 3", words="random length: value 1e400 is not finite",
         pre=reg)
     add("random: no z", "random count 5 region r length 1 seed 3", words="needs length, z", pre=reg)
     add("random: z reversed", "random count 5 region r length 1 z 4 -1 seed 3", words="zlo < zhi", pre=reg)
-    add("random: z overflowing", "random count 5 region r length 1 z -1 1e400 seed 3", words="z value is not finite",
+    add("random: z overflowing", "random count 5 region r length 1 z -1 1e400 seed 3", words="random z: value 1e400 is not finite",
         pre=reg)
     add("random: no seed", "random count 5 region r length 1 z -1 4", words="seed", pre=reg)
     add("random: seed 0", "random count 5 region r length 1 z -1 4 seed 0", words="seed", pre=reg)
     add("random: seed not an integer", "random count 5 region r length 1 z -1 4 seed 2.5", pre=reg)
     add("random: angle reversed", f"{rnd} angle 90 10", words="amin <= amax", pre=reg)
     add("random: angle nan", f"{rnd} angle nan 10", words="nan", pre=reg)
-    add("random: angle overflowing", f"{rnd} angle 0 1e400", words="angle value is not finite", pre=reg)
+    add("random: angle overflowing", f"{rnd} angle 0 1e400", words="random angle: value 1e400 is not finite", pre=reg)
     add("random: negative spacing", f"{rnd} spacing -1", words="spacing", pre=reg)
     add("random: spacing too large to fit the count", "random count 50 region r length 1 z -1 4 seed 3 spacing 3",
         words="cannot fit", pre=reg)
