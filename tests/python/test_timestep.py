@@ -245,3 +245,15 @@ def test_same_limit_with_the_other_pmb_styles(run, plugin, style):
     else:
         other = "package omp 1\n" + other
     assert thermo_rows(run(other)[0])[-1][3] == pytest.approx(ref, rel=1e-14)
+
+
+def test_a_step_changed_after_set_gets_the_right_advice(fails, plugin):
+    """With `set F` the fix chooses the step itself; when another fix changes it later (fix
+    dt/reset) above the limit, the error used to advise `set F` to a deck that has it."""
+    from peri_setup import block
+    deck = block(8, 6, 4, 0.002, plugin=plugin) + (
+        "velocity all create 1e-6 7 dist gaussian\nfix 1 all nve\nfix dtc all peri/timestep set 0.5\n"
+        "fix dtr all dt/reset 1 NULL NULL 1e-4 units box\nrun 5\n")
+    msg = fails(deck)
+    assert "above limit" in msg and "this fix set the step at the run's set-up (set 0.5)" in msg
+    assert "peri/timestep set F" not in msg
