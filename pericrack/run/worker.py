@@ -216,12 +216,14 @@ def _watch(folder):
 
 
 def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_rule="energy",
-              force=False, echo=print, poll=2.0, pair="peri/pmb", deck_vars=None, accept_build=False, build=None):
+              force=False, echo=print, poll=2.0, pair="peri/pmb", deck_vars=None, accept_build=False, build=None,
+              deck=None):
     """Run the cases not finished yet; returns {canonical name: state} ('done', 'ran', 'failed').
     A finished result with other parameters, or of another build (plugin bytes, host LAMMPS
     version), raises RuntimeError unless force (moved aside and run again); accept_build keeps a
     result of another build as done; build: the function a reused result's build is compared
-    with (default build_id). A folder whose worker still runs raises RuntimeError.
+    with (default build_id); deck: the deck hash the results record (kw.case_params). A folder
+    whose worker still runs raises RuntimeError.
     The runner is pericrack.run.sweep's run_cases; each worker takes its folder's lock itself."""
     # absolute: each worker runs inside its case folder
     results = pathlib.Path(results or default_results(dx, pair)).expanduser().resolve()
@@ -230,7 +232,7 @@ def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_ru
     env = child_env(PERICRACK_PLUGIN=PLUGIN.resolve())
     cases = []
     for n in names:
-        p = case_params(n, dx, nsample, s0_rule, pair, deck_vars)
+        p = case_params(n, dx, nsample, s0_rule, pair, deck_vars, deck)
         d = case_dir(results, n)
         cases.append(sweep.Case(n, d, p, _worker_cmd(np_, p, d), env=env, out="worker.out", lock=False, watch=_watch))
     jobs = jobs or max(1, (os.cpu_count() or 1) // max(1, np_))

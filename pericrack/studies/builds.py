@@ -13,38 +13,61 @@ run time, memory and the build itself) and their path.txt byte for byte
 another build, as before.
 
 builds.json: {"same_results": {<new sources sha256>: {"as": <earlier sources sha256>,
-"runs": [<run folders rerun>], "lammps_version": <host>, "checked": <date>}}}
+"runs": [<run folders rerun>], "lammps_version": <host>, "checked": <date>}}, "same_decks":
+{<new deck hash>: {"as": <earlier deck hash>, ...}}}. A deck change (kw.in, its includes) is
+recorded the same way: the reruns' result.json and path.txt the same, their parameters the same
+but for the deck hash; the study then runs with the earlier hash as its deck parameter.
 """
 import json
 import pathlib
 import time
 
 FILE = "builds.json"
+SOURCES, DECKS = "same_results", "same_decks"
 # result.json keys that differ between two runs of one simulation (or name the build itself)
 VOLATILE = ("wall_s", "peak_rss_mb_per_rank", "peak_rss_mb_total", "build")
 
 
-def load(folder):
-    """{new sources: earlier sources} of a study folder ({} without builds.json)."""
+def _load(folder, key):
     f = pathlib.Path(folder) / FILE
     if not f.exists():
         return {}
     try:
-        same = json.loads(f.read_text())["same_results"]
+        same = json.loads(f.read_text()).get(key, {})
         return {new: entry["as"] for new, entry in same.items()}
-    except (ValueError, KeyError, TypeError) as e:
-        raise RuntimeError(f"{f}: not a builds file ({e}); expected {{\"same_results\": {{sources: {{\"as\": sources, ...}}}}}}")
+    except (ValueError, KeyError, TypeError, AttributeError) as e:
+        raise RuntimeError(f"{f}: not a builds file ({e}); expected {{\"{key}\": {{new: {{\"as\": earlier, ...}}}}}}")
+
+
+def load(folder):
+    """{new sources: earlier sources} of a study folder ({} without builds.json)."""
+    return _load(folder, SOURCES)
+
+
+def load_decks(folder):
+    """{new deck hash: earlier deck hash} of a study folder: decks shown to give the same results
+    (a change of the deck's files that moves no number of the study's runs)."""
+    return _load(folder, DECKS)
+
+
+def _canonical(value, same, what):
+    seen = {value}
+    while value in same:
+        value = same[value]
+        if value in seen:
+            raise RuntimeError(f"{FILE}: the {what} {value[:12]} are recorded as the same as themselves (a cycle)")
+        seen.add(value)
+    return value
 
 
 def canonical_sources(src, same):
     """The earliest sources src was shown to give the same results as (src itself if none)."""
-    seen = {src}
-    while src in same:
-        src = same[src]
-        if src in seen:
-            raise RuntimeError(f"{FILE}: the sources {src[:12]} are recorded as the same as themselves (a cycle)")
-        seen.add(src)
-    return src
+    return _canonical(src, same, "sources")
+
+
+def canonical_deck(deck, same_decks):
+    """The earliest deck hash deck was shown to give the same results as (deck itself if none)."""
+    return _canonical(deck, same_decks, "deck hashes")
 
 
 def canonical_build(build, same):
@@ -63,11 +86,12 @@ def result_difference(recorded, rerun):
     return sorted(k for k in keys if recorded.get(k) != rerun.get(k))
 
 
-def record(folder, new, earlier, runs, lammps_version):
-    """Add 'new gives the same results as earlier' to the folder's builds.json."""
+def record(folder, new, earlier, runs, lammps_version, key=SOURCES):
+    """Add 'new gives the same results as earlier' (plugin sources, or with key DECKS deck hashes)
+    to the folder's builds.json."""
     f = pathlib.Path(folder) / FILE
-    data = json.loads(f.read_text()) if f.exists() else {"same_results": {}}
-    data["same_results"][new] = {"as": earlier, "runs": list(runs), "lammps_version": lammps_version,
-                                 "checked": time.strftime("%Y-%m-%d")}
+    data = json.loads(f.read_text()) if f.exists() else {SOURCES: {}}
+    data.setdefault(key, {})[new] = {"as": earlier, "runs": list(runs), "lammps_version": lammps_version,
+                                     "checked": time.strftime("%Y-%m-%d")}
     f.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
     return f

@@ -7,7 +7,7 @@ from the finished results by one command.
     /usr/bin/python3 -m pericrack study microcrack report [--results DIR] [--out FOLDER] [--page PAGE]
     (DIR: default studies/microcracks, the study's folder in the repository; see ARCHIVE)
     /usr/bin/python3 -m pericrack study microcrack plan   [--seeds 20]       # what would run
-    /usr/bin/python3 -m pericrack study microcrack check-build [--runs R1,R2]  # after a plugin change
+    /usr/bin/python3 -m pericrack study microcrack check-build [--runs R1,R2]  # after a plugin or deck change
     (check-build: archived runs rerun with this plugin; the same results: its sources are
     recorded in builds.json and the study resumes with it; see pericrack.studies.builds)
     --cells L3_R30,L3_R15 (run, report, plan): only these cells, in this order (default: all)
@@ -222,13 +222,14 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
     same = study_builds.load(results)
+    deck = study_builds.canonical_deck(kw_cases.deck_hash(), study_builds.load_decks(results))
 
     def build():
         return study_builds.canonical_build(kw_worker.build_id(), same)
     for k, v in enumerate(jitters(n_jitter), 1):
         run_cases(["reference"], dx=dx, results=results / "reference" / f"j{k}", np_=np_, jobs=jobs,
                   nsample=nsample, pair=pair, deck_vars={"vimp": v}, echo=echo, accept_build=accept_build,
-                  build=build)
+                  build=build, deck=deck)
     keep_layer(results / "reference" / "j1" / "reference")
     ref = reference_values(results, n_jitter, dx)
     for start in range(1, seeds + 1, rnd):
@@ -244,15 +245,16 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
         for cell, dvars, cfg in todo:
             run_cases(case_names(cfg, range(start, min(start + rnd, seeds + 1))), dx=dx,
                       results=results / cell, np_=np_, jobs=jobs, nsample=nsample, pair=pair,
-                      deck_vars=dvars, echo=echo, accept_build=accept_build, build=build)
+                      deck_vars=dvars, echo=echo, accept_build=accept_build, build=build, deck=deck)
             keep_layer(results / cell / f"{cfg}_s1")
 
 
 def check_build(results, runs=CHECK_RUNS, np_=2, scratch=None, echo=print):
     """Rerun archived runs with the current plugin (in scratch, default a new temporary folder)
     and compare each with its archived result.json (study_builds.result_difference) and path.txt.
-    All the same: the current sources are recorded in the study's builds.json as giving the
-    results of the archive's, so that the study resumes with them; returns True. Any difference:
+    All the same: the current sources (and the current deck, when the deck's files changed) are
+    recorded in the study's builds.json as giving the results of the archive's, so that the study
+    resumes with them; returns True. Any difference:
     nothing recorded, the differences echoed; returns False."""
     import tempfile
     results = pathlib.Path(results)
@@ -273,9 +275,17 @@ def check_build(results, runs=CHECK_RUNS, np_=2, scratch=None, echo=print):
     if len(bases) != 1 or None in bases:
         raise RuntimeError(f"the runs {', '.join(runs)} are not of one recorded build ({', '.join(map(str, bases))})")
     base = bases.pop()
-    if study_builds.canonical_sources(src, same) == base:
-        echo(f"[check-build] the plugin's sources {src[:12]} are those of the archived runs (or recorded as "
-             "giving their results): nothing to check")
+    same_decks = study_builds.load_decks(results)
+    deck = kw_cases.deck_hash()
+    base_decks = {study_builds.canonical_deck(res["params"]["deck"], same_decks) for res in archived.values()}
+    if len(base_decks) != 1:
+        raise RuntimeError(f"the runs {', '.join(runs)} are not of one recorded deck ({', '.join(base_decks)})")
+    base_deck = base_decks.pop()
+    new_sources = study_builds.canonical_sources(src, same) != base
+    new_deck = study_builds.canonical_deck(deck, same_decks) != base_deck
+    if not new_sources and not new_deck:
+        echo(f"[check-build] the plugin's sources {src[:12]} and the deck {deck} are those of the archived runs "
+             "(or recorded as giving their results): nothing to check")
         return True
     scratch = pathlib.Path(scratch or tempfile.mkdtemp(prefix="pericrack-check-build-"))
     diffs = {}
@@ -285,22 +295,28 @@ def check_build(results, runs=CHECK_RUNS, np_=2, scratch=None, echo=print):
         run_cases([p["case"]], dx=p["dx"], results=out, np_=np_, jobs=1, nsample=p["nsample"], s0_rule=p["s0_rule"],
                   pair=p["pair"], deck_vars=p.get("vars"), echo=echo)
         new = json.loads((out / p["case"] / "result.json").read_text())
-        if new.get("params") != p:
-            raise RuntimeError(f"{r}: the rerun's parameters differ from the archived ones (the deck changed?): "
+        if dict(new.get("params", {}), deck=None) != dict(p, deck=None):
+            raise RuntimeError(f"{r}: the rerun's parameters differ from the archived ones: "
                                f"{new.get('params')} against {p}")
-        d = study_builds.result_difference(res, new)
+        d = study_builds.result_difference(res, dict(new, params=p))     # the parameters checked above
         if (results / r / "path.txt").read_bytes() != (out / p["case"] / "path.txt").read_bytes():
             d.append("path.txt")
         echo(f"[check-build] {r}: " + (f"differs in {', '.join(d)}" if d else "the same"))
         if d:
             diffs[r] = d
+    what = " and ".join(w for w, new_ in ((f"the plugin's sources {src[:12]}", new_sources),
+                                          (f"the deck {deck}", new_deck)) if new_)
     if diffs:
-        echo(f"[check-build] the plugin's sources {src[:12]} change results: not recorded; the archived runs are "
-             f"another build for them (reruns kept in {scratch})")
+        echo(f"[check-build] {what} change results: not recorded; the archived runs are another build or deck "
+             f"for them (reruns kept in {scratch})")
         return False
-    f = study_builds.record(results, src, base, list(runs), current.get("lammps_version"))
-    echo(f"[check-build] the plugin's sources {src[:12]} give the results of {base[:12]} on {len(runs)} runs: "
-         f"recorded in {f}")
+    if new_sources:
+        f = study_builds.record(results, src, base, list(runs), current.get("lammps_version"))
+    if new_deck:
+        f = study_builds.record(results, deck, base_deck, list(runs), current.get("lammps_version"),
+                                key=study_builds.DECKS)
+    echo(f"[check-build] {what} give the results of the archived runs ({base[:12]}, deck {base_deck}) on "
+         f"{len(runs)} runs: recorded in {f}")
     return True
 
 

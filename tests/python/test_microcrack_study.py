@@ -209,3 +209,35 @@ def test_a_shielded_tip_is_told_apart_from_a_slower_crack():
     assert a["verdict"] in ("not resolved", "slower") and b["verdict"] == "slower"
     assert a["running"].endswith("equivalent (+-50 m/s)"), a["running"]
     assert b["running"].endswith("slower") and -60 < float(b["running"].split()[0]) < -40, b["running"]
+
+
+def test_a_deck_change_that_moves_no_result_is_recorded_and_the_study_resumes(plugin, tmp_path, monkeypatch):
+    # a change of the deck's files (kw.in, its includes) changes the deck hash every run records:
+    # the archived runs no longer match until check-build has rerun one and found it the same;
+    # then the study resumes under the earlier hash and runs nothing
+    kw = dict(seeds=1, dx=DX, np_=1, n_jitter=1, rnd=1, min_seeds=1, nsample=12, plan=PLAN)
+    ms.run(tmp_path, echo=[].append, **kw)
+    old = json.loads((tmp_path / "T3" / "area_A1_s1" / "result.json").read_text())["params"]["deck"]
+    assert old == ms.kw_cases.deck_hash()
+    monkeypatch.setattr(ms.kw_cases, "deck_hash", lambda crescent=None: "d" * 16)
+    with pytest.raises(RuntimeError, match="parameters"):
+        ms.run(tmp_path, echo=[].append, **kw)
+    logs = []
+    assert ms.check_build(tmp_path, ["T3/area_A1_s1"], np_=1, scratch=tmp_path.parent / "chk", echo=logs.append)
+    assert any("T3/area_A1_s1: the same" in l for l in logs) and any("the deck dddd" in l for l in logs), logs
+    assert ms.study_builds.load_decks(tmp_path) == {"d" * 16: old} and ms.study_builds.load(tmp_path) == {}
+    logs2 = []
+    ms.run(tmp_path, echo=logs2.append, **kw)
+    assert all(" 0 to run," in l for l in logs2 if "to run" in l) and any("to run" in l for l in logs2), logs2
+    # a second check finds nothing to do
+    logs3 = []
+    assert ms.check_build(tmp_path, ["T3/area_A1_s1"], np_=1, echo=logs3.append)
+    assert any("nothing to check" in l for l in logs3), logs3
+    # a deck change that moves a result is not recorded
+    monkeypatch.setattr(ms.kw_cases, "deck_hash", lambda crescent=None: "c" * 16)
+    f = tmp_path / "T3" / "area_A1_s1" / "result.json"
+    res = json.loads(f.read_text())
+    res["metrics"]["R"]["impactor_vy_end"] += 1.0
+    f.write_text(json.dumps(res))
+    assert not ms.check_build(tmp_path, ["T3/area_A1_s1"], np_=1, scratch=tmp_path.parent / "chk2", echo=[].append)
+    assert "c" * 16 not in ms.study_builds.load_decks(tmp_path)

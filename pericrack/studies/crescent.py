@@ -1,0 +1,251 @@
+"""Which crescent pattern delays the crack as the paper reports (its Sec. 3.1, Fig. 5: the crack
+reaches the edge at 95.7 instead of 91.4 us, at 1188 instead of 1345 m/s)? The variants of
+pericrack.cases.crescent at 1 mm, each against the reference run of the same build.
+
+    /usr/bin/python3 -m pericrack study crescent gen            # crescents/*.in from the generator
+    /usr/bin/python3 -m pericrack study crescent path FOLDER    # crescents/reference_path.txt from a
+                                                               # finished 1 mm reference run's folder
+    /usr/bin/python3 -m pericrack study crescent run    [--results DIR] [--np 2] [--variants A,B]
+    /usr/bin/python3 -m pericrack study crescent report [--results DIR] [--page PAGE] [--out FOLDER]
+    (DIR: default studies/crescent, the study's folder in the repository)
+
+Runs: DIR/reference (no micro-cracks), DIR/default (the deck's default crescent), DIR/<variant>.
+The patterns have no random element, so each is one run; the model's own run-to-run spread at
+this resolution is that of the micro-crack study's perturbed references (docs/microcracks.md).
+A variant *matches* the paper when
+  delay   its paper-definition edge time is later than the reference's by one sample (4.35 us;
+          the paper: +4.3 us, and its Fig. 6b shows the crack short of the edge at 91.4 us),
+          both cracks (a crack that never reaches the edge does not match)
+  speed   its init-edge speed differs from the reference's by -12 % +- 5 points (paper: 1188
+          against 1345 m/s, -11.7 %), both cracks
+"""
+import argparse
+import json
+import math
+import pathlib
+
+import numpy as np
+
+from .. import ROOT
+from ..analysis.results import load_results
+from ..cases import crescent as geo
+from ..cases.kw import SAMPLE_US, crescent_include
+from ..output import figures as kw_figures
+from ..output.tables import markdown, replace_section
+from ..run.worker import run_cases
+from .microcrack import KEPT, damage_map, keep_layer
+
+ARCHIVE = ROOT / "studies" / "crescent"
+PAPER = {"edge_delay_us": 95.7 - 91.4, "speed_change": 1188.0 / 1345.0 - 1.0}
+SPEED_TOL = 0.05           # +- 5 points of the relative speed change
+PAGE_BLOCK = "crescent-variants"
+MAP_PANELS = 6             # reference, default, the best variants
+
+
+def write_includes(names=None, echo=print):
+    """crescents/<variant>.in for every variant (or those named); their cracks' least gap checked."""
+    path = geo.read_path()
+    geo.DIR.mkdir(parents=True, exist_ok=True)
+    for n in names or geo.variant_names():
+        segs, dropped = geo.segments(n, path)
+        gap = geo.least_gap(segs)
+        if gap < geo.CLEAR:
+            raise RuntimeError(f"crescent variant {n}: two cracks {gap * 1e3:.2f} mm apart, below {geo.CLEAR * 1e3:g} mm")
+        (geo.DIR / f"{n}.in").write_text(crescent_include(segs, geo.header(n)))
+        echo(f"[crescent] {n}: {len(segs)} cracks per tip ({dropped} too close to the slot or a side), "
+             f"least gap {gap * 1e3:.2f} mm")
+
+
+def write_path(folder, out=geo.PATH_FILE):
+    """The reference path file from a finished reference run: its right crack's path at 91.35 us
+    (dump pathR.<step>.txt at the damage-map time), as offsets from the right seed."""
+    folder = pathlib.Path(folder)
+    res = json.loads((folder / "result.json").read_text())
+    step = int(round(21 * res["steps_per_sample"]))           # 21 samples = 91.35 us
+    sx, sy = res["seeds"]["R"]
+    lines = (folder / f"pathR.{step}.txt").read_text().splitlines()
+    k = lines.index(next(l for l in lines if l.startswith("ITEM: ENTRIES")))
+    pts = [tuple(map(float, l.split()[:4])) for l in lines[k + 1:] if l.strip()]
+    pts.sort(key=lambda p: p[3])
+    body = [f"# The right crack's path of the Kalthoff-Winkler reference at dx {res['params']['dx']:g} m, "
+            f"91.35 us (compute crack/tip's polyline,",
+            f"# dump pathR.{step}.txt), as offsets [m] from the right seed ({sx:g}, {sy:g}); "
+            "`python3 -m pericrack study crescent path FOLDER`.",
+            "# dx dy arc"]
+    body += [f"{x - sx:.6e} {y - sy:.6e} {a:.6e}" for x, y, _, a in pts]
+    pathlib.Path(out).parent.mkdir(parents=True, exist_ok=True)
+    pathlib.Path(out).write_text("\n".join(body) + "\n")
+    return out
+
+
+def folders(results, variants):
+    results = pathlib.Path(results)
+    return [("reference", results / "reference", "reference", None), ("default", results / "default", "crescent", None)] + \
+        [(v, results / v, "crescent", {"crescent": v}) for v in variants]
+
+
+def run(results=ARCHIVE, variants=None, dx=0.001, np_=2, pair="peri/pmb/fast", echo=print, accept_build=False):
+    """Run what is not finished (one run per pattern, resumable)."""
+    for name, d, case, dvars in folders(results, variants or geo.variant_names()):
+        run_cases([case], dx=dx, results=d, np_=np_, jobs=1, pair=pair, deck_vars=dvars, echo=echo,
+                  accept_build=accept_build)
+        keep_layer(d / case)
+
+
+def _both(m, key):
+    vals = [m[s].get(key) for s in "LR"]
+    return None if any(v is None for v in vals) else float(np.mean(vals))
+
+
+def row_of(name, res, pm, ref=None):
+    """A pattern's numbers (both cracks: mean of the two; None where a crack lacks the event)."""
+    m = res["metrics"]
+    row = {"variant": name, "cracks": (res.get("microcracks") or {}).get("cracks"),
+           "init_us": _both(m, "pd_initiation_us"), "edge_us": _both(m, "pd_edge_us"),
+           "edge_both": all(m[s].get("pd_edge_us") is not None for s in "LR"),
+           "speed": _both(m, "pd_avg_speed"), "window": _both(m, "pd_window_speed"),
+           "path": None if pm is None else _both(pm, "window_speed"), "angle": _both(m, "pd_angle_deg")}
+    if name not in ("reference", "default"):
+        length, reach, direction, gap = geo.parse(name)
+        row.update(L_mm=length * 1e3, reach_mm=reach * 1e3, direction=direction, gap_mm=gap * 1e3)
+    if ref is not None:
+        for k in ("speed", "window", "path"):
+            row[f"d_{k}"] = None if row[k] is None or ref[k] is None else row[k] / ref[k] - 1.0
+        row["delay_us"] = None if not row["edge_both"] else row["edge_us"] - ref["edge_us"]
+        row["match_delay"] = bool(row["delay_us"] is not None and abs(row["delay_us"] - SAMPLE_US) < 1e-6)
+        row["match_speed"] = bool(row["d_speed"] is not None and abs(row["d_speed"] - PAPER["speed_change"]) <= SPEED_TOL)
+        row["match"] = row["match_delay"] and row["match_speed"]
+    return row
+
+
+def rows(results=ARCHIVE, variants=None):
+    """The reference row, then the default crescent and every finished variant against it."""
+    out, ref = [], None
+    for name, d, case, _ in folders(results, variants or geo.variant_names()):
+        res = load_results([case], d)[case]
+        if res.get("status") != "ok":
+            continue
+        r = row_of(name, res, res["path_metrics"], ref)
+        r["map"] = damage_map(d / case)
+        if name == "reference":
+            ref = r
+        out.append(r)
+    return out
+
+
+def score(r):
+    """Distance of a pattern from the paper's delay and speed change, in units of one sample and
+    of the speed tolerance (inf where a crack misses the edge)."""
+    if r.get("delay_us") is None or r.get("d_speed") is None:
+        return math.inf
+    return abs(r["delay_us"] - PAPER["edge_delay_us"]) / SAMPLE_US + abs(r["d_speed"] - PAPER["speed_change"]) / SPEED_TOL
+
+
+def _f(v, nd=0, pct=False):
+    if v is None:
+        return "-"
+    return f"{100 * v:+.1f} %" if pct else f"{v:.{nd}f}"
+
+
+def _with(v, d, nd=0):
+    return "-" if v is None else f"{v:.{nd}f} ({_f(d, pct=True)})"
+
+
+def report_table(rs):
+    """The variant table (markdown), the counts of matches, and the factor means."""
+    ref = rs[0]
+    head = ["pattern", "L [mm]", "reach [mm]", "cracks", "gap [mm]", "micro-cracks", "initiation [us]",
+            "edge [us] (delay)", "init-edge speed [m/s] (change)", "window speed [m/s] (change)",
+            "continuous path speed [m/s] (change)", "angle [deg]", "matches: delay, speed"]
+    body = []
+    for r in rs:
+        edge = "-" if r["edge_us"] is None or not r["edge_both"] else (
+            f"{r['edge_us']:.2f}" + ("" if r is ref else f" ({r['delay_us']:+.2f})"))
+        m = "" if r is ref else ("yes" if r["match_delay"] else "no") + ", " + ("yes" if r["match_speed"] else "no")
+        body.append([r["variant"], _f(r.get("L_mm")), _f(r.get("reach_mm")), r.get("direction", "-"), _f(r.get("gap_mm")),
+                     "-" if r["cracks"] is None else int(r["cracks"]), _f(r["init_us"], 2), edge,
+                     _with(r["speed"], r.get("d_speed")), _with(r["window"], r.get("d_window")),
+                     _with(r["path"], r.get("d_path")), _f(r["angle"], 1), m])
+    var = [r for r in rs if "L_mm" in r]
+    lines = [f"Reference and {len(rs) - 1} patterns at 1 mm (both cracks: the mean of the two; edge '-': a crack "
+             "that does not reach the edge by 117.45 us; micro-cracks: both tips). The paper: edge 95.7 against "
+             "91.4 us (+4.3), init-edge speed 1188 against 1345 m/s (-11.7 %).", ""]
+    lines += markdown(head, body)
+    nd, ns, nb = (sum(r[k] for r in var) for k in ("match_delay", "match_speed", "match"))
+    best = min(rs[1:], key=score, default=None)
+    lines += ["", f"Of the {len(var)} variants, {nd} give the paper's delay (one sample), {ns} its speed change "
+              f"(-12 % +- 5 points), {nb} both."]
+    if best is not None:
+        lines[-1] += (f" Closest to the paper (delay in samples plus speed change in units of 5 points): "
+                      f"{best['variant']} (delay {_f(best.get('delay_us'), 2)} us, init-edge speed "
+                      f"{_f(best.get('d_speed'), pct=True)}).")
+    # factor means: what moves the edge time and the speed
+    lines += ["", "Factor means over the variants (delay over those whose two cracks reach the edge):", ""]
+    fac = [("L [mm]", "L_mm"), ("reach [mm]", "reach_mm"), ("cracks", "direction"), ("gap [mm]", "gap_mm")]
+    frows = []
+    for label, k in fac:
+        for lv in sorted({r[k] for r in var}, key=str):
+            sel = [r for r in var if r[k] == lv]
+            dl = [r["delay_us"] for r in sel if r["delay_us"] is not None]
+            ds = [r["d_speed"] for r in sel if r["d_speed"] is not None]
+            dp = [r["d_path"] for r in sel if r["d_path"] is not None]
+            frows.append([label, _f(lv) if isinstance(lv, float) else lv, len(sel), f"{len(dl)}/{len(sel)}",
+                          _f(float(np.mean(dl)) if dl else None, 2), _f(float(np.mean(ds)) if ds else None, pct=True),
+                          _f(float(np.mean(dp)) if dp else None, pct=True)])
+    lines += markdown(["factor", "level", "variants", "both cracks reach the edge", "mean delay [us]",
+                       "mean init-edge speed change", "mean continuous path speed change"], frows)
+    return "\n".join(lines) + "\n", best
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--results", default=str(ARCHIVE), help="study folder (default: the repository's studies/crescent)")
+    common.add_argument("--variants", help="comma-separated variants (default: all 36)")
+    sub.add_parser("gen", help="write crescents/<variant>.in from the generator")
+    p = sub.add_parser("path", help="write crescents/reference_path.txt from a finished reference run")
+    p.add_argument("folder", help="the reference run's folder (result.json and its pathR.<step>.txt dumps)")
+    p = sub.add_parser("run", parents=[common], help="run what is not finished (resumable)")
+    p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per run (default 2)")
+    p.add_argument("--accept-build", action="store_true", help="keep finished runs of another plugin build")
+    p = sub.add_parser("report", parents=[common], help="the variant table from the finished runs")
+    p.add_argument("--page", help="also write the table into this page, between its crescent-variants markers")
+    p.add_argument("--out", help="folder for the damage maps at 91.35 us (damage_91.4us.png)")
+    a = ap.parse_args(argv)
+    if a.cmd == "gen":
+        write_includes()
+        return 0
+    if a.cmd == "path":
+        print(write_path(a.folder))
+        return 0
+    variants = None
+    if a.variants:
+        variants = [v for v in a.variants.split(",") if v]
+        try:
+            [geo.parse(v) for v in variants]
+        except ValueError as e:
+            ap.error(f"--variants: {e}")
+    if a.cmd == "run":
+        try:
+            run(a.results, variants, np_=a.np_, accept_build=a.accept_build)
+        except RuntimeError as e:
+            ap.error(str(e))
+        return 0
+    rs = rows(a.results, variants)
+    if not rs or rs[0]["variant"] != "reference":
+        ap.error(f"{a.results}: no finished reference run")
+    text, best = report_table(rs)
+    print(text)
+    if a.page:
+        replace_section(a.page, f"<!-- begin: {PAGE_BLOCK} (python3 -m pericrack study crescent report) -->",
+                        f"<!-- end: {PAGE_BLOCK} -->", text)
+    if a.out:
+        out = pathlib.Path(a.out)
+        out.mkdir(parents=True, exist_ok=True)
+        shown = [rs[0]] + sorted((r for r in rs[1:] if r["map"] is not None), key=score)[:MAP_PANELS - 1]
+        if rs[1]["variant"] == "default" and rs[1] not in shown:
+            shown[-1] = rs[1]
+        panels = [(f"{r['variant']}: edge {_f(r['edge_us'], 2)} us", r["map"]) for r in shown if r["map"] is not None]
+        print(kw_figures.damage_maps(panels, out / "damage_91.4us.png"))
+    return 0
