@@ -21,6 +21,12 @@ Definitions (x, y: values, e.g. a window speed per crack; groups: the run of eac
                     at their end (pericrack.analysis.speed km_median) and its bootstrap interval
                     (runs resampled; resamples whose survival never reaches one half count as
                     beyond the run: the upper bound is then None)
+  run_means(x, groups), welch(x, y), welch_interval(x, y, level)
+                    the tests of the stated design (pericrack.studies.design): each run's mean,
+                    and Welch's t interval of two samples of run values (Welch-Satterthwaite
+                    degrees of freedom; t_cdf / t_ppf: Student's t from the regularized
+                    incomplete beta function, no scipy)
+  wilson(k, n)      Wilson score interval of a proportion (k, n may be effective counts)
 A bootstrap interval of n runs under-covers at small n: a nominal 95 % covers 91 % at n = 10 and
 93 % at n = 20 for normal data, 88 % and 90 % for a bimodal outcome (80 % of the cracks at
 1000 +- 40 m/s, 20 % slowed to 450 +- 60 m/s, as where a micro-crack shields a notch tip)
@@ -28,6 +34,9 @@ A bootstrap interval of n runs under-covers at small n: a nominal 95 % covers 91
 print(t.coverage(10, trials=1000), t.coverage(20, trials=1000), t.coverage_bimodal(10,
 trials=1000), t.coverage_bimodal(20, trials=1000))"`); read an interval with the n beside it.
 """
+
+import math
+from statistics import NormalDist
 
 import numpy as np
 
@@ -127,3 +136,106 @@ def km_median_ci(times, censored, level=0.95, n_boot=2000, seed=RNG_SEED, groups
     a = (1 - level) / 2    # order statistics (no interpolation across an infinite bound)
     lo, hi = meds[int(np.floor(a * (n_boot - 1)))], meds[int(np.ceil((1 - a) * (n_boot - 1)))]
     return med, (None if not np.isfinite(lo) else float(lo)), (None if not np.isfinite(hi) else float(hi))
+
+
+# --- tests on run means (the group-sequential design, pericrack.studies.design) -------------
+
+def run_means(x, groups=None):
+    """The mean of each run's finite values (runs in the order they first appear); a run without
+    a finite value has none."""
+    x, g = _finite(x, groups)
+    if len(x) == 0:
+        return np.array([], float)
+    return np.bincount(g, x) / np.bincount(g)
+
+
+def _betacf(a, b, x, iters=300, eps=1e-15):
+    """Continued fraction of the regularized incomplete beta function (Lentz's method)."""
+    tiny = 1e-300
+    c, d = 1.0, 1.0 - (a + b) * x / (a + 1.0)
+    d = 1.0 / (d if abs(d) > tiny else tiny)
+    h = d
+    for m in range(1, iters + 1):
+        for num in (m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m)),
+                    -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1))):
+            d = 1.0 + num * d
+            d = 1.0 / (d if abs(d) > tiny else tiny)
+            c = 1.0 + num / c
+            c = c if abs(c) > tiny else tiny
+            h *= d * c
+        if abs(d * c - 1.0) < eps:
+            break
+    return h
+
+
+def _betainc(a, b, x):
+    """Regularized incomplete beta I_x(a, b)."""
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    lbt = math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log1p(-x)
+    if x < (a + 1.0) / (a + b + 2.0):
+        return math.exp(lbt) * _betacf(a, b, x) / a
+    return 1.0 - math.exp(lbt) * _betacf(b, a, 1.0 - x) / b
+
+
+def t_cdf(t, df):
+    """P(T <= t) of Student's t with df (real, > 0) degrees of freedom."""
+    p = 0.5 * _betainc(0.5 * df, 0.5, df / (df + t * t))
+    return 1.0 - p if t > 0 else p
+
+
+def t_ppf(p, df):
+    """The p-quantile of Student's t (bisection on t_cdf)."""
+    if not 0.0 < p < 1.0:
+        raise ValueError(f"quantile {p} outside (0, 1)")
+    lo, hi = -1.0, 1.0
+    while t_cdf(lo, df) > p:
+        lo *= 2.0
+    while t_cdf(hi, df) < p:
+        hi *= 2.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if t_cdf(mid, df) < p else (lo, mid)
+        if hi - lo < 1e-12 * max(1.0, abs(mid)):
+            break
+    return 0.5 * (lo + hi)
+
+
+def welch(x, y):
+    """(mean(x) - mean(y), its standard error, Welch-Satterthwaite degrees of freedom) of two
+    samples of run values; None when either has fewer than 2 values."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if len(x) < 2 or len(y) < 2:
+        return None
+    vx, vy = x.var(ddof=1) / len(x), y.var(ddof=1) / len(y)
+    se2 = vx + vy
+    d = float(x.mean() - y.mean())
+    if se2 == 0.0:
+        return d, 0.0, float(len(x) + len(y) - 2)
+    df = se2 ** 2 / (vx ** 2 / (len(x) - 1) + vy ** 2 / (len(y) - 1))
+    return d, float(math.sqrt(se2)), float(df)
+
+
+def welch_interval(x, y, level):
+    """(difference, lo, hi) of the two-sided Welch t interval at level; None bounds when it is
+    undefined (fewer than 2 runs on a side)."""
+    w = welch(x, y)
+    if w is None:
+        d = float(np.mean(x) - np.mean(y)) if len(x) and len(y) else None
+        return d, None, None
+    d, se, df = w
+    q = t_ppf(0.5 + 0.5 * level, df)
+    return d, d - q * se, d + q * se
+
+
+def wilson(k, n, level=0.95):
+    """Wilson score interval of a proportion k/n (k and n may be fractional: effective counts)."""
+    if n <= 0:
+        return None, None
+    z = NormalDist().inv_cdf(0.5 + 0.5 * level)
+    p = k / n
+    c = (p + z * z / (2 * n)) / (1 + z * z / n)
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, c - h), min(1.0, c + h)
