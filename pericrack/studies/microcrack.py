@@ -6,7 +6,7 @@ from the finished results by one command.
     /usr/bin/python3 -m pericrack study microcrack run    [--results DIR] [--seeds 20] [--dx 0.001] [--np 2]
     /usr/bin/python3 -m pericrack study microcrack report [--results DIR] [--out FOLDER] [--page PAGE]
     (DIR: default studies/microcracks, the study's folder in the repository; see ARCHIVE)
-    /usr/bin/python3 -m pericrack study microcrack plan   [--seeds 20]       # what would run
+    /usr/bin/python3 -m pericrack study microcrack plan   [--seeds 20]       # what the design still needs
     /usr/bin/python3 -m pericrack study microcrack check-build [--runs R1,R2]  # after a plugin change
     (check-build: archived runs rerun with this plugin; the same results: its sources are
     recorded in builds.json and the study resumes with it; see pericrack.studies.builds)
@@ -30,10 +30,14 @@ Design (deck variables of examples/kalthoff-winkler/microcracks_random.in):
               (32 (1 + 0.01 (u - 1/2)) m/s, u uniform from a fixed generator): the model's own
               spread. (An impactor offset below one spacing changes nothing at 1 mm: the edges of
               its face lie in the notch slots; docs/microcracks.md)
-Sequential stopping: seeds run in rounds of `round` (default 5); after a round, a configuration
-whose continuous window speed is resolved against the jittered reference or equivalent to it
-(pericrack.studies.stats compare, margin 50 m/s) with at least `min_seeds` seeds gets no further
+Stopping: the stated design of pericrack.studies.design, a group-sequential test with
+O'Brien-Fleming boundaries at 10, 15 and 20 seeds (the ends of the rounds of `round`, default 5):
+at a look, a configuration whose window speed (over all cracks, a crack without a speed at 0 m/s)
+is resolved against the jittered references or equivalent to them within 25 m/s gets no further
 rounds. Every decision uses only finished runs, so a resumed study takes the same ones.
+    /usr/bin/python3 -m pericrack study microcrack errors [--trials 2000] [--seed 1] [--page PAGE]
+simulates the design's error rates at the study's measured run spreads; `report --page` writes
+them too (`--no-errors`: not), with the plan's table.
 """
 import argparse
 import json
@@ -41,7 +45,7 @@ import pathlib
 
 import numpy as np
 
-from . import builds as study_builds, stats as study_stats
+from . import builds as study_builds, design as study_design, stats as study_stats
 from .. import ROOT
 from ..analysis.results import crack_paths, load_results
 from ..analysis.speed import km_median
@@ -109,7 +113,8 @@ def case_names(config, seeds):
 def crack_values(results, names):
     """Per crack (both cracks of every finished case): its run ("case"), continuous window speed
     [m/s], time of the largest continuous speed in the window [us] (claim 3), edge time [us] or
-    None (never reached), run end [us], paper-definition initiation [us]."""
+    None (never reached), run end [us], paper-definition initiation [us], the longest single
+    coalescence jump of its path after the window [mm] (0 without one)."""
     res = load_results(names, results)
     out = []
     for n in dict.fromkeys(kw_cases.canonical(x) for x in names):
@@ -119,9 +124,11 @@ def crack_values(results, names):
         for s in "LR":
             pm, m = r["path_metrics"][s], r["metrics"][s]
             t_max = pm.get("max_speed_window_time") if pm.get("window_speed") is not None else None
+            late = [dl for tj, dl in pm.get("jumps", []) if tj > kw_cases.WINDOW[1] + 1e-12]
             out.append({"case": n, "side": s, "window_speed": pm.get("window_speed"),
                         "t_max_us": None if t_max is None else 1e6 * t_max, "edge_us": pm["edge_us"],
-                        "t_end_us": pm["t_end_us"], "init_us": m.get("pd_initiation_us")})
+                        "t_end_us": pm["t_end_us"], "init_us": m.get("pd_initiation_us"),
+                        "late_jump_mm": 1e3 * max(late, default=0.0)})
     return out
 
 
@@ -142,12 +149,12 @@ def compare(vals, ref, key="window_speed", margin=MARGIN):
 
 
 def decided(vals, ref, min_seeds):
-    """True when a configuration needs no more seeds: enough of them, and its window speed is
-    resolved against the reference or equivalent to it."""
+    """True when a configuration needs no more seeds under the stated design
+    (pericrack.studies.design): at one of its looks it is resolved against the references or
+    equivalent to them at the primary margin (or it has all its seeds)."""
     if len({v["case"] for v in vals}) < min_seeds:
         return False
-    c = compare(vals, ref)
-    return c["resolved"] or c["equivalent"]
+    return not study_design.evaluate(run_speeds(vals), run_speeds(ref))["pending"]
 
 
 def select(plan, names):
@@ -329,50 +336,126 @@ def _km(vals):
     return med, f"{f(med)} [{f(lo)}, {f(hi) if hi is not None else 'beyond the run'}] {reached}"
 
 
-def _diff(c, nd=0):
-    return "-" if c["lo"] is None else f"{c['diff']:+.{nd}f} [{c['lo']:+.{nd}f}, {c['hi']:+.{nd}f}]"
+def run_speeds(vals, key="window_speed", missing=0.0):
+    """The run values of a metric, seeds in order: each run's mean over its cracks, a crack
+    without a value counted as `missing` (the window speed: 0 m/s, slower than any measured; its
+    tip's crack never grew past one horizon) or left out (missing None)."""
+    x = [v[key] if v[key] is not None else missing for v in vals]
+    return study_stats.run_means(x, groups=[v["case"] for v in vals])
 
 
-def _verdict(c, unit="m/s"):
-    if c["resolved"]:
-        if unit == "m/s":
-            return "slower" if c["diff"] < 0 else "faster"
-        return "later" if c["diff"] > 0 else "earlier"
-    return f"equivalent (+-{c['margin']:g} {unit})" if c["equivalent"] else "not resolved"
+JUMP_JOINED_MM = 10.0   # a single jump after the window this long joins a slow tip to the macro-crack
+
+
+def half_speed(ref):
+    """Half the reference's mean window speed: a crack below it does not run."""
+    return 0.5 * np.mean([v["window_speed"] for v in ref if v["window_speed"] is not None])
+
+
+def outcomes(vals, half):
+    """Counts of the cracks' outcomes: running (window speed at least half the reference's),
+    below half (arrested or shielded), of them jump-joined (a single jump of JUMP_JOINED_MM or
+    more after the window joins the tip's path to the macro-crack), and no speed."""
+    out = {"running": 0, "arrested": 0, "jump_joined": 0, "no_speed": 0}
+    for v in vals:
+        if v["window_speed"] is None:
+            out["no_speed"] += 1
+        elif v["window_speed"] >= half:
+            out["running"] += 1
+        elif v.get("late_jump_mm", 0.0) >= JUMP_JOINED_MM:
+            out["jump_joined"] += 1
+        else:
+            out["arrested"] += 1
+    return out
+
+
+def _not_running(vals, half):
+    """The fraction of cracks that do not run (below half the reference's speed or no speed), with
+    a Wilson 95 % interval counted by runs (a run's two cracks one sample: effective n = runs)."""
+    o = outcomes(vals, half)
+    k, n = len(vals) - o["running"], len(vals)
+    runs = len({v["case"] for v in vals})
+    lo, hi = study_stats.wilson(k * runs / n, runs)
+    return k, n, lo, hi
+
+
+def _fmt_interval(d, lo, hi, nd=0):
+    if d is None:
+        return "-"
+    if lo is None:
+        return f"{d:+.{nd}f}"
+    return f"{d:+.{nd}f} [{lo:+.{nd}f}, {hi:+.{nd}f}]"
+
+
+def design_test(x, y, margins=study_design.MARGINS):
+    """The design's evaluation of run values x against the reference's y, and for a pending
+    configuration its current 95 % Welch interval."""
+    e = study_design.evaluate(list(x), y, margins=margins, primary=margins[0])
+    if e["pending"]:
+        d, lo, hi = study_stats.welch_interval(x, y, 0.95)
+        e.update(diff=d, lo=lo, hi=hi)
+    return e
+
+
+def secondary_test(primary, vals, sub, y, key, margins=study_design.MARGINS):
+    """A metric other than the design's (the running cracks' speed, the time of the largest
+    speed), tested at the look where the window speed stopped (its level, its first runs; the
+    runs without a value left out), or pending with the primary."""
+    if primary["pending"]:
+        x = run_speeds(sub, key, None)
+        d, lo, hi = study_stats.welch_interval(x, y, 0.95)
+        return dict(primary, diff=d, lo=lo, hi=hi)
+    first = set(list(dict.fromkeys(v["case"] for v in vals))[:primary["n"]])
+    x = run_speeds([v for v in sub if v["case"] in first], key, None)
+    return dict(study_design.test_at(x, y, primary["look"], margins), pending=False, n=len(x), N=primary["N"])
+
+
+def _interval_text(e, nd=0):
+    """The effect and its interval: the design's at the look it stopped (its level), or the
+    current 95 % interval of a pending configuration."""
+    txt = _fmt_interval(e["diff"], e["lo"], e["hi"], nd)
+    if e["lo"] is None:
+        return txt
+    return f"{txt} (95 %, {e['n']} runs)" if e["pending"] else f"{txt} ({100 * e['level']:.1f} %, {e['n']} runs)"
+
+
+SAMPLES = (kw_cases.SAMPLE_US, 2 * kw_cases.SAMPLE_US)   # claim 3's margins: one and two samples [us]
 
 
 def row(cell, cfg, vals, ref):
-    """One table row (formatted columns, and the numbers the figures take: window-speed change
-    [m/s], edge delay of the Kaplan-Meier median [us])."""
+    """One table row (formatted columns, and the numbers the figures and the verdict table take:
+    window-speed change [m/s], edge delay of the Kaplan-Meier median [us], the design's
+    evaluations)."""
     runs = len({v["case"] for v in vals})
-    speeds = sum(v["window_speed"] is not None for v in vals)
+    half = half_speed(ref)
+    o = outcomes(vals, half)
+    k, n, lo, hi = _not_running(vals, half)
     edge, edge_txt = _km(vals)
-    half = 0.5 * np.mean([v["window_speed"] for v in ref if v["window_speed"] is not None])
-    slow = sum(v["window_speed"] is not None and v["window_speed"] < half for v in vals)
-    r = {"cell": cell, "config": cfg, "runs": f"{runs} ({speeds} of {len(vals)})", "slow": f"{slow}/{speeds}",
-         "window_speed": _ci(vals, "window_speed"), "t_max": _ci(vals, "t_max_us", 1), "edge": edge_txt,
-         "diff": "-", "verdict": "-", "t_max_diff": "-", "running": "-", "d_speed": None, "d_edge": None,
-         "n_runs": runs}
+    speed = [v["window_speed"] if v["window_speed"] is not None else 0.0 for v in vals]
+    m, mlo, mhi, _ = study_stats.mean_ci(speed, groups=[v["case"] for v in vals])
+    r = {"cell": cell, "config": cfg, "n_runs": runs,
+         "runs": f"{runs}", "outcomes": f"{o['running']} / {o['arrested']} / {o['jump_joined']} / {o['no_speed']}",
+         "not_running": f"{k}/{n} [{100 * lo:.0f}, {100 * hi:.0f} %]",
+         "window_speed": f"{m:.0f}" + (f" [{mlo:.0f}, {mhi:.0f}]" if runs >= CI_MIN_RUNS and mlo is not None else ""),
+         "t_max": _ci(vals, "t_max_us", 1), "edge": edge_txt,
+         "diff": "-", "v25": "-", "v50": "-", "running": "-", "t_max_diff": "-", "d_speed": None, "d_edge": None,
+         "outcome_counts": o}
     if vals is ref:
         return r
-    c = compare(vals, ref)
-    # the mixture apart: the cracks that run (at least half the reference's mean speed) against
-    # the reference's cracks above the same line; a shielded tip is counted in "slow" instead
-    run_vals, run_ref = ([v for v in x if v["window_speed"] is not None and v["window_speed"] >= half]
-                         for x in (vals, ref))
-    cr = compare(run_vals, run_ref)
-    ct = compare(vals, ref, "t_max_us", kw_cases.SAMPLE_US)   # margin: one sample
+    x, y = run_speeds(vals), run_speeds(ref)
+    e = design_test(x, y)
+    # the running cracks (conditional on running: at least half the reference's mean speed)
+    run_vals, run_ref = ([v for v in z if v["window_speed"] is not None and v["window_speed"] >= half]
+                         for z in (vals, ref))
+    er = secondary_test(e, vals, run_vals, run_speeds(run_ref, missing=None), "window_speed")
+    et = secondary_test(e, vals, vals, run_speeds(ref, "t_max_us", None), "t_max_us", SAMPLES)
     ref_edge = km_median(*_edge_times(ref))
-    # too few runs: no interval and no verdict
-    no_verdict = dict(lo=None, resolved=False, equivalent=False)
-    if len({v["case"] for v in run_vals}) < CI_MIN_RUNS:
-        cr = dict(cr, **no_verdict)
-    if runs < CI_MIN_RUNS:
-        c, ct = dict(c, **no_verdict), dict(ct, **no_verdict)
-    r.update(diff=_diff(c), verdict=_verdict(c), t_max_diff=f"{_diff(ct, 1)} {_verdict(ct, 'us')}",
-             running=f"{_diff(cr)} {_verdict(cr)}",
-             d_speed=c["diff"], d_edge=None if edge is None or ref_edge is None else edge - ref_edge,
-             edge_beyond_run=edge is None)
+    r.update(diff=_interval_text(e), v25=study_design.label(e, study_design.MARGINS[0]),
+             v50=study_design.label(e, study_design.MARGINS[1]),
+             running=f"{_interval_text(er)} {study_design.label(er, study_design.MARGINS[0])}",
+             t_max_diff=f"{_interval_text(et, 1)} {study_design.label(et, SAMPLES[0], 'us', ('earlier', 'later'))}",
+             d_speed=e["diff"], d_edge=None if edge is None or ref_edge is None else edge - ref_edge,
+             edge_beyond_run=edge is None, design=e, design_running=er, design_t_max=et)
     return r
 
 
@@ -411,14 +494,72 @@ def random_counterpart(plan, cell):
     return next((c for c, v, _ in plan if v == want), None)
 
 
-COLUMNS = [("cell", "cell"), ("config", "config"), ("runs", "runs (cracks with a speed)"),
-           ("window_speed", "continuous speed 52.2-91.4 us [m/s], mean [95 % CI]"),
-           ("diff", "difference to reference [m/s] [95 % CI]"), ("verdict", "verdict (claims 1, 2)"),
-           ("slow", "cracks below half the reference's speed"),
-           ("running", "the other cracks: difference to the reference's [m/s] [95 % CI], verdict"),
+COLUMNS = [("cell", "cell"), ("config", "config"), ("runs", "runs"),
+           ("outcomes", "cracks: running / arrested / jump-joined / no speed"),
+           ("not_running", "not running [95 % CI]"),
+           ("window_speed", "speed 52.2-91.4 us, all cracks (no speed: 0) [m/s], mean [95 % CI]"),
+           ("diff", "difference to reference [m/s] [interval] (level, runs)"),
+           ("v25", "verdict +-25 m/s"), ("v50", "verdict +-50 m/s"),
+           ("running", "running cracks only (conditional): difference [m/s], verdict +-25 m/s"),
            ("t_max", "t of max speed [us], mean [95 % CI]"),
-           ("t_max_diff", "its difference to reference [us] (claim 3)"),
+           ("t_max_diff", "its difference to reference [us] (claim 3), verdict +-4.35 us"),
            ("edge", "edge [us], KM median [95 % CI] (reached)")]
+
+
+# the verdict table: per factorial cell, each claim's configuration(s) (claim 2: the sparse ones)
+CLAIMS = [("1", "micro-cracks slow the macro-crack", ["density_1.00"], "design", "window speed"),
+          ("2", "few micro-cracks change nothing", ["density_0.75", "area_A1"], "design", "window speed"),
+          ("3", "the time of the largest speed is delayed", ["density_1.00"], "design_t_max", "t of max speed")]
+SHORT = {"density_0.75": "0.75n0", "density_1.00": "n0", "density_1.25": "1.25n0", "area_A1": "A1", "area_A2": "A2"}
+
+
+def row_id(claim, cell, cfg):
+    """A verdict row's name, e.g. 1/L5_R15 (claims 1 and 3: the n0 configuration) or 2/L2_R15/A1."""
+    return f"{claim}/{cell}" if claim != "2" else f"{claim}/{cell}/{SHORT[cfg]}"
+
+
+def verdict_rows(rows):
+    """One row per claim and factorial cell (claim 2: per sparse configuration): the effect with
+    the design's interval, the test, the verdict at each margin (speeds: MARGINS; claim 3: one
+    and two samples)."""
+    by = {(r["cell"], r["config"]): r for r in rows if r.get("design")}
+    out = []
+    for claim, what, cfgs, key, metric in CLAIMS:
+        for cell in (f"{ln}_{zn}" for ln in LENGTHS for zn in ZONES):
+            for cfg in cfgs:
+                r = by.get((cell, cfg))
+                if r is None:
+                    continue
+                e = r[key]
+                unit, nd = ("us", 1) if claim == "3" else ("m/s", 0)
+                margins = SAMPLES if claim == "3" else study_design.MARGINS
+                words = ("earlier", "later") if claim == "3" else ("slower", "faster")
+                test = (f"pending: next look at {e['next']} seeds" if e["pending"] else
+                        f"Welch t, O'Brien-Fleming look at {e['look']} seeds")
+                out.append({"id": row_id(claim, cell, cfg), "claim": claim, "cell": cell, "config": cfg,
+                            "metric": f"{metric} [{unit}]", "effect": _interval_text(e, nd), "test": test,
+                            "verdicts": [study_design.label(e, m, unit, words) for m in margins],
+                            "margins": [f"+-{m:g} {unit}" for m in margins]})
+    return out
+
+
+def verdict_table(vrows):
+    """The verdict table's markdown lines."""
+    head = ["row", "claim", "configuration", "effect against the reference [interval] (level, runs)", "test",
+            "verdict, margin 25 m/s (4.35 us)", "verdict, margin 50 m/s (8.7 us)"]
+    return markdown(head, [[v["id"], v["claim"], f"{v['cell']} {SHORT[v['config']]}", f"{v['metric']}: {v['effect']}",
+                            v["test"], *v["verdicts"]] for v in vrows])
+
+
+def reference_spread(ref):
+    """The reference runs' spread [m/s]: sample sd of the run values with every run, without
+    the farthest run from the median, and the robust 1.4826 x median absolute deviation."""
+    x = run_speeds(ref)
+    far = int(np.argmax(np.abs(x - np.median(x))))
+    rest = np.delete(x, far)
+    return {"n": len(x), "sd": float(np.std(x, ddof=1)), "outlier": f"j{far + 1}", "outlier_value": float(x[far]),
+            "sd_without": float(np.std(rest, ddof=1)), "mean": float(np.mean(x)), "mean_without": float(np.mean(rest)),
+            "mad_sd": float(1.4826 * np.median(np.abs(x - np.median(x)))), "median": float(np.median(x))}
 
 
 def study_cost(results):
@@ -431,8 +572,36 @@ def study_cost(results):
     return len(walls), sum(walls)
 
 
-def report_table(rows, cost=None):
-    lines = markdown([h for _, h in COLUMNS], [[r[k] for k, _ in COLUMNS] for r in rows])
+def outcome_totals(results, seeds=20, dx=0.001, n_jitter=10, plan=None):
+    """outcomes() summed over the plan's runs (a shared run once), and the runs holding a crack
+    without a speed."""
+    results = pathlib.Path(results)
+    plan = cells(dx) if plan is None else plan
+    half = half_speed(reference_values(results, n_jitter, dx))
+    tot = {"cracks": 0, "running": 0, "arrested": 0, "jump_joined": 0, "no_speed": 0}
+    runs = set()
+    for cell, _, vals in owned_values(results, plan, dx, seeds):
+        for k, v in outcomes(vals, half).items():
+            tot[k] += v
+        tot["cracks"] += len(vals)
+        runs |= {(cell, v["case"]) for v in vals if v["window_speed"] is None}
+    tot["no_speed_runs"] = len(runs)
+    return tot
+
+
+def report_table(rows, cost=None, spread=None, totals=None):
+    lines = verdict_table(verdict_rows(rows)) + [""]
+    if totals is not None:
+        t = totals
+        lines += [f"Cracks of the configurations (a shared run once): {t['cracks']}; running {t['running']}, "
+                  f"arrested {t['arrested']}, jump-joined {t['jump_joined']} (below half the reference's speed: "
+                  f"{t['arrested'] + t['jump_joined']}), no speed {t['no_speed']} (in {t['no_speed_runs']} runs).", ""]
+    if spread is not None:
+        lines += [f"Reference ({spread['n']} runs): window speed mean {spread['mean']:.1f} m/s, sd {spread['sd']:.1f} m/s; "
+                  f"without {spread['outlier']} ({spread['outlier_value']:.1f} m/s) mean {spread['mean_without']:.1f}, "
+                  f"sd {spread['sd_without']:.1f} m/s; robust (1.4826 x MAD about the median {spread['median']:.1f}) "
+                  f"{spread['mad_sd']:.1f} m/s.", ""]
+    lines += markdown([h for _, h in COLUMNS], [[r[k] for k, _ in COLUMNS] for r in rows])
     if cost is not None:
         lines += ["", f"{cost[0]} finished runs in the study folder, {cost[1] / 3600:.2f} h of worker wall time "
                   f"({cost[1] / max(cost[0], 1):.0f} s per run)."]
@@ -530,6 +699,88 @@ def effect_map(rows, out):
     return out
 
 
+def owned_values(results, plan, dx, seeds=20):
+    """(cell, config, crack_values) of every configuration that runs (a shared one once, at its
+    owner), seeds 1..seeds."""
+    for cell, _, configs in plan:
+        for cfg in configs:
+            if owner(cell, cfg, plan, dx)[::2] == (cell, cfg):
+                yield cell, cfg, cell_values(results, cell, cfg, seeds, plan, dx)
+
+
+def still_needed(results, dx=0.001, n_jitter=10, plan=None):
+    """Per configuration that runs (the owner of shared runs): (cell, config, seeds finished, the
+    design's state, the seeds the next look needs, the seeds at most)."""
+    results = pathlib.Path(results)
+    plan = cells(dx) if plan is None else plan
+    y = run_speeds(reference_values(results, n_jitter, dx))
+    out = []
+    for cell, cfg, vals in owned_values(results, plan, dx, study_design.LOOKS[-1]):
+        done = sorted(int(c.rsplit("_s", 1)[1]) for c in {v["case"] for v in vals})
+        e = study_design.evaluate(list(run_speeds(vals)), y) if len(done) > 1 else {
+            "pending": True, "n": len(done), "next": study_design.LOOKS[0]}
+        todo = [k for k in range(1, study_design.LOOKS[-1] + 1) if k not in done]
+        nxt = [k for k in todo if k <= e["next"]] if e["pending"] else []
+        state = f"pending ({len(done)} of {study_design.LOOKS[-1]})" if e["pending"] else f"stopped at {e['n']} seeds"
+        out.append((cell, cfg, len(done), state, nxt, todo if e["pending"] else []))
+    return out
+
+
+def _seeds(ks):
+    if not ks:
+        return "-"
+    return f"{ks[0]}-{ks[-1]}" if ks == list(range(ks[0], ks[-1] + 1)) else ",".join(map(str, ks))
+
+
+def plan_table(needed):
+    """The plan's lines: per configuration the design's state and the seeds still to run."""
+    lines = markdown(["cell", "config", "seeds finished", "design", "next look needs seeds", "at most seeds"],
+                     [[c, k, n, st, f"{_seeds(a)} ({len(a)})", f"{_seeds(b)} ({len(b)})"] for c, k, n, st, a, b in needed])
+    na, nb = sum(len(x[4]) for x in needed), sum(len(x[5]) for x in needed)
+    return lines + ["", f"{sum(bool(x[4]) for x in needed)} of {len(needed)} configurations pending: {na} runs to "
+                        f"their next look, {nb} at most (to {study_design.LOOKS[-1]} seeds each)."]
+
+
+def plan_text(results, dx=0.001, n_jitter=10, plan=None):
+    """plan_table of the finished runs, and the references' count."""
+    n_ref = len({v["case"] for v in reference_values(results, n_jitter, dx)})
+    return "\n".join(plan_table(still_needed(results, dx, n_jitter, plan))
+                     + [f"Reference: {n_ref} of the design's {study_design.REF_RUNS} runs finished."]) + "\n"
+
+
+PLAN_BEGIN = "<!-- begin: plan (/usr/bin/python3 -m pericrack study microcrack plan, its table) -->"
+PLAN_END = "<!-- end: plan -->"
+ERRORS_BEGIN = "<!-- begin: error-rates (/usr/bin/python3 -m pericrack study microcrack errors --page docs/microcracks.md) -->"
+ERRORS_END = "<!-- end: error-rates -->"
+
+
+def measured_spreads(results, dx=0.001, n_jitter=10, plan=None):
+    """(run sds [m/s] to simulate at, the reference's sd): the pooled run sd of the configurations
+    whose every crack runs, and the median run sd over all configurations (the mixtures)."""
+    results = pathlib.Path(results)
+    plan = cells(dx) if plan is None else plan
+    ref = reference_values(results, n_jitter, dx)
+    half = half_speed(ref)
+    clean, allsd = [], []
+    for _, _, vals in owned_values(results, plan, dx, study_design.LOOKS[-1]):
+        x = run_speeds(vals)
+        if len(x) < 2:
+            continue
+        allsd.append(float(np.std(x, ddof=1)))
+        if outcomes(vals, half)["running"] == len(vals):
+            clean.append((len(x) - 1, float(np.var(x, ddof=1))))
+    pooled = float(np.sqrt(sum(d * v for d, v in clean) / sum(d for d, _ in clean)))
+    return [pooled, float(np.median(allsd))], float(np.std(run_speeds(ref), ddof=1))
+
+
+def error_rates_text(results, dx=0.001, n_jitter=10, trials=2000, seed=1):
+    sds, ref_sd = measured_spreads(results, dx, n_jitter)
+    rows = study_design.error_rates(sds, ref_sd, trials=trials, seed=seed)
+    lines = [f"Run sds simulated: {sds[0]:.1f} m/s (pooled over the configurations whose every crack runs) and "
+             f"{sds[1]:.1f} m/s (the median over all configurations, no-speed cracks at 0 m/s).", ""]
+    return "\n".join(lines + study_design.error_table(rows, trials, seed, ref_sd)) + "\n"
+
+
 PAGE_BEGIN, PAGE_END = "<!-- BEGIN study table: tools/microcrack_study.py report -->", "<!-- END study table -->"
 
 
@@ -552,15 +803,23 @@ def main(argv=None):
     common.add_argument("--cells", help="comma-separated cells to run or report, in this order (default: all)")
     p = sub.add_parser("run", parents=[common], help="run what is not finished (resumable)")
     p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per case (default 2)")
-    p.add_argument("--round", type=int, default=5, help="seeds per round of the sequential rule (default 5)")
+    p.add_argument("--round", type=int, default=5, help="seeds per round; the design looks at 10, 15, 20 (default 5)")
     p.add_argument("--min-seeds", type=int, default=10, help="seeds before a configuration may stop (default 10)")
     p.add_argument("--nsample", type=int, default=27, help="4.35 us samples per run (default 27)")
     p.add_argument("--accept-build", action="store_true",
                    help="keep finished runs of another plugin build (other sources) as finished")
     p = sub.add_parser("report", parents=[common], help="the table from the finished runs")
     p.add_argument("--out", help="folder for table.md, rows.json and the figures (default: print the table only)")
-    p.add_argument("--page", help="also write the table into this page, between its study-table markers")
-    sub.add_parser("plan", parents=[common], help="list the cells, configurations and offsets")
+    p.add_argument("--page", help="also write the tables into this page, between its study-table markers, and "
+                                  "the plan (and the error rates) into their blocks")
+    p.add_argument("--no-errors", dest="errors", action="store_false",
+                   help="with --page: leave the error-rates block as it is (the simulation takes about a minute)")
+    sub.add_parser("plan", parents=[common], help="list the cells, and the seeds each configuration still needs "
+                                                   "under the design (from the finished runs)")
+    p = sub.add_parser("errors", parents=[common], help="simulated error rates of the design at the measured run spreads")
+    p.add_argument("--trials", type=int, default=2000, help="simulated studies per line (default 2000)")
+    p.add_argument("--seed", type=int, default=1, help="generator seed (default 1)")
+    p.add_argument("--page", help="also write the table into this page, between its error-rates markers")
     p = sub.add_parser("check-build", parents=[common],
                        help="rerun archived runs with this plugin; if they come out the same, record its sources "
                             "in the study's builds.json so that the study resumes with it")
@@ -577,6 +836,18 @@ def main(argv=None):
         for cell, dvars, configs in plan:
             print(cell, dvars, ", ".join(configs), f"seeds 1-{a.seeds}")
         print("reference impact speeds [m/s]:", ", ".join(f"{v:.4f}" for v in jitters(a.jitter)))
+        print()
+        print(plan_text(a.results, a.dx, a.jitter, plan))
+        return 0
+    if a.cmd == "errors":
+        text = error_rates_text(a.results, a.dx, a.jitter, a.trials, a.seed)
+        print(text)
+        if a.page:
+            try:
+                replace_section(a.page, ERRORS_BEGIN, ERRORS_END, text)
+            except (OSError, ValueError) as e:
+                ap.error(f"--page: {e}")
+            print("wrote the error rates into", a.page)
         return 0
     if a.cmd == "check-build":
         try:
@@ -594,7 +865,8 @@ def main(argv=None):
             ap.error(str(e) + hint)
         return 0
     rows = report_rows(a.results, a.seeds, a.dx, a.jitter, plan=plan)
-    text = report_table(rows, study_cost(a.results))
+    text = report_table(rows, study_cost(a.results), reference_spread(reference_values(a.results, a.jitter, a.dx)),
+                        outcome_totals(a.results, a.seeds, a.dx, a.jitter, plan))
     print(text)
     if a.out:
         out = pathlib.Path(a.out)
@@ -606,7 +878,10 @@ def main(argv=None):
     if a.page:
         try:
             write_into_page(a.page, text)
+            replace_section(a.page, PLAN_BEGIN, PLAN_END, plan_text(a.results, a.dx, a.jitter, plan))
+            if a.errors:
+                replace_section(a.page, ERRORS_BEGIN, ERRORS_END, error_rates_text(a.results, a.dx, a.jitter))
         except (OSError, ValueError) as e:
             ap.error(f"--page: {e}")
-        print("wrote the table into", a.page)
+        print("wrote the tables, the plan" + (", the error rates" if a.errors else "") + " into", a.page)
     return 0

@@ -62,10 +62,11 @@ def test_tiny_study_runs_resumes_and_reports(plugin, tmp_path, monkeypatch):
     # the statistics' unit is the run (both cracks of a run share its impactor): two references
     # of two cracks each are two runs, and too few for an interval or a verdict
     assert rows[0]["n_runs"] == 2 and rows[1]["n_runs"] == 2
-    assert rows[0]["runs"].startswith("2 (") and rows[0]["runs"].endswith("of 4)")
-    assert rows[1]["verdict"] == "not resolved" and "(2 runs: no interval)" in rows[1]["window_speed"]
+    assert rows[0]["runs"] == "2" and sum(rows[0]["outcome_counts"].values()) == 4
+    # short of the design's first look: pending, no interval on the mean
+    assert rows[1]["v25"] == rows[1]["v50"] == "pending (2 of 20)" and "[" not in rows[1]["window_speed"]
     table = ms.report_table(rows)
-    assert "area_A1" in table and "2 runs: no interval" in table
+    assert "area_A1" in table and "pending (2 of 20)" in table
     # the figures are made from the finished runs alone
     paths = ms.figures(tmp_path, tmp_path / "fig", seeds=2, dx=DX, n_jitter=2, plan=PLAN, rows=rows)
     assert sorted(p.name for p in paths) == ["T3_damage_91.4us.png", "T3_speed.png"]
@@ -174,7 +175,8 @@ def test_orientation_contrast_compares_the_two_orientations(monkeypatch):
     rows = ms.report_rows("/nowhere", seeds=10, plan=plan)
     assert [r["cell"] for r in rows] == ["reference (jittered)", "orient_aligned", "orient_perpendicular",
                                          "orient_perpendicular against orient_aligned"]
-    assert rows[-1]["d_speed"] == pytest.approx(-200.0, abs=15.0) and rows[-1]["verdict"] == "slower"
+    assert rows[-1]["d_speed"] == pytest.approx(-200.0, abs=15.0)
+    assert rows[-1]["v50"] == "slower by more than 50 m/s" and rows[-1]["design"]["n"] == 10
     assert rows[1]["d_speed"] == pytest.approx(-100.0, abs=15.0)
     # with the random 5 mm cell of the same zone in the plan, each orientation is also set
     # against the same micro-cracks randomly oriented (length told apart from orientation)
@@ -184,28 +186,81 @@ def test_orientation_contrast_compares_the_two_orientations(monkeypatch):
     assert sorted(extra) == ["orient_aligned against L5_R15 (random)", "orient_perpendicular against L5_R15 (random)"]
     assert extra["orient_aligned against L5_R15 (random)"]["d_speed"] == pytest.approx(50.0, abs=15.0)
     assert extra["orient_perpendicular against L5_R15 (random)"]["d_speed"] == pytest.approx(-150.0, abs=15.0)
-    assert extra["orient_perpendicular against L5_R15 (random)"]["verdict"] == "slower"
+    assert extra["orient_perpendicular against L5_R15 (random)"]["v50"] == "slower by more than 50 m/s"
     # another length's random cell is not the counterpart
     assert ms.random_counterpart(ms.select(ms.cells(0.001), "L3_R15,orient_aligned"), "orient_aligned") is None
+
+
+def _runs(speeds, jumps=None):
+    """Crack values of runs of two cracks each, seeds in order."""
+    jumps = jumps or {}
+    return [{"case": f"r{k // 2}", "side": "LR"[k % 2], "window_speed": None if v is None else float(v),
+             "t_max_us": None if v is None else 55.0, "edge_us": 91.35, "t_end_us": 117.45, "init_us": 30.45,
+             "late_jump_mm": jumps.get(k, 0.0)} for k, v in enumerate(speeds)]
 
 
 def test_a_shielded_tip_is_told_apart_from_a_slower_crack():
     """Two configurations of 20 runs with the same mean slowing (about -50 m/s against a
     reference at 1100 +- 10 m/s): in one, 2 cracks of 40 are shielded (100 m/s) and the others run
     as the reference; in the other, every crack runs 50 m/s slower. The mean cannot tell them
-    apart (or calls the first not resolved); the running cracks' column can: equivalent in the first, slower in the second."""
+    apart (or calls the first not resolved); the running cracks' column can: equivalent in the
+    first, slower in the second."""
     rng = np.random.default_rng(5)
-
-    def runs(speeds):
-        return [{"case": f"r{k // 2}", "side": "LR"[k % 2], "window_speed": float(v), "t_max_us": 55.0,
-                 "edge_us": 91.35, "t_end_us": 117.45, "init_us": 30.45} for k, v in enumerate(speeds)]
-    ref = runs(rng.normal(1100.0, 10.0, 20))
-    shielded = runs(np.r_[100.0, rng.normal(1100.0, 10.0, 20), 100.0, rng.normal(1100.0, 10.0, 18)])
-    slower = runs(rng.normal(1050.0, 10.0, 40))
+    ref = _runs(rng.normal(1100.0, 10.0, 20))
+    shielded = _runs(np.r_[100.0, rng.normal(1100.0, 10.0, 20), 100.0, rng.normal(1100.0, 10.0, 18)])
+    slower = _runs(rng.normal(1050.0, 10.0, 40))
     a, b = ms.row("c", "shielded", shielded, ref), ms.row("c", "slower", slower, ref)
     assert a["d_speed"] == pytest.approx(b["d_speed"], abs=10.0) == pytest.approx(-50.0, abs=10.0)
-    assert a["slow"] == "2/40" and b["slow"] == "0/40"
-    # the mean: the shielded configuration is not equivalent (its interval is wide), the other slower
-    assert a["verdict"] in ("not resolved", "slower") and b["verdict"] == "slower"
-    assert a["running"].endswith("equivalent (+-50 m/s)"), a["running"]
-    assert b["running"].endswith("slower") and -60 < float(b["running"].split()[0]) < -40, b["running"]
+    assert a["outcome_counts"]["arrested"] == 2 and b["outcome_counts"]["running"] == 40
+    assert a["not_running"].startswith("2/40 [") and b["not_running"].startswith("0/40 [")
+    # the mean: the shielded configuration is not resolved (its two slow runs widen the interval),
+    # the other slower, already at the design's first look
+    assert a["v25"] == "not resolved" and a["design"]["n"] == 20
+    assert b["v25"] == "slower by more than 25 m/s" and b["design"]["n"] == 10
+    assert a["running"].endswith("equivalent (+-25 m/s)"), a["running"]
+    assert b["running"].endswith("slower by more than 25 m/s") and -60 < float(b["running"].split()[0]) < -40
+
+
+def test_every_crack_is_counted():
+    """A crack without a speed counts in the mean at 0 m/s (it is not dropped) and as its own
+    outcome; a slow crack later joined by a long jump is jump-joined, not arrested."""
+    rng = np.random.default_rng(6)
+    ref = _runs(rng.normal(1100.0, 10.0, 20))
+    speeds = list(rng.normal(1100.0, 10.0, 20))
+    speeds[3], speeds[8], speeds[11] = None, 80.0, 90.0
+    vals = _runs(speeds, jumps={8: 52.0, 11: 3.6})
+    r = ms.row("c", "k", vals, ref)
+    assert r["outcome_counts"] == {"running": 17, "arrested": 1, "jump_joined": 1, "no_speed": 1}
+    assert r["outcomes"] == "17 / 1 / 1 / 1" and r["not_running"].startswith("3/20 [")
+    # the mean over all 20 cracks, the missing one at 0 m/s: lower than the mean of the 19 with a speed
+    known = [v for v in speeds if v is not None]
+    assert float(r["window_speed"].split()[0]) == pytest.approx(sum(known) / 20, abs=0.5)
+    assert r["d_speed"] == pytest.approx(sum(known) / 20 - np.mean(ms.run_speeds(ref)), abs=1e-6)
+    # the run of the missing crack has the mean of its two cracks, one of them 0
+    assert ms.run_speeds(vals)[1] == pytest.approx(speeds[2] / 2)
+    assert ms.run_speeds(vals, missing=None)[1] == pytest.approx(speeds[2])
+
+
+def test_the_plan_counts_the_seeds_each_configuration_still_needs(monkeypatch):
+    """Under the design: a configuration at 10 seeds that no look stops needs seeds 11-15 next and
+    11-20 at most; one that stopped needs none."""
+    rng = np.random.default_rng(8)
+    ref = _runs(rng.normal(1100.0, 10.0, 20))
+    by = {"L5_R15": lambda n: _runs(rng.normal(600.0, 30.0, 2 * n)), "L2_R15": lambda n: _runs(rng.normal(1100.0, 200.0, 2 * n))}
+    monkeypatch.setattr(ms, "reference_values", lambda *a: ref)
+
+    def fake(results, cell, cfg, seeds, plan, dx):
+        vals = by[cell](10)
+        return [dict(v, case=f"{cfg}_s{int(v['case'][1:]) + 1}") for v in vals]
+    monkeypatch.setattr(ms, "cell_values", fake)
+    plan = ms.select(ms.cells(0.001), "L2_R15,L5_R15")
+    needed = ms.still_needed("/nowhere", plan=plan)
+    need = {(c, k): (state, a, b) for c, k, n, state, a, b in needed}
+    assert len(need) == 10
+    state, nxt, most = need["L2_R15", "density_1.00"]
+    assert state == "pending (10 of 20)" and nxt == list(range(11, 16)) and most == list(range(11, 21))
+    assert need["L5_R15", "density_1.00"] == ("stopped at 10 seeds", [], [])
+    pending = sum(x[0].startswith("pending") for x in need.values())
+    assert pending >= 5 and all(x == ("stopped at 10 seeds", [], []) for k, x in need.items() if k[0] == "L5_R15")
+    assert ms.plan_table(needed)[-1].startswith(
+        f"{pending} of 10 configurations pending: {5 * pending} runs to their next look, {10 * pending} at most")
