@@ -217,7 +217,8 @@ def error_rates(run_sd, ref_sd, trials=2000, seed=1, looks=LOOKS, ref_runs=REF_R
     rows = []
     # (true effect, the margin the rule stops on, what is counted)
     cases = ([(0.0, PRIMARY, "false resolved"), (0.0, PRIMARY, "equivalent (+-25), wanted")]
-             + [(-m, m, f"false equivalent (+-{m:g})") for m in margins] + [(-POWER_EFFECT, PRIMARY, "resolved, wanted")])
+             + [(-m, m, f"false equivalent (+-{m:g})") for m in margins]
+             + [(-POWER_EFFECT, PRIMARY, "resolved, wanted")])
     for sd in run_sd:
         for effect, m, what in cases:
             x = rng.normal(effect, sd, (trials, looks[-1]))

@@ -64,8 +64,7 @@ ZONE = {"density_0.75": (0.015, 0.75), "density_1.00": (0.015, 1.0), "density_1.
         "area_A1": (0.010, 1.0), "area_A2": (0.020, 1.0)}
 # its number of micro-cracks per tip in units of A0's at n0 (N0): area x density
 COUNT = {cfg: (radius / ZONE["density_1.00"][0]) ** 2 * mult for cfg, (radius, mult) in ZONE.items()}
-MARGIN = 50.0          # m/s: "no effect" for the equivalence test of claim (2)
-CI_MIN_RUNS = 5        # fewer runs than this: a mean without an interval, and no verdict
+CI_MIN_RUNS = 5        # fewer runs than this: a mean without an interval
 JITTER_SEED = 14
 # The study's folder in the repository (the default --results): of each run it keeps what the
 # report and the resume need, result.json and path.txt, and of seed 1 (reference j1) the damage
@@ -139,13 +138,6 @@ def reference_values(results, n_jitter, dx):
         for v in crack_values(pathlib.Path(results) / "reference" / f"j{k}", ["reference"]):
             vals.append(dict(v, case=f"reference/j{k}"))
     return vals
-
-
-def compare(vals, ref, key="window_speed", margin=MARGIN):
-    """study_stats.compare of a metric against the references, resampling runs (both cracks of
-    a run together), not cracks."""
-    return study_stats.compare([v[key] for v in vals], [v[key] for v in ref], margin,
-                               gx=[v["case"] for v in vals], gy=[v["case"] for v in ref])
 
 
 def decided(vals, ref, min_seeds):
@@ -597,7 +589,8 @@ def report_table(rows, cost=None, spread=None, totals=None):
                   f"arrested {t['arrested']}, jump-joined {t['jump_joined']} (below half the reference's speed: "
                   f"{t['arrested'] + t['jump_joined']}), no speed {t['no_speed']} (in {t['no_speed_runs']} runs).", ""]
     if spread is not None:
-        lines += [f"Reference ({spread['n']} runs): window speed mean {spread['mean']:.1f} m/s, sd {spread['sd']:.1f} m/s; "
+        lines += [f"Reference ({spread['n']} runs): window speed mean {spread['mean']:.1f} m/s, "
+                  f"sd {spread['sd']:.1f} m/s; "
                   f"without {spread['outlier']} ({spread['outlier_value']:.1f} m/s) mean {spread['mean_without']:.1f}, "
                   f"sd {spread['sd_without']:.1f} m/s; robust (1.4826 x MAD about the median {spread['median']:.1f}) "
                   f"{spread['mad_sd']:.1f} m/s.", ""]
@@ -735,7 +728,8 @@ def _seeds(ks):
 def plan_table(needed):
     """The plan's lines: per configuration the design's state and the seeds still to run."""
     lines = markdown(["cell", "config", "seeds finished", "design", "next look needs seeds", "at most seeds"],
-                     [[c, k, n, st, f"{_seeds(a)} ({len(a)})", f"{_seeds(b)} ({len(b)})"] for c, k, n, st, a, b in needed])
+                     [[c, k, n, st, f"{_seeds(a)} ({len(a)})", f"{_seeds(b)} ({len(b)})"]
+                      for c, k, n, st, a, b in needed])
     na, nb = sum(len(x[4]) for x in needed), sum(len(x[5]) for x in needed)
     return lines + ["", f"{sum(bool(x[4]) for x in needed)} of {len(needed)} configurations pending: {na} runs to "
                         f"their next look, {nb} at most (to {study_design.LOOKS[-1]} seeds each)."]
@@ -750,7 +744,8 @@ def plan_text(results, dx=0.001, n_jitter=10, plan=None):
 
 PLAN_BEGIN = "<!-- begin: plan (/usr/bin/python3 -m pericrack study microcrack plan, its table) -->"
 PLAN_END = "<!-- end: plan -->"
-ERRORS_BEGIN = "<!-- begin: error-rates (/usr/bin/python3 -m pericrack study microcrack errors --page docs/microcracks.md) -->"
+ERRORS_BEGIN = ("<!-- begin: error-rates (/usr/bin/python3 -m pericrack study microcrack errors "
+                "--page docs/microcracks.md) -->")
 ERRORS_END = "<!-- end: error-rates -->"
 
 
@@ -816,7 +811,8 @@ def main(argv=None):
                    help="with --page: leave the error-rates block as it is (the simulation takes about a minute)")
     sub.add_parser("plan", parents=[common], help="list the cells, and the seeds each configuration still needs "
                                                    "under the design (from the finished runs)")
-    p = sub.add_parser("errors", parents=[common], help="simulated error rates of the design at the measured run spreads")
+    p = sub.add_parser("errors", parents=[common],
+                       help="simulated error rates of the design at the measured run spreads")
     p.add_argument("--trials", type=int, default=2000, help="simulated studies per line (default 2000)")
     p.add_argument("--seed", type=int, default=1, help="generator seed (default 1)")
     p.add_argument("--page", help="also write the table into this page, between its error-rates markers")

@@ -181,7 +181,8 @@ def test_orientation_contrast_compares_the_two_orientations(monkeypatch):
     # with the random 5 mm cell of the same zone in the plan, each orientation is also set
     # against the same micro-cracks randomly oriented (length told apart from orientation)
     by_cell["L5_R15"] = fake(950.0)
-    rows = ms.report_rows("/nowhere", seeds=10, plan=ms.select(ms.cells(0.001), "L5_R15,orient_aligned,orient_perpendicular"))
+    rows = ms.report_rows("/nowhere", seeds=10,
+                          plan=ms.select(ms.cells(0.001), "L5_R15,orient_aligned,orient_perpendicular"))
     extra = {r["cell"]: r for r in rows if "(random)" in r["cell"]}
     assert sorted(extra) == ["orient_aligned against L5_R15 (random)", "orient_perpendicular against L5_R15 (random)"]
     assert extra["orient_aligned against L5_R15 (random)"]["d_speed"] == pytest.approx(50.0, abs=15.0)
@@ -246,7 +247,8 @@ def test_the_plan_counts_the_seeds_each_configuration_still_needs(monkeypatch):
     11-20 at most; one that stopped needs none."""
     rng = np.random.default_rng(8)
     ref = _runs(rng.normal(1100.0, 10.0, 20))
-    by = {"L5_R15": lambda n: _runs(rng.normal(600.0, 30.0, 2 * n)), "L2_R15": lambda n: _runs(rng.normal(1100.0, 200.0, 2 * n))}
+    by = {"L5_R15": lambda n: _runs(rng.normal(600.0, 30.0, 2 * n)),
+          "L2_R15": lambda n: _runs(rng.normal(1100.0, 200.0, 2 * n))}
     monkeypatch.setattr(ms, "reference_values", lambda *a: ref)
 
     def fake(results, cell, cfg, seeds, plan, dx):
