@@ -91,3 +91,18 @@ def test_the_design_controls_the_errors_the_former_rule_inflated():
     assert rate[(design, "false equivalent (+-50)")] <= 0.07
     assert rate[(former, "false equivalent (+-50)")] > rate[(design, "false equivalent (+-50)")]
     assert rate[(design, "resolved, wanted")] >= 0.7
+
+
+def test_the_design_holds_its_level_on_shielded_tip_mixtures():
+    # both arms hold shielded tips (10 % of the cracks at 0-550 m/s, the others 1000 +- 60 m/s),
+    # as an orientation contrast does: the run values are skewed, not normal, and Welch's t at
+    # the design's looks still resolves a null difference about 5 % of the time (1500 trials:
+    # 5.3 %)
+    rng = np.random.default_rng(3)
+
+    def runs(n):
+        c = np.where(rng.random((n, 2)) < 0.1, rng.uniform(0.0, 550.0, (n, 2)), rng.normal(1000.0, 60.0, (n, 2)))
+        return c.mean(axis=1)
+    trials = 800
+    false = sum(gs.evaluate(list(runs(20)), runs(10))["resolved"] for _ in range(trials))
+    assert false / trials <= 0.075, false / trials
