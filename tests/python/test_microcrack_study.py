@@ -266,3 +266,16 @@ def test_the_plan_counts_the_seeds_each_configuration_still_needs(monkeypatch):
     assert pending >= 5 and all(x == ("stopped at 10 seeds", [], []) for k, x in need.items() if k[0] == "L5_R15")
     assert ms.plan_table(needed)[-1].startswith(
         f"{pending} of 10 configurations pending: {5 * pending} runs to their next look, {10 * pending} at most")
+
+
+def test_run_stops_a_configuration_only_where_the_design_does():
+    """`run` asks decided() after every round of 5 seeds: a configuration far slower than the
+    references stops at the design's first look (10 seeds) and stays stopped; one like the
+    references runs on, at its look and between looks."""
+    rng = np.random.default_rng(9)
+    ref = _runs(rng.normal(1100.0, 10.0, 20))
+    slow = _runs(rng.normal(700.0, 40.0, 24))        # 12 runs
+    same = _runs(rng.normal(1100.0, 150.0, 24))
+    assert not ms.decided(slow[:10], ref, 10)        # 5 runs: before the first look
+    assert ms.decided(slow[:20], ref, 10) and ms.decided(slow, ref, 10)
+    assert not ms.decided(same[:20], ref, 10) and not ms.decided(same, ref, 10)
