@@ -124,6 +124,7 @@ add_library(pericrack_core STATIC
   src-plugin/geometry/cylinder.cpp
   src-plugin/geometry/crack_cluster.cpp
   src-plugin/geometry/crack_path.cpp
+  src-plugin/geometry/seed_line.cpp
   src-plugin/pmb/pmb.cpp
   src-plugin/fastpair/cache_kernel.cpp
   src-plugin/fastpair/grid_kernel.cpp
@@ -185,6 +186,7 @@ add_executable(unit_tests
   tests/unit/test_cylinder.cpp
   tests/unit/test_crack_cluster.cpp
   tests/unit/test_crack_path.cpp
+  tests/unit/test_seed_line.cpp
   tests/unit/test_pmb_model.cpp
   tests/unit/test_fastpair.cpp)
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)

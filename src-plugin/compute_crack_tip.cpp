@@ -61,7 +61,7 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
   restart_precut_ = pericrack::unclaimed_restart_fixes(lmp, "peri/precut");
   double scale[3];
   pericrack::units_scale(lmp, narg, arg, 7, "Compute crack/tip", scale,
-                         {"seed", "link", "capture", "initiation", "edge", "resample", "branch"});
+                         {"seed", "notch", "link", "capture", "initiation", "edge", "resample", "branch"});
   const double sx = scale[0], sy = scale[1], sz = scale[2];
   const double slen = sx;    // scalar lengths in lattice units use the x spacing
 
@@ -69,6 +69,7 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
                sz * args.number(6, "seed"));
 
   args.once("seed");
+  seeds_ = pericrack::SeedLine(seed_);
   int iarg = 7;
   while (iarg < narg) {
     const std::string key = arg[iarg];
@@ -99,6 +100,14 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
       else if (key == "initiation") init_len_ = v, init_set_ = true;
       else edge_ = v, edge_set_ = true;
       iarg += 2;
+    } else if (key == "notch") {
+      // the seed runs from the seed point (the notch tip) along the notch to this point
+      args.need(iarg, 3);
+      const Vec3 end(sx * args.number(iarg + 1, "notch"), sy * args.number(iarg + 2, "notch"),
+                     sz * args.number(iarg + 3, "notch"));
+      if (!(pericrack::norm(end - seed_) > 0.0)) args.fail("notch", "its end must differ from the seed point");
+      seeds_ = pericrack::SeedLine(seed_, end);
+      iarg += 4;
     } else if (key == "region") {
       args.need(iarg, 1);
       region_id_ = arg[iarg + 1];
@@ -164,6 +173,11 @@ ComputeCrackTip::ComputeCrackTip(LAMMPS *lmp, int narg, char **arg) : Compute(lm
     }
   }
 
+  // with thickness, distances to the seed are in-plane: a notch along the thickness only is a point
+  if (axis_ >= 0 && pericrack::norm(seeds_.b - seed_) > 0.0 &&
+      !(pericrack::norm(pericrack::drop_axis(seeds_.b - seed_, axis_)) > 0.0))
+    args.fail("notch", fmt::format("the notch runs along the thickness axis only (thickness {}): in-plane it "
+                                   "is the seed point", "xyz"[axis_]));
   cur_.tip = base_.tip = seed_;
   for (int k = 0; k < NVALUES; k++) vector[k] = 0.0;
 }
@@ -329,12 +343,12 @@ void ComputeCrackTip::compute_vector()
   }
 
   const pericrack::ClusterResult cl = pericrack::seed_cluster(
-      pts, seed_, link_, capture_, have_dir_ ? &dir_ : nullptr, damage_mode_ == JOINED ? &rootable : nullptr,
+      pts, seeds_, link_, capture_, have_dir_ ? &dir_ : nullptr, damage_mode_ == JOINED ? &rootable : nullptr,
       axis_);
 
   // 4. tip, lengths, speed, events
   const Vec3 tip = cl.tip >= 0 ? pts[cl.tip] : seed_;
-  const double length = pericrack::norm(tip - seed_);
+  const double length = seeds_.distance(tip);    // a point seed: |tip - seed|
   const double step_len = pericrack::norm(tip - base_.tip);
   const bool timed = base_.timed && now > base_.time;
   cur_ = base_;
@@ -362,7 +376,7 @@ void ComputeCrackTip::compute_vector()
     members.push_back(pts[k]);
     member_tags_.push_back(static_cast<tagint>(all[W * order[k]]));
   }
-  const pericrack::PathResult path = pericrack::crack_path(members, seed_, po);
+  const pericrack::PathResult path = pericrack::crack_path(members, seeds_, po);
   polyline_.clear();
   for (size_t k = 0; k < path.polyline.size(); k++)
     polyline_.insert(polyline_.end(), {path.polyline[k].x, path.polyline[k].y, path.polyline[k].z, path.arc[k]});
@@ -375,6 +389,7 @@ void ComputeCrackTip::compute_vector()
   if (jump) {
     cur_.jump += gain;
     cur_.njump++;
+    cur_.jump_max = std::max(cur_.jump_max, gain);
   } else {
     cur_.cont += gain;
   }
@@ -403,6 +418,13 @@ void ComputeCrackTip::compute_vector()
   vector[NBRANCH] = path.branches;
   vector[NBRANCHPT] = path.branch_points;
   vector[CRAYLEIGH] = rayleigh_;
+  // where the macro-crack starts: its path's root, and how far along the notch from its tip
+  vector[ROOTX] = path.root.x;
+  vector[ROOTY] = path.root.y;
+  vector[ROOTZ] = path.root.z;
+  vector[ROOTALONG] = path.root_along;
+  vector[ROOTSITE] = !path.found ? SITE_NONE : path.root_along <= capture_ ? SITE_TIP : SITE_FLANK;
+  vector[JUMPMAX] = cur_.jump_max;
 }
 
 // c_R of the continuum the PMB bonds stand for (nu = 1/4, E = pi c delta^4 / 12), the smallest

@@ -4,7 +4,7 @@
 #define PERICRACK_COMPUTE_CRACK_TIP_H
 
 #include "compute.h"
-#include "geometry/vec3.h"
+#include "geometry/seed_line.h"
 #include "host/peri_bonds.h"
 
 #include <string>
@@ -23,10 +23,13 @@ class ComputeCrackTip : public Compute {
   double memory_usage() override;
 
   enum { TIPX, TIPY, TIPZ, LENGTH, PATH, SPEED, NCRACK, TINIT, TEDGE,
-         ARC, VCONT, VEFF, LCONT, LJUMP, NJUMP, NBRANCH, NBRANCHPT, CRAYLEIGH, NVALUES };
+         ARC, VCONT, VEFF, LCONT, LJUMP, NJUMP, NBRANCH, NBRANCHPT, CRAYLEIGH,
+         ROOTX, ROOTY, ROOTZ, ROOTALONG, ROOTSITE, JUMPMAX, NVALUES };
+  enum { SITE_NONE = 0, SITE_TIP = 1, SITE_FLANK = 2 };    // where the path's root lies (ROOTSITE)
 
  private:
   pericrack::Vec3 seed_;                 // box units
+  pericrack::SeedLine seeds_;            // seed_, or the segment from it along the notch (`notch`)
   double threshold_ = 0.3;
   enum { RUN, TOTAL, JOINED } damage_mode_ = RUN;    // which damage makes a particle cracked
   double link_ = -1.0, capture_ = -1.0;  // < 0: default, resolved in init()
@@ -59,7 +62,7 @@ class ComputeCrackTip : public Compute {
   // history; see "advance once per timestep" in compute_vector()
   struct History {
     pericrack::Vec3 tip;
-    double path = 0.0, time = 0.0, arc = 0.0, cont = 0.0, jump = 0.0;
+    double path = 0.0, time = 0.0, arc = 0.0, cont = 0.0, jump = 0.0, jump_max = 0.0;
     int njump = 0;
     bool timed = false;
   };

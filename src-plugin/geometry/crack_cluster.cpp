@@ -15,24 +15,14 @@ double d2(const Vec3 &a, const Vec3 &b)
   return dot(d, d);
 }
 
-// Squared capture distance of p from the seed: 3-D, or without the coordinate along `axis`.
-double capture_d2(const Vec3 &p, const Vec3 &seed, int axis)
-{
-  Vec3 d = p - seed;
-  if (axis == 0) d.x = 0.0;
-  if (axis == 1) d.y = 0.0;
-  if (axis == 2) d.z = 0.0;
-  return dot(d, d);
-}
-
 // Pick the tip among the members; shared by both versions so they agree on the tie rule.
-void choose_tip(const std::vector<Vec3> &pts, const Vec3 &seed, const Vec3 *dir, ClusterResult &r)
+void choose_tip(const std::vector<Vec3> &pts, const SeedLine &seed, const Vec3 *dir, ClusterResult &r)
 {
   std::sort(r.members.begin(), r.members.end());
   double best = -1e300;
   r.tip = -1;
   for (int i : r.members) {
-    const double m = dir ? dot(pts[i] - seed, *dir) : d2(pts[i], seed);
+    const double m = dir ? dot(pts[i] - seed.a, *dir) : seed.distance2(pts[i]);
     if (m > best) {    // strict: the lower index wins a tie
       best = m;
       r.tip = i;
@@ -45,7 +35,7 @@ const int64_t MAXC = (int64_t(1) << BITS) - 1;
 
 }    // namespace
 
-ClusterResult seed_cluster(const std::vector<Vec3> &pts, const Vec3 &seed, double link,
+ClusterResult seed_cluster(const std::vector<Vec3> &pts, const SeedLine &seed, double link,
                            double capture, const Vec3 *dir, const std::vector<char> *rootable,
                            int capture_axis)
 {
@@ -78,7 +68,7 @@ ClusterResult seed_cluster(const std::vector<Vec3> &pts, const Vec3 &seed, doubl
 
   // roots: within capture of the seed (a brute scan: the seed may lie far outside the grid)
   for (int i = 0; i < n; i++)
-    if (capture_d2(pts[i], seed, capture_axis) <= cap2 && (!rootable || (*rootable)[i])) {
+    if (seed.distance2(pts[i], capture_axis) <= cap2 && (!rootable || (*rootable)[i])) {
       seen[i] = 1;
       queue.push_back(i);
     }
@@ -104,14 +94,14 @@ ClusterResult seed_cluster(const std::vector<Vec3> &pts, const Vec3 &seed, doubl
   return r;
 }
 
-ClusterResult seed_cluster_brute(const std::vector<Vec3> &pts, const Vec3 &seed, double link,
+ClusterResult seed_cluster_brute(const std::vector<Vec3> &pts, const SeedLine &seed, double link,
                                  double capture, const Vec3 *dir, const std::vector<char> *rootable,
                                  int capture_axis)
 {
   ClusterResult r;
   const int n = static_cast<int>(pts.size());
   std::vector<char> in(n, 0);
-  for (int i = 0; i < n; i++) in[i] = capture_d2(pts[i], seed, capture_axis) <= capture * capture && (!rootable || (*rootable)[i]);
+  for (int i = 0; i < n; i++) in[i] = seed.distance2(pts[i], capture_axis) <= capture * capture && (!rootable || (*rootable)[i]);
   // repeat full sweeps until nothing joins: the plain O(n^2)-per-sweep definition
   for (bool grew = true; grew;) {
     grew = false;

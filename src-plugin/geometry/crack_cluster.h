@@ -4,7 +4,7 @@
 #ifndef PERICRACK_CRACK_CLUSTER_H
 #define PERICRACK_CRACK_CLUSTER_H
 
-#include "geometry/vec3.h"
+#include "geometry/seed_line.h"
 
 #include <vector>
 
@@ -23,12 +23,14 @@ struct ClusterResult {
 // be captured by the seed (the others join only through links). When `capture_axis` is 0, 1 or 2,
 // the capture distance leaves that coordinate out (measured in the plane normal to the axis: a
 // crack that starts in a plate's surface layers next to a seed at mid-thickness is captured).
-ClusterResult seed_cluster(const std::vector<Vec3> &points, const Vec3 &seed, double link,
+// A seed segment (SeedLine) captures the points within `capture` of the segment; the tip is then
+// measured from the segment too (along `dir`: from its point a). A point seed is a plain point.
+ClusterResult seed_cluster(const std::vector<Vec3> &points, const SeedLine &seed, double link,
                            double capture, const Vec3 *dir = nullptr,
                            const std::vector<char> *rootable = nullptr, int capture_axis = -1);
 
 // The same answer by the O(n^2) definition; for tests.
-ClusterResult seed_cluster_brute(const std::vector<Vec3> &points, const Vec3 &seed, double link,
+ClusterResult seed_cluster_brute(const std::vector<Vec3> &points, const SeedLine &seed, double link,
                                  double capture, const Vec3 *dir = nullptr,
                                  const std::vector<char> *rootable = nullptr, int capture_axis = -1);
 

@@ -62,10 +62,10 @@ void dijkstra(const Graph &g, const std::vector<int> &sources, std::vector<doubl
 
 }    // namespace
 
-PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const PathOptions &opt)
+PathResult crack_path(const std::vector<Vec3> &points, const SeedLine &seed, const PathOptions &opt)
 {
   PathResult r;
-  r.tip = seed;
+  r.tip = r.root = seed.a;
   const double h = opt.spacing;
   if (points.empty() || !(h > 0.0) || !(opt.link >= h)) return r;
 
@@ -86,9 +86,9 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
     const auto ins = index.emplace(pack(c), static_cast<int>(g.node.size()));
     if (ins.second) {
       Vec3 q = p;
-      if (opt.axis == 0) q.x = seed.x;
-      if (opt.axis == 1) q.y = seed.y;
-      if (opt.axis == 2) q.z = seed.z;
+      if (opt.axis == 0) q.x = seed.a.x;
+      if (opt.axis == 1) q.y = seed.a.y;
+      if (opt.axis == 2) q.z = seed.a.z;
       g.node.push_back(q);
       count.push_back(1);
       cells.push_back({c[0], c[1], c[2]});
@@ -146,7 +146,9 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
   //    that starts in a few layers at the seed and is through only further on is rooted at the
   //    seed). Without a through node in any of them: the nearest candidate, length 0.
   // how far a node reaches: along `direction`, else its distance from the seed (root and tip alike)
-  auto reach_of = [&](int i) { return opt.dir ? dot(g.node[i] - seed, *opt.dir) : norm(g.node[i] - seed); };
+  auto reach_of = [&](int i) {
+    return opt.dir ? dot(g.node[i] - seed.a, *opt.dir) : seed.distance(g.node[i], opt.axis);
+  };
   std::vector<int> comp(n, -1);
   int root = -1;
   {
@@ -167,16 +169,22 @@ PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const P
     std::vector<double> comp_reach(ncomp, -INF);    // farthest through node per component
     for (int i = 0; i < n; i++)
       if (eligible[i]) comp_reach[comp[i]] = std::max(comp_reach[comp[i]], reach_of(i));
-    double best = INF, rbest = -INF;
+    // (a seed segment: of equally near candidates, the one nearest its point a; a point seed
+    // has along = 0 for all, and the lower index wins)
+    double best = INF, rbest = -INF, sbest = INF;
     for (int i = 0; i < n; i++) {
-      const double d = norm(g.node[i] - seed);
+      const double d = seed.distance(g.node[i], opt.axis);
       if (d > opt.capture + opt.link) continue;
       const double rc = comp_reach[comp[i]];
-      if (rc > rbest || (rc == rbest && d < best)) rbest = rc, best = d, root = i;
+      const double s = seed.along(g.node[i], opt.axis);
+      if (rc > rbest || (rc == rbest && (d < best || (d == best && s < sbest))))
+        rbest = rc, best = d, sbest = s, root = i;
     }
   }
   if (root < 0) return r;
   r.found = true;
+  r.root = g.node[root];
+  r.root_along = seed.along(r.root, opt.axis);
 
   // 4. the component of the root and its tip
   std::vector<double> dist;

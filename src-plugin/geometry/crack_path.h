@@ -5,7 +5,7 @@
 #ifndef PERICRACK_CRACK_PATH_H
 #define PERICRACK_CRACK_PATH_H
 
-#include "geometry/vec3.h"
+#include "geometry/seed_line.h"
 
 #include <vector>
 
@@ -17,7 +17,8 @@ struct PathOptions {
   double capture = 0.0;      // root candidates: the nodes within capture + link of the seed
   double resample = 0.0;     // arc length: chords between path nodes this far apart along the path
   double branch_min = 0.0;   // a side branch counts when it is at least this long
-  const Vec3 *dir = nullptr; // tip: largest (p - seed).dir, else largest |p - seed| (in-plane)
+  const Vec3 *dir = nullptr; // tip: largest (p - seed).dir, else largest distance from the seed
+                             // (in-plane; from the seed segment when the seed is one)
   // Through-thickness mode: axis (0, 1, 2) of the thickness, or -1 for plain 3-D points. A node is
   // then an in-plane column of the lattice holding cracked points; it sits at the seed's
   // coordinate along the axis. Only columns with at least `through` of them (out of the body's
@@ -33,6 +34,8 @@ struct PathResult {
   std::vector<Vec3> polyline;   // the resampled main branch, root first, tip last
   std::vector<double> arc;      // arc length at each polyline point (arc.back() = length)
   Vec3 tip;                     // the tip node (seed when there is no path)
+  Vec3 root;                    // the root node (seed when there is no path)
+  double root_along = 0.0;      // how far along the seed segment, from its point a, the root lies
   bool found = false;           // a root was found
   double length = 0.0;          // arc length of the main branch
   int nodes = 0;                // nodes of the root's component
@@ -40,7 +43,9 @@ struct PathResult {
   int branch_points = 0;        // nodes where a crack splits into two or more such branches
 };
 
-PathResult crack_path(const std::vector<Vec3> &points, const Vec3 &seed, const PathOptions &opt);
+// `seed`: a point, or a segment (e.g. along a notch): the root candidates are the nodes within
+// capture + link of the segment; among equally near ones the root is the one nearest its point a.
+PathResult crack_path(const std::vector<Vec3> &points, const SeedLine &seed, const PathOptions &opt);
 
 }    // namespace pericrack
 

@@ -8,6 +8,7 @@
 using pericrack::crack_path;
 using pericrack::PathOptions;
 using pericrack::PathResult;
+using pericrack::SeedLine;
 using pericrack::Vec3;
 
 namespace {
@@ -29,6 +30,15 @@ PathOptions through_opts()
   PathOptions o = opts();
   o.axis = 2;
   o.through = 3;
+  return o;
+}
+
+// ... with the tip farthest along +x
+const Vec3 EX(1, 0, 0);
+PathOptions through_along_x()
+{
+  PathOptions o = through_opts();
+  o.dir = &EX;
   return o;
 }
 
@@ -226,4 +236,72 @@ TEST(CrackPath, SmallDamageZoneBesideTheSeedDoesNotHideTheMacroCrack)
   EXPECT_DOUBLE_EQ(r.polyline.front().x, 0.0);
   EXPECT_DOUBLE_EQ(r.polyline.front().y, -3.0);
   EXPECT_NEAR(r.length, 40.0, 1e-12);
+}
+
+TEST(CrackPath, SeedLineCrackFromTheNotchFlankIsTheNotchsCrack)
+{
+  // the notch runs from its tip (0, 0) up along +y; the tip's own crack stops after 3 spacings
+  // (shielded), the macro-crack starts on the flank 9 above the tip and runs 32 spacings to (30, -5)
+  std::vector<Vec3> p = band(Vec3(1, 0, 0), Vec3(4, 0, 0), 0.5, 5);
+  const auto flank = band(Vec3(1, 9, 0), Vec3(30, -5, 0), 0.5, 5);
+  p.insert(p.end(), flank.begin(), flank.end());
+  const PathOptions o = through_along_x();
+  const Vec3 tip(0, 0, 2);
+  // seeded at the tip only: the arrested tip crack
+  const PathResult t = crack_path(p, tip, o);
+  ASSERT_TRUE(t.found);
+  EXPECT_DOUBLE_EQ(t.tip.x, 4.0);
+  EXPECT_DOUBLE_EQ(t.root_along, 0.0);
+  // seeded along the notch: the flank crack, rooted where it leaves the flank
+  const PathResult r = crack_path(p, SeedLine(tip, Vec3(0, 20, 2)), o);
+  ASSERT_TRUE(r.found);
+  EXPECT_DOUBLE_EQ(r.root.x, 1.0);
+  EXPECT_DOUBLE_EQ(r.root.y, 9.0);
+  EXPECT_DOUBLE_EQ(r.root.z, 2.0);    // in the seed's plane
+  EXPECT_NEAR(r.root_along, 9.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r.tip.x, 30.0);
+  EXPECT_DOUBLE_EQ(r.tip.y, -5.0);
+  EXPECT_NEAR(r.length, norm(Vec3(29, -14, 0)), 0.02 * 32.2);
+  EXPECT_EQ(r.branches, 1);
+}
+
+TEST(CrackPath, SeedLineFlankCrackWhoseRootStaysInTheSurfaceLayers)
+{
+  // the flank crack is cracked only in the top and bottom layers for its first 5 spacings, then
+  // through: it is rooted on the flank (at its first column), not where it is first through
+  std::vector<Vec3> p;
+  for (const Vec3 &q : band(Vec3(1, 9, 0), Vec3(6, 7, 0), 0.5, 5))
+    if (q.z == 0 || q.z == 4) p.push_back(q);
+  const auto through = band(Vec3(7, 7, 0), Vec3(30, -5, 0), 0.5, 5);
+  p.insert(p.end(), through.begin(), through.end());
+  const PathOptions o = through_along_x();
+  const PathResult r = crack_path(p, SeedLine(Vec3(0, 0, 2), Vec3(0, 20, 2)), o);
+  ASSERT_TRUE(r.found);
+  EXPECT_DOUBLE_EQ(r.root.x, 1.0);
+  EXPECT_DOUBLE_EQ(r.root.y, 9.0);
+  EXPECT_DOUBLE_EQ(r.tip.x, 30.0);
+  // the two legs' length, to the lattice's resolution at the ends and at the kink
+  EXPECT_NEAR(r.length, norm(Vec3(5, -2, 0)) + norm(Vec3(23, -12, 0)), 1.5);
+  // seeded at the tip only, nothing of it is within capture: no path
+  EXPECT_FALSE(crack_path(p, Vec3(0, 0, 2), o).found);
+}
+
+TEST(CrackPath, SeedLineAnySeedPositionKeepsThePath)
+{
+  // the same crack seeded on the lattice, half a spacing off in x, in y, in both, and on the
+  // notch segment shifted half a spacing: the same nodes, tip and length
+  const std::vector<Vec3> p = band(Vec3(1, 0, 0), Vec3(30, -12, 0), 0.5, 5);
+  const PathOptions o = through_along_x();
+  const PathResult ref = crack_path(p, Vec3(0, 0, 2), o);
+  ASSERT_TRUE(ref.found);
+  EXPECT_DOUBLE_EQ(ref.tip.x, 30.0);
+  for (const SeedLine &s : {SeedLine(Vec3(0.5, 0, 2)), SeedLine(Vec3(0, 0.5, 2)), SeedLine(Vec3(0.5, -0.5, 2.5)),
+                            SeedLine(Vec3(0.5, 0.5, 2), Vec3(0.5, 10.5, 2))}) {
+    const PathResult r = crack_path(p, s, o);
+    ASSERT_TRUE(r.found);
+    EXPECT_EQ(r.nodes, ref.nodes);
+    EXPECT_DOUBLE_EQ(r.tip.x, ref.tip.x);
+    EXPECT_DOUBLE_EQ(r.tip.y, ref.tip.y);
+    EXPECT_NEAR(r.length, ref.length, 1.5);
+  }
 }
