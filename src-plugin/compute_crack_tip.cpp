@@ -369,6 +369,7 @@ void ComputeCrackTip::compute_vector()
   po.dir = have_dir_ ? &dir_ : nullptr;
   po.axis = axis_;
   po.through = through_n_;
+  po.previous_root = base_.rooted ? &base_.root : nullptr;
   std::vector<Vec3> members;
   members.reserve(cl.members.size());
   member_tags_.clear();
@@ -381,6 +382,11 @@ void ComputeCrackTip::compute_vector()
   for (size_t k = 0; k < path.polyline.size(); k++)
     polyline_.insert(polyline_.end(), {path.polyline[k].x, path.polyline[k].y, path.polyline[k].z, path.arc[k]});
   cur_.arc = path.length;
+  if (path.found) {
+    if (base_.rooted && !path.same_crack) cur_.nswitch++;
+    cur_.root = path.root;
+    cur_.rooted = true;
+  }
   // the length found at the first invocation, or when a path first appears (the columns of a
   // crack that was not yet through the thickness appear at once), is neither propagation nor a jump
   const double gain = base_.timed && base_.arc > 0.0 ? std::max(0.0, path.length - base_.arc) : 0.0;
@@ -425,6 +431,7 @@ void ComputeCrackTip::compute_vector()
   vector[ROOTALONG] = path.root_along;
   vector[ROOTSITE] = !path.found ? SITE_NONE : path.root_along <= capture_ ? SITE_TIP : SITE_FLANK;
   vector[JUMPMAX] = cur_.jump_max;
+  vector[NSWITCH] = cur_.nswitch;
 }
 
 // c_R of the continuum the PMB bonds stand for (nu = 1/4, E = pi c delta^4 / 12), the smallest

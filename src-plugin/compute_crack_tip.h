@@ -24,7 +24,7 @@ class ComputeCrackTip : public Compute {
 
   enum { TIPX, TIPY, TIPZ, LENGTH, PATH, SPEED, NCRACK, TINIT, TEDGE,
          ARC, VCONT, VEFF, LCONT, LJUMP, NJUMP, NBRANCH, NBRANCHPT, CRAYLEIGH,
-         ROOTX, ROOTY, ROOTZ, ROOTALONG, ROOTSITE, JUMPMAX, NVALUES };
+         ROOTX, ROOTY, ROOTZ, ROOTALONG, ROOTSITE, JUMPMAX, NSWITCH, NVALUES };
   enum { SITE_NONE = 0, SITE_TIP = 1, SITE_FLANK = 2 };    // where the path's root lies (ROOTSITE)
 
  private:
@@ -65,6 +65,9 @@ class ComputeCrackTip : public Compute {
     double path = 0.0, time = 0.0, arc = 0.0, cont = 0.0, jump = 0.0, jump_max = 0.0;
     int njump = 0;
     bool timed = false;
+    pericrack::Vec3 root;        // the path's root, once there is one (rooted)
+    bool rooted = false;
+    int nswitch = 0;             // times the tracked crack became another one (its root elsewhere)
   };
   bigint step_ = -1;
   History cur_, base_;

@@ -78,11 +78,15 @@ PathResult crack_path(const std::vector<Vec3> &points, const SeedLine &seed, con
   // spacing off the lattice (mid-slot, on a face) puts every point within round-off of a cell
   // boundary, so neighbouring columns could share a cell and the links between them be lost
   const Vec3 origin = points.front();
-  for (const Vec3 &p : points) {
-    int64_t c[3];
+  // the lattice cell of a point (along the thickness axis: 0); false outside the keys' range
+  auto cell_of = [&](const Vec3 &p, int64_t c[3]) {
     for (int k = 0; k < 3; k++) c[k] = static_cast<int64_t>(std::llround((p[k] - origin[k]) / h));
     if (opt.axis >= 0) c[opt.axis] = 0;
-    if (std::abs(c[0]) >= OFF || std::abs(c[1]) >= OFF || std::abs(c[2]) >= OFF) continue;
+    return std::abs(c[0]) < OFF && std::abs(c[1]) < OFF && std::abs(c[2]) < OFF;
+  };
+  for (const Vec3 &p : points) {
+    int64_t c[3];
+    if (!cell_of(p, c)) continue;
     const auto ins = index.emplace(pack(c), static_cast<int>(g.node.size()));
     if (ins.second) {
       Vec3 q = p;
@@ -185,6 +189,13 @@ PathResult crack_path(const std::vector<Vec3> &points, const SeedLine &seed, con
   r.found = true;
   r.root = g.node[root];
   r.root_along = seed.along(r.root, opt.axis);
+  if (opt.previous_root) {
+    // damage never heals: the earlier root is still a node, in this component unless the crack
+    // tracked now is another one
+    int64_t c[3];
+    const auto it = cell_of(*opt.previous_root, c) ? index.find(pack(c)) : index.end();
+    r.same_crack = it != index.end() && comp[it->second] == comp[root];
+  }
 
   // 4. the component of the root and its tip
   std::vector<double> dist;

@@ -28,6 +28,9 @@ struct PathOptions {
   // further on, and a small damage zone beside the seed does not hide the macro-crack.
   int axis = -1;
   int through = 1;
+  // the root of an earlier call, if any: the result says whether it is in this root's component
+  // (the same crack) or not (the crack tracked now is another one)
+  const Vec3 *previous_root = nullptr;
 };
 
 struct PathResult {
@@ -36,6 +39,7 @@ struct PathResult {
   Vec3 tip;                     // the tip node (seed when there is no path)
   Vec3 root;                    // the root node (seed when there is no path)
   double root_along = 0.0;      // how far along the seed segment, from its point a, the root lies
+  bool same_crack = true;       // previous_root (given) is a node of the root's component
   bool found = false;           // a root was found
   double length = 0.0;          // arc length of the main branch
   int nodes = 0;                // nodes of the root's component

@@ -15,7 +15,7 @@ DT = 1e-7
 NSTEP = 10                    # steps per sample: 1 us
 NAMES = ["tipx", "tipy", "tipz", "length", "path", "speed", "n", "tinit", "tedge", "arc", "vcont",
          "veff", "lcont", "ljump", "njump", "nbranch", "nbranchpt", "cr",
-         "rootx", "rooty", "rootz", "along", "site", "jumpmax"]
+         "rootx", "rooty", "rootz", "along", "site", "jumpmax", "nswitch"]
 XN, YT = 8.5, 10.5            # the notch plane and its tip (between columns and rows)
 NX, NY = 36, 24
 
@@ -76,9 +76,11 @@ def test_crack_from_the_notch_flank_is_the_notchs_crack(run, plugin):
     _, wd = run(s)
     pt, nt = table(wd, "pt.txt")[-1], table(wd, "nt.txt")[-1]
     # seeded at the tip only: the arrested tip crack, 9 mm below the macro-crack, is tracked
-    assert pt["tipx"] <= (XN + 2.5) * DX and pt["site"] == 1 and pt["along"] == 0
+    assert pt["tipx"] <= (XN + 2.5) * DX and pt["site"] == 1 and pt["along"] == 0 and pt["nswitch"] == 0
     # seeded along the notch: the flank crack, rooted on the flank 9 mm above the tip
     assert nt["site"] == 2
+    # first the tip's crack (the flank crack not yet past it), then the flank crack: one switch
+    assert table(wd, "nt.txt")[0]["site"] == 1 and nt["nswitch"] == 1
     assert nt["along"] == pytest.approx(ROOT_ALONG, abs=1e-12)
     assert (nt["rootx"], nt["rooty"]) == pytest.approx(((XN + 0.5) * DX, 15 * DX), abs=1e-12)
     assert nt["tipy"] == pytest.approx(15 * DX, abs=1.01 * DX)          # on the crack line
@@ -163,7 +165,7 @@ def test_jump_of_more_than_25_mm_stays_one_macro_crack(run, plugin):
     assert last["jumpmax"] == last["ljump"]
     assert last["ljump"] > 0.025
     assert last["ljump"] == pytest.approx(16 * DX, abs=3 * DX)
-    assert last["nbranch"] == 1
+    assert last["nbranch"] == 1 and last["nswitch"] == 0     # the same crack before and after
     assert at_cut_end(last["tipx"], xend)
     assert last["arc"] == pytest.approx(last["tipx"] - last["rootx"], abs=1e-12)
     # after the jump: the continuous speed is the imposed one, 1000 m/s, within a spacing per sample

@@ -263,6 +263,12 @@ TEST(CrackPath, SeedLineCrackFromTheNotchFlankIsTheNotchsCrack)
   EXPECT_DOUBLE_EQ(r.tip.y, -5.0);
   EXPECT_NEAR(r.length, norm(Vec3(29, -14, 0)), 0.02 * 32.2);
   EXPECT_EQ(r.branches, 1);
+  // against an earlier root: the tip crack's is another crack, the flank crack's own the same
+  PathOptions q = o;
+  q.previous_root = &t.root;
+  EXPECT_FALSE(crack_path(p, SeedLine(tip, Vec3(0, 20, 2)), q).same_crack);
+  q.previous_root = &r.root;
+  EXPECT_TRUE(crack_path(p, SeedLine(tip, Vec3(0, 20, 2)), q).same_crack);
 }
 
 TEST(CrackPath, SeedLineFlankCrackWhoseRootStaysInTheSurfaceLayers)
