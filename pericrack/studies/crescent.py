@@ -7,11 +7,15 @@ pericrack.cases.crescent at 1 mm, each against the reference run of the same bui
                                                                # finished 1 mm reference run's folder
     /usr/bin/python3 -m pericrack study crescent run    [--results DIR] [--np 2] [--variants A,B]
     /usr/bin/python3 -m pericrack study crescent report [--results DIR] [--page PAGE] [--out FOLDER]
+    /usr/bin/python3 -m pericrack study crescent check-build   # after a plugin change (as the
+                                                               # micro-crack study's)
     (DIR: default studies/crescent, the study's folder in the repository)
 
 Runs: DIR/reference (no micro-cracks), DIR/default (the deck's default crescent), DIR/<variant>.
-The patterns have no random element, so each is one run; the model's own run-to-run spread at
-this resolution is that of the micro-crack study's perturbed references (docs/microcracks.md).
+The patterns have no random element, so each is one run. The model's own run-to-run spread: the
+ROBUST variants closest to the paper (by score, from those runs) and the reference run again at
+the micro-crack study's first JITTERS perturbed impact speeds (DIR/<pattern>/j<k>), each variant
+compared with the reference at the same speed.
 A variant *matches* the paper when
   delay   its paper-definition edge time is later than the reference's by one sample (4.35 us;
           the paper: +4.3 us, and its Fig. 6b shows the crack short of the edge at 91.4 us),
@@ -33,13 +37,16 @@ from ..cases.kw import SAMPLE_US, crescent_include
 from ..output import figures as kw_figures
 from ..output.tables import markdown, replace_section
 from ..run.worker import run_cases
-from .microcrack import KEPT, damage_map, keep_layer
+from . import builds as study_builds
+from .microcrack import check_build, damage_map, jitters, keep_layer
+from ..run import worker as kw_worker
 
 ARCHIVE = ROOT / "studies" / "crescent"
 PAPER = {"edge_delay_us": 95.7 - 91.4, "speed_change": 1188.0 / 1345.0 - 1.0}
 SPEED_TOL = 0.05           # +- 5 points of the relative speed change
 PAGE_BLOCK = "crescent-variants"
 MAP_PANELS = 6             # reference, default, the best variants
+ROBUST, JITTERS = 2, 3     # the closest variants, rerun at this many perturbed impact speeds
 
 
 def write_includes(names=None, echo=print):
@@ -84,12 +91,57 @@ def folders(results, variants):
         [(v, results / v, "crescent", {"crescent": v}) for v in variants]
 
 
+# check-build reruns these (no micro-cracks, and the default crescent) after a plugin change
+CHECK_RUNS = ("reference/reference", "default/crescent")
+
+
+def _build(results):
+    """The study's build check: plugin sources its builds.json shows to give the same results
+    count as the archived runs' (pericrack.studies.builds, `check-build`)."""
+    same = study_builds.load(results)
+    return lambda: study_builds.canonical_build(kw_worker.build_id(), same)
+
+
 def run(results=ARCHIVE, variants=None, dx=0.001, np_=2, pair="peri/pmb/fast", echo=print, accept_build=False):
     """Run what is not finished (one run per pattern, resumable)."""
     for name, d, case, dvars in folders(results, variants or geo.variant_names()):
         run_cases([case], dx=dx, results=d, np_=np_, jobs=1, pair=pair, deck_vars=dvars, echo=echo,
-                  accept_build=accept_build)
+                  accept_build=accept_build, build=_build(results))
         keep_layer(d / case)
+
+
+def closest(rs, k=ROBUST):
+    """The k variants closest to the paper (score), from the single runs: the ones rerun at the
+    perturbed impact speeds."""
+    return [r["variant"] for r in sorted((r for r in rs if "L_mm" in r and score(r) < math.inf), key=score)[:k]]
+
+
+def run_jittered(results=ARCHIVE, variants=(), n=JITTERS, dx=0.001, np_=2, pair="peri/pmb/fast", echo=print,
+                 accept_build=False):
+    """The reference and each named variant again at the micro-crack study's first n perturbed
+    impact speeds (pericrack.studies.microcrack.jitters): DIR/<pattern>/j<k>."""
+    results = pathlib.Path(results)
+    for k, v in enumerate(jitters(n), 1):
+        for name, d, case, dvars in [f for f in folders(results, variants) if f[0] != "default"]:
+            run_cases([case], dx=dx, results=d / f"j{k}", np_=np_, jobs=1, pair=pair,
+                      deck_vars={**(dvars or {}), "vimp": v}, echo=echo, accept_build=accept_build,
+                      build=_build(results))
+
+
+def jittered_rows(results=ARCHIVE, variants=(), n=JITTERS):
+    """Per variant: its rows against the reference at the same perturbed impact speed, k = 1..n
+    (only pairs where both runs are finished)."""
+    results, out = pathlib.Path(results), {}
+    for name in variants:
+        pairs = []
+        for k in range(1, n + 1):
+            ref = load_results(["reference"], results / "reference" / f"j{k}")["reference"]
+            var = load_results(["crescent"], results / name / f"j{k}")["crescent"]
+            if ref.get("status") == "ok" and var.get("status") == "ok":
+                r0 = row_of("reference", ref, ref["path_metrics"])
+                pairs.append(row_of(name, var, var["path_metrics"], r0))
+        out[name] = pairs
+    return out
 
 
 def _both(m, key):
@@ -197,6 +249,28 @@ def report_table(rs):
     return "\n".join(lines) + "\n", best
 
 
+def jittered_table(jit):
+    """The closest variants at the perturbed impact speeds, each against the reference at the same
+    speed: how often each match holds, and the range of the changes."""
+    if not any(jit.values()):
+        return ""
+    head = ["pattern", "pairs", "delay matches", "delays [us]", "speed matches", "init-edge speed change",
+            "continuous path speed change"]
+    body = []
+    for name, pairs in jit.items():
+        if not pairs:
+            continue
+        rng = lambda k: ("-" if not [p[k] for p in pairs if p[k] is not None] else   # noqa: E731
+                         f"{_f(min(p[k] for p in pairs if p[k] is not None), pct=True)} .. "
+                         f"{_f(max(p[k] for p in pairs if p[k] is not None), pct=True)}")
+        body.append([name, len(pairs), sum(p["match_delay"] for p in pairs),
+                     ", ".join(_f(p["delay_us"], 2) for p in pairs), sum(p["match_speed"] for p in pairs),
+                     rng("d_speed"), rng("d_path")])
+    lines = ["", f"The {len(body)} closest variants again at {JITTERS} perturbed impact speeds (the micro-crack study's "
+             "first references, 32 m/s within +-0.5 %), each against the reference at the same speed:", ""]
+    return "\n".join(lines + markdown(head, body)) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -209,6 +283,10 @@ def main(argv=None):
     p = sub.add_parser("run", parents=[common], help="run what is not finished (resumable)")
     p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per run (default 2)")
     p.add_argument("--accept-build", action="store_true", help="keep finished runs of another plugin build")
+    p = sub.add_parser("check-build", parents=[common],
+                       help="rerun archived runs with this plugin; if they come out the same, record its sources "
+                            "in the study's builds.json so that the study resumes with it")
+    p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per run (default 2)")
     p = sub.add_parser("report", parents=[common], help="the variant table from the finished runs")
     p.add_argument("--page", help="also write the table into this page, between its crescent-variants markers")
     p.add_argument("--out", help="folder for the damage maps at 91.35 us (damage_91.4us.png)")
@@ -226,9 +304,15 @@ def main(argv=None):
             [geo.parse(v) for v in variants]
         except ValueError as e:
             ap.error(f"--variants: {e}")
+    if a.cmd == "check-build":
+        try:
+            return 0 if check_build(pathlib.Path(a.results), CHECK_RUNS, a.np_) else 1
+        except RuntimeError as e:
+            ap.error(str(e))
     if a.cmd == "run":
         try:
             run(a.results, variants, np_=a.np_, accept_build=a.accept_build)
+            run_jittered(a.results, closest(rows(a.results, variants)), np_=a.np_, accept_build=a.accept_build)
         except RuntimeError as e:
             ap.error(str(e))
         return 0
@@ -236,6 +320,7 @@ def main(argv=None):
     if not rs or rs[0]["variant"] != "reference":
         ap.error(f"{a.results}: no finished reference run")
     text, best = report_table(rs)
+    text += jittered_table(jittered_rows(a.results, closest(rs)))
     print(text)
     if a.page:
         replace_section(a.page, f"<!-- begin: {PAGE_BLOCK} (python3 -m pericrack study crescent report) -->",

@@ -136,3 +136,17 @@ def test_match_rule_is_the_papers_delay_and_speed_change():
     never = study.row_of(name, result(None, None), None, ref)
     assert not never["match"] and study.score(never) == math.inf
     assert study.score(paper_like) < study.score(same_edge) < math.inf
+
+
+def test_the_page_holds_the_table_the_archived_runs_give():
+    # a fresh clone holds the study's runs (studies/crescent: result.json, path.txt, the map's
+    # layer); the report made from them is the block on the page, and every variant is in it
+    rs = study.rows()
+    assert [r["variant"] for r in rs] == ["reference", "default"] + NAMES
+    text, _ = study.report_table(rs)
+    text += study.jittered_table(study.jittered_rows(study.ARCHIVE, study.closest(rs)))
+    page = (ROOT / "docs" / "kalthoff-winkler-cases.md").read_text()
+    begin = f"<!-- begin: {study.PAGE_BLOCK} (python3 -m pericrack study crescent report) -->\n"
+    block = page.split(begin)[1].split(f"<!-- end: {study.PAGE_BLOCK} -->")[0]
+    assert block == text
+    assert all(r["map"] is not None for r in rs)
