@@ -33,8 +33,10 @@ def _load(folder, key):
     if not f.exists():
         return {}
     try:
-        same = json.loads(f.read_text()).get(key, {})
-        return {new: entry["as"] for new, entry in same.items()}
+        data = json.loads(f.read_text())
+        if not isinstance(data, dict) or not (SOURCES in data or DECKS in data):
+            raise KeyError(f"neither {SOURCES!r} nor {DECKS!r}")
+        return {new: entry["as"] for new, entry in data.get(key, {}).items()}
     except (ValueError, KeyError, TypeError, AttributeError) as e:
         raise RuntimeError(f"{f}: not a builds file ({e}); expected {{\"{key}\": {{new: {{\"as\": earlier, ...}}}}}}")
 

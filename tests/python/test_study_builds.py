@@ -42,3 +42,16 @@ def test_only_run_time_memory_and_the_build_may_differ():
     c = dict(b, series={"t": [1.0, 2.0000000001]})
     assert sb.result_difference(a, c) == ["series"]
     assert sb.result_difference(a, dict(a, natoms=5)) == ["natoms"]
+
+
+def test_decks_are_recorded_apart_from_the_sources(tmp_path):
+    d1, d2, d3 = "1" * 16, "2" * 16, "3" * 16
+    sb.record(tmp_path, d2, d1, ["reference/j1/reference"], 20260704, key=sb.DECKS)
+    assert sb.load(tmp_path) == {} and sb.load_decks(tmp_path) == {d2: d1}
+    sb.record(tmp_path, B, A, ["reference/j1/reference"], 20260704)
+    sb.record(tmp_path, d3, d2, ["reference/j1/reference"], 20260704, key=sb.DECKS)
+    assert sb.load(tmp_path) == {B: A}
+    same = sb.load_decks(tmp_path)
+    assert sb.canonical_deck(d3, same) == d1 and sb.canonical_deck("4" * 16, same) == "4" * 16
+    with pytest.raises(RuntimeError, match="cycle"):
+        sb.canonical_deck(d1, {d1: d2, d2: d1})
