@@ -186,6 +186,7 @@ add_executable(unit_tests
   tests/unit/test_crack_cluster.cpp
   tests/unit/test_crack_path.cpp
   tests/unit/test_pmb_model.cpp
+  tests/unit/test_lps_model.cpp
   tests/unit/test_fastpair.cpp)
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
 include(GoogleTest)

@@ -34,7 +34,7 @@ using pericrack::CrackRect;
 using pericrack::Vec3;
 
 static const char *const TOP_KEYWORDS[] = {"plane", "segment", "file", "random", "write",
-                                           "damage", "units", "every"};
+                                           "damage", "units", "every", "wvolume"};
 
 static bool is_top_keyword(const char *w)
 {
@@ -72,7 +72,7 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   auto num = [&](int k) { return args.number(k, arg[iarg]); };
   while (iarg < narg) {
     const std::string key = arg[iarg];
-    if (key == "damage" || key == "units" || key == "every") args.once(key);
+    if (key == "damage" || key == "units" || key == "every" || key == "wvolume") args.once(key);
     if (key == "plane") {
       args.need(iarg, 11);
       double v[11];
@@ -107,6 +107,10 @@ FixPeriPrecut::FixPeriPrecut(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
       if (strcmp(arg[iarg + 1], "count") == 0) ignore_damage = false;
       else if (strcmp(arg[iarg + 1], "ignore") == 0) ignore_damage = true;
       else error->all(FLERR, "Fix peri/precut damage must be count or ignore, not '{}'", arg[iarg + 1]);
+      iarg += 2;
+    } else if (key == "wvolume") {
+      args.need(iarg, 1);
+      wvolume_all = args.one_of(iarg + 1, "wvolume", {"intact", "all"}) == 1;
       iarg += 2;
     } else if (key == "units") {
       args.need(iarg, 1);
@@ -330,9 +334,15 @@ void FixPeriPrecut::init()
   pericrack::require_verlet(lmp, "Fix peri/precut");
   if (force->pair == nullptr || force->pair_match("^peri", 0) == nullptr)
     error->all(FLERR, "Fix peri/precut requires a peri pair style (pair_style peri/pmb)");
-  if (force->pair_match("^peri/pmb", 0) == nullptr)
-    error->all(FLERR, "Fix peri/precut supports pair_style peri/pmb and peri/pmb/omp only: the "
-                      "weighted volume of LPS/VES/EPS would be stale after cutting");
+  if (force->pair_match("^peri/pmb", 0) == nullptr && !pericrack::state_based(force->pair))
+    error->all(FLERR, "Fix peri/precut supports pair_style peri/pmb, peri/pmb/omp, peri/pmb/fast, "
+                      "peri/lps, peri/lps/omp, peri/ves and peri/eps, not {}", force->pair_style);
+  // one convention for the weighted volume: the first fix recomputes it for every fix's cuts
+  for (auto *f : pericrack::fixes_of<FixPeriPrecut>(lmp))
+    if (f->wvolume_all != wvolume_all)
+      error->all(FLERR, "Fix peri/precut {}: wvolume {} differs from fix {}'s wvolume {}: the weighted "
+                        "volume has one convention for all cuts", id, wvolume_all ? "all" : "intact", f->id,
+                 f->wvolume_all ? "all" : "intact");
   bonds = pericrack::PeriBonds::find(lmp);
   if (!bonds.valid())
     error->all(FLERR, "Fix peri/precut found no PERI_NEIGH fix (the peri pair style adds it)");
@@ -587,6 +597,9 @@ void FixPeriPrecut::settle_cuts()
   }
   for (auto *f : cut_now) f->pending = false;
   ref_ready = true;
+  // the state-based styles' weighted volume: summed at the build over all bonds; with `wvolume
+  // intact` the cut bonds never existed
+  if (!cut_now.empty() && !wvolume_all && pericrack::state_based(force->pair)) bonds.recompute_weighted_volume();
 }
 
 // The owner's run damage, 1 - intact partner volume / reference volume. Bonds break only from

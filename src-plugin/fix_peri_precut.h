@@ -46,6 +46,7 @@ class FixPeriPrecut : public Fix {
  private:
   std::vector<pericrack::CrackRect> cracks_;    // box units, given and generated
   bool ignore_damage = false;                   // cut bonds left out of compute damage/atom
+  bool wvolume_all = false;                     // state-based: m_i keeps the cut bonds
   bool applied = false;                         // cut done (also restored from restart)
   bool restored = false;                        // state read from a restart file
   double bonds_cut = 0.0, unused_cracks = 0.0;

@@ -6,12 +6,18 @@
 #include <cmath>
 #include "domain.h"
 #include "error.h"
+#include "force.h"
 #include "fix_peri_neigh.h"
 #include "lammps.h"
 #include "modify.h"
 #include "neigh_request.h"
 #include "neighbor.h"
+#include "pair_peri_eps.h"
+#include "pair_peri_lps.h"
 #include "pair_peri_pmb.h"
+#include "pair_peri_ves.h"
+#include "lattice.h"
+#include "lps/lps.h"
 #include "region.h"
 
 using namespace LAMMPS_NS;
@@ -29,6 +35,7 @@ struct Access : FixPeriNeigh {
   static tagint **FixPeriNeigh::*ptr_partner() { return &Access::partner; }
   static double **FixPeriNeigh::*ptr_r0() { return &Access::r0; }
   static double *FixPeriNeigh::*ptr_vinter() { return &Access::vinter; }
+  static double *FixPeriNeigh::*ptr_wvolume() { return &Access::wvolume; }
 };
 
 // the coefficients live in PairPeriPMB (29Sep2021) or in its base PairPeri (newer hosts): named
@@ -43,6 +50,15 @@ struct PmbAccess : PairPeriPMB {
 #else
   static int PairPeriPMB::*ptr_ifix() { return &PmbAccess::ifix_peri; }
 #endif
+};
+
+// the same for PairPeriLPS (its own members on 29Sep2021, PairPeri's on newer hosts)
+struct LpsAccess : PairPeriLPS {
+  static double **PairPeriLPS::*ptr_bulk() { return &LpsAccess::bulkmodulus; }
+  static double **PairPeriLPS::*ptr_shear() { return &LpsAccess::shearmodulus; }
+  static double **PairPeriLPS::*ptr_cut() { return &LpsAccess::cut; }
+  static double **PairPeriLPS::*ptr_s00() { return &LpsAccess::s00; }
+  static double **PairPeriLPS::*ptr_alpha() { return &LpsAccess::alpha; }
 };
 
 // the first PERI_NEIGH (or PERI_NEIGH_OMP) fix, nullptr when none
@@ -69,6 +85,25 @@ PmbCoeffs pmb_coeffs(Pair *pair)
   c.cut = pmb->*PmbAccess::ptr_cut();
   c.s00 = pmb->*PmbAccess::ptr_s00();
   c.alpha = pmb->*PmbAccess::ptr_alpha();
+  return c;
+}
+
+bool state_based(Pair *pair)
+{
+  return dynamic_cast<PairPeriLPS *>(pair) != nullptr || dynamic_cast<PairPeriVES *>(pair) != nullptr ||
+      dynamic_cast<PairPeriEPS *>(pair) != nullptr;
+}
+
+LpsCoeffs lps_coeffs(Pair *pair)
+{
+  LpsCoeffs c;
+  auto *lps = dynamic_cast<PairPeriLPS *>(pair);
+  if (lps == nullptr) return c;
+  c.bulk = lps->*LpsAccess::ptr_bulk();
+  c.shear = lps->*LpsAccess::ptr_shear();
+  c.cut = lps->*LpsAccess::ptr_cut();
+  c.s00 = lps->*LpsAccess::ptr_s00();
+  c.alpha = lps->*LpsAccess::ptr_alpha();
   return c;
 }
 
@@ -189,6 +224,36 @@ void PeriBonds::check_ids(const char *style) const
     lmp_->error->all(FLERR, "{}: {} bond entries of PERI's families name atoms at another distance than "
                             "their bond's length: the atom IDs were renumbered after the families were "
                             "built (use delete_atoms ... compress no; do not reset_atoms id)", style, all);
+}
+
+double PeriBonds::weighted_volume(int i) const { return (fix_->*Access::ptr_wvolume())[i]; }
+
+void PeriBonds::recompute_weighted_volume() const
+{
+  Atom *atom = lmp_->atom;
+  double **x0 = atom->x0;
+  const double *vfrac = atom->vfrac;
+  const int *type = atom->type;
+  double **cutsq = lmp_->force->pair->cutsq;
+  const double half_lc = 0.5 * lmp_->domain->lattice->xlattice;
+  double *wvolume = fix_->*Access::ptr_wvolume();
+  for (int i = 0; i < atom->nlocal; i++) {
+    double m = 0.0;
+    // the host's sum: the reference vector from x0 without a minimum image, the horizon from the
+    // squared cutoff
+    each_intact(i, [&](int, int j, double r0) {
+      if (j < 0) return;
+      const double d[3] = {x0[i][0] - x0[j][0], x0[i][1] - x0[j][1], x0[i][2] - x0[j][2]};
+      const double rsq0 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      m += lps::weighted_volume_term(rsq0, r0, vfrac[j], std::sqrt(cutsq[type[i]][type[j]]), half_lc);
+    });
+    wvolume[i] = m;
+  }
+#if PERICRACK_HOST_NEW_API
+  lmp_->comm->forward_comm(fix_);
+#else
+  lmp_->comm->forward_comm_fix(fix_);
+#endif
 }
 
 double PeriBonds::partner_volume(int i) const { return (fix_->*Access::ptr_vinter())[i]; }

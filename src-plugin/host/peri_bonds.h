@@ -131,6 +131,13 @@ class PeriBonds {
   // PERI's partner volume of atom i, the denominator of damage/atom (FixPeriNeigh::vinter).
   double partner_volume(int i) const;
   void set_partner_volume(int i, double v) const;
+  // The weighted volume m_i of the state-based styles (FixPeriNeigh::wvolume; the host sums it at
+  // the families' build over every bond and keeps it, however many bonds break later).
+  double weighted_volume(int i) const;
+  // Sums m_i again over the intact bonds of every local atom, as the host does at the build
+  // (lps::weighted_volume_term over the reference positions, the pair's cutoff as the horizon), and
+  // sends the new values to the ghosts. Collective.
+  void recompute_weighted_volume() const;
   // Stops with an error naming `style` when an intact entry names an atom at another reference
   // distance than the bond's length: the atom IDs were renumbered after the families were built
   // (delete_atoms with compress yes, reset_atoms id), and every bond would join the wrong atoms.
@@ -153,6 +160,21 @@ struct PmbCoeffs {
   double **alpha = nullptr;
 };
 PmbCoeffs pmb_coeffs(LAMMPS_NS::Pair *pair);
+
+// The pair style is one of PERI's state-based ones (peri/lps, peri/lps/omp, peri/ves, peri/eps):
+// a weighted volume and a dilatation per atom, kept in PERI's bond fix.
+bool state_based(LAMMPS_NS::Pair *pair);
+
+// The per-type-pair coefficients of pair_style peri/lps (and peri/lps/omp); all null when `pair`
+// is not one of them (peri/ves and peri/eps add viscous and plastic parts to its force).
+struct LpsCoeffs {
+  double **bulk = nullptr;     // bulk modulus K
+  double **shear = nullptr;    // shear modulus G
+  double **cut = nullptr;      // horizon delta
+  double **s00 = nullptr;      // critical stretch
+  double **alpha = nullptr;
+};
+LpsCoeffs lps_coeffs(LAMMPS_NS::Pair *pair);
 
 // For a peri/pmb pair style's init_style: the PERI_NEIGH fix, added on the first init as the
 // host's peri/pmb does (and recorded in the pair where the host keeps it); errors when missing.

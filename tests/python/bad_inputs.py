@@ -206,9 +206,13 @@ def precut_cases():
         "random count 1000000 region r length 6 z -1 4 seed 3", words="gave up after", pre=reg)
     add("atom style atomic", seg, deck=atomic(), words="requires atom_style peri")
     add("no pair style", seg, deck=body(pair=None), words="requires a peri pair style")
-    add("pair style peri/lps", seg, deck=body(pair="peri/lps",
-                                               coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0"),
-        words="supports pair_style peri/pmb")
+    lps = body(pair="peri/lps", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0")
+    add("control: pair style peri/lps", seg, "accept", deck=lps)
+    add("control: peri/lps, wvolume all", f"{seg} wvolume all", "accept", deck=lps)
+    add("wvolume: invalid", f"{seg} wvolume some", words="wvolume", deck=lps)
+    add("wvolume: given twice", f"{seg} wvolume all wvolume intact", words="wvolume: given twice", deck=lps)
+    add("wvolume: two fixes, two conventions", f"{seg} wvolume all", words="one convention", deck=lps,
+        pre="fix first all peri/precut segment 1 2 4 2 -1 4 units lattice")
     return out
 
 

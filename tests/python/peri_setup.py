@@ -38,3 +38,21 @@ def block(nx, ny, nz, dx=0.002, plugin=None, boundary="s s s", alpha=0.0, s0=S0,
     if plugin:
         lines.append(f"plugin load {plugin}")
     return "\n".join(lines) + "\n"
+
+
+def lps_moduli(poisson, e=E):
+    """Bulk and shear modulus of an isotropic solid: K = E / (3 (1 - 2 nu)), G = E / (2 (1 + nu))."""
+    return e / (3.0 * (1.0 - 2.0 * poisson)), e / (2.0 * (1.0 + poisson))
+
+
+def lps_block(nx, ny, nz, dx=0.002, plugin=None, poisson=0.3, style="peri/lps", s0=S0, alpha=0.0, **kw):
+    """block() with a state-based pair style: peri/lps (K G delta s00 alpha), peri/ves (and its
+    lambda_i 0.5, tau 1e-6 s) or peri/eps (and a yield stress far above the loads)."""
+    k, g = lps_moduli(poisson)
+    delta = kw.get("ratio", HORIZON_RATIO) * dx
+    extra = {"peri/lps": "", "peri/ves": " 0.5 1.0e-6", "peri/eps": " 1.0e12"}[style]
+    lines = block(nx, ny, nz, dx, plugin=plugin, s0=s0, alpha=alpha, **kw).splitlines()
+    lines = [f"pair_style {style}" if l.startswith("pair_style") else
+             f"pair_coeff * * {k:.10e} {g:.10e} {delta:.10e} {s0} {alpha}{extra}" if l.startswith("pair_coeff")
+             else l for l in lines]
+    return "\n".join(lines) + "\n"

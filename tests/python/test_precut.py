@@ -324,9 +324,6 @@ def test_malformed_file_names_file_and_line(fails, plugin, tmp_path):
 
 
 def test_wrong_pair_and_atom_style(fails, plugin):
-    lps = block(8, 6, 3, DX, plugin=plugin).replace("pair_style peri/pmb", "pair_style peri/lps")
-    lps = re.sub(r"^pair_coeff \* \* (\S+) (\S+) (\S+) (\S+)$", r"pair_coeff * * 1e11 7e10 \2 \3 \4", lps, flags=re.M)
-    assert "supports pair_style peri/pmb" in fails(lps + "fix cut all peri/precut segment 1 1 4 4 -1 4\nrun 0\n")
     nopair = "\n".join(l for l in block(8, 6, 3, DX, plugin=plugin).splitlines() if not l.startswith("pair_"))
     assert "requires a peri pair style" in fails(nopair + "\npair_style zero 0.01\npair_coeff * *\n"
                                                  "fix cut all peri/precut segment 1 1 4 4 -1 4\nrun 0\n")

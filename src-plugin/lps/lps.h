@@ -1,0 +1,101 @@
+// The state-based linear peridynamic solid (LPS; Silling, Epton, Weckner, Xu and Askari 2007) in
+// the conventions of LAMMPS' pair_style peri/lps (and peri/ves, peri/eps, which share its
+// weighted volume and dilatation): every formula of the model that pericrack uses, once.
+//
+// Notation as in pmb/pmb.h: a bond joins i to j, xi = x0_j - x0_i its reference vector,
+// r0 = |xi|, e = r - r0 its extension, V_j the volume of j, lambda the partial-volume factor
+// (pmb::horizon_scale). K, G the bulk and shear moduli of pair_coeff, m_i the weighted volume,
+// theta_i the dilatation. No LAMMPS headers: unit-tested in tests/unit/test_lps_model.cpp.
+#ifndef PERICRACK_LPS_LPS_H
+#define PERICRACK_LPS_LPS_H
+
+#include "pmb/pmb.h"
+
+#include <cmath>
+
+namespace pericrack {
+namespace lps {
+
+// ---- the state ----------------------------------------------------------------------------------
+
+// The host's influence function omega(xi) = 1 / |xi|.
+inline double influence(double r0) { return 1.0 / r0; }
+
+// One bond's share of the weighted volume m_i = sum_j omega |xi|^2 V_j lambda, from the squared
+// reference length (taken from x0, as the host does) and the bond's stored length r0 (for lambda).
+inline double weighted_volume_term(double rsq0, double r0, double vfrac_j, double delta, double half_lc)
+{
+  return influence(std::sqrt(rsq0)) * rsq0 * vfrac_j * pmb::horizon_scale(r0, delta, half_lc);
+}
+
+// One bond's share of the dilatation's sum, omega r0 e V_j lambda; theta_i = 3 / m_i times the sum
+// over the intact bonds (zero for a point whose weighted volume is zero).
+inline double dilatation_term(double omega, double r0, double e, double vfrac_j, double lambda)
+{
+  return omega * r0 * e * vfrac_j * lambda;
+}
+inline double dilatation(double sum, double m) { return m != 0.0 ? (3.0 / m) * sum : 0.0; }
+
+// The deviatoric extension e^d = e - theta r0 / 3.
+inline double deviatoric_extension(double e, double theta, double r0) { return e - theta * r0 / 3.0; }
+
+// ---- energy -------------------------------------------------------------------------------------
+
+// The strain energy density W_i = K theta_i^2 / 2 + (15 G / (2 m_i)) sum_j omega (e^d)^2 V_j lambda,
+// whose derivative is peri/lps's force. Its two parts: the volumetric one, and one bond's share of
+// the deviatoric one.
+inline double volumetric_energy(double bulk, double theta) { return 0.5 * bulk * theta * theta; }
+inline double deviatoric_energy_term(double shear, double m, double omega, double ed, double vfrac_j,
+                                     double lambda)
+{
+  return m > 0.0 ? 7.5 * (shear / m) * omega * ed * ed * vfrac_j * lambda : 0.0;
+}
+// What peri/lps tallies per atom (compute pe/atom) for one bond: half of its share of W's deviatoric
+// part (the pair halves it as if the bond's energy were shared by its two ends, which a state-based
+// energy density is not); the volumetric part it tallies in full.
+inline double host_tally_deviatoric_term(double shear, double m, double omega, double ed, double vfrac_j,
+                                         double lambda)
+{
+  return 0.5 * deviatoric_energy_term(shear, m, omega, ed, vfrac_j, lambda);
+}
+
+// ---- stability ----------------------------------------------------------------------------------
+//
+// peri/lps's force density on i along each bond is
+//   t = [(3K - 5G) omega r0 (theta_i / m_i + theta_j / m_j) + 15 G omega (1/m_i + 1/m_j) e] V_j lambda.
+// Linearised, its stiffness has two parts. The e-term is a bond-based spring of micromodulus
+// function C_ij = 15 G omega (1/m_i + 1/m_j) (the PMB bond's c / |xi|). The theta-term couples i to
+// its partners' partners; a row sum of its absolute entries (Gershgorin) is
+//   2 |K - 5G/3| (g_i^2 + sum_j 3 omega r0 V_j lambda g_j / m_j),  g_i = (3 / m_i) sum_j omega r0 V_j lambda
+// (g_i bounds the dilatation of a unit displacement of one point, summed over the family). The
+// step of velocity Verlet is stable below 2 / sqrt(lambda_max(stiffness) / rho), and with the row
+// sums that gives Silling and Askari's form dt < sqrt(2 rho / S_i) with
+//   S_i = sum_j C_ij V_j lambda + |K - 5G/3| (g_i^2 + sum_j 3 omega r0 V_j lambda g_j / m_j).
+// At Poisson's ratio 1/4 (3K = 5G) the second part vanishes and, in the continuum of an interior
+// point, the first one equals PMB's: C = 30 G / (pi delta^4) / |xi| = 18 K / (pi delta^4) / |xi|.
+
+// the spring part of one bond: C_ij V_j lambda
+inline double spring_stiffness(double shear, double m_i, double m_j, double omega, double vfrac_j, double lambda)
+{
+  const double inv = (m_i > 0.0 ? 1.0 / m_i : 0.0) + (m_j > 0.0 ? 1.0 / m_j : 0.0);
+  return 15.0 * shear * omega * inv * vfrac_j * lambda;
+}
+// one bond's share of g_i (before the factor 3 / m_i): omega r0 V_j lambda
+inline double coupling_term(double omega, double r0, double vfrac_j, double lambda) { return omega * r0 * vfrac_j * lambda; }
+// g_i from the sum of coupling_term over the intact bonds
+inline double coupling(double sum, double m) { return m > 0.0 ? 3.0 * sum / m : 0.0; }
+// the coefficient of the dilatational part, |K - 5G/3|
+inline double dilatation_modulus(double bulk, double shear) { return std::fabs(bulk - 5.0 * shear / 3.0); }
+
+// ---- the continuum -------------------------------------------------------------------------------
+
+inline double bulk_modulus(double young, double poisson) { return young / (3.0 * (1.0 - 2.0 * poisson)); }
+inline double shear_modulus(double young, double poisson) { return young / (2.0 * (1.0 + poisson)); }
+
+// Weighted volume of an interior point in the continuum, m = int_H omega |xi|^2 dV = pi delta^4.
+inline double continuum_weighted_volume(double delta) { return M_PI * delta * delta * delta * delta; }
+
+}    // namespace lps
+}    // namespace pericrack
+
+#endif
