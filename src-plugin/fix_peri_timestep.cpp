@@ -11,6 +11,7 @@
 #include "pair.h"
 #include "update.h"
 
+#include "lps/lps.h"
 #include "pmb/pmb.h"
 #include "host/style_args.h"
 
@@ -82,9 +83,12 @@ int FixPeriTimestep::setmask()
 void FixPeriTimestep::init()
 {
   pericrack::require_verlet(lmp, "Fix peri/timestep");
-  if (force->pair == nullptr || pericrack::pmb_coeffs(force->pair).kspring == nullptr)
+  lps = force->pair != nullptr && pericrack::lps_coeffs(force->pair).bulk != nullptr;
+  if (force->pair == nullptr || (pericrack::pmb_coeffs(force->pair).kspring == nullptr && !lps))
     error->all(FLERR, "Fix peri/timestep requires pair_style peri/pmb (or peri/pmb/omp, "
-               "peri/pmb/fast): its bound is that of bond-based PMB");
+               "peri/pmb/fast) or peri/lps (or peri/lps/omp): its bound is that of bond-based PMB or of "
+               "LPS, not of {}", force->pair ? force->pair_style : "none");
+  comm_forward = lps ? 1 : 0;
   pericrack::lattice_spacing(lmp, "Fix peri/timestep");
   pericrack::check_particle_volumes(lmp, groupbit, "Fix peri/timestep");
   bonds = pericrack::PeriBonds::find(lmp);
@@ -104,7 +108,8 @@ void FixPeriTimestep::setup(int)
   if (finite_every > 0) check_finite();
 }
 
-// Silling-Askari at every atom of the group, over its intact bonds; the smallest one binds.
+// Silling-Askari's form at every atom of the group, over its intact bonds (PMB's sum, or LPS's:
+// lps/lps.h); the smallest one binds.
 void FixPeriTimestep::measure(int vflag)
 {
   if (!bonds.built()) bonds.build(vflag);
@@ -115,6 +120,21 @@ void FixPeriTimestep::measure(int vflag)
   const double *vfrac = atom->vfrac, *rmass = atom->rmass;
   const int *type = atom->type, *mask = atom->mask;
   const tagint *tag = atom->tag;
+  if (lps) {
+    // the dilatation coupling g of every atom, then of the ghosts (their owners' values)
+    const pericrack::LpsCoeffs c = pericrack::lps_coeffs(force->pair);
+    coupling.assign(atom->nmax, 0.0);
+    for (int i = 0; i < nlocal; i++) {
+      double sum = 0.0;
+      bonds.each_intact(i, [&](int, int j, double r0) {
+        if (j < 0) return;
+        const double lam = pericrack::pmb::horizon_scale(r0, c.cut[type[i]][type[j]], 0.5 * lc);
+        sum += pericrack::lps::coupling_term(pericrack::lps::influence(r0), r0, vfrac[j], lam);
+      });
+      coupling[i] = pericrack::lps::coupling(sum, bonds.weighted_volume(i));
+    }
+    pericrack::forward_comm(lmp, this);
+  }
 
   struct {
     double dt;
@@ -124,11 +144,15 @@ void FixPeriTimestep::measure(int vflag)
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     double k = 0.0;
-    bonds.each_intact(i, [&](int, int j, double r0) {
-      if (j < 0) return;    // beyond this rank's ghosts: peri/pmb skips it too
-      const double delta = pmb.cut[type[i]][type[j]];
-      k += pericrack::pmb::bond_stiffness(pmb.kspring[type[i]][type[j]], vfrac[j], r0, delta, lc);
-    });
+    if (lps) {
+      k = lps_stiffness(i);
+    } else {
+      bonds.each_intact(i, [&](int, int j, double r0) {
+        if (j < 0) return;    // beyond this rank's ghosts: peri/pmb skips it too
+        const double delta = pmb.cut[type[i]][type[j]];
+        k += pericrack::pmb::bond_stiffness(pmb.kspring[type[i]][type[j]], vfrac[j], r0, delta, lc);
+      });
+    }
     // in atom_style peri the per-atom "mass" is the density
     // (the integrator's acceleration is ftm2v f / rho: the conversion of the host's unit style)
     const double dt = pericrack::pmb::critical_timestep(rmass[i], force->ftm2v * k);
@@ -150,6 +174,41 @@ void FixPeriTimestep::measure(int vflag)
   measured = true;
 }
 
+// S_i of peri/lps at local atom i (lps/lps.h): the springs of its bonds and the dilatation's
+// coupling through its own and its partners' families, with the pair's moduli of i's type (the
+// host takes K and G of type i for every bond of i)
+double FixPeriTimestep::lps_stiffness(int i) const
+{
+  namespace lpsm = pericrack::lps;
+  const pericrack::LpsCoeffs c = pericrack::lps_coeffs(force->pair);
+  const int *type = atom->type;
+  const double *vfrac = atom->vfrac;
+  const double half_lc = 0.5 * domain->lattice->xlattice;
+  const int ti = type[i];
+  const double shear = c.shear[ti][ti], kappa = lpsm::dilatation_modulus(c.bulk[ti][ti], shear);
+  const double m_i = bonds.weighted_volume(i);
+  double springs = 0.0, partners = 0.0;
+  bonds.each_intact(i, [&](int, int j, double r0) {
+    if (j < 0) return;
+    const double lam = pericrack::pmb::horizon_scale(r0, c.cut[ti][type[j]], half_lc);
+    const double omega = lpsm::influence(r0), m_j = bonds.weighted_volume(j);
+    springs += lpsm::spring_stiffness(shear, m_i, m_j, omega, vfrac[j], lam);
+    if (m_j > 0.0) partners += 3.0 * lpsm::coupling_term(omega, r0, vfrac[j], lam) * coupling[j] / m_j;
+  });
+  return springs + kappa * (coupling[i] * coupling[i] + partners);
+}
+
+int FixPeriTimestep::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  for (int k = 0; k < n; k++) buf[k] = coupling[list[k]];
+  return n;
+}
+
+void FixPeriTimestep::unpack_forward_comm(int n, int first, double *buf)
+{
+  for (int k = 0; k < n; k++) coupling[first + k] = buf[k];
+}
+
 void FixPeriTimestep::apply_set()
 {
   const double dt = set_fraction * dt_crit;
@@ -162,7 +221,8 @@ void FixPeriTimestep::apply_set()
   for (int i = 0; i < modify->nfix; i++) modify->fix[i]->reset_dt();
   if (comm->me == 0)
     utils::logmesg(lmp, "fix peri/timestep: time step set to {:.6g} = {} x the stable {:.6g} "
-                   "(Silling-Askari, atom {})\n", dt, set_fraction, dt_crit, binding_atom);
+                   "({}Silling-Askari, atom {})\n", dt, set_fraction, dt_crit, lps ? "state-based LPS, " : "",
+                   binding_atom);
 }
 
 void FixPeriTimestep::check_limit()
@@ -172,8 +232,8 @@ void FixPeriTimestep::check_limit()
     // allowed by a raised limit, but not inside the bound: say so once per run
     if (comm->me == 0)
       error->warning(FLERR, "Fix peri/timestep: timestep {:.6g} is {:.4g} x the stable time step {:.6g} "
-                     "of bond-based PMB (Silling-Askari), allowed by limit {}: the run may go unstable",
-                     update->dt, update->dt / dt_crit, dt_crit, limit);
+                     "of {} (Silling-Askari), allowed by limit {}: the run may go unstable",
+                     update->dt, update->dt / dt_crit, dt_crit, model(), limit);
     return;
   }
   // with set F this fix chose the step at the run's set-up: something changed it (or the bonds) since
@@ -183,8 +243,8 @@ void FixPeriTimestep::check_limit()
       : fmt::format("use timestep {:.6g} or less, or 'fix {} {} peri/timestep set F'", limit * dt_crit, id,
                     group->names[igroup]);
   const std::string msg = fmt::format(
-      "Fix peri/timestep: timestep {:.6g} is {:.4g} x the stable time step {:.6g} of bond-based "
-      "PMB (Silling-Askari, atom {}), above limit {}; {}", update->dt, update->dt / dt_crit, dt_crit,
+      "Fix peri/timestep: timestep {:.6g} is {:.4g} x the stable time step {:.6g} of {} "
+      "(Silling-Askari, atom {}), above limit {}; {}", update->dt, update->dt / dt_crit, dt_crit, model(),
       binding_atom, limit, advice);
   if (warn_only) {
     if (comm->me == 0) error->warning(FLERR, msg);

@@ -1,4 +1,4 @@
-/* fix peri/timestep: the stable time step of bond-based PMB (Silling-Askari) from the actual bond
+/* fix peri/timestep: the stable time step of PMB or LPS (Silling-Askari's form) from the actual bond
    families; sets the time step to a fraction of it, or guards a typed one, and stops a run before
    a non-finite value is written. See docs/reference/fix_peri_timestep.md. */
 #ifndef PERICRACK_FIX_PERI_TIMESTEP_H
@@ -6,6 +6,8 @@
 
 #include "fix.h"
 #include "host/peri_bonds.h"
+
+#include <vector>
 
 namespace LAMMPS_NS {
 
@@ -21,6 +23,8 @@ class FixPeriTimestep : public Fix {
   double compute_vector(int) override;
   void write_restart(FILE *) override;
   void restart(char *) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
 
  private:
   double set_fraction = 0.0;    // > 0: the fix sets dt = set_fraction x dt_crit at each setup
@@ -32,8 +36,12 @@ class FixPeriTimestep : public Fix {
   tagint binding_atom = 0;      // the atom that sets dt_crit
   bool measured = false;
   pericrack::PeriBonds bonds;
+  bool lps = false;                 // the pair is peri/lps: its bound (docs), not PMB's
+  std::vector<double> coupling;     // LPS: per atom (with ghosts), the dilatation coupling g_i
 
   void measure(int vflag);
+  double lps_stiffness(int i) const;    // LPS: S_i of atom i (coupling of the ghosts known)
+  const char *model() const { return lps ? "state-based LPS" : "bond-based PMB"; }
   void apply_set();
   void check_limit();
   void check_finite();

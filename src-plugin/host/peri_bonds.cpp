@@ -150,6 +150,15 @@ bool request_pair_list(LAMMPS *lmp, Pair *pair, int instance_me, double cutoff)
 #endif
 }
 
+void forward_comm(LAMMPS *lmp, Fix *fix)
+{
+#if PERICRACK_HOST_NEW_API
+  lmp->comm->forward_comm(fix);
+#else
+  lmp->comm->forward_comm_fix(fix);
+#endif
+}
+
 Region *find_region(LAMMPS *lmp, const std::string &id)
 {
 #if PERICRACK_HOST_NEW_API
@@ -249,11 +258,7 @@ void PeriBonds::recompute_weighted_volume() const
     });
     wvolume[i] = m;
   }
-#if PERICRACK_HOST_NEW_API
-  lmp_->comm->forward_comm(fix_);
-#else
-  lmp_->comm->forward_comm_fix(fix_);
-#endif
+  forward_comm(lmp_, fix_);
 }
 
 double PeriBonds::partner_volume(int i) const { return (fix_->*Access::ptr_vinter())[i]; }

@@ -36,6 +36,7 @@
 namespace LAMMPS_NS {
 class Atom;
 class LAMMPS;
+class Fix;
 class FixPeriNeigh;
 class Pair;
 class Region;
@@ -189,6 +190,9 @@ void init_peri_neigh(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Pair *pmb);
 // only (pericrack::keep_list).
 bool request_pair_list(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Pair *pair, int instance_me, double cutoff);
 inline bool keep_list(int id) { return id == 0; }
+
+// Sends a fix's per-atom values to the ghost atoms (its pack/unpack_forward_comm). Collective.
+void forward_comm(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Fix *fix);
 
 // The region of that ID, nullptr when none.
 LAMMPS_NS::Region *find_region(LAMMPS_NS::LAMMPS *lmp, const std::string &id);

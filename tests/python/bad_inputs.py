@@ -375,8 +375,10 @@ def timestep_cases():
     add("group without bonds", "", words="no intact bond",
         deck=body(coeff=f"pair_coeff * * {C_PMB:.10e} {0.5 * DX} 0.01 0.0"))
     add("no pair style", "", deck=body(pair=None), words="requires pair_style peri/pmb")
-    add("pair style peri/lps", "", deck=body(pair="peri/lps", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0"),
-        words="requires pair_style peri/pmb")
+    add("control: pair style peri/lps", "", "accept",
+        deck=body(pair="peri/lps", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0"))
+    add("pair style peri/ves", "", words="not of peri/ves",
+        deck=body(pair="peri/ves", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0 0.5 1e-6"))
     add("atom style atomic", "", deck=atomic(), words="requires atom style peri")
     return out
 

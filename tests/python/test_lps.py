@@ -1,6 +1,7 @@
 """pericrack's styles with LAMMPS' state-based peri/lps (and peri/ves, peri/eps): the weighted volume
 after fix peri/precut's cuts against brute-force sums over the remaining bonds, the dilatation at a
-cut against a body with a free surface there."""
+cut against a body with a free surface there; fix peri/timestep's LPS bound against a brute-force
+sum and against runs."""
 import numpy as np
 import pytest
 
@@ -115,3 +116,73 @@ def test_plane_cut_leaves_the_dilatation_of_a_free_surface(run, plugin, style):
     # all bonds in m_i: the atoms next to the cut see a smaller dilatation than at a free surface
     assert allb[(5, 3, 3)] < 0.9 * free[(5, 3, 3)] and allb[(6, 3, 3)] < 0.9 * free[(6, 3, 3)]
     assert allb[(0, 3, 3)] == pytest.approx(free[(0, 3, 3)], rel=1e-9)
+
+
+# ---- fix peri/timestep ----------------------------------------------------------------------------
+
+THERMO_DT = "thermo_style custom step dt f_dtc[1] f_dtc[3]\nthermo_modify format float %.17g\n"
+
+
+def dt_rows(log):
+    import re
+    return [tuple(float(v) for v in r) for r in
+            re.findall(r"^\s+(\d+)\s+(\S+)\s+(\S+)\s+(\S+)\s*$", log, re.M)]
+
+
+@pytest.mark.parametrize("poisson,nprocs", [(0.3, 1), (0.3, 2), (0.2, 1)])
+def test_lps_stable_step_is_the_brute_force_bound(run, plugin, poisson, nprocs):
+    """A block with free surfaces, one face pre-cut: the fix's bound against the LPS form of
+    Silling and Askari's bound summed here over all particle pairs (docs/reference/
+    fix_peri_timestep.md): S_i = sum_j 15 G omega (1/m_i + 1/m_j) V lambda + |K - 5G/3| (g_i^2 +
+    sum_j 3 omega r0 V lambda g_j / m_j), g_i = 3 / m_i sum_j omega r0 V lambda, dt = sqrt(2 rho / S)."""
+    from peri_setup import RHO, lps_moduli
+    nx, ny, nz = 9, 7, 6
+    text = lps_block(nx, ny, nz, DX, plugin=plugin, poisson=poisson)
+    text += f"fix cut all peri/precut plane {CUT_X - 2} 0 0 1 0 0 0 1 0 100 100\n"
+    text += "fix dtc all peri/timestep\n" + THERMO_DT
+    text += "dump d all custom 1 atoms.txt id x y z\ndump_modify d sort id format float %.17g\nrun 0\n"
+    log, d = run(text, nprocs=nprocs)
+    step, dt, dt_crit, binding = dt_rows(log)[-1]
+    a = read_dump(d / "atoms.txt")
+    ids, x = a[:, 0].astype(int), a[:, 1:4]
+    r0 = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=2)
+    side = x[:, 0] > (CUT_X - 2) * DX
+    bond = (r0 > 0) & (r0 <= DELTA * (1 + 1e-12)) & (side[:, None] == side[None, :])
+    lam = lambda_factor(r0)
+    vol = DX ** 3
+    omega = np.where(bond, 1.0 / np.where(r0 > 0, r0, 1.0), 0.0)
+    m = (omega * r0 ** 2 * vol * lam).sum(axis=1)
+    g = 3.0 / m * (omega * r0 * vol * lam).sum(axis=1)
+    k, gsh = lps_moduli(poisson)
+    springs = (15 * gsh * omega * (1 / m[:, None] + 1 / m[None, :]) * vol * lam).sum(axis=1)
+    partners = (3 * omega * r0 * vol * lam * (g / m)[None, :]).sum(axis=1)
+    s = springs + abs(k - 5 * gsh / 3) * (g ** 2 + partners)
+    each = np.sqrt(2 * RHO / s)
+    assert dt_crit == pytest.approx(each.min(), rel=1e-10)
+    assert each[ids == int(binding)][0] == pytest.approx(dt_crit, rel=1e-10)
+    # the dilatation part matters away from nu = 1/4: without it the bound would be larger
+    assert np.sqrt(2 * RHO / springs).min() > 1.02 * dt_crit
+
+
+@pytest.mark.parametrize("frac,stable", [(0.9, True), (2.0, True), (2.6, False)])
+def test_lps_stable_below_the_bound_unstable_well_above(run, plugin, frac, stable):
+    """As for PMB (test_timestep.py): a periodic block at nu = 0.3 with every mode excited stays
+    bounded below the LPS bound and up to 2.0 x it, and blows up at 2.6 x (a scan of this deck at
+    1000 steps: bounded at 2.2 x, energy 7e14 x its start at 2.4 x)."""
+    import math
+    import re
+    text = lps_block(10, 10, 10, DX, plugin=plugin, boundary="p p p", s0=1.0) + f"""
+fix dtc all peri/timestep set {frac} limit 4.0 finite 0
+velocity all create 1e20 4928 dist gaussian
+fix 1 all nve
+thermo 60
+thermo_style custom step etotal
+thermo_modify format float %.6g lost ignore
+run 600
+"""
+    log, _ = run(text)
+    e = [float(v) for v in re.findall(r"^\s+\d+\s+(\S+)\s*$", log, re.M)]
+    if stable:
+        assert len(e) == 11 and max(e) < (1.2 if frac < 1 else 3.0) * e[0]
+    else:
+        assert len(e) < 11 or not all(math.isfinite(v) for v in e) or max(e) > 100 * e[0]

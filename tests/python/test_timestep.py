@@ -218,10 +218,11 @@ def test_refuses_lattice_none(fails, plugin):
     assert "Fix peri/timestep requires a lattice command giving the particle spacing" in msg
 
 
-def test_requires_a_pmb_pair_style(fails, plugin):
-    text = deck(plugin).replace("pair_style peri/pmb", "pair_style peri/lps")
-    text = re.sub(r"pair_coeff \* \* (\S+) (\S+) (\S+) (\S+)", r"pair_coeff * * 1.4e11 7.6e10 \2 \3 \4", text)
-    assert "requires pair_style peri/pmb" in fails(text + "run 0\n")
+def test_requires_a_pmb_or_lps_pair_style(fails, plugin):
+    text = deck(plugin).replace("pair_style peri/pmb", "pair_style peri/ves")
+    text = re.sub(r"pair_coeff \* \* (\S+) (\S+) (\S+) (\S+)", r"pair_coeff * * 1.4e11 7.6e10 \2 \3 \4 0.5 1e-6", text)
+    msg = fails(text + "run 0\n")
+    assert "requires pair_style peri/pmb" in msg and "peri/lps" in msg and "not of peri/ves" in msg
 
 
 def test_set_is_checked_by_the_impactor_penalty_guard(fails, plugin, run):
