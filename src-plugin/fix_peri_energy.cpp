@@ -3,6 +3,7 @@
    style broke them, and their energy at that step is added to the dissipated energy. */
 #include "fix_peri_energy.h"
 
+#include "lps/lps.h"
 #include "pmb/pmb.h"
 #include "fix_peri_impactor.h"
 #include "host/fixes.h"
@@ -97,8 +98,10 @@ void FixPeriEnergy::init()
 {
   pericrack::require_verlet(lmp, "Fix peri/energy");
   const pericrack::PmbCoeffs pc = pericrack::pmb_coeffs(force->pair);
-  if (pc.kspring == nullptr || pc.cut == nullptr)
-    error->all(FLERR, "Fix peri/energy requires pair_style peri/pmb, peri/pmb/omp or peri/pmb/fast");
+  lps = pericrack::lps_coeffs(force->pair);
+  if ((pc.kspring == nullptr || pc.cut == nullptr) && lps.bulk == nullptr)
+    error->all(FLERR, "Fix peri/energy requires pair_style peri/pmb, peri/pmb/omp or peri/pmb/fast, or "
+                      "peri/lps or peri/lps/omp");
   kspring = pc.kspring;
   cut = pc.cut;
   half_lc = 0.5 * pericrack::lattice_spacing(lmp, "Fix peri/energy");
@@ -210,6 +213,47 @@ double FixPeriEnergy::half_bond_density(int i, int j, double r0, double *fdens) 
   return pericrack::pmb::half_bond_energy(b.rk, b.dr);
 }
 
+FixPeriEnergy::LpsBond FixPeriEnergy::lps_bond(int i, int j, double r0) const
+{
+  double **x = atom->x;
+  double d[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+  if (domain->xperiodic || domain->yperiodic || domain->zperiodic) pericrack::minimum_image(domain, d[0], d[1], d[2]);
+  const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  const double lam = pericrack::pmb::horizon_scale(r0, lps.cut[atom->type[i]][atom->type[j]], half_lc);
+  return {pericrack::lps::influence(r0), pericrack::pmb::extension(r, r0), atom->vfrac[j] * lam};
+}
+
+double FixPeriEnergy::lps_dilatation(int i) const
+{
+  double sum = 0.0;
+  bonds.each_intact(i, [&](int, int j, double r0) {
+    if (j < 0) return;
+    const LpsBond b = lps_bond(i, j, r0);
+    sum += pericrack::lps::dilatation_term(b.omega, r0, b.e, b.vlam, 1.0);
+  });
+  return pericrack::lps::dilatation(sum, bonds.weighted_volume(i));
+}
+
+// W_i with the moduli of i's type, as peri/lps takes them
+double FixPeriEnergy::lps_density(int i) const
+{
+  const int t = atom->type[i];
+  const double theta = lps_dilatation(i);
+  double w = pericrack::lps::volumetric_energy(lps.bulk[t][t], theta);
+  bonds.each_intact(i, [&](int, int j, double r0) {
+    if (j >= 0) w += lps_bond_density(i, j, r0, theta);
+  });
+  return w;
+}
+
+double FixPeriEnergy::lps_bond_density(int i, int j, double r0, double theta) const
+{
+  const int t = atom->type[i];
+  const LpsBond b = lps_bond(i, j, r0);
+  const double ed = pericrack::lps::deviatoric_extension(b.e, theta, r0);
+  return pericrack::lps::deviatoric_energy_term(lps.shear[t][t], bonds.weighted_volume(i), b.omega, ed, b.vlam, 1.0);
+}
+
 // Bonds only go from intact to broken, so an atom with as many intact partners as in its
 // snapshot has lost none: only the atoms whose count dropped are compared with the snapshot.
 void FixPeriEnergy::detect_broken()
@@ -237,6 +281,7 @@ void FixPeriEnergy::detect_broken()
     std::sort(scratch.begin(), scratch.end());
     if (n < nsnap[i]) {
       const bool in_group = (mask[i] & groupbit) != 0;
+      double theta_i = NAN;    // LPS: i's dilatation now, over its intact bonds
       size_t k = 0;
       for (int m = 0; m < nsnap[i]; m++) {
         const tagint t = snap[i][m];
@@ -251,13 +296,14 @@ void FixPeriEnergy::detect_broken()
         double d[3] = {x0[i][0] - x0[j][0], x0[i][1] - x0[j][1], x0[i][2] - x0[j][2]};
         if (periodic) pericrack::minimum_image(domain, d[0], d[1], d[2]);
         const double r0 = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        double fb[3];
-        const double e = half_bond_density(i, j, r0, fb);
+        double fb[3] = {0.0, 0.0, 0.0};
+        if (lps.bulk != nullptr && std::isnan(theta_i)) theta_i = lps_dilatation(i);
+        const double e = lps.bulk != nullptr ? lps_bond_density(i, j, r0, theta_i) : half_bond_density(i, j, r0, fb);
         out[i][DISS_D] += e;
         if (in_group) {
           diss_pending += e * vfrac[i];
           broken_pending += 0.5;
-          if (exact_step) {
+          if (exact_step && lps.bulk == nullptr) {
             // the half-bond's force of this step still acts in the next half kick: its work over
             // the next drift (trapezoid rule of velocity Verlet) is lost from the kinetic energy
             double w = 0.0;
@@ -304,9 +350,12 @@ void FixPeriEnergy::compute_energies(bool peratom)
     }
     ke += force->mvv2e * (0.5 * rmass[i] * vfrac[i] * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]));
     double w = 0.0;
-    bonds.each_intact(i, [&](int, int j, double r0) {
-      if (j >= 0) w += half_bond_density(i, j, r0);
-    });
+    if (lps.bulk != nullptr)
+      w = lps_density(i);
+    else
+      bonds.each_intact(i, [&](int, int j, double r0) {
+        if (j >= 0) w += half_bond_density(i, j, r0);
+      });
     strain += w * vfrac[i];
     if (peratom) out[i][STRAIN_D] = w;
   }

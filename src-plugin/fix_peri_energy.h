@@ -1,4 +1,4 @@
-/* fix peri/energy: the energy budget of a bond-based PMB run in energy units of the body
+/* fix peri/energy: the energy budget of a bond-based PMB or state-based LPS run in energy units of the body
    (kinetic, strain energy of the intact bonds, energy dissipated by bond breaking, impactor and
    contact), globally and per particle. See docs/reference/fix_peri_energy.md. */
 #ifndef PERICRACK_FIX_PERI_ENERGY_H
@@ -47,6 +47,7 @@ class FixPeriEnergy : public Fix {
   pericrack::PeriBonds bonds;         // found again in every init()
   double **kspring = nullptr, **cut = nullptr;    // the pair's coefficients (pericrack::pmb_coeffs)
   double half_lc = 0.0;               // half the lattice spacing (peri/pmb's partial volume)
+  pericrack::LpsCoeffs lps;           // peri/lps: its moduli and horizon (bulk null for PMB)
 
   // accumulated over all ranks (identical everywhere) and this rank's part not yet summed
   double diss_all = 0.0, diss_pending = 0.0;
@@ -77,6 +78,16 @@ class FixPeriEnergy : public Fix {
   enum { NMORE = 2 };    // values a compute_energies() reduces beside the pending sums
   void commit(double *more = nullptr, int n = 0);
   double half_bond_density(int i, int j, double r0, double *fdens = nullptr) const;
+  // peri/lps: one bond of i at the current positions (omega, extension, V_j lambda), the
+  // dilatation of i over its intact bonds, the strain energy density W_i, and the deviatoric share
+  // of W_i of the bond i->j (the energy a breaking bond takes, see the doc page)
+  struct LpsBond {
+    double omega, e, vlam;
+  };
+  LpsBond lps_bond(int i, int j, double r0) const;
+  double lps_dilatation(int i) const;
+  double lps_density(int i) const;
+  double lps_bond_density(int i, int j, double r0, double theta) const;
 };
 
 }    // namespace LAMMPS_NS

@@ -473,6 +473,10 @@ def energy_cases():
         "delete_atoms region c\nrun 1", words="the atom IDs were renumbered")
     add("control: delete_atoms compress no", "", "accept", post="run 1\nregion c block INF 1.5 INF 1.5 INF INF "
         "units lattice\ndelete_atoms region c compress no\nrun 1")
+    add("control: pair style peri/lps", "", "accept", post="run 10",
+        deck=body(pair="peri/lps", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0"))
+    add("pair style peri/eps", "", words="or peri/lps",
+        deck=body(pair="peri/eps", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0 1e9"))
     add("no pair style", "", deck=body(pair=None), words="requires pair_style peri/pmb")
     add("atom style atomic", "", deck=atomic(), words="requires atom_style peri")
     for style in ("metal", "real"):

@@ -406,11 +406,11 @@ def test_bad_input(fails, plugin, args, message):
 
 def test_wrong_styles(fails, plugin):
     s = body(plugin, "peri/pmb", 6, 6, 6)
-    lps = s.replace("pair_style peri/pmb", "pair_style peri/lps")
-    lps = "\n".join(f"pair_coeff * * 1.0e11 5.0e10 {DELTA} 0.01 0.0" if line.startswith("pair_coeff")
-                    else line for line in lps.splitlines()) + "\n"
-    assert "requires pair_style peri/pmb, peri/pmb/omp or peri/pmb/fast" in \
-        fails(lps + "fix en all peri/energy\nrun 0\n")
+    eps = s.replace("pair_style peri/pmb", "pair_style peri/eps")
+    eps = "\n".join(f"pair_coeff * * 1.0e11 5.0e10 {DELTA} 0.01 0.0 1e9" if line.startswith("pair_coeff")
+                    else line for line in eps.splitlines()) + "\n"
+    assert "requires pair_style peri/pmb, peri/pmb/omp or peri/pmb/fast, or peri/lps" in \
+        fails(eps + "fix en all peri/energy\nrun 0\n")
     atomic = (f"plugin load {plugin}\nunits si\natom_style atomic\nlattice sc {DX}\n"
               "region b block 0 2 0 2 0 2\ncreate_box 1 b\nfix en all peri/energy\n")
     assert "requires atom_style peri" in fails(atomic)

@@ -1,7 +1,8 @@
 """pericrack's styles with LAMMPS' state-based peri/lps (and peri/ves, peri/eps): the weighted volume
 after fix peri/precut's cuts against brute-force sums over the remaining bonds, the dilatation at a
 cut against a body with a free surface there; fix peri/timestep's LPS bound against a brute-force
-sum and against runs."""
+sum and against runs; fix peri/energy's LPS strain energy against numpy, the pair's tally and
+conservation."""
 import numpy as np
 import pytest
 
@@ -186,3 +187,86 @@ run 600
         assert len(e) == 11 and max(e) < (1.2 if frac < 1 else 3.0) * e[0]
     else:
         assert len(e) < 11 or not all(math.isfinite(v) for v in e) or max(e) > 100 * e[0]
+
+# ---- fix peri/energy ------------------------------------------------------------------------------
+
+def test_lps_strain_energy_against_numpy_and_the_pairs_tally(run, plugin):
+    """Random displacements of a small block (deviatoric and volumetric parts both present): the
+    fix's strain energy density per atom against W_i = K theta^2 / 2 + (15 G / 2 m) sum omega (e^d)^2
+    V lambda summed here over all pairs, and its total against the pair's own tally: peri/lps's
+    pe/atom is K theta^2 / 2 + half the deviatoric part (lps.h), so sum V (2 pe - K theta^2 / 2)
+    with theta from compute dilatation/atom is the same W."""
+    from peri_setup import lps_moduli
+    k, g = lps_moduli(0.3)
+    # fix peri/timestep builds the bond families before the first force evaluation: on 29Sep2021
+    # peri/lps leaves the critical stretch of an atom without bonds unset there, so without it the
+    # next run breaks the stretched bonds (docs/hosts.md)
+    text = lps_block(7, 6, 5, DX, plugin=plugin, s0=1.0) + "fix en all peri/energy peratom 1\n"
+    text += "fix dtc all peri/timestep\n"
+    text += "compute th all dilatation/atom\ncompute pe all pe/atom\n"
+    text += "dump r all custom 1 ref.txt id x y z\ndump_modify r sort id format float %.17g\nrun 0\nundump r\n"
+    text += f"displace_atoms all random {2e-3 * DX} {2e-3 * DX} {2e-3 * DX} 991 units box\n"
+    text += "thermo_style custom step f_en[2]\nthermo_modify format float %.17g\n"
+    text += "dump d all custom 1 now.txt id x y z f_en[1] c_th c_pe\n"
+    text += "dump_modify d sort id format float %.17g\nrun 0\n"
+    log, d = run(text)
+    import re
+    strain = float(re.findall(r"^\s+0\s+(\S+)\s*$", log, re.M)[-1])
+    ref, now = read_dump(d / "ref.txt"), read_dump(d / "now.txt")
+    x0, x = ref[:, 1:4], now[:, 1:4]
+    w_fix, theta_host, pe_host = now[:, 4], now[:, 5], now[:, 6]
+    r0 = np.linalg.norm(x0[None, :, :] - x0[:, None, :], axis=2)
+    r = np.linalg.norm(x[None, :, :] - x[:, None, :], axis=2)
+    bond = (r0 > 0) & (r0 <= DELTA * (1 + 1e-12))
+    vol = DX ** 3
+    lam = lambda_factor(r0)
+    omega = np.where(bond, 1.0 / np.where(r0 > 0, r0, 1.0), 0.0)
+    m = (omega * r0 ** 2 * vol * lam).sum(axis=1)
+    e = np.where(bond, r - r0, 0.0)
+    theta = 3.0 / m * (omega * r0 * e * vol * lam).sum(axis=1)
+    ed = e - theta[:, None] * r0 / 3.0
+    dev = 15 * g / (2 * m) * (omega * ed ** 2 * vol * lam).sum(axis=1)
+    w = k * theta ** 2 / 2 + dev
+    np.testing.assert_allclose(theta_host, theta, rtol=1e-7)
+    np.testing.assert_allclose(w_fix, w, rtol=1e-7)
+    assert strain == pytest.approx(w.sum() * vol, rel=1e-9)
+    # both parts are there: the test tells a wrong factor on either
+    assert 0.2 < dev.sum() / w.sum() < 0.98
+    from_pair = (2 * pe_host - k * theta_host ** 2 / 2) * vol
+    assert from_pair.sum() == pytest.approx(strain, rel=1e-9)
+    np.testing.assert_allclose(2 * pe_host - k * theta_host ** 2 / 2, w_fix, rtol=1e-7)
+    # and the pair's pe/atom itself is not W (it is short of half the deviatoric part)
+    assert (pe_host * vol).sum() < 0.9 * strain
+
+
+def test_lps_energy_is_conserved_without_breaking(run, plugin):
+    """The fundamental longitudinal mode of a free bar (v_x = v0 cos(pi x / L), no bond breaks, half
+    the stable step), at nu = 0.3 so that both parts of W work: kinetic plus strain energy (of W,
+    whose derivative is the pair's force) stay within 1e-3 of the start while the energy goes back
+    and forth between the two; 2 ranks give the serial budget."""
+    import re
+    nx = 30
+    text = lps_block(nx, 4, 4, DX, plugin=plugin, s0=1.0) + f"""
+variable vx atom 2.0*cos(PI*(x+{DX / 2})/{nx * DX})
+velocity all set v_vx 0 0 units box
+fix 1 all nve
+fix dtc all peri/timestep set 0.5
+fix en all peri/energy
+thermo 10
+thermo_style custom step f_en[1] f_en[2] f_en[8] f_en[9]
+thermo_modify format float %.17g
+run 400
+"""
+    budgets = []
+    for nprocs in (1, 2):
+        log, _ = run(text, nprocs=nprocs)
+        budgets.append(np.array([[float(v) for v in r] for r in
+                                 re.findall(r"^\s+(\d+)" + 4 * r"\s+([-+.eE\d]+)" + r"\s*$", log, re.M)]))
+    rows = budgets[0]
+    ke, strain, residual, broken = rows[:, 1], rows[:, 2], rows[:, 3], rows[:, 4]
+    e0 = ke[0]
+    assert len(rows) == 41 and broken.max() == 0
+    assert strain.max() > 0.9 * e0 and ke.min() < 0.1 * e0
+    assert np.abs(residual).max() < 1e-3 * e0
+    np.testing.assert_allclose(budgets[1][:, 1:3], rows[:, 1:3], rtol=1e-9)
+
