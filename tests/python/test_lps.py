@@ -2,7 +2,7 @@
 after fix peri/precut's cuts against brute-force sums over the remaining bonds, the dilatation at a
 cut against a body with a free surface there; fix peri/timestep's LPS bound against a brute-force
 sum and against runs; fix peri/energy's LPS strain energy against numpy, the pair's tally and
-conservation."""
+conservation; compute crack/tip and fix peri/impactor on an LPS body."""
 import numpy as np
 import pytest
 
@@ -270,3 +270,64 @@ run 400
     assert np.abs(residual).max() < 1e-3 * e0
     np.testing.assert_allclose(budgets[1][:, 1:3], rows[:, 1:3], rtol=1e-9)
 
+
+# ---- compute crack/tip and fix peri/impactor ------------------------------------------------------
+
+def as_lps(text, poisson=0.3):
+    """A PMB deck of peri_setup.block() turned into the same body under peri/lps (same horizon,
+    critical stretch and alpha; K and G of the steel at `poisson`)."""
+    import re
+    from peri_setup import lps_moduli
+    k, g = lps_moduli(poisson)
+    text = text.replace("pair_style peri/pmb\n", "pair_style peri/lps\n")
+    return re.sub(r"^pair_coeff \* \* \S+ (\S+) (\S+) (\S+)$", rf"pair_coeff * * {k:.10e} {g:.10e} \1 \2 \3",
+                  text, flags=re.M)
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_crack_tip_follows_an_lps_crack(run, plugin, nprocs):
+    """test_crack_tip.py's opening crack (a prescribed opening, stage by stage; bonds break by the
+    critical stretch, which is geometric) under peri/lps: the compute gives the tip, length, path,
+    speed, member count, initiation and edge times of the brute-force oracle, as under PMB."""
+    import test_crack_tip as tc
+    # fix peri/timestep builds the families before the first force evaluation (docs/hosts.md:
+    # 29Sep2021's peri/lps would otherwise break every stretched bond in the second run)
+    text = as_lps(tc.opening_script(plugin)).replace("run 0\n", "fix dtc all peri/timestep\nrun 0\n", 1)
+    assert "peri/lps" in text and "peri/pmb" not in text and "peri/timestep" in text
+    _, wd = run(text, nprocs=nprocs)
+    rws = tc.rows(wd)
+    t_init, t_edge = tc.check_rows_against(rws, tc.opening_oracle())
+    assert t_init > 0 and t_edge > t_init and rws[-1]["n"] > 20
+
+
+@pytest.mark.parametrize("contact,geom", [("kinematic", "face-on"), ("penalty", "face-on")])
+def test_impactor_momentum_under_lps(run, plugin, monkeypatch, contact, geom):
+    """test_impactor.py's oblique hits of a block under peri/lps: momentum of body plus impactor
+    conserved every step to round-off, contact made, the impactor's kinetic energy and impulse
+    equal to what the body's particles took (its assertions, run on the LPS body)."""
+    import test_impactor as ti
+    from peri_setup import block
+    monkeypatch.setattr(ti, "block", lambda *a, **k: as_lps(block(*a, **k)))
+    assert "peri/lps" in ti.oblique_script(plugin, contact)
+    ti.test_momentum_conserved_every_step(run, plugin, contact, geom)
+
+
+def test_impactor_energy_budget_under_lps(run, plugin):
+    """Penalty contact, no breaking, on the LPS body: fix peri/energy's total (body kinetic and LPS
+    strain energy, impactor kinetic and contact energy) stays within 1e-3 of the impactor's
+    kinetic energy at the start while half of it goes into the body."""
+    import re
+    import test_impactor as ti
+    from peri_setup import block
+    s = as_lps(block(8, 8, 8, dx=DX, plugin=plugin, s0=1.0))
+    s += "timestep 5e-8\nfix 1 all nve\n" + ti.impactor_cmd("penalty", **ti.OBLIQUE)
+    s += "fix en all peri/energy impactor imp\n"
+    s += "thermo_style custom step f_en[6] f_en[8] f_en[4] f_en[2]\nthermo_modify format float %.17g\n"
+    s += "thermo 20\nrun 1200\n"
+    log, _ = run(s)
+    rows = np.array([[float(v) for v in r] for r in
+                     re.findall(r"^\s+(\d+)" + 4 * r"\s+([-+.eE\d]+)" + r"\s*$", log, re.M)])
+    e0 = 0.5 * ti.OBLIQUE["mass"] * sum(v * v for v in ti.OBLIQUE["velocity"])
+    assert rows[0, 1] == pytest.approx(e0, rel=1e-12)
+    assert rows[:, 3].min() < 0.8 * e0 and rows[:, 4].max() > 1e-3 * e0
+    assert np.abs(rows[:, 2]).max() < 1e-3 * e0
