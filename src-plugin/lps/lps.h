@@ -95,6 +95,27 @@ inline double shear_modulus(double young, double poisson) { return young / (2.0 
 // Weighted volume of an interior point in the continuum, m = int_H omega |xi|^2 dV = pi delta^4.
 inline double continuum_weighted_volume(double delta) { return M_PI * delta * delta * delta * delta; }
 
+// ---- fracture ------------------------------------------------------------------------------------
+//
+// The critical stretch for a given G0, after Silling and Askari's (2005) derivation for PMB: G0 is
+// the energy, per unit area of a plane, of the state in which every bond across the plane has
+// the stretch s0 and no other bond is stretched. Written as W = (K - 5G/3) theta^2 / 2 +
+// (15 G / (2 m)) sum omega e^2 V (the same W when m is the family's own weighted volume), the state's
+// energy has two parts (continuum, m = pi delta^4, omega = 1/|xi|):
+//  - the pairwise part: (15 G / m) omega (s0 |xi|)^2 V V per crossing bond, Silling and Askari's
+//    integral with c = 30 G / m: pi (30 G / m) s0^2 delta^5 / 10 = 3 G s0^2 delta;
+//  - the dilatation of the points at distance z = t delta from the plane, whose bonds beyond it
+//    (a cap of the family) are stretched: theta = 6 s0 (1/4 - t/3 + t^4/12), giving
+//    2 int_0^delta (K - 5G/3) theta^2 / 2 dz = (26/45) (K - 5G/3) s0^2 delta.
+// So G0 = (3 G + (26/45) (K - 5G/3)) delta s0^2; at nu = 1/4 (3K = 5G) it is PMB's 9 K delta s0^2 / 5.
+// The relation is that of this state, not a measurement: docs/lps.md says how a split bar compares.
+inline double g0_coefficient(double bulk, double shear) { return 3.0 * shear + (26.0 / 45.0) * (bulk - 5.0 * shear / 3.0); }
+inline double g0(double s0, double bulk, double shear, double delta) { return g0_coefficient(bulk, shear) * delta * s0 * s0; }
+inline double critical_stretch(double g0, double bulk, double shear, double delta)
+{
+  return std::sqrt(g0 / (g0_coefficient(bulk, shear) * delta));
+}
+
 }    // namespace lps
 }    // namespace pericrack
 

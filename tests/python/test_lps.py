@@ -3,6 +3,8 @@ after fix peri/precut's cuts against brute-force sums over the remaining bonds, 
 cut against a body with a free surface there; fix peri/timestep's LPS bound against a brute-force
 sum and against runs; fix peri/energy's LPS strain energy against numpy, the pair's tally and
 conservation; compute crack/tip and fix peri/impactor on an LPS body."""
+import math
+
 import numpy as np
 import pytest
 
@@ -331,3 +333,41 @@ def test_impactor_energy_budget_under_lps(run, plugin):
     assert rows[0, 1] == pytest.approx(e0, rel=1e-12)
     assert rows[:, 3].min() < 0.8 * e0 and rows[:, 4].max() > 1e-3 * e0
     assert np.abs(rows[:, 2]).max() < 1e-3 * e0
+
+
+
+# ---- potentials/maraging_steel_lps.in -----------------------------------------------------------
+
+@pytest.mark.parametrize("poisson", [0.25, 0.3])
+def test_lps_steel_keeps_the_papers_fracture_energy(run, plugin, poisson):
+    """The LPS steel: K = E / (3 (1 - 2 nu)), G = E / (2 (1 + nu)) of E = 191 GPa, and a critical
+    stretch whose G0 by the LPS relation (3 G + 26/45 (K - 5G/3)) delta s0^2 is the paper's PMB
+    G0 = 9 K_pmb delta_ref s0_ref^2 / 5; at nu = 0.25 that is the PMB deck's own s0. The deck
+    runs (peri/lps with fix peri/timestep)."""
+    import re
+    from peri_setup import E, lps_moduli
+    root = __import__("pathlib").Path(__file__).resolve().parents[2]
+    dx = 0.001
+
+    def deck(potential, extra=""):
+        return (f"units si\nboundary s s s\natom_style peri\natom_modify map array\nlattice sc {dx}\n"
+                "region box block -0.5 5.5 -0.5 5.5 -0.5 4.5 units lattice\ncreate_box 1 box\n"
+                f"create_atoms 1 box\nplugin load {plugin}\nvariable dx equal {dx}\n{extra}"
+                f"include {root / 'potentials' / potential}\n"
+                'print "COEFF ${s0_steel} ${delta}" screen yes\n')
+    log, _ = run(deck("maraging_steel_lps.in", f"variable nu_steel index {poisson}\n") +
+                 'print "MODULI ${K_steel} ${G_steel}"\nfix dtc all peri/timestep set 0.5\nfix 1 all nve\nrun 5\n')
+    s0, delta = map(float, re.search(r"^COEFF (\S+) (\S+)", log, re.M).groups())
+    k, g = map(float, re.search(r"^MODULI (\S+) (\S+)", log, re.M).groups())
+    want_k, want_g = lps_moduli(poisson)
+    assert k == pytest.approx(want_k, rel=1e-12) and g == pytest.approx(want_g, rel=1e-12)
+    assert "pair_style peri/lps" in log
+    g0_paper = 9 * (2 * E / 3) * 3.015e-3 * 0.01 ** 2 / 5
+    assert (3 * g + 26 / 45 * (k - 5 * g / 3)) * delta * s0 ** 2 == pytest.approx(g0_paper, rel=1e-12)
+    pmb_log, _ = run(deck("maraging_steel.in"))
+    s0_pmb = float(re.search(r"^COEFF (\S+)", pmb_log, re.M).group(1))
+    if poisson == 0.25:
+        assert s0 == pytest.approx(s0_pmb, rel=1e-12)
+    else:
+        assert s0 == pytest.approx(s0_pmb * math.sqrt(1.2 * E / (3 * g + 26 / 45 * (k - 5 * g / 3))), rel=1e-12)
+        assert 0.97 < s0 / s0_pmb < 0.98

@@ -144,3 +144,41 @@ TEST(LpsModel, StableStepStiffnessIsPmbsAtQuarterPoisson)
   EXPECT_EQ(lps::coupling(1.0, 0.0), 0.0);
   EXPECT_EQ(lps::spring_stiffness(G, 0.0, 0.0, 1.0, 1.0, 1.0), 0.0);
 }
+
+TEST(LpsModel, CriticalStretchRelationAgainstQuadratureOfItsState)
+{
+  // the state of the relation evaluated by a midpoint rule: bonds xi with xi_z > 0 cross the plane
+  // z = 0 from the points at heights -xi_z < z < 0; per unit area the pairwise energy is
+  // int xi_z (15 G / m) omega (s0 |xi|)^2 dxi, and the points at depth d have the dilatation
+  // 3 s0 / m int_{xi_z > d} |xi| dxi, with the energy (K - 5G/3) theta^2 / 2 on both sides.
+  const double E = 191e9, delta = 3e-3, s0 = 0.01;
+  for (double nu : {0.2, 0.25, 0.3}) {
+    const double K = lps::bulk_modulus(E, nu), G = lps::shear_modulus(E, nu);
+    const double m = lps::continuum_weighted_volume(delta);
+    const int n = 120;
+    const double h = 2 * delta / n;
+    double pair = 0.0;
+    std::vector<double> cap(n / 2, 0.0);    // int_{xi_z > depth} |xi|, depth at the bins' centres
+    for (int a = 0; a < n; a++)
+      for (int b = 0; b < n; b++)
+        for (int c = n / 2; c < n; c++) {
+          const double x = -delta + h * (a + 0.5), y = -delta + h * (b + 0.5), z = -delta + h * (c + 0.5);
+          const double r = std::sqrt(x * x + y * y + z * z);
+          if (r >= delta) continue;
+          pair += z * 15 * G / m * (1 / r) * (s0 * r) * (s0 * r) * h * h * h;
+          for (int k = 0; k < n / 2; k++)
+            if (z > h * (k + 0.5)) cap[k] += r * h * h * h;
+        }
+    double dil = 0.0;
+    for (int k = 0; k < n / 2; k++) {
+      const double theta = 3 * s0 / m * cap[k];
+      dil += 2 * 0.5 * (K - 5 * G / 3) * theta * theta * h;
+    }
+    EXPECT_NEAR(pair, 3 * G * s0 * s0 * delta, 0.01 * 3 * G * s0 * s0 * delta) << nu;
+    EXPECT_NEAR(pair + dil, lps::g0(s0, K, G, delta), 0.01 * lps::g0(s0, K, G, delta)) << nu;
+    EXPECT_NEAR(lps::critical_stretch(lps::g0(s0, K, G, delta), K, G, delta), s0, 1e-15);
+  }
+  // nu = 1/4: PMB's relation, G0 = 9 K delta s0^2 / 5
+  const double K = lps::bulk_modulus(E, 0.25), G = lps::shear_modulus(E, 0.25);
+  EXPECT_NEAR(lps::g0(s0, K, G, delta), 9 * K * delta * s0 * s0 / 5, 1e-9 * K * delta * s0 * s0);
+}
