@@ -246,13 +246,19 @@ void PeriBonds::recompute_weighted_volume() const
   double **cutsq = lmp_->force->pair->cutsq;
   const double half_lc = 0.5 * lmp_->domain->lattice->xlattice;
   double *wvolume = fix_->*Access::ptr_wvolume();
+  Domain *domain = lmp_->domain;
+  const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   for (int i = 0; i < atom->nlocal; i++) {
     double m = 0.0;
-    // the host's sum: the reference vector from x0 without a minimum image, the horizon from the
-    // squared cutoff
+    // the host's sum, the horizon from the squared cutoff, with one difference: the reference
+    // vector is taken with the minimum image, as the host's dilatation takes it. The host's own
+    // sum at the build takes x0_i - x0_j as it is, so in a periodic dimension a bond across the
+    // boundary enters m_i with the length of the box minus its own (m_i of the particles within a
+    // horizon of a periodic boundary too large: docs/lps.md)
     each_intact(i, [&](int, int j, double r0) {
       if (j < 0) return;
-      const double d[3] = {x0[i][0] - x0[j][0], x0[i][1] - x0[j][1], x0[i][2] - x0[j][2]};
+      double d[3] = {x0[i][0] - x0[j][0], x0[i][1] - x0[j][1], x0[i][2] - x0[j][2]};
+      if (periodic) minimum_image(domain, d[0], d[1], d[2]);
       const double rsq0 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
       m += lps::weighted_volume_term(rsq0, r0, vfrac[j], std::sqrt(cutsq[type[i]][type[j]]), half_lc);
     });

@@ -136,8 +136,9 @@ class PeriBonds {
   // the families' build over every bond and keeps it, however many bonds break later).
   double weighted_volume(int i) const;
   // Sums m_i again over the intact bonds of every local atom, as the host does at the build
-  // (lps::weighted_volume_term over the reference positions, the pair's cutoff as the horizon), and
-  // sends the new values to the ghosts. Collective.
+  // (lps::weighted_volume_term over the reference positions, the pair's cutoff as the horizon) but
+  // with the minimum image in periodic dimensions, and sends the new values to the ghosts.
+  // Collective.
   void recompute_weighted_volume() const;
   // Stops with an error naming `style` when an intact entry names an atom at another reference
   // distance than the bond's length: the atom IDs were renumbered after the families were built

@@ -371,3 +371,31 @@ def test_lps_steel_keeps_the_papers_fracture_energy(run, plugin, poisson):
     else:
         assert s0 == pytest.approx(s0_pmb * math.sqrt(1.2 * E / (3 * g + 26 / 45 * (k - 5 * g / 3))), rel=1e-12)
         assert 0.97 < s0 / s0_pmb < 0.98
+
+
+def test_periodic_body_weighted_volume_with_the_minimum_image(run, plugin):
+    """A fully periodic block stretched uniformly by 0.1 % (change_box ... remap): every particle's
+    dilatation is 3 x 0.001 when m_i is the sum over its own bonds. PERI's sum at the build takes
+    the reference vector without the minimum image, so without fix peri/precut the particles within
+    a horizon of the box faces show less; with a plane cut and `wvolume intact` (m_i summed again,
+    with the minimum image) every particle, the cut's neighbours included, has 3 x 0.001: exactly
+    where no bond crosses a box face, within 0.5 % where one does (the host's dilatation takes the
+    reference vector's minimum image in the stretched box, which shifts omega of those bonds)."""
+    def thetas(fixes):
+        text = lps_block(10, 10, 10, DX, plugin=plugin, boundary="p p p") + fixes + """
+compute th all dilatation/atom
+run 0
+change_box all x scale 1.001 y scale 1.001 z scale 1.001 remap
+dump d all custom 1 th.txt id c_th
+dump_modify d sort id format float %.17g
+run 0
+"""
+        _, d = run(text)
+        return read_dump(d / "th.txt")[:, 1]
+    host = thetas("")
+    cut = thetas(f"fix cut all peri/precut plane {CUT_X - 1} 0 0 1 0 0 0 1 0 100 100\n")
+    kept = thetas(f"fix cut all peri/precut plane {CUT_X - 1} 0 0 1 0 0 0 1 0 100 100 wvolume all\n")
+    np.testing.assert_allclose(cut, 3e-3, rtol=5e-3)
+    assert (np.abs(cut / 3e-3 - 1) < 1e-9).sum() >= 60    # the particles none of whose bonds cross a face
+    assert host.max() == pytest.approx(3e-3, rel=1e-9) and host.min() < 0.5 * 3e-3
+    assert kept.min() < 0.5 * 3e-3
