@@ -108,7 +108,7 @@ inline double continuum_weighted_volume(double delta) { return M_PI * delta * de
 //    (a cap of the family) are stretched: theta = 6 s0 (1/4 - t/3 + t^4/12), giving
 //    2 int_0^delta (K - 5G/3) theta^2 / 2 dz = (26/45) (K - 5G/3) s0^2 delta.
 // So G0 = (3 G + (26/45) (K - 5G/3)) delta s0^2; at nu = 1/4 (3K = 5G) it is PMB's 9 K delta s0^2 / 5.
-// The relation is that of this state, not a measurement: docs/lps.md says how a split bar compares.
+// The relation is that of this state; docs/lps.md gives the split bar that checks it.
 inline double g0_coefficient(double bulk, double shear) { return 3.0 * shear + (26.0 / 45.0) * (bulk - 5.0 * shear / 3.0); }
 inline double g0(double s0, double bulk, double shear, double delta) { return g0_coefficient(bulk, shear) * delta * s0 * s0; }
 inline double critical_stretch(double g0, double bulk, double shear, double delta)

@@ -399,3 +399,56 @@ run 0
     assert (np.abs(cut / 3e-3 - 1) < 1e-9).sum() >= 60    # the particles none of whose bonds cross a face
     assert host.max() == pytest.approx(3e-3, rel=1e-9) and host.min() < 0.5 * 3e-3
     assert kept.min() < 0.5 * 3e-3
+
+
+# ---- the critical stretch for a given G0: a split bar -------------------------------------------
+
+def lps_lattice_g0(s0, poisson):
+    """The G0 of lps.h's relation on the simple-cubic lattice, per unit area of a lattice plane:
+    every bond across the plane at s0, no other bond stretched. The pairwise part (15 G / m) omega
+    (s0 |xi|)^2 V V per crossing bond, and (K - 5G/3) theta^2 / 2 V at each point of the layers
+    beside the plane, theta = 3 s0 / m sum_crossing |xi| V lambda; m the interior family's."""
+    import itertools
+    from peri_setup import lps_moduli
+    k, g = lps_moduli(poisson)
+    n = 4
+    offs = [o for o in itertools.product(range(-n, n + 1), repeat=3) if sum(c * c for c in o) > 0]
+    r = {o: math.sqrt(sum(c * c for c in o)) * DX for o in offs}
+    fam = [o for o in offs if r[o] <= DELTA * (1 + 1e-12)]
+    lam = {o: float(lambda_factor(np.array(r[o]))) for o in fam}
+    vol = DX ** 3
+    m = sum(r[o] * vol * lam[o] for o in fam)
+    pair = sum(o[0] * 15 * g / m * (s0 * r[o]) ** 2 / r[o] * vol * vol * lam[o] for o in fam if o[0] > 0) / DX ** 2
+    dil = 0.0
+    for layer in range(1, n + 1):    # the points `layer` spacings from the plane, both sides
+        theta = 3 * s0 / m * sum(r[o] * vol * lam[o] for o in fam if o[0] >= layer)
+        dil += 2 * 0.5 * (k - 5 * g / 3) * theta ** 2 * vol / DX ** 2
+    return pair + dil, pair
+
+
+def test_split_bar_releases_the_lps_g0_at_both_poisson_ratios(run, plugin):
+    """test_energy.py's bar whose halves fly apart at +-50 m/s (periodic across its section, so a
+    peri/precut fix far from the bar sums m_i again with the minimum image), under peri/lps: the
+    energy the split takes from the body, E0 - (kinetic + LPS strain energy) once the halves are
+    apart, per unit cross-section, over the lattice G0 of the relation at the same s0. The ratio is
+    the same at nu = 0.25 and 0.3 (the run's overshoot above s0 makes it > 1, as under PMB, where
+    the same measure gives 1.128), and it is not without the relation's dilatation term."""
+    import test_energy as te
+    ratios, pairwise = [], []
+    for poisson in (0.25, 0.3):
+        text = as_lps(te.split_bar(plugin, "peri/pmb", dump=0), poisson)
+        text = text.replace("fix 1 all nve\n", "fix 1 all nve\nfix fixm all peri/precut units box "
+                            "plane 1 1 1 1 0 0 0 1 0 0.001 0.001\n", 1)
+        log, _ = run(text)
+        rows = te.thermo_rows(log)
+        area = te.SPLIT_N[1] * te.SPLIT_N[2] * DX * DX
+        e0 = rows[0]["f_en[1]"] + rows[0]["f_en[2]"]
+        released = (e0 - rows[100]["f_en[1]"] - rows[100]["f_en[2]"]) / area
+        assert rows[100]["f_en[9]"] >= 70 * te.SPLIT_N[1] * te.SPLIT_N[2]    # the bar is apart
+        g_lat, g_pair = lps_lattice_g0(te.S0, poisson)
+        ratios.append(released / g_lat)
+        pairwise.append(released / g_pair)
+    # measured: 1.157 and 1.162
+    assert 1.05 < ratios[0] < 1.25 and ratios[1] == pytest.approx(ratios[0], rel=0.02), ratios
+    # the pairwise part alone (3 G delta s0^2) would be 10 % off at nu = 0.3
+    assert pairwise[1] / pairwise[0] > 1.08, pairwise
