@@ -206,9 +206,13 @@ def precut_cases():
         "random count 1000000 region r length 6 z -1 4 seed 3", words="gave up after", pre=reg)
     add("atom style atomic", seg, deck=atomic(), words="requires atom_style peri")
     add("no pair style", seg, deck=body(pair=None), words="requires a peri pair style")
-    add("pair style peri/lps", seg, deck=body(pair="peri/lps",
-                                               coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0"),
-        words="supports pair_style peri/pmb")
+    lps = body(pair="peri/lps", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0")
+    add("control: pair style peri/lps", seg, "accept", deck=lps)
+    add("control: peri/lps, wvolume all", f"{seg} wvolume all", "accept", deck=lps)
+    add("wvolume: invalid", f"{seg} wvolume some", words="wvolume", deck=lps)
+    add("wvolume: given twice", f"{seg} wvolume all wvolume intact", words="wvolume: given twice", deck=lps)
+    add("wvolume: two fixes, two conventions", f"{seg} wvolume all", words="one convention", deck=lps,
+        pre="fix first all peri/precut segment 1 2 4 2 -1 4 units lattice")
     return out
 
 
@@ -378,8 +382,10 @@ def timestep_cases():
     add("group without bonds", "", words="no intact bond",
         deck=body(coeff=f"pair_coeff * * {C_PMB:.10e} {0.5 * DX} 0.01 0.0"))
     add("no pair style", "", deck=body(pair=None), words="requires pair_style peri/pmb")
-    add("pair style peri/lps", "", deck=body(pair="peri/lps", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0"),
-        words="requires pair_style peri/pmb")
+    add("control: pair style peri/lps", "", "accept",
+        deck=body(pair="peri/lps", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0"))
+    add("pair style peri/ves", "", words="not of peri/ves",
+        deck=body(pair="peri/ves", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0 0.5 1e-6"))
     add("atom style atomic", "", deck=atomic(), words="requires atom style peri")
     return out
 
@@ -474,6 +480,10 @@ def energy_cases():
         "delete_atoms region c\nrun 1", words="the atom IDs were renumbered")
     add("control: delete_atoms compress no", "", "accept", post="run 1\nregion c block INF 1.5 INF 1.5 INF INF "
         "units lattice\ndelete_atoms region c compress no\nrun 1")
+    add("control: pair style peri/lps", "", "accept", post="run 10",
+        deck=body(pair="peri/lps", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0"))
+    add("pair style peri/eps", "", words="or peri/lps",
+        deck=body(pair="peri/eps", coeff=f"pair_coeff * * 1.4e11 7.6e10 {DELTA} 0.01 0.0 1e9"))
     add("no pair style", "", deck=body(pair=None), words="requires pair_style peri/pmb")
     add("atom style atomic", "", deck=atomic(), words="requires atom_style peri")
     for style in ("metal", "real"):
