@@ -31,6 +31,7 @@ import pathlib
 import numpy as np
 
 from .. import ROOT
+from ..analysis.files import read_local
 from ..analysis.results import load_results
 from ..cases import crescent as geo
 from ..cases.kw import SAMPLE_US, crescent_include
@@ -70,10 +71,7 @@ def write_path(folder, out=geo.PATH_FILE):
     res = json.loads((folder / "result.json").read_text())
     step = int(round(21 * res["steps_per_sample"]))           # 21 samples = 91.35 us
     sx, sy = res["seeds"]["R"]
-    lines = (folder / f"pathR.{step}.txt").read_text().splitlines()
-    k = lines.index(next(l for l in lines if l.startswith("ITEM: ENTRIES")))
-    pts = [tuple(map(float, l.split()[:4])) for l in lines[k + 1:] if l.strip()]
-    pts.sort(key=lambda p: p[3])
+    pts = sorted(read_local(folder / f"pathR.{step}.txt").tolist(), key=lambda p: p[3])    # by arc length
     body = [f"# The right crack's path of the Kalthoff-Winkler reference at dx {res['params']['dx']:g} m, "
             f"91.35 us (compute crack/tip's polyline,",
             f"# dump pathR.{step}.txt), as offsets [m] from the right seed ({sx:g}, {sy:g}); "
@@ -104,9 +102,10 @@ def _build(results):
 
 def run(results=ARCHIVE, variants=None, dx=0.001, np_=2, pair="peri/pmb/fast", echo=print, accept_build=False):
     """Run what is not finished (one run per pattern, resumable)."""
+    build = _build(results)
     for name, d, case, dvars in folders(results, variants or geo.variant_names()):
         run_cases([case], dx=dx, results=d, np_=np_, jobs=1, pair=pair, deck_vars=dvars, echo=echo,
-                  accept_build=accept_build, build=_build(results))
+                  accept_build=accept_build, build=build)
         keep_layer(d / case)
 
 
@@ -120,25 +119,28 @@ def run_jittered(results=ARCHIVE, variants=(), n=JITTERS, dx=0.001, np_=2, pair=
                  accept_build=False):
     """The reference and each named variant again at the micro-crack study's first n perturbed
     impact speeds (pericrack.studies.microcrack.jitters): DIR/<pattern>/j<k>."""
-    results = pathlib.Path(results)
+    results, build = pathlib.Path(results), _build(results)
     for k, v in enumerate(jitters(n), 1):
         for name, d, case, dvars in [f for f in folders(results, variants) if f[0] != "default"]:
             run_cases([case], dx=dx, results=d / f"j{k}", np_=np_, jobs=1, pair=pair,
                       deck_vars={**(dvars or {}), "vimp": v}, echo=echo, accept_build=accept_build,
-                      build=_build(results))
+                      build=build)
 
 
 def jittered_rows(results=ARCHIVE, variants=(), n=JITTERS):
     """Per variant: its rows against the reference at the same perturbed impact speed, k = 1..n
     (only pairs where both runs are finished)."""
     results, out = pathlib.Path(results), {}
+    refs = {}
+    for k in range(1, n + 1):
+        ref = load_results(["reference"], results / "reference" / f"j{k}")["reference"]
+        if ref.get("status") == "ok":
+            refs[k] = row_of("reference", ref, ref["path_metrics"])
     for name in variants:
         pairs = []
-        for k in range(1, n + 1):
-            ref = load_results(["reference"], results / "reference" / f"j{k}")["reference"]
+        for k, r0 in refs.items():
             var = load_results(["crescent"], results / name / f"j{k}")["crescent"]
-            if ref.get("status") == "ok" and var.get("status") == "ok":
-                r0 = row_of("reference", ref, ref["path_metrics"])
+            if var.get("status") == "ok":
                 pairs.append(row_of(name, var, var["path_metrics"], r0))
         out[name] = pairs
     return out
