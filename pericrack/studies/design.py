@@ -142,14 +142,6 @@ def label(r, margin, unit="m/s", words=("slower", "faster")):
 
 # --- error rates by simulation ---------------------------------------------------------------
 
-def _welch_rows(x, y):
-    """Vectorised Welch: x (trials, n), y (trials, m) -> d, se, df per trial."""
-    vx, vy = x.var(axis=1, ddof=1) / x.shape[1], y.var(axis=1, ddof=1) / y.shape[1]
-    se2 = vx + vy
-    df = se2 ** 2 / (vx ** 2 / (x.shape[1] - 1) + vy ** 2 / (y.shape[1] - 1))
-    return x.mean(axis=1) - y.mean(axis=1), np.sqrt(se2), df
-
-
 def _tq(p, df):
     """t quantiles for an array of df (rounded to 0.1 and cached: the design's levels are few)."""
     out = np.empty_like(df)
@@ -179,7 +171,7 @@ def _gs(x, y, looks, lv, margin, final_only=False):
     """The group-sequential rule with nominal levels lv (a fixed design: final_only)."""
     def decide(look):
         a2, a1 = lv[look]
-        d, se, df = _welch_rows(x[:, :look], y)
+        d, se, df = st.welch_rows(x[:, :look], y)
         q1 = _tq(1 - a1, df) * se
         return np.abs(d) > _tq(1 - a2 / 2, df) * se, (d - q1 > -margin) & (d + q1 < margin)
     return _sequential(x.shape[0], looks[-1:] if final_only else looks, decide)

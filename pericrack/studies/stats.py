@@ -21,7 +21,7 @@ Definitions (x, y: values, e.g. a window speed per crack; groups: the run of eac
                     at their end (pericrack.analysis.speed km_median) and its bootstrap interval
                     (runs resampled; resamples whose survival never reaches one half count as
                     beyond the run: the upper bound is then None)
-  run_means(x, groups), welch(x, y), welch_interval(x, y, level)
+  run_means(x, groups), welch(x, y), welch_rows(x, y) (the same per row), welch_interval(x, y, level)
                     the tests of the stated design (pericrack.studies.design): each run's mean,
                     and Welch's t interval of two samples of run values (Welch-Satterthwaite
                     degrees of freedom; t_cdf / t_ppf: Student's t from the regularized
@@ -203,19 +203,27 @@ def t_ppf(p, df):
     return 0.5 * (lo + hi)
 
 
+def welch_rows(x, y):
+    """Welch's difference of means, its standard error and the Welch-Satterthwaite degrees of
+    freedom for each row of x (k, n) against the same row of y (k, m), n, m >= 2 (NaN df where
+    both variances are 0)."""
+    vx, vy = x.var(axis=1, ddof=1) / x.shape[1], y.var(axis=1, ddof=1) / y.shape[1]
+    se2 = vx + vy
+    with np.errstate(divide="ignore", invalid="ignore"):
+        df = se2 ** 2 / (vx ** 2 / (x.shape[1] - 1) + vy ** 2 / (y.shape[1] - 1))
+    return x.mean(axis=1) - y.mean(axis=1), np.sqrt(se2), df
+
+
 def welch(x, y):
     """(mean(x) - mean(y), its standard error, Welch-Satterthwaite degrees of freedom) of two
     samples of run values; None when either has fewer than 2 values."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     if len(x) < 2 or len(y) < 2:
         return None
-    vx, vy = x.var(ddof=1) / len(x), y.var(ddof=1) / len(y)
-    se2 = vx + vy
-    d = float(x.mean() - y.mean())
-    if se2 == 0.0:
+    d, se, df = (float(v[0]) for v in welch_rows(x[None], y[None]))
+    if se == 0.0:
         return d, 0.0, float(len(x) + len(y) - 2)
-    df = se2 ** 2 / (vx ** 2 / (len(x) - 1) + vy ** 2 / (len(y) - 1))
-    return d, float(math.sqrt(se2)), float(df)
+    return d, se, df
 
 
 def welch_interval(x, y, level):
