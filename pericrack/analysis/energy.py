@@ -5,8 +5,8 @@ measurements of docs/energy.md: tests/python/energy_check.py).
       a fix ave/time file with the fix's values (`fix eb all ave/time N 1 N v_t f_en[*] file
       budget.txt`): stacked areas of the stores, the residual as a line; prints the last row
   python3 -m pericrack energy kw [--dx 0.002] [--np 2] [--out DIR]
-      the Kalthoff-Winkler deck with the fix added: budget.txt, budget.png, the effective energy
-      release rate of the two cracks against G0
+      the Kalthoff-Winkler deck with `energy yes` (the fix added): budget.txt, budget.png, the
+      effective energy release rate of the two cracks against G0
 """
 import argparse
 import math
@@ -66,55 +66,59 @@ def plot(args):
     print(f"wrote {out}")
 
 
+def kw_constants(log):
+    """(c, delta, s0, nz) of a Kalthoff-Winkler run from its log's `KW:` line."""
+    line = re.search(r"^KW: dx .*$", pathlib.Path(log).read_text(), re.M).group(0)
+    num = lambda key: re.search(rf" {key} (\S+)", line).group(1)   # noqa: E731
+    return float(num("c")), float(num("delta")), float(num("s0")), int(num("nz"))
+
+
+def release_rate(budget, log, dx):
+    """The dissipated energy per crack area of a Kalthoff-Winkler run with the deck's `energy yes`
+    (budget.txt: v_t f_en[*] c_tipL[13] c_tipR[13] c_tipL[14] c_tipR[14]; log.lammps for its `KW:`
+    line): per sample, D / (B L) with D the fix's dissipated energy (value 3), B the plate's
+    thickness (nz dx) and L the continuous length of both cracks (compute crack/tip value 13), in
+    J/m^2 and in units of G0 = pi c s0^2 delta^5 / 10 (None where L is below two horizons).
+    Returns dict(t, D, L, jumps, residual, e0, g, g_over_g0, g0, thickness)."""
+    names, data = read_columns(budget)
+    col = lambda n: data[:, names.index(n)]   # noqa: E731
+    c, delta, s0, nz = kw_constants(log)
+    thick, g0 = nz * dx, math.pi * c * s0 ** 2 * delta ** 5 / 10
+    length = col("c_tipL[13]") + col("c_tipR[13]")
+    diss = col("f_en[3]")
+    g = [d / (thick * l) if l > 2 * delta else None for d, l in zip(diss, length)]
+    return {"t": col("v_t"), "D": diss, "L": length, "jumps": col("c_tipL[14]") + col("c_tipR[14]"),
+            "residual": col("f_en[8]"), "e0": float(col("f_en[10]")[-1]), "g": g,
+            "g_over_g0": [None if v is None else v / g0 for v in g], "g0": g0, "thickness": thick}
+
+
 def kw(args):
+    """The deck with `energy yes` (its budget.txt), the budget's plot and the release rate."""
     out = pathlib.Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    wrapper = out / "kw-energy.in"
-    wrapper.write_text(
-        f"include {DECK}\n"
-        "fix en all peri/energy impactor imp\n"
-        "fix eb all ave/time ${ne} 1 ${ne} v_t f_en[*] c_tipL[13] c_tipR[13] c_tipL[14] c_tipR[14] "
-        f"file {out / 'budget.txt'}\n"
-        "thermo_style custom step time f_en[1] f_en[2] f_en[3] f_en[4] f_en[8] c_tipR[4]\n"
-        "run ${nsteps}\n")
-    args_ = ["-in", wrapper, "-var", "dx", args.dx, "-var", "out", out, "-var", "norun", 1, "-var", "kwdir", KWDIR,
+    args_ = ["-in", DECK, "-var", "dx", args.dx, "-var", "out", out, "-var", "energy", "yes", "-var", "kwdir", KWDIR,
              "-var", "plugin", PLUGIN, "-var", "pair", args.pair, "-log", out / "log.lammps", "-nocite"]
     for name, value in args.var or []:
         args_ += ["-var", name, value]
     subprocess.run(lmp_command(args_, args.np), check=True, cwd=ROOT, stdout=subprocess.DEVNULL, env=child_env())
     plot(argparse.Namespace(file=str(out / "budget.txt"), out=None, id="en"))
-    names, data = read_columns(out / "budget.txt")
-    line = re.search(r"^KW: dx .*$", (out / "log.lammps").read_text(), re.M).group(0)
-    c = float(re.search(r" c (\S+) delta", line).group(1))
-    delta = float(re.search(r" delta (\S+) s0", line).group(1))
-    s0 = float(re.search(r" s0 (\S+)", line).group(1))
-    nz = int(re.search(r" nz (\d+)", line).group(1))
-    thick = nz * args.dx
-    g0 = math.pi * c * s0 ** 2 * delta ** 5 / 10
-    last = data[-1]
-    length = last[names.index("c_tipL[13]")] + last[names.index("c_tipR[13]")]
-    jumps = last[names.index("c_tipL[14]")] + last[names.index("c_tipR[14]")]
-    diss = last[names.index("f_en[3]")]
-    print(f"dx {args.dx}: thickness {thick:.4g} m, continuous crack length (both) {length:.4g} m "
-          f"(+ {jumps:.3g} m by jumps), dissipated {diss:.4g} J")
-    if length > 0:
-        g = diss / (thick * length)
-        print(f"G = D / (B L) = {g:.4g} J/m^2 = {g / g0:.3f} G0 (G0 = {g0:.4g} J/m^2); D includes "
+    r = release_rate(out / "budget.txt", out / "log.lammps", args.dx)
+    print(f"dx {args.dx}: thickness {r['thickness']:.4g} m, continuous crack length (both) {r['L'][-1]:.4g} m "
+          f"(+ {r['jumps'][-1]:.3g} m by jumps), dissipated {r['D'][-1]:.4g} J")
+    if r["L"][-1] > 0:
+        g = r["D"][-1] / (r["thickness"] * r["L"][-1])
+        print(f"G = D / (B L) = {g:.4g} J/m^2 = {g / r['g0']:.3f} G0 (G0 = {r['g0']:.4g} J/m^2); D includes "
               "the damage under the impactor")
     # the effective energy release rate over time: dissipated energy / (thickness x continuous
-    # crack length of both cracks), where the cracks have grown by at least one horizon
-    t = data[:, names.index("v_t")]
-    L = data[:, names.index("c_tipL[13]")] + data[:, names.index("c_tipR[13]")]
-    D = data[:, names.index("f_en[3]")]
-    res = data[:, names.index("f_en[8]")]
-    e0 = data[-1, names.index("f_en[10]")]
+    # crack length of both cracks), where the cracks have grown by at least two horizons
     with open(out / "g_t.csv", "w") as fh:
         fh.write("time_us,dissipated_J,length_m,G_over_G0,residual_J,residual_over_E0\n")
-        for ti, Li, Di, ri in zip(t, L, D, res):
-            g = Di / (thick * Li) / g0 if Li > 2 * delta else float("nan")
-            fh.write(f"{ti * 1e6:.4f},{Di:.6g},{Li:.6g},{g:.4g},{ri:.6g},{ri / e0:.4g}\n")
-    print(f"residual at the end {res[-1]:.4g} J = {res[-1] / e0:.4%} of the initial energy {e0:.4g} J; "
-          f"largest |residual| {np.abs(res).max() / e0:.4%}; G(t) in {out / 'g_t.csv'}")
+        for ti, Li, Di, gi, ri in zip(r["t"], r["L"], r["D"], r["g_over_g0"], r["residual"]):
+            fh.write(f"{ti * 1e6:.4f},{Di:.6g},{Li:.6g},{float('nan') if gi is None else gi:.4g},{ri:.6g},"
+                     f"{ri / r['e0']:.4g}\n")
+    res = r["residual"]
+    print(f"residual at the end {res[-1]:.4g} J = {res[-1] / r['e0']:.4%} of the initial energy {r['e0']:.4g} J; "
+          f"largest |residual| {np.abs(res).max() / r['e0']:.4%}; G(t) in {out / 'g_t.csv'}")
 
 
 def main(argv=None):
