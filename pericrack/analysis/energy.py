@@ -67,10 +67,15 @@ def plot(args):
 
 
 def kw_constants(log):
-    """(c, delta, s0, nz) of a Kalthoff-Winkler run from its log's `KW:` line."""
+    """{delta, s0, nz, G0} of a Kalthoff-Winkler run from its log's `KW:` line. G0 is the deck's
+    (its potential's G0_model); a log of a PMB deck that did not print it gets PMB's
+    pi c s0^2 delta^5 / 10 from its micromodulus c."""
     line = re.search(r"^KW: dx .*$", pathlib.Path(log).read_text(), re.M).group(0)
-    num = lambda key: re.search(rf" {key} (\S+)", line).group(1)   # noqa: E731
-    return float(num("c")), float(num("delta")), float(num("s0")), int(num("nz"))
+    num = lambda key: (lambda m: m and m.group(1))(re.search(rf" {key} (\S+)", line))   # noqa: E731
+    out = {"delta": float(num("delta")), "s0": float(num("s0")), "nz": int(num("nz"))}
+    g0 = num("G0")
+    out["G0"] = float(g0) if g0 else math.pi * float(num("c")) * out["s0"] ** 2 * out["delta"] ** 5 / 10
+    return out
 
 
 def release_rate(budget, log, dx):
@@ -78,12 +83,12 @@ def release_rate(budget, log, dx):
     (budget.txt: v_t f_en[*] c_tipL[13] c_tipR[13] c_tipL[14] c_tipR[14]; log.lammps for its `KW:`
     line): per sample, D / (B L) with D the fix's dissipated energy (value 3), B the plate's
     thickness (nz dx) and L the continuous length of both cracks (compute crack/tip value 13), in
-    J/m^2 and in units of G0 = pi c s0^2 delta^5 / 10 (None where L is below two horizons).
+    J/m^2 and in units of the model's G0 (kw_constants; None where L is below two horizons).
     Returns dict(t, D, L, jumps, residual, e0, g, g_over_g0, g0, thickness)."""
     names, data = read_columns(budget)
     col = lambda n: data[:, names.index(n)]   # noqa: E731
-    c, delta, s0, nz = kw_constants(log)
-    thick, g0 = nz * dx, math.pi * c * s0 ** 2 * delta ** 5 / 10
+    k = kw_constants(log)
+    delta, thick, g0 = k["delta"], k["nz"] * dx, k["G0"]
     length = col("c_tipL[13]") + col("c_tipR[13]")
     diss = col("f_en[3]")
     g = [d / (thick * l) if l > 2 * delta else None for d, l in zip(diss, length)]
