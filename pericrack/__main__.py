@@ -9,7 +9,7 @@ VERBS = {
     "sweep": ("pericrack.cli", "main", "run a named Kalthoff-Winkler sweep (reference, densities, areas, ...)"),
     "report": ("pericrack.cli", "main", "tables and figures of finished Kalthoff-Winkler results only"),
     "list": ("pericrack.cli", "main", "the Kalthoff-Winkler cases of a sweep and their state"),
-    "gen-crescent": ("pericrack.cli", "main", "rewrite examples/kalthoff-winkler/microcracks_crescent.in"),
+    "gen-crescent": ("pericrack.cli", "main", "rewrite examples/kalthoff-winkler/crescents/arcs.in"),
     "deck": ("pericrack.run.sweep", "main", "any LAMMPS deck over a grid of -var values and seeds"),
     "study": (None, None, "a study: microcrack, accuracy, stability, precision, chains, crescent"),
     "metrics": ("pericrack.analysis.metrics", "main", "crack metrics of a tips series"),

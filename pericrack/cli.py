@@ -5,7 +5,7 @@ Verbs of `python3 -m pericrack` (see --help of each):
   sweep NAME             run a sweep: reference | densities | areas | crescent | all, then tabulate
   report NAME|CASE...    tables and figures of a sweep or of named cases from finished results only
   list NAME|CASE...      the cases and their state
-  gen-crescent           rewrite examples/kalthoff-winkler/microcracks_crescent.in
+  gen-crescent           rewrite examples/kalthoff-winkler/crescents/arcs.in
 
 Results: ~/pericrack-results/kw-dx<mm>mm[-fast]/<case>/ unless --results ($PERICRACK_RESULTS sets
 the root), outside the checkout. Figures (report, run, sweep; pericrack.output.figures): damage maps at
@@ -124,11 +124,12 @@ def main(argv=None):
                                    "(other parameters), rebuilt (another build), running.")
     p.add_argument("what", nargs="+", metavar="SWEEP_OR_CASE",
                    help="a sweep (" + ", ".join(SWEEPS) + ") or case names")
-    sub.add_parser("gen-crescent", help="rewrite examples/kalthoff-winkler/microcracks_crescent.in",
-                   description="Rewrite examples/kalthoff-winkler/microcracks_crescent.in from crescent_segments().")
+    sub.add_parser("gen-crescent", help="rewrite examples/kalthoff-winkler/crescents/arcs.in",
+                   description="Rewrite examples/kalthoff-winkler/crescents/arcs.in (the arcs crescent "
+                               "pattern, -var crescent arcs) from crescent_segments().")
     a = ap.parse_args(argv)
     if a.cmd == "gen-crescent":
-        (KWDIR / "microcracks_crescent.in").write_text(crescent_include())
+        (KWDIR / "crescents" / "arcs.in").write_text(crescent_include())
         return 0
     try:
         if a.dx <= 0 or not math.isfinite(a.dx):

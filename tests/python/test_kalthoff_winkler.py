@@ -344,7 +344,7 @@ def test_micro_crack_bad_orientation_stops_with_a_message(plugin, tmp_path):
 
 
 def test_crescent_include_matches_its_generator():
-    assert (KW / "microcracks_crescent.in").read_text() == drv.crescent_include()
+    assert (KW / "crescents" / "arcs.in").read_text() == drv.crescent_include()
     assert len(drv.crescent_segments()) == 13
 
 
