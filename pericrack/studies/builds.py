@@ -16,7 +16,10 @@ builds.json: {"same_results": {<new sources sha256>: {"as": <earlier sources sha
 "runs": [<run folders rerun>], "lammps_version": <host>, "checked": <date>}}, "same_decks":
 {<new deck hash>: {"as": <earlier deck hash>, ...}}}. A deck change (kw.in, its includes) is
 recorded the same way: the reruns' result.json and path.txt the same, their parameters the same
-but for the deck hash; the study then runs with the earlier hash as its deck parameter.
+but for the deck hash; the study then runs with the earlier hash as its deck parameter. Each run
+has its own deck (a crescent pattern's include is part of it), so one check may record several
+deck hashes; an entry with "inferred": [runs] stands for archived runs not rerun, whose decks
+differ from the reruns' only in their own unchanged include (the crescent study's variants).
 """
 import json
 import pathlib
@@ -88,12 +91,15 @@ def result_difference(recorded, rerun):
     return sorted(k for k in keys if recorded.get(k) != rerun.get(k))
 
 
-def record(folder, new, earlier, runs, lammps_version, key=SOURCES):
+def record(folder, new, earlier, runs, lammps_version, key=SOURCES, inferred=None):
     """Add 'new gives the same results as earlier' (plugin sources, or with key DECKS deck hashes)
-    to the folder's builds.json."""
+    to the folder's builds.json; runs: the run folders rerun; inferred: the archived runs (not
+    rerun) the entry was inferred for from those reruns."""
     f = pathlib.Path(folder) / FILE
     data = json.loads(f.read_text()) if f.exists() else {SOURCES: {}}
-    data.setdefault(key, {})[new] = {"as": earlier, "runs": list(runs), "lammps_version": lammps_version,
-                                     "checked": time.strftime("%Y-%m-%d")}
+    entry = {"as": earlier, "runs": list(runs), "lammps_version": lammps_version, "checked": time.strftime("%Y-%m-%d")}
+    if inferred:
+        entry["inferred"] = list(inferred)
+    data.setdefault(key, {})[new] = entry
     f.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
     return f

@@ -7,15 +7,16 @@ pericrack.cases.crescent at 1 mm, each against the reference run of the same bui
                                                                # finished 1 mm reference run's folder
     /usr/bin/python3 -m pericrack study crescent run    [--results DIR] [--np 2] [--variants A,B]
     /usr/bin/python3 -m pericrack study crescent report [--results DIR] [--page PAGE] [--out FOLDER]
-    /usr/bin/python3 -m pericrack study crescent check-build   # after a plugin change (as the
-                                                               # micro-crack study's)
+    /usr/bin/python3 -m pericrack study crescent check-build   # after a plugin or deck change
+                                                               # (as the micro-crack study's; check())
     (DIR: default studies/crescent, the study's folder in the repository)
 
-Runs: DIR/reference (no micro-cracks), DIR/default (the deck's default crescent), DIR/<variant>.
-The patterns have no random element, so each is one run. The model's own run-to-run spread: the
-ROBUST variants closest to the paper (by score, from those runs) and the reference run again at
-the micro-crack study's first JITTERS perturbed impact speeds (DIR/<pattern>/j<k>), each variant
-compared with the reference at the same speed.
+Runs: DIR/reference (no micro-cracks), DIR/arcs (the arcs pattern about the tip, `-var crescent
+arcs`), DIR/<variant>. The deck's default crescent is one of the variants (DEFAULT, read from
+kw.in): the one closest to the paper. The patterns have no random element, so each is one run.
+The model's own run-to-run spread: the ROBUST variants closest to the paper (by score, from
+those runs) and the reference run again at the micro-crack study's first JITTERS perturbed
+impact speeds (DIR/<pattern>/j<k>), each variant compared with the reference at the same speed.
 A variant *matches* the paper when
   delay   its paper-definition edge time is later than the reference's by one sample (4.35 us;
           the paper: +4.3 us, and its Fig. 6b shows the crack short of the edge at 91.4 us),
@@ -34,6 +35,7 @@ from .. import ROOT
 from ..analysis.files import read_local
 from ..analysis.results import load_results
 from ..cases import crescent as geo
+from ..cases import kw as kw_cases
 from ..cases.kw import SAMPLE_US, crescent_include
 from ..output import figures as kw_figures
 from ..output.tables import markdown, replace_section
@@ -46,7 +48,9 @@ ARCHIVE = ROOT / "studies" / "crescent"
 PAPER = {"edge_delay_us": 95.7 - 91.4, "speed_change": 1188.0 / 1345.0 - 1.0}
 SPEED_TOL = 0.05           # +- 5 points of the relative speed change
 PAGE_BLOCK = "crescent-variants"
-MAP_PANELS = 6             # reference, default, the best variants
+MAP_PANELS = 6             # reference, arcs, the best variants
+ARCS = "arcs"              # the arcs pattern about the tip (crescents/arcs.in), not a variant name
+DEFAULT = kw_cases.default_crescent()      # the deck's default crescent (kw.in)
 ROBUST, JITTERS = 2, 3     # the closest variants, rerun at this many perturbed impact speeds
 
 
@@ -85,12 +89,38 @@ def write_path(folder, out=geo.PATH_FILE):
 
 def folders(results, variants):
     results = pathlib.Path(results)
-    return [("reference", results / "reference", "reference", None), ("default", results / "default", "crescent", None)] + \
+    return [("reference", results / "reference", "reference", None), (ARCS, results / ARCS, "crescent", {"crescent": ARCS})] + \
         [(v, results / v, "crescent", {"crescent": v}) for v in variants]
 
 
-# check-build reruns these (no micro-cracks, and the default crescent) after a plugin change
-CHECK_RUNS = ("reference/reference", "default/crescent")
+# check-build reruns these (no micro-cracks, and the arcs pattern) after a plugin or deck change
+CHECK_RUNS = ("reference/reference", f"{ARCS}/crescent")
+
+
+def archived_runs(results=ARCHIVE):
+    """Every finished run folder of the study (relative to results), moved-aside ones left out."""
+    results = pathlib.Path(results)
+    return sorted(str(f.parent.relative_to(results)) for f in results.rglob("result.json")
+                  if not any(".old-" in part for part in f.relative_to(results).parts))
+
+
+def check(results=ARCHIVE, np_=2, scratch=None, echo=print):
+    """check-build of the study: reruns CHECK_RUNS (microcrack.check_build). The variants' decks
+    are the files the reruns read plus each variant's own include crescents/NAME.in. When the
+    reruns come out the same under a changed deck, the files in common changed without changing
+    a result, and the variants' includes did not change (their hash is of the same bytes; the
+    includes are checked against their generator by the tests): so every other archived run's
+    current deck is recorded as giving its archived deck's results too (inferred, not rerun),
+    and `run` resumes without rerunning them."""
+    return check_build(pathlib.Path(results), CHECK_RUNS, np_, scratch, echo=echo,
+                       infer=[r for r in archived_runs(results) if r not in CHECK_RUNS])
+
+
+def _deck(results):
+    """The deck hash a run of (case, deck vars) records: its current one, or the earlier one the
+    study's builds.json shows to give the same results (so archived runs are reused)."""
+    same = study_builds.load_decks(results)
+    return lambda case, dvars: study_builds.canonical_deck(kw_cases.case_deck(case, dvars), same)
 
 
 def _build(results):
@@ -102,10 +132,10 @@ def _build(results):
 
 def run(results=ARCHIVE, variants=None, dx=0.001, np_=2, pair="peri/pmb/fast", echo=print, accept_build=False):
     """Run what is not finished (one run per pattern, resumable)."""
-    build = _build(results)
+    build, deck = _build(results), _deck(results)
     for name, d, case, dvars in folders(results, variants or geo.variant_names()):
         run_cases([case], dx=dx, results=d, np_=np_, jobs=1, pair=pair, deck_vars=dvars, echo=echo,
-                  accept_build=accept_build, build=build)
+                  accept_build=accept_build, build=build, deck=deck(case, dvars))
         keep_layer(d / case)
 
 
@@ -119,12 +149,12 @@ def run_jittered(results=ARCHIVE, variants=(), n=JITTERS, dx=0.001, np_=2, pair=
                  accept_build=False):
     """The reference and each named variant again at the micro-crack study's first n perturbed
     impact speeds (pericrack.studies.microcrack.jitters): DIR/<pattern>/j<k>."""
-    results, build = pathlib.Path(results), _build(results)
+    results, build, deck = pathlib.Path(results), _build(results), _deck(results)
     for k, v in enumerate(jitters(n), 1):
-        for name, d, case, dvars in [f for f in folders(results, variants) if f[0] != "default"]:
-            run_cases([case], dx=dx, results=d / f"j{k}", np_=np_, jobs=1, pair=pair,
-                      deck_vars={**(dvars or {}), "vimp": v}, echo=echo, accept_build=accept_build,
-                      build=build)
+        for name, d, case, dvars in [f for f in folders(results, variants) if f[0] != ARCS]:
+            dv = {**(dvars or {}), "vimp": v}
+            run_cases([case], dx=dx, results=d / f"j{k}", np_=np_, jobs=1, pair=pair, deck_vars=dv, echo=echo,
+                      accept_build=accept_build, build=build, deck=deck(case, dv))
 
 
 def jittered_rows(results=ARCHIVE, variants=(), n=JITTERS):
@@ -159,7 +189,7 @@ def row_of(name, res, pm, ref=None):
            "edge_both": all(m[s].get("pd_edge_us") is not None for s in "LR"),
            "speed": _both(m, "pd_avg_speed"), "window": _both(m, "pd_window_speed"),
            "path": None if pm is None else _both(pm, "window_speed"), "angle": _both(m, "pd_angle_deg")}
-    if name not in ("reference", "default"):
+    if name not in ("reference", ARCS):
         length, reach, direction, gap = geo.parse(name)
         row.update(L_mm=length * 1e3, reach_mm=reach * 1e3, direction=direction, gap_mm=gap * 1e3)
     if ref is not None:
@@ -173,7 +203,7 @@ def row_of(name, res, pm, ref=None):
 
 
 def rows(results=ARCHIVE, variants=None):
-    """The reference row, then the default crescent and every finished variant against it."""
+    """The reference row, then the arcs pattern and every finished variant against it."""
     out, ref = [], None
     for name, d, case, _ in folders(results, variants or geo.variant_names()):
         res = load_results([case], d)[case]
@@ -216,7 +246,8 @@ def report_table(rs):
         edge = "-" if r["edge_us"] is None or not r["edge_both"] else (
             f"{r['edge_us']:.2f}" + ("" if r is ref else f" ({r['delay_us']:+.2f})"))
         m = "" if r is ref else ("yes" if r["match_delay"] else "no") + ", " + ("yes" if r["match_speed"] else "no")
-        body.append([r["variant"], _f(r.get("L_mm")), _f(r.get("reach_mm")), r.get("direction", "-"), _f(r.get("gap_mm")),
+        name = r["variant"] + (" (the deck's default)" if r["variant"] == DEFAULT else "")
+        body.append([name, _f(r.get("L_mm")), _f(r.get("reach_mm")), r.get("direction", "-"), _f(r.get("gap_mm")),
                      "-" if r["cracks"] is None else int(r["cracks"]), _f(r["init_us"], 2), edge,
                      _with(r["speed"], r.get("d_speed")), _with(r["window"], r.get("d_window")),
                      _with(r["path"], r.get("d_path")), _f(r["angle"], 1), m])
@@ -233,6 +264,8 @@ def report_table(rs):
         lines[-1] += (f" Closest to the paper (delay in samples plus speed change in units of 5 points): "
                       f"{best['variant']} (delay {_f(best.get('delay_us'), 2)} us, init-edge speed "
                       f"{_f(best.get('d_speed'), pct=True)}).")
+    lines[-1] += (f" The deck's default crescent (`-var mc crescent`, kw.in's `variable crescent index`) is "
+                  f"{DEFAULT}; arcs is the pattern about the tip (`-var crescent {ARCS}`).")
     # factor means: what moves the edge time and the speed
     lines += ["", "Factor means over the variants (delay over those whose two cracks reach the edge):", ""]
     fac = [("L [mm]", "L_mm"), ("reach [mm]", "reach_mm"), ("cracks", "direction"), ("gap [mm]", "gap_mm")]
@@ -286,8 +319,9 @@ def main(argv=None):
     p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per run (default 2)")
     p.add_argument("--accept-build", action="store_true", help="keep finished runs of another plugin build")
     p = sub.add_parser("check-build", parents=[common],
-                       help="rerun archived runs with this plugin; if they come out the same, record its sources "
-                            "in the study's builds.json so that the study resumes with it")
+                       help="rerun reference and arcs with this plugin and deck; if they come out the same, record "
+                            "its sources and the decks (every archived variant's inferred) in the study's builds.json "
+                            "so that the study resumes with them")
     p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per run (default 2)")
     p = sub.add_parser("report", parents=[common], help="the variant table from the finished runs")
     p.add_argument("--page", help="also write the table into this page, between its crescent-variants markers")
@@ -308,7 +342,7 @@ def main(argv=None):
             ap.error(f"--variants: {e}")
     if a.cmd == "check-build":
         try:
-            return 0 if check_build(pathlib.Path(a.results), CHECK_RUNS, a.np_) else 1
+            return 0 if check(a.results, a.np_) else 1
         except RuntimeError as e:
             ap.error(str(e))
     if a.cmd == "run":
@@ -331,7 +365,7 @@ def main(argv=None):
         out = pathlib.Path(a.out)
         out.mkdir(parents=True, exist_ok=True)
         shown = [rs[0]] + sorted((r for r in rs[1:] if r["map"] is not None), key=score)[:MAP_PANELS - 1]
-        if rs[1]["variant"] == "default" and rs[1] not in shown:
+        if rs[1]["variant"] == ARCS and rs[1] not in shown:
             shown[-1] = rs[1]
         panels = [(f"{r['variant']}: edge {_f(r['edge_us'], 2)} us", r["map"]) for r in shown if r["map"] is not None]
         print(kw_figures.damage_maps(panels, out / "damage_91.4us.png"))

@@ -248,13 +248,28 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seed
             keep_layer(results / cell / f"{cfg}_s1")
 
 
-def check_build(results, runs=CHECK_RUNS, np_=2, scratch=None, echo=print):
+def run_deck(params):
+    """The current deck hash of an archived run: its case and deck variables (a crescent run's
+    pattern is part of it, kw_cases.case_deck), from its recorded parameters."""
+    return kw_cases.case_deck(params["case"], params.get("vars"))
+
+
+def check_build(results, runs=CHECK_RUNS, np_=2, scratch=None, echo=print, infer=()):
     """Rerun archived runs with the current plugin (in scratch, default a new temporary folder)
     and compare each with its archived result.json (study_builds.result_difference) and path.txt.
-    All the same: the current sources (and the current deck, when the deck's files changed) are
-    recorded in the study's builds.json as giving the results of the archive's, so that the study
-    resumes with them; returns True. Any difference:
-    nothing recorded, the differences echoed; returns False."""
+    Each run's deck is its own: the current deck hash of its case and deck variables (run_deck)
+    against the one it recorded (canonical under builds.json), so runs of different decks (a
+    crescent pattern's include is part of its deck) are checked together. All the same: the
+    current sources, and each distinct current deck hash that differs from its runs' archived
+    one, are recorded in the study's builds.json as giving the results of the archive's, so that
+    the study resumes with them; returns True. Any difference: nothing recorded, the differences
+    echoed; returns False.
+
+    infer: further archived run folders (not rerun) whose deck mapping the check implies: their
+    decks differ from the reruns' only in files the reruns do not read (a crescent variant's own
+    include, unchanged), so when the reruns show the files in common changed without changing a
+    result, each of these runs' current deck is recorded as giving its archived deck's results
+    (entry "inferred": the runs it stands for)."""
     import tempfile
     results = pathlib.Path(results)
     same = study_builds.load(results)
@@ -263,28 +278,39 @@ def check_build(results, runs=CHECK_RUNS, np_=2, scratch=None, echo=print):
     if src is None:
         raise RuntimeError(f"{kw_worker.PLUGIN}: no .source sidecar (a copy without it, or an older build): "
                            "its sources are unknown, so no equivalence can be recorded for them")
-    archived = {}
-    for r in runs:
-        f = results / r / "result.json"
-        if not f.exists():
-            raise RuntimeError(f"{f}: no finished run to compare with")
-        archived[r] = json.loads(f.read_text())
+
+    def archived_of(names):
+        out = {}
+        for r in names:
+            f = results / r / "result.json"
+            if not f.exists():
+                raise RuntimeError(f"{f}: no finished run to compare with")
+            out[r] = json.loads(f.read_text())
+        return out
+    archived, inferred = archived_of(runs), archived_of([r for r in infer if r not in runs])
     bases = {study_builds.canonical_sources(res.get("build", {}).get("plugin_source_sha256"), same)
              for res in archived.values()}
     if len(bases) != 1 or None in bases:
         raise RuntimeError(f"the runs {', '.join(runs)} are not of one recorded build ({', '.join(map(str, bases))})")
     base = bases.pop()
     same_decks = study_builds.load_decks(results)
-    deck = kw_cases.deck_hash()
-    base_decks = {study_builds.canonical_deck(res["params"]["deck"], same_decks) for res in archived.values()}
-    if len(base_decks) != 1:
-        raise RuntimeError(f"the runs {', '.join(runs)} are not of one recorded deck ({', '.join(base_decks)})")
-    base_deck = base_decks.pop()
+    # {new deck: (archived deck, [runs])} of the runs whose current deck is not their recorded one
+    moved, moved_inferred = {}, {}
+    for group, into in ((archived, moved), (inferred, moved_inferred)):
+        for r, res in group.items():
+            old = study_builds.canonical_deck(res["params"]["deck"], same_decks)
+            deck = run_deck(res["params"])
+            if study_builds.canonical_deck(deck, same_decks) == old:
+                continue
+            earlier, names = into.setdefault(deck, (old, []))
+            if earlier != old:
+                raise RuntimeError(f"the deck {deck} stands for two archived decks ({earlier}, {old}): "
+                                   f"{', '.join(names)} and {r}")
+            names.append(r)
     new_sources = study_builds.canonical_sources(src, same) != base
-    new_deck = study_builds.canonical_deck(deck, same_decks) != base_deck
-    if not new_sources and not new_deck:
-        echo(f"[check-build] the plugin's sources {src[:12]} and the deck {deck} are those of the archived runs "
-             "(or recorded as giving their results): nothing to check")
+    if not new_sources and not moved:
+        echo(f"[check-build] the plugin's sources {src[:12]} and the decks of the runs {', '.join(runs)} are those "
+             "of the archived runs (or recorded as giving their results): nothing to check")
         return True
     scratch = pathlib.Path(scratch or tempfile.mkdtemp(prefix="pericrack-check-build-"))
     diffs = {}
@@ -303,19 +329,25 @@ def check_build(results, runs=CHECK_RUNS, np_=2, scratch=None, echo=print):
         echo(f"[check-build] {r}: " + (f"differs in {', '.join(d)}" if d else "the same"))
         if d:
             diffs[r] = d
+    decks = ", ".join(f"{new} (as {old})" for new, (old, _) in moved.items())
     what = " and ".join(w for w, new_ in ((f"the plugin's sources {src[:12]}", new_sources),
-                                          (f"the deck {deck}", new_deck)) if new_)
+                                          (f"the deck {decks}", bool(moved))) if new_)
     if diffs:
         echo(f"[check-build] {what} change results: not recorded; the archived runs are another build or deck "
              f"for them (reruns kept in {scratch})")
         return False
+    f = None
     if new_sources:
         f = study_builds.record(results, src, base, list(runs), current.get("lammps_version"))
-    if new_deck:
-        f = study_builds.record(results, deck, base_deck, list(runs), current.get("lammps_version"),
-                                key=study_builds.DECKS)
-    echo(f"[check-build] {what} give the results of the archived runs ({base[:12]}, deck {base_deck}) on "
-         f"{len(runs)} runs: recorded in {f}")
+    for deck, (old, names) in moved.items():
+        f = study_builds.record(results, deck, old, names, current.get("lammps_version"), key=study_builds.DECKS)
+    implied = {d: v for d, v in moved_inferred.items() if d not in moved} if moved else {}
+    for deck, (old, names) in implied.items():
+        f = study_builds.record(results, deck, old, list(runs), current.get("lammps_version"),
+                                key=study_builds.DECKS, inferred=names)
+    echo(f"[check-build] {what} give the results of the archived runs ({base[:12]}) on {len(runs)} runs: "
+         f"recorded in {f}" + (f"; inferred from them, {len(implied)} more decks "
+                               f"({sum(len(n) for _, n in implied.values())} archived runs)" if implied else ""))
     return True
 
 

@@ -142,7 +142,7 @@ def test_the_page_holds_the_table_the_archived_runs_give():
     # a fresh clone holds the study's runs (studies/crescent: result.json, path.txt, the map's
     # layer); the report made from them is the block on the page, and every variant is in it
     rs = study.rows()
-    assert [r["variant"] for r in rs] == ["reference", "default"] + NAMES
+    assert [r["variant"] for r in rs] == ["reference", "arcs"] + NAMES
     text, _ = study.report_table(rs)
     text += study.jittered_table(study.jittered_rows(study.ARCHIVE, study.closest(rs)))
     page = (ROOT / "docs" / "kalthoff-winkler-cases.md").read_text()
@@ -150,3 +150,35 @@ def test_the_page_holds_the_table_the_archived_runs_give():
     block = page.split(begin)[1].split(f"<!-- end: {study.PAGE_BLOCK} -->")[0]
     assert block == text
     assert all(r["map"] is not None for r in rs)
+
+
+def test_a_deck_change_is_checked_run_by_run_and_the_variants_follow(plugin, tmp_path, monkeypatch):
+    # each crescent run has its own deck (its pattern's include is part of the hash): a change of
+    # the files in common moves every run's hash. check-build reruns reference and arcs (two
+    # decks), records each one's mapping, infers the variant's, and the study resumes untouched
+    variant = "L3_r40_tangential_g3"
+    kw = dict(variants=[variant], dx=0.004, np_=1, echo=[].append)
+    study.run(tmp_path, **kw)
+    old = {r: json.loads((tmp_path / r / "result.json").read_text())["params"]["deck"]
+           for r in ("reference/reference", "arcs/crescent", f"{variant}/crescent")}
+    assert len(set(old.values())) == 3
+    import hashlib
+    from pericrack.cases import kw as kw_cases
+    monkeypatch.setattr(kw_cases, "deck_hash",
+                        lambda crescent=None: hashlib.sha256(f"new {crescent}".encode()).hexdigest()[:16])
+    with pytest.raises(RuntimeError, match="parameters"):
+        study.run(tmp_path, **kw)
+    logs = []
+    assert study.check(tmp_path, np_=1, scratch=tmp_path.parent / (tmp_path.name + "-chk"), echo=logs.append)
+    assert any("reference/reference: the same" in l for l in logs) and any("arcs/crescent: the same" in l for l in logs), logs
+    new = {r: kw_cases.case_deck("reference" if r.startswith("reference") else "crescent",
+                                 json.loads((tmp_path / r / "result.json").read_text())["params"].get("vars"))
+           for r in old}
+    decks = study.study_builds.load_decks(tmp_path)
+    assert decks == {new[r]: old[r] for r in old}
+    entries = json.loads((tmp_path / "builds.json").read_text())["same_decks"]
+    assert entries[new[f"{variant}/crescent"]]["inferred"] == [f"{variant}/crescent"]
+    assert "inferred" not in entries[new["arcs/crescent"]]
+    logs2 = []
+    study.run(tmp_path, **dict(kw, echo=logs2.append))
+    assert all(" 0 to run," in l for l in logs2 if "to run" in l) and any("to run" in l for l in logs2), logs2
