@@ -14,8 +14,9 @@ every variant and every seed:
   kept      a crack closer than CLEAR to the notch slot or to a side of the plate is left out
 
   factors   length L 2, 3, 5 mm; gap between neighbouring cracks 3 or 6 mm; reach 24 mm (about
-            the tip, like the deck's default crescent), 40 or 60 mm (along the path); tangential
-            or radial: 36 variants, named L<L>_<reach>_<direction>_g<gap> (L3_r40_tangential_g3)
+            the tip, like the arcs pattern crescents/arcs.in), 40 or 60 mm (along the path);
+            tangential or radial: 36 variants, named L<L>_<reach>_<direction>_g<gap>
+            (L3_r40_tangential_g3, the deck's default)
 
 Coordinates are offsets from the right notch tip (the deck's v_xnotch, v_ytip) in metres.
 """
@@ -26,7 +27,7 @@ from .kw import KWDIR
 
 DIR = KWDIR / "crescents"               # the generated includes (not in kw.deck_hash's glob)
 PATH_FILE = DIR / "reference_path.txt"
-R0 = 0.008                              # first arc [m], as the default crescent
+R0 = 0.008                              # first arc [m], as the arcs pattern
 LENGTHS = {"L2": 0.002, "L3": 0.003, "L5": 0.005}
 GAPS = {"g3": 0.003, "g6": 0.006}
 REACHES = {"r24": 0.024, "r40": 0.040, "r60": 0.060}

@@ -367,6 +367,7 @@ def main(argv=None):
         shown = [rs[0]] + sorted((r for r in rs[1:] if r["map"] is not None), key=score)[:MAP_PANELS - 1]
         if rs[1]["variant"] == ARCS and rs[1] not in shown:
             shown[-1] = rs[1]
-        panels = [(f"{r['variant']}: edge {_f(r['edge_us'], 2)} us", r["map"]) for r in shown if r["map"] is not None]
+        label = lambda r: r["variant"] + (" (the default)" if r["variant"] == DEFAULT else "")   # noqa: E731
+        panels = [(f"{label(r)}: edge {_f(r['edge_us'], 2)} us", r["map"]) for r in shown if r["map"] is not None]
         print(kw_figures.damage_maps(panels, out / "damage_91.4us.png"))
     return 0
