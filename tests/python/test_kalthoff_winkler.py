@@ -241,6 +241,32 @@ def test_periodic_faces_too_coarse_stops_with_a_message(plugin, tmp_path):
     assert "faces must be free or periodic, not sides" in deck_stops(plugin, tmp_path, faces="sides")
 
 
+def test_model_and_nu_bad_choices_stop_with_a_message(plugin, tmp_path):
+    assert "model must be pmb or lps, not xyz" in deck_stops(plugin, tmp_path, model="xyz")
+    assert "model lps needs pair peri/lps or peri/lps/omp, not peri/pmb/fast" in \
+        deck_stops(plugin, tmp_path, model="lps", pair="peri/pmb/fast")
+    assert "nu 0.3 needs model lps" in deck_stops(plugin, tmp_path, nu=0.3)
+
+
+def test_model_lps_keeps_the_fracture_energy_and_runs(plugin, tmp_path):
+    """At Poisson's ratio 1/4 the state-based steel has PMB's bulk modulus and the same fracture
+    energy per critical stretch (3G = 9K/5 there), so its critical stretch is PMB's; at 0.3 the
+    LPS relation gives a smaller one. A few samples at 4 mm run with finite tips."""
+    pmb = deck(plugin, tmp_path / "pmb", 0.004)
+    s0_pmb, g0_pmb = pmb.extract_variable("s0_steel"), pmb.extract_variable("G0_model")
+    pmb.close()
+    for nu, rel in ((0.25, 0.0), (0.3, -0.026)):
+        lps = deck(plugin, tmp_path / f"lps{nu}", 0.004, model="lps", nu=nu)
+        assert lps.extract_variable("G0_model") == pytest.approx(g0_pmb, rel=1e-12)
+        assert lps.extract_variable("s0_steel") / s0_pmb - 1 == pytest.approx(rel, abs=1.5e-3)
+        lps.close()
+    lmp = deck(plugin, tmp_path / "run", 0.004, model="lps", nsample=3)
+    lmp.command("run ${nsteps}")
+    rows = np.loadtxt(tmp_path / "run" / "tips.txt", comments="#", ndmin=2)
+    assert len(rows) == 4 and np.all(np.isfinite(rows))
+    lmp.close()
+
+
 @pytest.mark.parametrize("dx", [0.004, 0.002])
 def test_notch_bridged_keeps_the_bonds_across_a_slot(plugin, tmp_path, dx):
     """`notch bridged` (the deck before issue 12: particles deleted only): every lattice pair
