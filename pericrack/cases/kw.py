@@ -113,11 +113,13 @@ def default_crescent(deck=DECK):
     return m.group(1)
 
 
-def deck_hash(crescent=None):
-    """The deck's files (kw.in, its includes beside it, the potential) and, for a crescent pattern
-    (deck variable crescent NAME), its include crescents/NAME.in."""
+def deck_hash(crescent=None, model="pmb"):
+    """The deck's files (kw.in, its includes beside it, the potential of the model: pmb
+    potentials/maraging_steel.in, lps potentials/maraging_steel_lps.in) and, for a crescent
+    pattern (deck variable crescent NAME), its include crescents/NAME.in."""
     h = hashlib.sha256()
-    files = sorted(KWDIR.glob("*.in")) + [ROOT / "potentials" / "maraging_steel.in"]
+    potential = {"pmb": "maraging_steel.in", "lps": "maraging_steel_lps.in"}[model]
+    files = sorted(KWDIR.glob("*.in")) + [ROOT / "potentials" / potential]
     if crescent is not None:
         files.append(KWDIR / "crescents" / f"{crescent}.in")
     for p in files:
@@ -126,12 +128,15 @@ def deck_hash(crescent=None):
 
 
 def case_deck(name, deck_vars=None):
-    """The deck hash of a case: with micro-cracks crescent its pattern's include is part of it,
-    the deck variable crescent's or, without one, the deck's default (default_crescent()); the
-    other cases do not read a pattern (a deck variable crescent changes nothing there)."""
+    """The deck hash of a case: the potential of its deck variable model (default pmb); with
+    micro-cracks crescent its pattern's include is part of it, the deck variable crescent's or,
+    without one, the deck's default (default_crescent()); the other cases do not read a pattern
+    (a deck variable crescent changes nothing there)."""
+    dv = deck_vars or {}
+    model = str(dv.get("model", "pmb"))
     if case_spec(canonical(name))["mc"] != "crescent":
-        return deck_hash()
-    return deck_hash((deck_vars or {}).get("crescent") or default_crescent())
+        return deck_hash(model=model)
+    return deck_hash(dv.get("crescent") or default_crescent(), model)
 
 
 def case_params(name, dx, nsample=27, s0_rule="energy", pair="peri/pmb", deck_vars=None, deck=None):

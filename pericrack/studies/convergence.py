@@ -5,6 +5,8 @@ m-convergence), extrapolated to dx -> 0.
 
     /usr/bin/python3 -m pericrack study convergence run    [--results DIR] [--levels NAME,...]
     /usr/bin/python3 -m pericrack study convergence report [--results DIR] [--page PAGE] [--out FOLDER]
+    /usr/bin/python3 -m pericrack study convergence check-build   # after a plugin or deck change:
+                                     # reruns CHECK_RUNS, as the micro-crack study's check-build
 
 (DIR: default studies/convergence, the study's folder in the repository; a level is DIR/<name>/
 reference, as `python3 -m pericrack run reference --dx DX --np 2 --jobs 1 --pair peri/pmb/fast
@@ -54,7 +56,11 @@ from ..analysis import speed as crack_speed
 from ..analysis.metrics import WINDOW
 from ..output import tables
 from ..output.tables import markdown, replace_section
+from ..cases import kw as kw_cases
+from ..run import worker as kw_worker
 from ..run.worker import run_cases
+from . import builds as study_builds
+from .microcrack import check_build
 
 ARCHIVE = ROOT / "studies" / "convergence"
 THRESHOLD = 3.015e-3
@@ -73,6 +79,8 @@ QUANTITIES = [("init_us", "initiation [us]", "t"), ("edge_us", "edge [us]", "t")
               ("v_continuous", "continuous speed [m/s]", "v"), ("angle", "angle [deg]", "a"),
               ("g_over_g0", "G/G0 at 117.45 us", "g")]
 EXTRAPOLATED = ["v_inplane", "v_chord", "v_path", "v_window", "v_continuous", "angle", "g_over_g0"]
+# check-build reruns this level (the cheapest) after a plugin or deck change
+CHECK_RUNS = ("dx0.002/reference",)
 # path-sample spacings of the sampling check [s]: every sample, the 1 mm path's 0.87 us, the paper's
 SPACINGS = [None, 0.87e-6, 4.35e-6]
 
@@ -82,12 +90,17 @@ def deck_vars(ratio):
 
 
 def run(results=ARCHIVE, names=None, np_=2, echo=print):
-    """Run the levels not finished (resumable; a finished one is reused)."""
+    """Run the levels not finished (resumable; a finished one is reused, also under a plugin or
+    deck that the study's builds.json records as giving its results)."""
+    results = pathlib.Path(results)
+    same = study_builds.load(results)
+    deck = study_builds.canonical_deck(kw_cases.deck_hash(), study_builds.load_decks(results))
     for name, dx, ratio in dict.fromkeys(DX_LEVELS + M_LEVELS):
         if names and name not in names:
             continue
-        run_cases(["reference"], dx=dx, results=pathlib.Path(results) / name, np_=np_, jobs=1,
-                  pair="peri/pmb/fast", deck_vars=deck_vars(ratio), echo=echo)
+        run_cases(["reference"], dx=dx, results=results / name, np_=np_, jobs=1, pair="peri/pmb/fast",
+                  deck_vars=deck_vars(ratio), echo=echo, deck=deck,
+                  build=lambda: study_builds.canonical_build(kw_worker.build_id(), same))
 
 
 def _at_or_before(t, y, t_at):
@@ -406,7 +419,12 @@ def main(argv=None):
     q.add_argument("--results", default=str(ARCHIVE))
     q.add_argument("--out", default=str(ROOT / "docs" / "figures" / "convergence"))
     q.add_argument("--page", help="also write the tables into this page, between its convergence markers")
+    c = sub.add_parser("check-build", help="rerun the 2 mm level: does the current plugin and deck give its result?")
+    c.add_argument("--results", default=str(ARCHIVE))
+    c.add_argument("--np", dest="np_", type=int, default=2)
     a = ap.parse_args(argv)
+    if a.cmd == "check-build":
+        raise SystemExit(0 if check_build(pathlib.Path(a.results), CHECK_RUNS, a.np_) else 1)
     if a.cmd == "run":
         run(a.results, a.levels.split(",") if a.levels else None, a.np_)
     else:
