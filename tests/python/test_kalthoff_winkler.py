@@ -241,6 +241,20 @@ def test_periodic_faces_too_coarse_stops_with_a_message(plugin, tmp_path):
     assert "faces must be free or periodic, not sides" in deck_stops(plugin, tmp_path, faces="sides")
 
 
+def test_the_tip_is_captured_beside_a_slot_wider_than_three_spacings(plugin, tmp_path):
+    """The first intact column beside the slot lies half the slot plus one spacing from the seed
+    (mid-slot, on the slot's bottom face) and half a spacing below it: beyond 2.5 dx once the slot
+    spans more than three spacings (the 1.5 mm slot at 0.4 mm; here a 10 mm slot at 2 mm). The
+    crack that starts there must still be the tracked tip, not a crack of length 0."""
+    lmp = deck(plugin, tmp_path, 0.002, notchw=0.010, nsample=16, pair="peri/pmb/fast")
+    first = math.hypot(lmp.extract_variable("colB") + 0.002 - lmp.extract_variable("xnotch"), 0.001)
+    assert first > 2.5 * 0.002
+    lmp.command("run ${nsteps}")
+    rows = np.loadtxt(tmp_path / "tips.txt", comments="#", ndmin=2)
+    assert rows[-1, 14] > 0.03          # c_tipR[4]: the right crack's length at 65.25 us
+    lmp.close()
+
+
 def test_model_and_nu_bad_choices_stop_with_a_message(plugin, tmp_path):
     assert "model must be pmb or lps, not xyz" in deck_stops(plugin, tmp_path, model="xyz")
     assert "model lps needs pair peri/lps or peri/lps/omp, not peri/pmb/fast" in \
