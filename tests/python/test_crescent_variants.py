@@ -165,7 +165,7 @@ def test_a_deck_change_is_checked_run_by_run_and_the_variants_follow(plugin, tmp
     import hashlib
     from pericrack.cases import kw as kw_cases
     monkeypatch.setattr(kw_cases, "deck_hash",
-                        lambda crescent=None: hashlib.sha256(f"new {crescent}".encode()).hexdigest()[:16])
+                        lambda crescent=None, model="pmb": hashlib.sha256(f"new {crescent} {model}".encode()).hexdigest()[:16])
     with pytest.raises(RuntimeError, match="parameters"):
         study.run(tmp_path, **kw)
     logs = []

@@ -289,7 +289,7 @@ def test_a_deck_change_that_moves_no_result_is_recorded_and_the_study_resumes(pl
     ms.run(tmp_path, echo=[].append, **kw)
     old = json.loads((tmp_path / "T3" / "area_A1_s1" / "result.json").read_text())["params"]["deck"]
     assert old == ms.kw_cases.deck_hash()
-    monkeypatch.setattr(ms.kw_cases, "deck_hash", lambda crescent=None: "d" * 16)
+    monkeypatch.setattr(ms.kw_cases, "deck_hash", lambda crescent=None, model="pmb": "d" * 16)
     with pytest.raises(RuntimeError, match="parameters"):
         ms.run(tmp_path, echo=[].append, **kw)
     logs = []
@@ -304,7 +304,7 @@ def test_a_deck_change_that_moves_no_result_is_recorded_and_the_study_resumes(pl
     assert ms.check_build(tmp_path, ["T3/area_A1_s1"], np_=1, echo=logs3.append)
     assert any("nothing to check" in l for l in logs3), logs3
     # a deck change that moves a result is not recorded
-    monkeypatch.setattr(ms.kw_cases, "deck_hash", lambda crescent=None: "c" * 16)
+    monkeypatch.setattr(ms.kw_cases, "deck_hash", lambda crescent=None, model="pmb": "c" * 16)
     f = tmp_path / "T3" / "area_A1_s1" / "result.json"
     res = json.loads(f.read_text())
     res["metrics"]["R"]["impactor_vy_end"] += 1.0
