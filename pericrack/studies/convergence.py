@@ -35,9 +35,11 @@ Extrapolation (EXTRAPOLATION below): the three finest levels by the procedure of
 (2008, J. Fluids Eng. 130, 078001; Roache's grid convergence index for non-uniform refinement):
 the observed order p, the extrapolated value, and the fine level's GCI with safety factor 1.25.
 The interval of the continuum value is the union of the finest value +- GCI and the extrapolated
-value +- the finest level's lattice resolution of the quantity (one spacing over the time or
-length it is measured on). Oscillatory or stalled convergence gets no extrapolation: its
-interval is the three finest values' range widened by that resolution. The levels are called
+value +- the finest level's resolution of the quantity (one spacing over the time or length it is
+measured on; for a speed between two sampled events, initiation to edge or side, also one
+4.35 us sample of the events' times). Oscillatory or stalled convergence, or an observed order
+above P_MAX (a jump between levels, such as an event moving by one sample), gets no
+extrapolation: its interval is the three finest values' range widened by that resolution. The levels are called
 asymptotic when the finest triple and the next one both converge monotonically with orders within
 a factor ASYMPTOTIC of each other. A least-squares fit a + b dx^p over the four finest levels is
 shown beside it.
@@ -54,6 +56,7 @@ from ..analysis import metrics as crack_metrics
 from ..analysis import results as kw_results
 from ..analysis import speed as crack_speed
 from ..analysis.metrics import WINDOW
+from ..cases.kw import SAMPLE_US
 from ..output import tables
 from ..output.tables import markdown, replace_section
 from ..cases import kw as kw_cases
@@ -67,6 +70,7 @@ THRESHOLD = 3.015e-3
 PAPER_SPEED = 1345.0
 SAFETY = 1.25
 ASYMPTOTIC = 1.5
+P_MAX = 4.0                # a larger observed order is a jump between levels, not a convergence rate
 PAGE_BLOCK = "convergence"
 # (folder name, dx [m], horizon ratio m or None for the deck's 3.015)
 DX_LEVELS = [("dx0.002", 0.002, None), ("dx0.0015", 0.0015, None), ("dx0.001", 0.001, None),
@@ -149,15 +153,22 @@ def level(folder):
             "angle": pm["angle_deg"], "g_over_g0": g["g_over_g0"][-1], "arc_side_mm": None if arc is None else arc * 1e3,
             "chord_side_mm": None if side["length_at_edge"] is None else side["length_at_edge"] * 1e3,
             "inplane_edge_mm": None if pm["length_at_edge"] is None else pm["length_at_edge"] * 1e3,
-            "resolution": {"v_inplane": _res(dx, pm["edge_time"], t_i), "v_chord": _res(dx, t_s, t_i),
-                           "v_path": _res(dx, t_s, t_i), "v_window": dx / (WINDOW[1] - WINDOW[0]),
+            "resolution": {"v_inplane": _res(dx, pm["edge_time"], t_i, pm["average_speed"]),
+                           "v_chord": _res(dx, t_s, t_i, side["average_speed"]),
+                           "v_path": _res(dx, t_s, t_i, None if arc is None or not duration else arc / duration),
+                           "v_window": dx / (WINDOW[1] - WINDOW[0]),
                            "v_continuous": dx / (WINDOW[1] - WINDOW[0]),
                            "angle": None if not pm["length_at_edge"] else math.degrees(dx / pm["length_at_edge"]),
                            "g_over_g0": 0.0}}
 
 
-def _res(dx, t1, t0):
-    return None if t1 is None or t0 is None or t1 <= t0 else dx / (t1 - t0)
+def _res(dx, t1, t0, v):
+    """The resolution of a speed v = length / (t1 - t0) between two sampled events: one spacing
+    of length, and one 4.35 us sample of the event times (an event is only known to lie within
+    the sample before the one that first shows it)."""
+    if t1 is None or t0 is None or t1 <= t0 or v is None:
+        return None
+    return dx / (t1 - t0) + v * SAMPLE_US * 1e-6 / (t1 - t0)
 
 
 def load(results=ARCHIVE, levels=DX_LEVELS):
@@ -208,7 +219,7 @@ def extrapolate(rows, key):
     p, s, ext = observed_order((h1, h2, h3), (f1, f2, f3))
     out = {"key": key, "levels": [h1, h2, h3], "values": [f1, f2, f3], "p": p, "monotone": s > 0, "finest": f1,
            "resolution": u1}
-    if p is not None and s > 0:
+    if p is not None and s > 0 and p <= P_MAX:
         gci = SAFETY * abs((f1 - f2) / f1) / ((h2 / h1) ** p - 1.0) if f1 else 0.0
         out.update(ext=ext, gci=gci, lo=min(f1 - gci * abs(f1), ext - u1), hi=max(f1 + gci * abs(f1), ext + u1))
     else:
@@ -217,7 +228,7 @@ def extrapolate(rows, key):
         (g2, v2, _), (g3, v3, _), (g4, v4, _) = pts[1:4]
         p2, s2, _ = observed_order((g2, g3, g4), (v2, v3, v4))
         out["p_next"] = p2
-        out["asymptotic"] = bool(p is not None and p2 is not None and s > 0 and s2 > 0
+        out["asymptotic"] = bool(p is not None and p2 is not None and s > 0 and s2 > 0 and max(p, p2) <= P_MAX
                                  and max(p, p2) <= ASYMPTOTIC * min(p, p2))
         out["fit"] = power_fit([q[0] for q in pts[:4]], [q[1] for q in pts[:4]])
     else:
@@ -295,7 +306,8 @@ def extrapolation_table(ex):
         cells.append([label[k], " / ".join(f(v) for v in e["values"]),
                       "-" if e["p"] is None else f"{e['p']:.2f}", "-" if e["p_next"] is None else f"{e['p_next']:.2f}",
                       "yes" if e["monotone"] else "no", "yes" if e["asymptotic"] else "no",
-                      "none (not monotone)" if e["ext"] is None else f(e["ext"]),
+                      ("none (not monotone)" if not e["monotone"] else "none (p above 4: a jump)")
+                      if e["ext"] is None else f(e["ext"]),
                       "-" if e["gci"] is None else f"{100 * e['gci']:.1f} %", f"[{f(e['lo'])}, {f(e['hi'])}]",
                       "-" if fit is None else (f"{f(fit['a'])} ({fit['p']:.2f})" if fit["inside"] else
                                                f"none (p at its bound {fit['p']:.2g})"), inside])
@@ -314,7 +326,8 @@ def summary(ex):
             continue
         where = "inside" if e["lo"] <= PAPER_SPEED <= e["hi"] else ("above" if PAPER_SPEED > e["hi"] else "below")
         est = (f"extrapolates to {e['ext']:.0f} m/s (order {e['p']:.2f})" if e["ext"] is not None
-               else "has no extrapolation (the finest three levels do not converge monotonically)")
+               else "has no extrapolation (the finest three levels do not converge monotonically)" if not e["monotone"]
+               else f"has no extrapolation (its observed order {e['p']:.1f} is a jump between levels, not a rate)")
         out.append(f"- {n}: {est}, interval [{e['lo']:.0f}, {e['hi']:.0f}] m/s; the paper's {PAPER_SPEED:.0f} m/s "
                    f"is {where} it; the levels are {'' if e['asymptotic'] else 'not '}in the asymptotic range.")
     return "\n".join(out)
@@ -337,7 +350,7 @@ def plot(rows, mrows, ex, path):
             ax.errorbar([0.0], [mid], yerr=[[mid - e["lo"]], [e["hi"] - mid]], color=line.get_color(), capsize=3,
                         fmt="s" if e["ext"] is not None else "x")
     ax.axhline(PAPER_SPEED, color="k", ls="--", lw=0.8, label="paper 1345 m/s")
-    ax.set_xlabel("dx [mm] (m = 3.015; at 0: extrapolated, with its interval)")
+    ax.set_xlabel("dx [mm] (m = 3.015); at 0: the continuum interval (x: no extrapolation)")
     ax.set_ylabel("speed [m/s]")
     ax.legend(fontsize=6)
     for ax, k in ((axs[0, 1], "angle"), (axs[0, 2], "g_over_g0")):
@@ -361,11 +374,12 @@ def plot(rows, mrows, ex, path):
     ax = axs[1, 1]
     fine = rows[-1]
     for k in speeds:
-        pts = [(r["wall"], 100 * abs(r[k] - fine[k]) / fine[k]) for r in rows[:-1] if r[k] is not None and fine[k]]
+        pts = [(r["wall"], 100 * abs(r[k] - fine[k]) / fine[k]) for r in rows[:-1]
+               if r[k] is not None and fine[k] and r[k] != fine[k]]
         if pts:
             ax.plot(*zip(*pts), "o-", ms=4, label=label[k])
     ax.set_xscale("log")
-    ax.set_yscale("symlog", linthresh=0.5)
+    ax.set_yscale("log")
     ax.set_xlabel("wall time of the level [s] (2 ranks)")
     ax.set_ylabel(f"|difference| from {fine['dx'] * 1e3:g} mm [%]")
     ax.legend(fontsize=6)

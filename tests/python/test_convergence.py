@@ -59,3 +59,11 @@ def test_two_coarse_levels_chord_path_and_side(plugin, tmp_path, monkeypatch):
         assert r["chord_side_mm"] <= r["arc_side_mm"] + 1e-9
         assert r["v_chord"] <= r["v_path"] and r["side_us"] >= r["edge_us"]
         assert 0.5 < r["g_over_g0"] < 5.0
+
+
+def test_a_jump_between_levels_is_not_extrapolated():
+    # the finest level one sample ahead: a large apparent order, no extrapolation, the range kept
+    h = [1e-3, 0.75e-3, 0.5e-3, 0.4e-3]
+    e = cv.extrapolate(_rows(h, [1264.0, 1275.0, 1301.0, 1347.0], res=100.0), "v")
+    assert e["p"] > cv.P_MAX and e["ext"] is None and not e["asymptotic"]
+    assert (e["lo"], e["hi"]) == (1175.0, 1447.0)
