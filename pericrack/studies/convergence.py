@@ -359,8 +359,9 @@ def plot(rows, mrows, ex, path):
         e = ex.get(k)
         if e:
             mid = e["ext"] if e["ext"] is not None else 0.5 * (e["lo"] + e["hi"])
-            ax.errorbar([0.0], [mid], yerr=[[mid - e["lo"]], [e["hi"] - mid]], capsize=3, fmt="s")
-        ax.set_xlabel("dx [mm]")
+            ax.errorbar([0.0], [mid], yerr=[[mid - e["lo"]], [e["hi"] - mid]], capsize=3,
+                        fmt="s" if e["ext"] is not None else "x")
+        ax.set_xlabel("dx [mm]; at 0: the continuum interval (x: no extrapolation)")
         ax.set_ylabel(label[k])
     ax = axs[1, 0]
     for k in speeds:
