@@ -5,7 +5,7 @@ and its error rates by simulation.
 Design (stated before the runs that complete it; pericrack.studies.microcrack applies it):
   unit          the run: its value is the mean of its two cracks' values
   looks         after 10, 15 and 20 seeds of a configuration (LOOKS; information fractions
-                0.5, 0.75, 1), against the ten perturbed references (REF_RUNS)
+                0.5, 0.75, 1), against the twenty perturbed references (REF_RUNS)
   test          Welch's t on the run values, at the look's nominal level: the two-sided
                 O'Brien-Fleming boundary c_k = C / sqrt(t_k) of overall 5 % ("resolved"), and,
                 for equivalence, two one-sided tests, each with the one-sided O'Brien-Fleming
@@ -35,7 +35,7 @@ from . import stats as st
 from ..output.tables import markdown
 
 LOOKS = (10, 15, 20)
-REF_RUNS = 10
+REF_RUNS = 20
 ALPHA = 0.05
 MARGINS = (25.0, 50.0)
 PRIMARY = MARGINS[0]

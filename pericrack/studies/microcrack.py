@@ -214,7 +214,7 @@ def damage_map(folder):
     return None
 
 
-def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=10, rnd=5, min_seeds=10, nsample=27,
+def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RUNS, rnd=5, min_seeds=10, nsample=27,
         pair="peri/pmb/fast", echo=print, plan=None, accept_build=False):
     """Run what is not finished; plan: the cells (default cells(dx)); accept_build: keep results
     of another build of the plugin as finished (kw_worker.run_cases)."""
@@ -499,7 +499,7 @@ def row(cell, cfg, vals, ref):
     return r
 
 
-def report_rows(results, seeds=20, dx=0.001, n_jitter=10, plan=None):
+def report_rows(results, seeds=20, dx=0.001, n_jitter=study_design.REF_RUNS, plan=None):
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
     ref = reference_values(results, n_jitter, dx)
@@ -612,7 +612,7 @@ def study_cost(results):
     return len(walls), sum(walls)
 
 
-def outcome_totals(results, seeds=20, dx=0.001, n_jitter=10, plan=None):
+def outcome_totals(results, seeds=20, dx=0.001, n_jitter=study_design.REF_RUNS, plan=None):
     """outcomes() summed over the plan's runs (a shared run once), and the runs holding a crack
     without a speed."""
     results = pathlib.Path(results)
@@ -656,7 +656,7 @@ def _runs(results, cell, cfg, seeds, plan, dx):
     return [c for d in folders if (d / "result.json").exists() for c in crack_paths(d, dx)]
 
 
-def figures(results, out, seeds=20, dx=0.001, n_jitter=10, plan=None, rows=None):
+def figures(results, out, seeds=20, dx=0.001, n_jitter=study_design.REF_RUNS, plan=None, rows=None):
     """Per cell: <cell>_speed.png (the density and zone-area series as the paper's Figs. 9 and
     12, median and 25-75 % band of the continuous speed over both cracks of every seed, the
     jittered references as the reference), <cell>_damage_91.4us.png (seed 1 of each
@@ -749,7 +749,7 @@ def owned_values(results, plan, dx, seeds=20):
                 yield cell, cfg, cell_values(results, cell, cfg, seeds, plan, dx)
 
 
-def still_needed(results, dx=0.001, n_jitter=10, plan=None):
+def still_needed(results, dx=0.001, n_jitter=study_design.REF_RUNS, plan=None):
     """Per configuration that runs (the owner of shared runs): (cell, config, seeds finished, the
     design's state, the seeds the next look needs, the seeds at most)."""
     results = pathlib.Path(results)
@@ -783,7 +783,7 @@ def plan_table(needed):
                         f"their next look, {nb} at most (to {study_design.LOOKS[-1]} seeds each)."]
 
 
-def plan_text(results, dx=0.001, n_jitter=10, plan=None):
+def plan_text(results, dx=0.001, n_jitter=study_design.REF_RUNS, plan=None):
     """plan_table of the finished runs, and the references' count."""
     n_ref = len({v["case"] for v in reference_values(results, n_jitter, dx)})
     return "\n".join(plan_table(still_needed(results, dx, n_jitter, plan))
@@ -797,7 +797,7 @@ ERRORS_BEGIN = ("<!-- begin: error-rates (/usr/bin/python3 -m pericrack study mi
 ERRORS_END = "<!-- end: error-rates -->"
 
 
-def measured_spreads(results, dx=0.001, n_jitter=10, plan=None):
+def measured_spreads(results, dx=0.001, n_jitter=study_design.REF_RUNS, plan=None):
     """(run sds [m/s] to simulate at, the reference's sd): the pooled run sd of the configurations
     whose every crack runs, and the median run sd over all configurations (the mixtures)."""
     results = pathlib.Path(results)
@@ -816,7 +816,7 @@ def measured_spreads(results, dx=0.001, n_jitter=10, plan=None):
     return [pooled, float(np.median(allsd))], float(np.std(run_speeds(ref), ddof=1))
 
 
-def error_rates_text(results, dx=0.001, n_jitter=10, trials=2000, seed=1):
+def error_rates_text(results, dx=0.001, n_jitter=study_design.REF_RUNS, trials=2000, seed=1):
     sds, ref_sd = measured_spreads(results, dx, n_jitter)
     rows = study_design.error_rates(sds, ref_sd, trials=trials, seed=seed)
     lines = [f"Run sds simulated: {sds[0]:.1f} m/s (pooled over the configurations whose every crack runs) and "
@@ -842,7 +842,8 @@ def main(argv=None):
                              "studies/microcracks)")
     common.add_argument("--seeds", type=int, default=20, help="most seeds per configuration (default 20)")
     common.add_argument("--dx", type=float, default=0.001, help="lattice spacing [m] (default 0.001)")
-    common.add_argument("--jitter", type=int, default=10, help="perturbed reference runs (default 10)")
+    common.add_argument("--jitter", type=int, default=study_design.REF_RUNS,
+                        help=f"perturbed reference runs (default {study_design.REF_RUNS})")
     common.add_argument("--cells", help="comma-separated cells to run or report, in this order (default: all)")
     p = sub.add_parser("run", parents=[common], help="run what is not finished (resumable)")
     p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per case (default 2)")

@@ -262,6 +262,21 @@ def test_model_and_nu_bad_choices_stop_with_a_message(plugin, tmp_path):
     assert "nu 0.3 needs model lps" in deck_stops(plugin, tmp_path, nu=0.3)
 
 
+def test_tracker_bad_choice_stops_and_notch_records_the_root(plugin, tmp_path):
+    """tracker notch seeds each crack/tip along its whole slot; root.txt records the height of
+    each crack's root above its notch tip, which must lie on the slot (0 to 50 mm)."""
+    assert "tracker must be tip or notch, not flank" in deck_stops(plugin, tmp_path, tracker="flank")
+    lmp = deck(plugin, tmp_path, 0.004, tracker="notch", nsample=20, pair="peri/pmb/fast")
+    lmp.command("run ${nsteps}")
+    lmp.close()
+    rows = np.loadtxt(tmp_path / "root.txt", comments="#", ndmin=2)
+    tips = np.loadtxt(tmp_path / "tips.txt", comments="#", ndmin=2)
+    assert rows.shape[0] == tips.shape[0] and rows.shape[1] == 4
+    started = tips[:, 14] > 0                  # c_tipR[4]: the right crack's length
+    assert started.any()
+    assert np.all((rows[:, 2:] >= 0) & (rows[:, 2:] <= 0.05 + 1e-9))
+
+
 def test_model_lps_keeps_the_fracture_energy_and_runs(plugin, tmp_path):
     """At Poisson's ratio 1/4 the state-based steel has PMB's bulk modulus and the same fracture
     energy per critical stretch (3G = 9K/5 there), so its critical stretch is PMB's; at 0.3 the
