@@ -602,10 +602,16 @@ def reference_spread(ref):
             "mad_sd": float(1.4826 * np.median(np.abs(x - np.median(x)))), "median": float(np.median(x))}
 
 
+TRACKER_SUB = "tracker-notch"   # the reruns of pericrack.studies.tracker: not the study's runs
+
+
 def study_cost(results):
-    """(finished runs, their summed worker wall time [s]) under the study folder."""
-    walls = []
-    for f in pathlib.Path(results).glob("**/result.json"):
+    """(finished runs, their summed worker wall time [s]) under the study folder (the tracker's
+    reruns in TRACKER_SUB left out)."""
+    results, walls = pathlib.Path(results), []
+    for f in results.glob("**/result.json"):
+        if f.relative_to(results).parts[0] == TRACKER_SUB:
+            continue
         r = json.loads(f.read_text())
         if r.get("status") == "ok":
             walls.append(float(r.get("wall_s", 0.0)))

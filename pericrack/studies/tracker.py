@@ -1,0 +1,131 @@
+"""Where do the micro-crack study's slow cracks start? The study tracks each notch's crack from a
+seed at the notch tip (kw.in `tracker tip`). A crack without a speed (the tip's crack never grew
+past one horizon) or a jump-joined one (below half the reference's speed, later joined to the
+macro-crack by one long jump) may be a macro-crack that started elsewhere on the notch. Their runs
+are rerun here with `tracker notch` (compute crack/tip seeded along the whole slot: tip and both
+flanks), the same deck, seed and build otherwise, and each such crack is reported as what the
+notch-seeded tracker finds: where its root lies on the slot, and its window speed.
+
+    /usr/bin/python3 -m pericrack study tracker run    [--results DIR] [--np 2]
+    /usr/bin/python3 -m pericrack study tracker report [--results DIR] [--page PAGE]
+
+Selection (fixed before the reruns): every run of the study's configurations (a shared run once,
+20 seeds at most) with a crack whose tip-seeded outcome is "no speed" or "jump-joined"
+(pericrack.studies.microcrack.outcomes). Reruns: DIR/tracker-notch/<cell>/<case>, each with its
+root.txt (the root's height above the notch tip, compute crack/tip value 22, every 4.35 us).
+"""
+import argparse
+import pathlib
+
+import numpy as np
+
+from . import microcrack as ms
+from ..output import tables
+from ..output.tables import replace_section
+
+SUB = ms.TRACKER_SUB
+BEGIN = "<!-- begin: tracker (/usr/bin/python3 -m pericrack study tracker report --page docs/microcracks.md) -->"
+END = "<!-- end: tracker -->"
+SELECTED = ("no_speed", "jump_joined")
+
+
+def outcome(v, half):
+    """The outcome of one crack (ms.outcomes' classes): running, arrested, jump_joined, no_speed."""
+    return next(k for k, n in ms.outcomes([v], half).items() if n)
+
+
+def selected(results, dx=0.001, seeds=20, plan=None):
+    """[(cell, config, case, deck vars, {side: tip-seeded crack value})] of the runs holding a
+    crack of a SELECTED outcome, in the plan's order."""
+    results = pathlib.Path(results)
+    plan = ms.cells(dx) if plan is None else plan
+    half = ms.half_speed(ms.reference_values(results, ms.study_design.REF_RUNS, dx))
+    out = []
+    for cell, cfg, vals in ms.owned_values(results, plan, dx, seeds):
+        dvars = ms.plan_vars(plan, cell)
+        by_case = {}
+        for v in vals:
+            by_case.setdefault(v["case"], {})[v["side"]] = dict(v, outcome=outcome(v, half))
+        for case, sides in by_case.items():
+            if any(s["outcome"] in SELECTED for s in sides.values()):
+                out.append((cell, cfg, case, dvars, sides))
+    return out
+
+
+def run(results, dx=0.001, np_=2, echo=print):
+    results = pathlib.Path(results)
+    for cell, _, case, dvars, _ in selected(results, dx):
+        ms.run_cases([case], dx=dx, results=results / SUB / cell, np_=np_, pair="peri/pmb/fast",
+                     deck_vars=dict(dvars, tracker="notch"), echo=echo)
+
+
+def root_height(folder, side):
+    """The root's height above the notch tip [mm] at the run's end (root.txt), or None."""
+    f = pathlib.Path(folder) / "root.txt"
+    if not f.exists():
+        return None
+    rows = np.loadtxt(f, comments="#", ndmin=2)
+    return float(1e3 * rows[-1, 2 if side == "L" else 3])
+
+
+def rows(results, dx=0.001):
+    """One row per selected crack: its tip-seeded outcome and speed, and what the notch-seeded
+    rerun finds (None where the rerun is not finished)."""
+    results = pathlib.Path(results)
+    half = ms.half_speed(ms.reference_values(results, ms.study_design.REF_RUNS, dx))
+    out = []
+    for cell, cfg, case, _, sides in selected(results, dx):
+        folder = results / SUB / cell
+        notch = {v["side"]: v for v in ms.crack_values(folder, [case])}
+        for s, tip in sorted(sides.items()):
+            if tip["outcome"] not in SELECTED:
+                continue
+            n = notch.get(s)
+            out.append({"cell": cell, "config": cfg, "case": case, "side": s, "tip_outcome": tip["outcome"],
+                        "tip_speed": tip["window_speed"], "notch_outcome": None if n is None else outcome(n, half),
+                        "notch_speed": None if n is None else n["window_speed"],
+                        "root_mm": None if n is None else root_height(folder / case, s),
+                        "notch_edge_us": None if n is None else n["edge_us"]})
+    return out
+
+
+def _f(x, nd=0):
+    return "-" if x is None else f"{x:.{nd}f}"
+
+
+def table(rs):
+    head = ["cell", "run", "crack", "tip seed: outcome", "speed [m/s]", "notch seed: root above tip [mm]",
+            "outcome", "speed [m/s]", "edge [us]"]
+    body = [[r["cell"], r["case"], r["side"], r["tip_outcome"].replace("_", " "), _f(r["tip_speed"]),
+             _f(r["root_mm"], 1), "not run" if r["notch_outcome"] is None else r["notch_outcome"].replace("_", " "),
+             _f(r["notch_speed"]), _f(r["notch_edge_us"], 2)] for r in rs]
+    done = [r for r in rs if r["notch_outcome"] is not None]
+    flank = [r for r in done if r["root_mm"] is not None and r["root_mm"] > 1.0]
+    runs = sum(1 for r in done if r["notch_outcome"] == "running")
+    summary = (f"{len(rs)} cracks in {len({(r['cell'], r['case']) for r in rs})} runs; rerun {len(done)}: "
+               f"{len(flank)} rooted on a flank (more than 1 mm above the tip), {runs} running under the notch seed.")
+    return "\n".join(tables.markdown(head, body) + ["", summary]) + "\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python3 -m pericrack study tracker", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--results", default=str(ms.ARCHIVE), help="the micro-crack study's folder")
+    p = sub.add_parser("run", parents=[common], help="rerun the selected runs with tracker notch (resumable)")
+    p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per run (default 2)")
+    p = sub.add_parser("report", parents=[common], help="the table of the selected cracks")
+    p.add_argument("--page", help="also write it into this page, between its tracker markers")
+    a = ap.parse_args(argv)
+    if a.cmd == "run":
+        run(a.results, np_=a.np_)
+        return 0
+    text = table(rows(a.results))
+    print(text)
+    if a.page:
+        try:
+            replace_section(a.page, BEGIN, END, text)
+        except (OSError, ValueError) as e:
+            ap.error(f"--page: {e}")
+    return 0
