@@ -106,6 +106,7 @@ def main(argv=None):
                               "<case>.old-<time>), and run again")
     running.add_argument("--accept-build", action="store_true",
                          help="reuse finished results of another build (plugin or host LAMMPS) as they are")
+    running.add_argument("--engine", help="where the cases run: local (this machine, the default) or dask:ADDRESS (a dask.distributed scheduler; pericrack.run.engines)")
     sweeps = "; ".join(f"{k}: {v}" for k, v in SWEEPS.items())
     p = sub.add_parser("run", parents=[select, running, output], help="run the named cases, then tables and figures",
                        description="Run the named cases not finished yet (a finished one with the same parameters "
@@ -168,7 +169,7 @@ def main(argv=None):
         states = {}
         if a.cmd in ("run", "sweep"):
             states = run_cases(names, a.dx, results, a.np_, a.jobs, a.nsample, a.s0_rule, a.force,
-                               pair=a.pair, deck_vars=dict(a.var), accept_build=a.accept_build)
+                               pair=a.pair, deck_vars=dict(a.var), accept_build=a.accept_build, engine=a.engine)
     except (ValueError, RuntimeError) as e:
         print(f"pericrack: {e}", file=sys.stderr)
         return 2

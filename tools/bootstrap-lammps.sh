@@ -34,7 +34,7 @@ case "$HOST" in   # Debian version, suite, source folder in the cache
   *) die "PERICRACK_LAMMPS=$HOST: expected 2021, 2025 or 2026" ;;
 esac
 APT_PACKAGES="build-essential cmake dpkg-dev openmpi-bin libopenmpi-dev python3-dev python3-numpy
-  python3-pytest python3-matplotlib python3-mpi4py python3-ase python3-setuptools python3-venv python3-pip python3-wheel
+  python3-pytest python3-matplotlib python3-mpi4py python3-ase python3-distributed python3-setuptools python3-venv python3-pip python3-wheel
   libpng-dev libjpeg-dev libgtest-dev zlib1g-dev"
 CMAKE_OPTIONS="-DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=on -DBUILD_MPI=on -DBUILD_OMP=on
   -DPKG_PERI=on -DPKG_PLUGIN=on -DPKG_OPENMP=on -DPKG_PYTHON=on -DLAMMPS_EXCEPTIONS=on

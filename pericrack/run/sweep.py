@@ -42,11 +42,11 @@ import pathlib
 import re
 import shutil
 import signal
-import subprocess
 import sys
 import time
 
 from ..analysis.files import read_ave_time
+from . import engines
 from .lammps import lammps_version_line, mpi_prefix
 from ..output.tables import markdown, write_csv
 LOCK = "worker.lock"
@@ -271,8 +271,12 @@ class Progress:
 
 
 def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=print, poll=1.0, tag="[sweep]",
-              rerun_hint="another results folder"):
+              rerun_hint="another results folder", engine=None):
     """Run the cases not finished yet, jobs side by side; returns {name: 'done' | 'ran' | 'failed'}.
+
+    engine: where the cases run (pericrack.run.engines: None or 'local' this machine's processes,
+    'dask:ADDRESS' a dask.distributed cluster's workers, or an engine object); the checks below
+    and result.json are the runner's whatever the engine.
 
     build: the current build (dict, or a function returning it, asked once and only to reuse a
     result); None: not checked. A finished result with other parameters or of another build
@@ -319,9 +323,21 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
         elif st in ("failed", "partial"):
             echo(f"{tag} {c.name}: earlier attempt ({st}) moved to {move_aside(d)}")
         todo.append(c)
-    jobs = max(1, int(jobs or 1))
+    eng = engines.from_spec(engine) if engine is None or isinstance(engine, str) else engine
+    try:
+        return _run_todo(cases, todo, states, eng, eng.slots(jobs), current_build if build is not None else None,
+                         echo, poll, tag)
+    finally:
+        if engine is None or isinstance(engine, str):
+            eng.close()
+
+
+def _run_todo(cases, todo, states, eng, jobs, current_build, echo, poll, tag):
+    """run_cases' loop: start the cases of todo on the engine, jobs at a time, and collect them."""
     prog = Progress(len(cases), len(cases) - len(todo), jobs)
-    echo(f"{tag} {len(cases)} case(s): {len(cases) - len(todo)} finished, {len(todo)} to run, {jobs} side by side")
+    where = "" if eng.name == "local" else f" on engine {eng.name}"
+    echo(f"{tag} {len(cases)} case(s): {len(cases) - len(todo)} finished, {len(todo)} to run, {jobs} side by side"
+         + where)
     running = {}
     last = {}
     while todo or running:
@@ -330,16 +346,12 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
             c.folder.mkdir(parents=True)
             (c.folder / "params.json").write_text(json.dumps(c.params, indent=1))
             lock = lock_folder(c.folder) if c.lock else None
-            fh = open(c.folder / c.out, "w")
-            proc = subprocess.Popen(c.argv, stdout=fh, stderr=subprocess.STDOUT, env=c.env, cwd=c.folder,
-                                    preexec_fn=die_with_parent_preexec(),
-                                    pass_fds=(lock.fileno(),) if lock else ())
-            running[c.name] = (c, proc, fh, lock, time.time())
+            running[c.name] = (c, eng.start(c, lock, die_with_parent_preexec()), lock, time.time())
             prog.start(c.name)
             echo(f"{tag} start {c.name}  [{prog.line(len(todo))}]")
         time.sleep(poll)
         for name in list(running):
-            c, proc, fh, lock, ts = running[name]
+            c, handle, lock, ts = running[name]
             if c.watch:
                 try:
                     msg = c.watch(c.folder)
@@ -348,17 +360,17 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
                 if msg and last.get(name) != msg:
                     last[name] = msg
                     echo(f"{tag} {name}: {msg}")
-            if proc.poll() is None:
+            rc = eng.poll(handle, c.folder / c.out)
+            if rc is None:
                 continue
-            fh.close()
             del running[name]
             wall = time.time() - ts
-            ok, why = proc.returncode == 0, None
+            ok, why = rc == 0, None
             if ok and c.finish is not None:
                 try:
                     extra = c.finish(c.folder)
                     write_json(c.folder / RESULT, {"status": "ok", "params": c.params,
-                                                   "build": current_build() if build is not None else None,
+                                                   "build": current_build() if current_build else None,
                                                    "wall_s": wall, **extra})
                 except (OSError, ValueError) as e:
                     ok, why = False, f"its outputs could not be collected: {e}"
@@ -369,7 +381,7 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
             if ok:
                 states[name] = "ran"
                 echo(f"{tag} done  {name} in {wall:.0f} s  [{prog.line(len(todo))}]")
-            elif proc.returncode == 3 and not c.lock:   # another worker holds the folder: not ours to write
+            elif rc == 3 and not c.lock:   # another worker holds the folder: not ours to write
                 states[name] = "failed"
                 echo(f"{tag} FAILED {name}: {(c.folder / c.out).read_text().strip()[-300:]}")
             else:
@@ -378,10 +390,10 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
                 if (c.folder / "log.lammps").exists():
                     tail += "\n[log.lammps]\n" + (c.folder / "log.lammps").read_text()[-1500:]
                 write_json(c.folder / RESULT, {"status": "failed", "params": c.params,
-                                               "returncode": proc.returncode, "output_tail": tail})
+                                               "returncode": rc, "output_tail": tail})
                 states[name] = "failed"
                 errs = [l for l in tail.splitlines() if l.startswith("ERROR")]
-                echo(f"{tag} FAILED {name} (exit {proc.returncode}{'; ' + why if why else ''})"
+                echo(f"{tag} FAILED {name} (exit {rc}{'; ' + why if why else ''})"
                      f"{': ' + errs[-1] if errs else ''}; see {c.folder / c.out}  [{prog.line(len(todo))}]")
     echo(f"{tag} finished in {_hms(time.time() - prog.t0)}")
     return states
@@ -632,6 +644,7 @@ class DeckSweep:
         self.np = int(np)
         if self.np < 1:
             raise ValueError(f"np: at least 1 rank, not {np}")
+        self.jobs_given = bool(jobs)
         self.jobs = int(jobs) if jobs else max(1, (os.cpu_count() or 1) // self.np)
         if self.jobs < 1:
             raise ValueError(f"jobs: at least 1, not {jobs}")
@@ -680,13 +693,15 @@ class DeckSweep:
         build = self.build()
         return {n: state_of(self.results / n, self.params(p), build) for n, p in self.cases()}
 
-    def run(self, force=False, accept_build=False, echo=print, poll=0.5):
-        """Run what is not finished; {case name: 'ran' | 'done' | 'failed'} (run_cases)."""
+    def run(self, force=False, accept_build=False, echo=print, poll=0.5, engine=None):
+        """Run what is not finished; {case name: 'ran' | 'done' | 'failed'} (run_cases; engine:
+        where, pericrack.run.engines; on a cluster, jobs not given: as many as its threads)."""
         self.results.mkdir(parents=True, exist_ok=True)
         echo(f"[sweep] {self.deck.name}: {len(self.points)} case(s) in {self.results.resolve()}, "
              f"{self.np} rank(s) each")
-        return run_cases([self._case(n, p) for n, p in self.cases()], self.jobs, force, accept_build, self.build,
-                         echo, poll, rerun_hint="another results folder (results=, --results)")
+        jobs = self.jobs if self.jobs_given or engine in (None, "local") else None
+        return run_cases([self._case(n, p) for n, p in self.cases()], jobs, force, accept_build, self.build,
+                         echo, poll, rerun_hint="another results folder (results=, --results)", engine=engine)
 
     # ---- table
     def rows(self):
@@ -836,6 +851,7 @@ def main(argv=None):
                                                         "or of another build (kept as <case>.old-<time>) and run again")
     p.add_argument("--accept-build", action="store_true",
                    help="reuse finished results of another build (LAMMPS or plugin) as they are")
+    p.add_argument("--engine", help="where the cases run: local (this machine, the default) or dask:ADDRESS (a dask.distributed scheduler; pericrack.run.engines)")
     sub.add_parser("list", parents=[common], help="the cases and their state", description="Each case and its "
                    "state: new, done, failed, partial, mismatch (other parameters), rebuilt (another build), running.")
     sub.add_parser("table", parents=[common], help="the tables from the finished cases only",
@@ -859,7 +875,7 @@ def main(argv=None):
             for n, st in s.states().items():
                 print(f"{n:40s} {st}")
             return 0
-        states = s.run(force=a.force, accept_build=a.accept_build) if a.cmd == "run" else {}
+        states = s.run(force=a.force, accept_build=a.accept_build, engine=a.engine) if a.cmd == "run" else {}
     except (ValueError, RuntimeError) as e:
         print(f"sweep: {e}", file=sys.stderr)
         return 2

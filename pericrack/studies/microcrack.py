@@ -215,9 +215,13 @@ def damage_map(folder):
 
 
 def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RUNS, rnd=5, min_seeds=10, nsample=27,
-        pair="peri/pmb/fast", echo=print, plan=None, accept_build=False):
+        pair="peri/pmb/fast", echo=print, plan=None, accept_build=False, engine=None):
     """Run what is not finished; plan: the cells (default cells(dx)); accept_build: keep results
-    of another build of the plugin as finished (kw_worker.run_cases)."""
+    of another build of the plugin as finished (kw_worker.run_cases); engine: where the runs go
+    (pericrack.run.engines; on a dask cluster each round's runs go out together, jobs None: as many
+    as its threads)."""
+    if engine not in (None, "local") and jobs == 1:
+        jobs = None
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
     same = study_builds.load(results)
@@ -225,10 +229,10 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
 
     def build():
         return study_builds.canonical_build(kw_worker.build_id(), same)
-    for k, v in enumerate(jitters(n_jitter), 1):
-        run_cases(["reference"], dx=dx, results=results / "reference" / f"j{k}", np_=np_, jobs=jobs,
-                  nsample=nsample, pair=pair, deck_vars={"vimp": v}, echo=echo, accept_build=accept_build,
-                  build=build, deck=deck)
+    refs = [c for k, v in enumerate(jitters(n_jitter), 1) for c in kw_worker.case_list(
+        ["reference"], dx, results / "reference" / f"j{k}", np_, nsample, pair=pair, deck_vars={"vimp": v},
+        deck=deck, prefix=f"j{k}/")]
+    kw_worker.run_case_list(refs, np_, jobs, accept_build=accept_build, build=build, echo=echo, engine=engine)
     keep_layer(results / "reference" / "j1" / "reference")
     ref = reference_values(results, n_jitter, dx)
     for start in range(1, seeds + 1, rnd):
@@ -241,10 +245,14 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
                 o = owner(cell, cfg, plan, dx)
                 if o not in todo:
                     todo.append(o)
-        for cell, dvars, cfg in todo:
-            run_cases(case_names(cfg, range(start, min(start + rnd, seeds + 1))), dx=dx,
-                      results=results / cell, np_=np_, jobs=jobs, nsample=nsample, pair=pair,
-                      deck_vars=dvars, echo=echo, accept_build=accept_build, build=build, deck=deck)
+        # the round's runs together (one after another here with jobs 1; all at once on a cluster)
+        batch = [c for cell, dvars, cfg in todo for c in kw_worker.case_list(
+            case_names(cfg, range(start, min(start + rnd, seeds + 1))), dx, results / cell, np_, nsample,
+            pair=pair, deck_vars=dvars, deck=deck, prefix=f"{cell}/")]
+        if batch:
+            echo(f"[driver] round of seeds {start}-{min(start + rnd - 1, seeds)}: {len(todo)} configuration(s)")
+            kw_worker.run_case_list(batch, np_, jobs, accept_build=accept_build, build=build, echo=echo, engine=engine)
+        for cell, _, cfg in todo:
             keep_layer(results / cell / f"{cfg}_s1")
 
 
@@ -858,6 +866,7 @@ def main(argv=None):
     p.add_argument("--nsample", type=int, default=27, help="4.35 us samples per run (default 27)")
     p.add_argument("--accept-build", action="store_true",
                    help="keep finished runs of another plugin build (other sources) as finished")
+    p.add_argument("--engine", help="where the cases run: local (this machine, the default) or dask:ADDRESS (a dask.distributed scheduler; pericrack.run.engines)")
     p = sub.add_parser("report", parents=[common], help="the table from the finished runs")
     p.add_argument("--out", help="folder for table.md, rows.json and the figures (default: print the table only)")
     p.add_argument("--page", help="also write the tables into this page, between its study-table markers, and "
@@ -909,7 +918,7 @@ def main(argv=None):
     if a.cmd == "run":
         try:
             run(a.results, a.seeds, a.dx, a.np_, n_jitter=a.jitter, rnd=a.round, min_seeds=a.min_seeds,
-                nsample=a.nsample, plan=plan, accept_build=a.accept_build)
+                nsample=a.nsample, plan=plan, accept_build=a.accept_build, engine=a.engine)
         except RuntimeError as e:
             hint = ("; or, after a plugin change meant to keep every result, `check-build` (reruns archived runs "
                     "and records the build if they come out the same)") if "another build" in str(e) else ""

@@ -52,11 +52,12 @@ def selected(results, dx=0.001, seeds=20, plan=None):
     return out
 
 
-def run(results, dx=0.001, np_=2, echo=print):
+def run(results, dx=0.001, np_=2, echo=print, engine=None):
+    """Rerun the selected runs with tracker notch (resumable); engine: pericrack.run.engines."""
     results = pathlib.Path(results)
     for cell, _, case, dvars, _ in selected(results, dx):
         ms.run_cases([case], dx=dx, results=results / SUB / cell, np_=np_, pair="peri/pmb/fast",
-                     deck_vars=dict(dvars, tracker="notch"), echo=echo)
+                     deck_vars=dict(dvars, tracker="notch"), echo=echo, engine=engine)
 
 
 def root_height(folder, side):
@@ -115,11 +116,12 @@ def main(argv=None):
     common.add_argument("--results", default=str(ms.ARCHIVE), help="the micro-crack study's folder")
     p = sub.add_parser("run", parents=[common], help="rerun the selected runs with tracker notch (resumable)")
     p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per run (default 2)")
+    p.add_argument("--engine", help="where the runs go: local (default) or dask:ADDRESS (pericrack.run.engines)")
     p = sub.add_parser("report", parents=[common], help="the table of the selected cracks")
     p.add_argument("--page", help="also write it into this page, between its tracker markers")
     a = ap.parse_args(argv)
     if a.cmd == "run":
-        run(a.results, np_=a.np_)
+        run(a.results, np_=a.np_, engine=a.engine)
         return 0
     text = table(rows(a.results))
     print(text)
