@@ -140,6 +140,28 @@ def reference_values(results, n_jitter, dx):
     return vals
 
 
+def reference_anatomy(results, n_jitter=study_design.REF_RUNS, dx=0.001):
+    """Per perturbed reference run, its right crack: impact speed [m/s], the coalescence jumps in
+    the window [(time us, length mm)], the window speed [m/s] (continuous length, as the study),
+    the same least-squares slope of the continuous plus jump length [m/s], and the path's arc
+    length at the edge sample 91.35 us [mm]."""
+    from ..analysis import speed as crack_speed
+    out = []
+    for k, v in enumerate(jitters(n_jitter), 1):
+        d = pathlib.Path(results) / "reference" / f"j{k}" / "reference"
+        if not (d / "result.json").exists():
+            continue
+        series, _ = crack_paths(d, dx)[1]
+        m = crack_speed.speed_metrics(series, dx, kw_cases.WINDOW, advance=5 * dx, initiation=3.015 * dx)
+        whole = dict(series, lcont=np.asarray(series["lcont"]) + np.asarray(series["ljump"]))
+        mw = crack_speed.speed_metrics(whole, dx, kw_cases.WINDOW, advance=5 * dx, initiation=3.015 * dx)
+        w0, w1 = kw_cases.WINDOW
+        out.append({"run": f"j{k}", "vimp": v, "window_speed": m["window_speed"], "with_jumps": mw["window_speed"],
+                    "jumps": [(1e6 * t, 1e3 * dl) for t, dl in m["jumps"] if w0 - 1e-12 <= t <= w1 + 1e-12],
+                    "arc_mm": 1e3 * float(np.interp(91.35e-6, series["t"], series["arc"]))})
+    return out
+
+
 def decided(vals, ref, min_seeds):
     """True when a configuration needs no more seeds under the stated design
     (pericrack.studies.design): at one of its looks it is resolved against the references or

@@ -311,3 +311,26 @@ def test_a_deck_change_that_moves_no_result_is_recorded_and_the_study_resumes(pl
     f.write_text(json.dumps(res))
     assert not ms.check_build(tmp_path, ["T3/area_A1_s1"], np_=1, scratch=tmp_path.parent / (tmp_path.name + "-chk2"), echo=[].append)
     assert "c" * 16 not in ms.study_builds.load_decks(tmp_path)
+
+
+def test_reference_anatomy_tells_a_jump_in_the_window_from_a_slower_crack(tmp_path):
+    """Two references whose tips advance alike at 1100 m/s; in the second, 2.44 mm of the advance at
+    60.9 us is a coalescence jump. The study's window speed (continuous length) of the second is
+    lower, the slope of continuous plus jump length is the same for both, as is the arc length."""
+    t = np.arange(0, 136) * 0.87e-6
+    total = np.clip(1100.0 * (t - 20e-6), 0.0, None)
+    for k, jump in ((1, 0.0), (2, 0.00244)):
+        lj = np.where(t >= 60.9e-6 - 1e-12, jump, 0.0)
+        cols = [total, np.zeros_like(t), np.zeros_like(t), total - lj, lj, (lj > 0) * 1.0, np.zeros_like(t),
+                np.zeros_like(t)]
+        d = tmp_path / "reference" / f"j{k}" / "reference"
+        d.mkdir(parents=True)
+        head = "TimeStep v_t " + " ".join(f"c_tip{s}[{i}]" for s in "LR" for i in range(10, 18))
+        np.savetxt(d / "path.txt", np.column_stack([np.arange(len(t)) * 10, t] + cols + cols),
+                   header="Time-averaged data for fix paths\n" + head)
+        (d / "result.json").write_text("{}")
+    a, b = ms.reference_anatomy(tmp_path, 2, 0.001)
+    assert a["window_speed"] == pytest.approx(1100.0, rel=1e-9) and a["jumps"] == []
+    assert b["window_speed"] < 1100.0 - 40.0
+    assert b["with_jumps"] == pytest.approx(1100.0, rel=1e-9) and b["jumps"] == [pytest.approx((60.9, 2.44))]
+    assert a["arc_mm"] == b["arc_mm"]
