@@ -128,9 +128,7 @@ void FixPeriEnergy::init()
 
 void FixPeriEnergy::setup(int vflag)
 {
-  // on the first run PERI's bond fix builds the families in its own setup, after ours
-  if (!bonds.built()) bonds.build(vflag);
-  bonds.check_ids("Fix peri/energy");
+  bonds.prepare(vflag, "Fix peri/energy");
   // the setup's force evaluation no longer has the bonds broken in the last step of the previous
   // run: their force does not act in the next half kick
   step_next = 0.0;

@@ -188,12 +188,8 @@ void FixPeriImpactor::init()
   if (group->count(igroup) == 0)
     error->all(FLERR, "Fix peri/impactor group {} has no atoms", group->names[igroup]);
   // the particle spacing: cube root of the smallest particle volume of the group
-  double vmin = 1e300, all = 0.0;
-  for (int i = 0; i < atom->nlocal; i++)
-    if (atom->mask[i] & groupbit) vmin = std::min(vmin, atom->vfrac[i]);
-  MPI_Allreduce(&vmin, &all, 1, MPI_DOUBLE, MPI_MIN, world);
-  spacing = all > 0.0 ? std::cbrt(all) : 0.0;
-  pericrack::check_particle_volumes(lmp, groupbit, "Fix peri/impactor");
+  const double vmin = pericrack::check_particle_volumes(lmp, groupbit, "Fix peri/impactor");
+  spacing = vmin > 0.0 ? std::cbrt(vmin) : 0.0;
   reset_dt();
 }
 

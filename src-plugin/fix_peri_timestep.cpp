@@ -112,8 +112,7 @@ void FixPeriTimestep::setup(int)
 // lps/lps.h); the smallest one binds.
 void FixPeriTimestep::measure(int vflag)
 {
-  if (!bonds.built()) bonds.build(vflag);
-  bonds.check_ids("Fix peri/timestep");
+  bonds.prepare(vflag, "Fix peri/timestep");
   const pericrack::PmbCoeffs pmb = pericrack::pmb_coeffs(force->pair);
   const double lc = domain->lattice->xlattice;
   const int nlocal = atom->nlocal;
@@ -129,9 +128,9 @@ void FixPeriTimestep::measure(int vflag)
       bonds.each_intact(i, [&](int, int j, double r0) {
         if (j < 0) return;
         const double lam = pericrack::pmb::horizon_scale(r0, c.cut[type[i]][type[j]], 0.5 * lc);
-        sum += pericrack::lps::coupling_term(pericrack::lps::influence(r0), r0, vfrac[j], lam);
+        sum += pericrack::lps::dilatation_term(pericrack::lps::influence(r0), r0, 1.0, vfrac[j], lam);
       });
-      coupling[i] = pericrack::lps::coupling(sum, bonds.weighted_volume(i));
+      coupling[i] = pericrack::lps::dilatation(sum, bonds.weighted_volume(i));
     }
     pericrack::forward_comm(lmp, this);
   }
@@ -193,7 +192,7 @@ double FixPeriTimestep::lps_stiffness(int i) const
     const double lam = pericrack::pmb::horizon_scale(r0, c.cut[ti][type[j]], half_lc);
     const double omega = lpsm::influence(r0), m_j = bonds.weighted_volume(j);
     springs += lpsm::spring_stiffness(shear, m_i, m_j, omega, vfrac[j], lam);
-    if (m_j > 0.0) partners += 3.0 * lpsm::coupling_term(omega, r0, vfrac[j], lam) * coupling[j] / m_j;
+    partners += lpsm::partner_coupling(omega, r0, vfrac[j], lam, coupling[j], m_j);
   });
   return springs + kappa * (coupling[i] * coupling[i] + partners);
 }

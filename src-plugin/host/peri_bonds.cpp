@@ -213,6 +213,12 @@ double PeriBonds::intact_volume(int i) const
   return sum;
 }
 
+void PeriBonds::prepare(int vflag, const char *style)
+{
+  if (!built()) build(vflag);
+  check_ids(style);
+}
+
 void PeriBonds::check_ids(const char *style) const
 {
   Atom *atom = lmp_->atom;

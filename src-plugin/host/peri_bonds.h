@@ -145,6 +145,9 @@ class PeriBonds {
   // (delete_atoms with compress yes, reset_atoms id), and every bond would join the wrong atoms.
   // Collective; call once the families are built.
   void check_ids(const char *style) const;
+  // The families for a style's setup: built now when they are not yet (the first run, where
+  // PERI's bond fix builds them after the style's own setup), then check_ids(style). Collective.
+  void prepare(int vflag, const char *style);
 
  private:
   PeriBonds(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::FixPeriNeigh *fix) : lmp_(lmp), fix_(fix) {}

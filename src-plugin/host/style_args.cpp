@@ -78,9 +78,8 @@ void Args::once(const std::string &key)
   if (!seen_.insert(key).second) fail(key, "given twice (each keyword may appear only once)");
 }
 
-void check_particle_volumes(LAMMPS_NS::LAMMPS *lmp, int groupbit, const char *style)
+double check_particle_volumes(LAMMPS_NS::LAMMPS *lmp, int groupbit, const char *style)
 {
-  if (!lattice_problem(lmp).empty()) return;
   const LAMMPS_NS::Atom *atom = lmp->atom;
   double mine[2] = {INFINITY, INFINITY}, all[2];    // the smallest volume and minus the largest
   for (int i = 0; i < atom->nlocal; i++)
@@ -90,13 +89,14 @@ void check_particle_volumes(LAMMPS_NS::LAMMPS *lmp, int groupbit, const char *st
     }
   MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MIN, lmp->world);
   const double vmin = all[0], vmax = -all[1];
-  if (!(vmin <= vmax)) return;    // no atoms
+  if (!(vmin <= vmax) || !lattice_problem(lmp).empty()) return vmin;    // no atoms, or no lattice
   const double lc = lmp->domain->lattice->xlattice, v0 = lc * lc * lc;
   // a factor 8 in volume is a factor 2 in spacing: no lattice of PERI's points is that far off
   if (lmp->comm->me == 0 && (!(vmin > v0 / 8.0) || !(vmax < 8.0 * v0)))
     lmp->error->warning(FLERR, "{}: particle volumes {:.6g} to {:.6g} are far from the lattice spacing "
                                "cubed, {:.6g} (PERI's default volume is 1: set ... volume)",
                         style, vmin, vmax, v0);
+  return vmin;
 }
 
 void require_verlet(LAMMPS_NS::LAMMPS *lmp, const char *style)

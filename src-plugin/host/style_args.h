@@ -48,8 +48,9 @@ class Args {
 std::string lattice_problem(LAMMPS_NS::LAMMPS *lmp);
 // A warning (rank 0) when the particle volumes of the group are far from the lattice spacing
 // cubed (PERI's default volume is 1 in the box's units: a deck without `set ... volume` has
-// forces far too large and diverges). Nothing without a usable lattice. Collective.
-void check_particle_volumes(LAMMPS_NS::LAMMPS *lmp, int groupbit, const char *style);
+// forces far too large and diverges); no warning without a usable lattice. Returns the group's
+// smallest particle volume (infinity without atoms). Collective.
+double check_particle_volumes(LAMMPS_NS::LAMMPS *lmp, int groupbit, const char *style);
 
 // An error unless the run style is verlet: the styles do their set-up and per-step work in its
 // hooks, which run_style respa does not call.

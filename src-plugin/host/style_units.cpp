@@ -1,5 +1,7 @@
 #include "host/style_units.h"
 
+#include "host/style_args.h"
+
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
@@ -27,10 +29,10 @@ void units_scale(LAMMPS_NS::LAMMPS *lmp, int narg, char **arg, int first, const 
     }
   scale[0] = scale[1] = scale[2] = 1.0;
   if (!lattice_units) return;
-  const LAMMPS_NS::Lattice *lat = lmp->domain->lattice;
   // the default lattice "none" has scale 1, which would silently mean box units
-  if (lat == nullptr || lat->style == 0 || lat->xlattice <= 0.0)
+  if (!lattice_problem(lmp).empty())
     lmp->error->all(FLERR, "{} with units lattice needs a lattice command (or use units box)", style);
+  const LAMMPS_NS::Lattice *lat = lmp->domain->lattice;
   scale[0] = lat->xlattice;
   scale[1] = lat->ylattice;
   scale[2] = lat->zlattice;

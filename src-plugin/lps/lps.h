@@ -34,7 +34,7 @@ inline double dilatation_term(double omega, double r0, double e, double vfrac_j,
 {
   return omega * r0 * e * vfrac_j * lambda;
 }
-inline double dilatation(double sum, double m) { return m != 0.0 ? (3.0 / m) * sum : 0.0; }
+inline double dilatation(double sum, double m) { return m > 0.0 ? (3.0 / m) * sum : 0.0; }
 
 // The deviatoric extension e^d = e - theta r0 / 3.
 inline double deviatoric_extension(double e, double theta, double r0) { return e - theta * r0 / 3.0; }
@@ -80,10 +80,13 @@ inline double spring_stiffness(double shear, double m_i, double m_j, double omeg
   const double inv = (m_i > 0.0 ? 1.0 / m_i : 0.0) + (m_j > 0.0 ? 1.0 / m_j : 0.0);
   return 15.0 * shear * omega * inv * vfrac_j * lambda;
 }
-// one bond's share of g_i (before the factor 3 / m_i): omega r0 V_j lambda
-inline double coupling_term(double omega, double r0, double vfrac_j, double lambda) { return omega * r0 * vfrac_j * lambda; }
-// g_i from the sum of coupling_term over the intact bonds
-inline double coupling(double sum, double m) { return m > 0.0 ? 3.0 * sum / m : 0.0; }
+// g_i is the dilatation of a unit extension of every bond: dilatation() of the sum of
+// dilatation_term(omega, r0, 1, V_j, lambda) over the intact bonds. One partner's share of the
+// coupling through its own family, 3 omega r0 V_j lambda g_j / m_j:
+inline double partner_coupling(double omega, double r0, double vfrac_j, double lambda, double g_j, double m_j)
+{
+  return dilatation(dilatation_term(omega, r0, 1.0, vfrac_j, lambda) * g_j, m_j);
+}
 // the coefficient of the dilatational part, |K - 5G/3|
 inline double dilatation_modulus(double bulk, double shear) { return std::fabs(bulk - 5.0 * shear / 3.0); }
 

@@ -140,8 +140,10 @@ TEST(LpsModel, StableStepStiffnessIsPmbsAtQuarterPoisson)
   const double lps_k = lps::spring_stiffness(G, m, m, lps::influence(r0), 1.0, 1.0);
   const double pmb_k = pmb::bond_stiffness(pmb::micromodulus(E, delta), 1.0, r0, 2 * delta, 1e-3);
   EXPECT_NEAR(lps_k, pmb_k, 1e-9 * pmb_k);
-  EXPECT_NEAR(lps::coupling(2.0, 3.0), 2.0, 1e-15);
-  EXPECT_EQ(lps::coupling(1.0, 0.0), 0.0);
+  // a partner's share of the coupling, 3 omega r0 V lambda g_j / m_j: with omega r0 = 1 it is
+  // 3 V lambda g_j / m_j; a partner without a family (m_j = 0) couples nothing
+  EXPECT_NEAR(lps::partner_coupling(0.5, 2.0, 1.5, 0.5, 2.0, 3.0), 1.5, 1e-15);
+  EXPECT_EQ(lps::partner_coupling(0.5, 2.0, 1.0, 1.0, 2.0, 0.0), 0.0);
   EXPECT_EQ(lps::spring_stiffness(G, 0.0, 0.0, 1.0, 1.0, 1.0), 0.0);
 }
 
