@@ -45,6 +45,7 @@ a factor ASYMPTOTIC of each other. A least-squares fit a + b dx^p over the four 
 shown beside it.
 """
 import argparse
+import json
 import math
 import pathlib
 
@@ -125,7 +126,9 @@ def resampled(path, spacing):
 def level(folder):
     """One level's numbers from its finished result folder (DIR/<name>/reference)."""
     folder = pathlib.Path(folder)
-    r = kw_results.load_results(["reference"], folder.parent)["reference"]
+    f = folder / "result.json"
+    # the result as the worker wrote it: its series and geometry (the path is read once, below)
+    r = json.loads(f.read_text()) if f.exists() else {}
     if r.get("status") != "ok":
         raise SystemExit(f"{folder}: no finished reference result")
     dx = r["params"]["dx"]
