@@ -10,12 +10,20 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 PLUGIN = os.environ.get("PERICRACK_PLUGIN", str(ROOT / "build" / "pericrackplugin.so"))
 
 
+def lps_coeff(e, delta, nu=0.3):
+    """pair_coeff values of peri/lps for the steel at Poisson's ratio nu: K, G, delta, s0 = 0.01,
+    alpha 0 (no bond breaks in the benchmarks' steps, so the critical stretch is PMB's; the deck's
+    steel keeps G0 instead: potentials/maraging_steel_lps.in)."""
+    return f"{e / (3 * (1 - 2 * nu)):.10e} {e / (2 * (1 + nu)):.10e} {delta:.10e} 0.01 0.0"
+
+
 def plate_deck(pair="peri/pmb", nx=201, ny=101, nz=9, dx=0.001):
-    """Commands for an nx x ny x nz maraging-steel PMB plate (points on lattice integers), the
-    plugin loaded; the caller appends fixes and the run."""
+    """Commands for an nx x ny x nz maraging-steel plate (points on lattice integers), PMB or
+    (pair peri/lps...) LPS at nu = 0.3, the plugin loaded; the caller appends fixes and the run."""
     e, rho = 191e9, 8000.0
     delta = 3.015 * dx
     c = 12 * e / (math.pi * delta ** 4)
+    coeff = lps_coeff(e, delta) if pair.startswith("peri/lps") else f"{c:.10e} {delta:.10e} 0.01 0.0"
     return f"""plugin load {PLUGIN}
 units si
 boundary s s s
@@ -28,7 +36,7 @@ create_atoms 1 box
 set group all density {rho}
 set group all volume {dx ** 3}
 pair_style {pair}
-pair_coeff * * {c:.10e} {delta:.10e} 0.01 0.0
+pair_coeff * * {coeff}
 neighbor 0.0001 bin
 """
 
