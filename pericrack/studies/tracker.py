@@ -55,9 +55,11 @@ def selected(results, dx=0.001, seeds=20, plan=None):
 def run(results, dx=0.001, np_=2, echo=print, engine=None):
     """Rerun the selected runs with tracker notch (resumable); engine: pericrack.run.engines."""
     results = pathlib.Path(results)
-    for cell, _, case, dvars, _ in selected(results, dx):
-        ms.run_cases([case], dx=dx, results=results / SUB / cell, np_=np_, pair="peri/pmb/fast",
-                     deck_vars=dict(dvars, tracker="notch"), echo=echo, engine=engine)
+    batch = [c for cell, _, case, dvars, _ in selected(results, dx) for c in ms.kw_worker.case_list(
+        [case], dx, results / SUB / cell, np_, pair="peri/pmb/fast", deck_vars=dict(dvars, tracker="notch"),
+        prefix=f"{cell}/")]
+    return ms.kw_worker.run_case_list(batch, np_, 1 if engine in (None, "local") else None, echo=echo,
+                                      engine=engine)
 
 
 def root_height(folder, side):

@@ -32,12 +32,14 @@ def test_the_runs_of_cracks_without_a_speed_or_jump_joined_are_rerun_with_the_no
     assert [(c, case) for c, _, case, _, _ in tracker.selected(tmp_path)] == \
         [("C", "density_1.00_s2"), ("C", "density_1.00_s3")]
     calls = []
-    monkeypatch.setattr(ms, "run_cases", lambda names, **kw: calls.append((names, kw)))
+    monkeypatch.setattr(ms.kw_worker, "run_case_list", lambda cases, *a, **kw: calls.append(cases))
     tracker.run(tmp_path, echo=None)
-    assert [c[0] for c in calls] == [["density_1.00_s2"], ["density_1.00_s3"]]
-    for _, kw in calls:
-        assert kw["results"] == tmp_path / ms.TRACKER_SUB / "C" and kw["pair"] == "peri/pmb/fast"
-        assert kw["deck_vars"] == dict(PLAN[0][1], tracker="notch")
+    assert len(calls) == 1                 # one batch: on a cluster they run side by side
+    assert [c.name for c in calls[0]] == ["C/density_1.00_s2", "C/density_1.00_s3"]
+    for c in calls[0]:
+        assert c.folder.parent == (tmp_path / ms.TRACKER_SUB / "C").resolve()
+        assert c.params["pair"] == "peri/pmb/fast"
+        assert c.params["vars"] == {k: str(v) for k, v in dict(PLAN[0][1], tracker="notch").items()}
 
 
 def test_the_report_gives_each_selected_crack_its_root_and_notch_seeded_outcome(monkeypatch, tmp_path):
