@@ -34,3 +34,14 @@ def replace_section(page, begin, end, text):
     head, rest = s.split(begin)
     _, tail = rest.split(end)
     page.write_text(head + begin + "\n" + text + end + tail)
+
+
+def publish(text, page, begin, end, fail):
+    """Print a report's text and, with a page, write it there between the markers begin and end;
+    fail(message) (an argparse parser's error) when the page cannot take it."""
+    print(text)
+    if page:
+        try:
+            replace_section(page, begin, end, text)
+        except (OSError, ValueError) as e:
+            fail(f"--page: {e}")

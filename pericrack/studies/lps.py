@@ -19,7 +19,7 @@ import pathlib
 
 from .. import ROOT
 from ..cases import kw as kw_cases
-from ..output.tables import markdown, replace_section
+from ..output.tables import markdown, publish
 from ..run.worker import run_cases
 from . import convergence
 
@@ -94,11 +94,5 @@ def main(argv=None):
     if a.cmd == "run":
         run(a.results, a.np_)
         return 0
-    text = table(rows(a.results))
-    print(text)
-    if a.page:
-        try:
-            replace_section(a.page, BEGIN, END, text)
-        except (OSError, ValueError) as e:
-            ap.error(f"--page: {e}")
+    publish(table(rows(a.results)), a.page, BEGIN, END, ap.error)
     return 0

@@ -51,7 +51,7 @@ from ..analysis.results import crack_paths, load_results
 from ..analysis.speed import km_median
 from ..cases import kw as kw_cases
 from ..output import figures as kw_figures
-from ..output.tables import markdown, replace_section
+from ..output.tables import markdown, publish, replace_section
 from ..run import worker as kw_worker
 from ..run.worker import run_cases
 
@@ -922,14 +922,8 @@ def main(argv=None):
         print(plan_text(a.results, a.dx, a.jitter, plan))
         return 0
     if a.cmd == "errors":
-        text = error_rates_text(a.results, a.dx, a.jitter, a.trials, a.seed)
-        print(text)
-        if a.page:
-            try:
-                replace_section(a.page, ERRORS_BEGIN, ERRORS_END, text)
-            except (OSError, ValueError) as e:
-                ap.error(f"--page: {e}")
-            print("wrote the error rates into", a.page)
+        publish(error_rates_text(a.results, a.dx, a.jitter, a.trials, a.seed), a.page, ERRORS_BEGIN, ERRORS_END,
+                ap.error)
         return 0
     if a.cmd == "check-build":
         try:

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import microcrack as ms
 from ..output import tables
-from ..output.tables import replace_section
+from ..output.tables import publish
 
 SUB = ms.TRACKER_SUB
 BEGIN = "<!-- begin: tracker (/usr/bin/python3 -m pericrack study tracker report --page docs/microcracks.md) -->"
@@ -125,11 +125,5 @@ def main(argv=None):
     if a.cmd == "run":
         run(a.results, np_=a.np_, engine=a.engine)
         return 0
-    text = table(rows(a.results))
-    print(text)
-    if a.page:
-        try:
-            replace_section(a.page, BEGIN, END, text)
-        except (OSError, ValueError) as e:
-            ap.error(f"--page: {e}")
+    publish(table(rows(a.results)), a.page, BEGIN, END, ap.error)
     return 0
