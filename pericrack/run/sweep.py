@@ -194,10 +194,12 @@ def params_difference(recorded, current, prefix=""):
     return diff
 
 
-def state_of(folder, params, build=None):
+def state_of(folder, params, build=None, canon=None):
     """'running' (its writer holds the lock), 'done', 'failed', 'partial', 'new', 'mismatch'
     (other parameters) or 'rebuilt' (a result of another build than build: a dict, or a function
-    returning it, asked only for a result to reuse; not checked when None) of a case folder."""
+    returning it, asked only for a result to reuse; not checked when None) of a case folder.
+    canon: applied to the result's recorded build before the comparison (a study's equivalences
+    of builds, pericrack.studies.builds.canonical_build, as build applies them to the current)."""
     d = pathlib.Path(folder)
     if lock_holder(d):
         return "running"
@@ -212,7 +214,10 @@ def state_of(folder, params, build=None):
                 return "mismatch"
             if build is None:
                 return "done"
-            return "rebuilt" if build_difference(res.get("build"), build() if callable(build) else build) else "done"
+            recorded = res.get("build")
+            if canon is not None and recorded:
+                recorded = canon(recorded)
+            return "rebuilt" if build_difference(recorded, build() if callable(build) else build) else "done"
         return "failed"
     return "partial" if d.exists() else "new"
 
@@ -271,7 +276,7 @@ class Progress:
 
 
 def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=print, poll=1.0, tag="[sweep]",
-              rerun_hint="another results folder", engine=None):
+              rerun_hint="another results folder", engine=None, canon=None):
     """Run the cases not finished yet, jobs side by side; returns {name: 'done' | 'ran' | 'failed'}.
 
     engine: where the cases run (pericrack.run.engines: None or 'local' this machine's processes,
@@ -279,7 +284,7 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
     and result.json are the runner's whatever the engine.
 
     build: the current build (dict, or a function returning it, asked once and only to reuse a
-    result); None: not checked. A finished result with other parameters or of another build
+    result); None: not checked; canon: applied to a result's recorded build first (state_of). A finished result with other parameters or of another build
     raises RuntimeError naming what differs, unless force (moved aside, run again); accept_build
     keeps a result of another build as done. A folder whose writer still runs raises RuntimeError.
     A failed case gets a result.json with status 'failed', its exit code and the tail of its
@@ -296,7 +301,7 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
     todo, states = [], {}
     for c in cases:
         d = c.folder
-        st = state_of(d, c.params, current_build if build is not None else None)
+        st = state_of(d, c.params, current_build if build is not None else None, canon)
         if st == "running":
             raise RuntimeError(f"{d}: a worker (pid {lock_holder(d)}) still writes into it (it holds "
                                f"{d / LOCK}): not touched; stop that worker or let it finish first")
@@ -304,7 +309,8 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
             states[c.name] = "done"
             continue
         if st == "rebuilt":
-            why = build_difference(json.loads((d / RESULT).read_text()).get("build"), current_build())
+            recorded = json.loads((d / RESULT).read_text()).get("build")
+            why = build_difference(canon(recorded) if canon and recorded else recorded, current_build())
             if accept_build:
                 echo(f"{tag} {c.name}: finished result of another build ({why}) kept, as accepted")
                 states[c.name] = "done"

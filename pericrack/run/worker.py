@@ -217,19 +217,20 @@ def _watch(folder):
 
 def run_cases(names, dx=0.002, results=None, np_=1, jobs=None, nsample=27, s0_rule="energy",
               force=False, echo=print, poll=2.0, pair="peri/pmb", deck_vars=None, accept_build=False, build=None,
-              deck=None, engine=None):
+              deck=None, engine=None, canon=None):
     """Run the cases not finished yet; returns {canonical name: state} ('done', 'ran', 'failed').
     A finished result with other parameters, or of another build (plugin bytes, host LAMMPS
     version), raises RuntimeError unless force (moved aside and run again); accept_build keeps a
     result of another build as done; build: the function a reused result's build is compared
-    with (default build_id); deck: the deck hash the results record (kw.case_params). A folder
+    with (default build_id), canon: applied to a result's recorded build first (a study's
+    equivalences of builds); deck: the deck hash the results record (kw.case_params). A folder
     whose worker still runs raises RuntimeError. engine: where the cases run (pericrack.run.engines;
     default this machine; jobs then defaults to the cores // np_, on a dask cluster to its threads).
     The runner is pericrack.run.sweep's run_cases; each worker takes its folder's lock itself."""
     results = pathlib.Path(results or default_results(dx, pair)).expanduser().resolve()
     cases = case_list(names, dx, results, np_, nsample, s0_rule, pair, deck_vars, deck)
     echo(f"[driver] {len(cases)} case(s) in {results}, {np_} rank(s) each")
-    return run_case_list(cases, np_, jobs, force, accept_build, build, echo, poll, engine)
+    return run_case_list(cases, np_, jobs, force, accept_build, build, echo, poll, engine, canon)
 
 
 def case_list(names, dx, results, np_=1, nsample=27, s0_rule="energy", pair="peri/pmb", deck_vars=None, deck=None,
@@ -251,12 +252,13 @@ def case_list(names, dx, results, np_=1, nsample=27, s0_rule="energy", pair="per
 
 
 def run_case_list(cases, np_=1, jobs=None, force=False, accept_build=False, build=None, echo=print, poll=2.0,
-                  engine=None):
-    """run_cases for a list of case_list Cases (of one or more folders)."""
+                  engine=None, canon=None):
+    """run_cases for a list of case_list Cases (of one or more folders); canon: applied to a
+    finished result's recorded build before it is compared with build (a study's equivalences)."""
     local = engine in (None, "local")
     jobs = jobs or (max(1, (os.cpu_count() or 1) // max(1, np_)) if local else None)
     return sweep.run_cases(cases, jobs, force, accept_build, build or build_id, echo, poll, tag="[driver]",
-                           rerun_hint="another --results folder", engine=engine)
+                           rerun_hint="another --results folder", engine=engine, canon=canon)
 
 
 def default_results(dx, pair="peri/pmb"):

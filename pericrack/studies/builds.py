@@ -75,6 +75,12 @@ def canonical_deck(deck, same_decks):
     return _canonical(deck, same_decks, "deck hashes")
 
 
+def recorded_canon(same):
+    """The canon for run_cases: a finished result's recorded build with canonical sources, so that
+    a run made by sources that builds.json equates with the archive's is the archive's build."""
+    return lambda build: canonical_build(build, same)
+
+
 def canonical_build(build, same):
     """build (kw_worker.build_id) with its plugin sources replaced by their canonical ones: a run
     of those sources is then the same build (sweep.build_difference compares the sources, not

@@ -105,7 +105,8 @@ def run(results=ARCHIVE, names=None, np_=2, echo=print):
             continue
         run_cases(["reference"], dx=dx, results=results / name, np_=np_, jobs=1, pair="peri/pmb/fast",
                   deck_vars=deck_vars(ratio), echo=echo, deck=deck,
-                  build=lambda: study_builds.canonical_build(kw_worker.build_id(), same))
+                  build=lambda: study_builds.canonical_build(kw_worker.build_id(), same),
+                  canon=study_builds.recorded_canon(same))
 
 
 def _at_or_before(t, y, t_at):

@@ -124,18 +124,19 @@ def _deck(results):
 
 
 def _build(results):
-    """The study's build check: plugin sources its builds.json shows to give the same results
-    count as the archived runs' (pericrack.studies.builds, `check-build`)."""
+    """The study's build check, (current build, canon of a recorded one): plugin sources its
+    builds.json shows to give the same results count as the archived runs' (pericrack.studies.builds,
+    `check-build`)."""
     same = study_builds.load(results)
-    return lambda: study_builds.canonical_build(kw_worker.build_id(), same)
+    return lambda: study_builds.canonical_build(kw_worker.build_id(), same), study_builds.recorded_canon(same)
 
 
 def run(results=ARCHIVE, variants=None, dx=0.001, np_=2, pair="peri/pmb/fast", echo=print, accept_build=False):
     """Run what is not finished (one run per pattern, resumable)."""
-    build, deck = _build(results), _deck(results)
+    (build, canon), deck = _build(results), _deck(results)
     for name, d, case, dvars in folders(results, variants or geo.variant_names()):
         run_cases([case], dx=dx, results=d, np_=np_, jobs=1, pair=pair, deck_vars=dvars, echo=echo,
-                  accept_build=accept_build, build=build, deck=deck(case, dvars))
+                  accept_build=accept_build, build=build, deck=deck(case, dvars), canon=canon)
         keep_layer(d / case)
 
 
@@ -149,12 +150,12 @@ def run_jittered(results=ARCHIVE, variants=(), n=JITTERS, dx=0.001, np_=2, pair=
                  accept_build=False):
     """The reference and each named variant again at the micro-crack study's first n perturbed
     impact speeds (pericrack.studies.microcrack.jitters): DIR/<pattern>/j<k>."""
-    results, build, deck = pathlib.Path(results), _build(results), _deck(results)
+    results, (build, canon), deck = pathlib.Path(results), _build(results), _deck(results)
     for k, v in enumerate(jitters(n), 1):
         for name, d, case, dvars in [f for f in folders(results, variants) if f[0] != ARCS]:
             dv = {**(dvars or {}), "vimp": v}
             run_cases([case], dx=dx, results=d / f"j{k}", np_=np_, jobs=1, pair=pair, deck_vars=dv, echo=echo,
-                      accept_build=accept_build, build=build, deck=deck(case, dv))
+                      accept_build=accept_build, build=build, deck=deck(case, dv), canon=canon)
 
 
 def jittered_rows(results=ARCHIVE, variants=(), n=JITTERS):

@@ -251,10 +251,12 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
 
     def build():
         return study_builds.canonical_build(kw_worker.build_id(), same)
+    canon = study_builds.recorded_canon(same)
     refs = [c for k, v in enumerate(jitters(n_jitter), 1) for c in kw_worker.case_list(
         ["reference"], dx, results / "reference" / f"j{k}", np_, nsample, pair=pair, deck_vars={"vimp": v},
         deck=deck, prefix=f"j{k}/")]
-    kw_worker.run_case_list(refs, np_, jobs, accept_build=accept_build, build=build, echo=echo, engine=engine)
+    kw_worker.run_case_list(refs, np_, jobs, accept_build=accept_build, build=build, echo=echo, engine=engine,
+                            canon=canon)
     keep_layer(results / "reference" / "j1" / "reference")
     ref = reference_values(results, n_jitter, dx)
     for start in range(1, seeds + 1, rnd):
@@ -273,7 +275,8 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
             pair=pair, deck_vars=dvars, deck=deck, prefix=f"{cell}/")]
         if batch:
             echo(f"[driver] round of seeds {start}-{min(start + rnd - 1, seeds)}: {len(todo)} configuration(s)")
-            kw_worker.run_case_list(batch, np_, jobs, accept_build=accept_build, build=build, echo=echo, engine=engine)
+            kw_worker.run_case_list(batch, np_, jobs, accept_build=accept_build, build=build, echo=echo, engine=engine,
+                                    canon=canon)
         for cell, _, cfg in todo:
             keep_layer(results / cell / f"{cfg}_s1")
 

@@ -82,11 +82,16 @@ def check_runs(results, dx=0.001, seeds=20, plan=None):
 def run(results, dx=0.001, np_=2, echo=print, engine=None):
     """Rerun the selected runs with tracker notch (resumable); engine: pericrack.run.engines."""
     results = pathlib.Path(results)
-    batch = [c for cell, _, case, dvars, _ in selected(results, dx) + check_runs(results, dx) for c in ms.kw_worker.case_list(
-        [case], dx, results / SUB / cell, np_, pair="peri/pmb/fast", deck_vars=dict(dvars, tracker="notch"),
-        prefix=f"{cell}/")]
-    return ms.kw_worker.run_case_list(batch, np_, 1 if engine in (None, "local") else None, echo=echo,
-                                      engine=engine)
+    # the study's equivalences of plugin sources (builds.json) hold for its reruns too; their deck
+    # is the current one (tracker notch is not a variable of the archive's earlier decks)
+    same = ms.study_builds.load(results)
+    batch = [c for cell, _, case, dvars, _ in selected(results, dx) + check_runs(results, dx)
+             for c in ms.kw_worker.case_list([case], dx, results / SUB / cell, np_, pair="peri/pmb/fast",
+                                             deck_vars=dict(dvars, tracker="notch"), prefix=f"{cell}/")]
+    return ms.kw_worker.run_case_list(
+        batch, np_, 1 if engine in (None, "local") else None, echo=echo, engine=engine,
+        build=lambda: ms.study_builds.canonical_build(ms.kw_worker.build_id(), same),
+        canon=ms.study_builds.recorded_canon(same))
 
 
 def root_height(folder, side):

@@ -26,6 +26,27 @@ def test_a_recorded_build_is_the_build_its_runs_were_made_with(tmp_path):
     assert sb.canonical_build(other, same) == other
 
 
+def test_a_run_made_by_equated_sources_is_finished_on_resume(tmp_path):
+    """A run made after check-build equated the current sources C with the archive's A records its
+    own build (C). Resumed with C, it is the archive's build, as the runs made by A are: both are
+    'done', not 'rebuilt' (the recorded build is canonicalized as the current one is)."""
+    import json
+    sb.record(tmp_path, C, A, ["reference/j1/reference"], 20260704)
+    same = sb.load(tmp_path)
+    now = {"plugin_sha256": "2" * 64, "plugin_source_sha256": C, "lammps_version": 20260704}
+    params = {"case": "reference"}
+    for name, src in (("old", A), ("new", C)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "result.json").write_text(json.dumps(
+            {"status": "ok", "params": params, "build": dict(now, plugin_source_sha256=src)}))
+    current = sb.canonical_build(now, same)
+    canon = sb.recorded_canon(same)
+    assert sweep.state_of(tmp_path / "old", params, current, canon) == "done"
+    assert sweep.state_of(tmp_path / "new", params, current, canon) == "done"
+    # without the canon the run of C compares its own sources with the canonical A: "rebuilt"
+    assert sweep.state_of(tmp_path / "new", params, current) == "rebuilt"
+
+
 def test_a_cycle_or_a_broken_file_is_an_error(tmp_path):
     with pytest.raises(RuntimeError, match="cycle"):
         sb.canonical_sources(A, {A: B, B: A})
