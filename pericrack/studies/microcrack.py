@@ -960,7 +960,12 @@ def main(argv=None):
             replace_section(a.page, PLAN_BEGIN, PLAN_END, plan_text(a.results, a.dx, a.jitter, plan))
             if a.errors:
                 replace_section(a.page, ERRORS_BEGIN, ERRORS_END, error_rates_text(a.results, a.dx, a.jitter))
+            from . import tracker     # its reruns of this study's slow cracks, where the page has the block
+            tracked = tracker.BEGIN in pathlib.Path(a.page).read_text()
+            if tracked:
+                replace_section(a.page, tracker.BEGIN, tracker.END, tracker.report_text(a.results, a.dx))
         except (OSError, ValueError) as e:
             ap.error(f"--page: {e}")
-        print("wrote the tables, the plan" + (", the error rates" if a.errors else "") + " into", a.page)
+        print("wrote the tables, the plan" + (", the error rates" if a.errors else "")
+              + (", the tracker's reruns" if tracked else "") + " into", a.page)
     return 0

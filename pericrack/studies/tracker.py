@@ -213,6 +213,12 @@ def table(rs):
     return "\n".join(tables.markdown(head, body) + ["", summary]) + "\n"
 
 
+def report_text(results=ms.ARCHIVE, dx=0.001):
+    """The tracker block: the rerun cracks, the check, the verdicts with their notch-seeded values."""
+    return (table(rows(results, dx)) + "\n" + check_text(check_rows(results, dx)) + "\n\n"
+            + "\n".join(verdict_table(verdict_rows(results, dx))) + "\n")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python3 -m pericrack study tracker", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -229,7 +235,5 @@ def main(argv=None):
     if a.cmd == "run":
         run(a.results, np_=a.np_, engine=a.engine)
         return 0
-    text = (table(rows(a.results)) + "\n" + check_text(check_rows(a.results)) + "\n\n"
-            + "\n".join(verdict_table(verdict_rows(a.results))) + "\n")
-    publish(text, a.page, BEGIN, END, ap.error)
+    publish(report_text(a.results), a.page, BEGIN, END, ap.error)
     return 0
