@@ -105,7 +105,7 @@ def test_the_opening_agrees_with_the_verdict_table():
     # a sentence that names no row
     (("(1/L3_R30: pending)", ""), "names no row"),
     # an interval that is not the named row's
-    (("below zero, -79 [-154, -3]", "below zero, -79 [-154, -30]"), "no interval of"),
+    (("lies below zero, -136 [-258, -14]", "lies below zero, -136 [-258, -140]"), "no interval of"),
     # a row that does not exist
     (("(3/L5_R15: not resolved)", "(3/L6_R15: not resolved)"), "no row"),
 ])
