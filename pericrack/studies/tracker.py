@@ -37,19 +37,29 @@ def outcome(v, half):
     return next(k for k, n in ms.outcomes([v], half).items() if n)
 
 
+def half_speed(results, dx):
+    """Half the references' mean window speed: below it a crack does not run (ms.outcomes)."""
+    return ms.half_speed(ms.reference_values(results, ms.study_design.REF_RUNS, dx))
+
+
+def by_run(vals):
+    """{case: {side: crack value}} of a configuration's crack values, in seed order."""
+    out = {}
+    for v in vals:
+        out.setdefault(v["case"], {})[v["side"]] = v
+    return out
+
+
 def selected(results, dx=0.001, seeds=20, plan=None):
     """[(cell, config, case, deck vars, {side: tip-seeded crack value})] of the runs holding a
     crack of a SELECTED outcome, in the plan's order."""
     results = pathlib.Path(results)
     plan = ms.cells(dx) if plan is None else plan
-    half = ms.half_speed(ms.reference_values(results, ms.study_design.REF_RUNS, dx))
+    half = half_speed(results, dx)
     out = []
     for cell, cfg, vals in ms.owned_values(results, plan, dx, seeds):
         dvars = ms.plan_vars(plan, cell)
-        by_case = {}
-        for v in vals:
-            by_case.setdefault(v["case"], {})[v["side"]] = dict(v, outcome=outcome(v, half))
-        for case, sides in by_case.items():
+        for case, sides in by_run(dict(v, outcome=outcome(v, half)) for v in vals).items():
             if any(s["outcome"] in SELECTED for s in sides.values()):
                 out.append((cell, cfg, case, dvars, sides))
     return out
@@ -64,15 +74,12 @@ def check_runs(results, dx=0.001, seeds=20, plan=None):
     run under the tip seed."""
     results = pathlib.Path(results)
     plan = ms.cells(dx) if plan is None else plan
-    half = ms.half_speed(ms.reference_values(results, ms.study_design.REF_RUNS, dx))
+    half = half_speed(results, dx)
     out = []
     for cell, cfg, vals in ms.owned_values(results, plan, dx, seeds):
         if len(out) == CHECK_CELLS or any(o[0] == cell for o in out):
             continue
-        by_case = {}
-        for v in vals:
-            by_case.setdefault(v["case"], {})[v["side"]] = v
-        for case, sides in by_case.items():
+        for case, sides in by_run(vals).items():
             if len(sides) == 2 and all(outcome(v, half) == "running" for v in sides.values()):
                 out.append((cell, cfg, case, ms.plan_vars(plan, cell), sides))
                 break
@@ -107,7 +114,7 @@ def rows(results, dx=0.001):
     """One row per selected crack: its tip-seeded outcome and speed, and what the notch-seeded
     rerun finds (None where the rerun is not finished)."""
     results = pathlib.Path(results)
-    half = ms.half_speed(ms.reference_values(results, ms.study_design.REF_RUNS, dx))
+    half = half_speed(results, dx)
     out = []
     for cell, cfg, case, _, sides in selected(results, dx):
         folder = results / SUB / cell
