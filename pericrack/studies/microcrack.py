@@ -30,6 +30,11 @@ Design (deck variables of examples/kalthoff-winkler/microcracks_random.in):
               (32 (1 + 0.01 (u - 1/2)) m/s, u uniform from a fixed generator): the model's own
               spread. (An impactor offset below one spacing changes nothing at 1 mm: the edges of
               its face lie in the notch slots; docs/microcracks.md)
+Measurement: each notch's crack is tracked from a seed at the notch tip (kw.in `tracker tip`);
+a crack that does not run so (arrested, jump-joined, no speed) is measured by its run's rerun with
+the tracker seeded along the whole notch (`tracker notch`, in DIR/tracker-notch/: it finds the
+macro-crack where it started on a flank; measured(), pericrack.studies.tracker). `run` makes
+these reruns after every round, before the design decides.
 Stopping: the stated design of pericrack.studies.design, a group-sequential test with
 O'Brien-Fleming boundaries at 10, 15 and 20 seeds (the ends of the rounds of `round`, default 5):
 at a look, a configuration whose window speed (over all cracks, a crack without a speed at 0 m/s)
@@ -165,8 +170,9 @@ def reference_anatomy(results, n_jitter=study_design.REF_RUNS, dx=0.001):
 def decided(vals, ref, min_seeds):
     """True when a configuration needs no more seeds under the stated design
     (pericrack.studies.design): at one of its looks it is resolved against the references or
-    equivalent to them at the primary margin (or it has all its seeds)."""
-    if len({v["case"] for v in vals}) < min_seeds:
+    equivalent to them at the primary margin (or it has all its seeds); never while a crack waits
+    for its notch-seeded rerun (measured())."""
+    if len({v["case"] for v in vals}) < min_seeds or any(v.get("rerun_missing") for v in vals):
         return False
     return not study_design.evaluate(run_speeds(vals), run_speeds(ref))["pending"]
 
@@ -210,9 +216,15 @@ def plan_vars(plan, cell):
 
 
 def cell_values(results, cell, cfg, seeds, plan, dx):
-    """crack_values of a cell's configuration, seeds 1..seeds, read from its owner's folder."""
+    """crack_values of a cell's configuration, seeds 1..seeds, read from its owner's folder (the
+    study's runs: each crack tracked from the notch tip)."""
     oc, _, ocfg = owner(cell, cfg, plan, dx)
     return crack_values(pathlib.Path(results) / oc, case_names(ocfg, range(1, seeds + 1)))
+
+
+def measured_values(results, cell, cfg, seeds, plan, dx, half):
+    """The study's measurement of a cell's configuration (measured()), seeds 1..seeds."""
+    return measured(results, owner(cell, cfg, plan, dx)[0], cell_values(results, cell, cfg, seeds, plan, dx), half)
 
 
 def keep_layer(folder):
@@ -247,7 +259,7 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
     same = study_builds.load(results)
-    deck = study_builds.canonical_deck(kw_cases.deck_hash(), study_builds.load_decks(results))
+    deck = study_deck(results)
 
     def build():
         return study_builds.canonical_build(kw_worker.build_id(), same)
@@ -259,11 +271,20 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
                             canon=canon)
     keep_layer(results / "reference" / "j1" / "reference")
     ref = reference_values(results, n_jitter, dx)
+    half = half_speed(ref)
+
+    def rerun(upto):
+        """The notch-seeded reruns of the slow cracks of seeds 1..upto (the study's measurement)."""
+        reruns = notch_cases(results, slow_runs(results, plan, dx, upto, half), dx, np_, deck)
+        if reruns:
+            kw_worker.run_case_list(reruns, np_, jobs, accept_build=accept_build, build=build, echo=echo,
+                                    engine=engine, canon=canon)
     for start in range(1, seeds + 1, rnd):
+        rerun(start - 1)     # before the design decides on the seeds so far
         todo = []
         for cell, _, configs in plan:
             for cfg in configs:
-                done = cell_values(results, cell, cfg, start - 1, plan, dx)
+                done = measured_values(results, cell, cfg, start - 1, plan, dx, half)
                 if start > 1 and decided(done, ref, min_seeds):
                     continue
                 o = owner(cell, cfg, plan, dx)
@@ -279,6 +300,7 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
                                     canon=canon)
         for cell, _, cfg in todo:
             keep_layer(results / cell / f"{cfg}_s1")
+    rerun(seeds)
 
 
 def run_deck(params):
@@ -442,6 +464,87 @@ def outcomes(vals, half):
     return out
 
 
+def outcome(v, half):
+    """The outcome of one crack (outcomes' classes): running, arrested, jump_joined, no_speed."""
+    return next(k for k, n in outcomes([v], half).items() if n)
+
+
+SLOW = ("arrested", "jump_joined", "no_speed")   # tip-seeded outcomes whose runs are rerun, notch-seeded
+FLANK_MM = 1.0      # a crack rooted more than this above the notch tip starts on the notch's flank
+
+
+def root_height(folder, side):
+    """The root's height above the notch tip [mm] at a notch-seeded run's end (root.txt), or None."""
+    f = pathlib.Path(folder) / "root.txt"
+    if not f.exists():
+        return None
+    rows = np.loadtxt(f, comments="#", ndmin=2)
+    return float(1e3 * rows[-1, 2 if side == "L" else 3])
+
+
+def measured(results, cell, vals, half):
+    """The study's measurement of a configuration's cracks (cell: the owner of its runs). Every
+    run tracks each notch's crack from a seed at the notch tip; a crack that runs so keeps its
+    values (seeded along the whole notch the same crack is followed from the same root:
+    pericrack.studies.tracker's check). A crack that does not (a SLOW outcome: arrested,
+    jump-joined, no speed) may be a shielded stub at the tip while the notch's macro-crack started
+    on a flank, so it takes the values of its run's rerun with the tracker seeded along the whole
+    notch (TRACKER_SUB/<cell>/<case>, kw.in `tracker notch`), with "tip_outcome" (its tip-seeded
+    outcome) and "root_mm" (its root's height above the notch tip). A crack whose rerun is not
+    finished keeps its tip-seeded values, marked "rerun_missing" (the design decides nothing on
+    it: decided())."""
+    folder = pathlib.Path(results) / TRACKER_SUB / cell
+    reruns, out = {}, []
+    for v in vals:
+        tip = outcome(v, half)
+        if tip not in SLOW:
+            out.append(v)
+            continue
+        if v["case"] not in reruns:
+            reruns[v["case"]] = {n["side"]: n for n in crack_values(folder, [v["case"]])}
+        n = reruns[v["case"]].get(v["side"])
+        out.append(dict(v, tip_outcome=tip, rerun_missing=True) if n is None else
+                   dict(n, case=v["case"], tip_outcome=tip, root_mm=root_height(folder / v["case"], v["side"])))
+    return out
+
+
+def slow_runs(results, plan, dx, seeds, half):
+    """[(cell, config, case, deck vars, {side: tip-seeded crack value with its "outcome"})] of the
+    runs of the plan's configurations (a shared run once, at its owner), seeds 1..seeds, holding
+    a crack of a SLOW outcome: the runs measured() takes notch-seeded values from."""
+    out = []
+    for cell, cfg, vals in owned_values(results, plan, dx, seeds):
+        sides = {}
+        for v in vals:
+            sides.setdefault(v["case"], {})[v["side"]] = dict(v, outcome=outcome(v, half))
+        out += [(cell, cfg, case, plan_vars(plan, cell), s) for case, s in sides.items()
+                if any(x["outcome"] in SLOW for x in s.values())]
+    return out
+
+
+def study_deck(results):
+    """The deck hash the study's runs record: the current deck's, or the earlier one it was shown
+    to equal (check-build, decks.json)."""
+    return study_builds.canonical_deck(kw_cases.deck_hash(), study_builds.load_decks(results))
+
+
+def notch_cases(results, runs, dx, np_, deck=None):
+    """The worker cases rerunning runs ((cell, config, case, deck vars, ...), as slow_runs gives
+    them) with the tracker seeded along the whole notch, into TRACKER_SUB/<cell>/<case>; the same
+    deck, seed and pair otherwise (deck: the hash recorded, default study_deck)."""
+    deck = study_deck(results) if deck is None else deck
+    return [c for cell, _, case, dvars, *_ in runs
+            for c in kw_worker.case_list([case], dx, pathlib.Path(results) / TRACKER_SUB / cell, np_,
+                                         pair="peri/pmb/fast", deck_vars=dict(dvars, tracker="notch"),
+                                         deck=deck, prefix=f"{cell}/")]
+
+
+def from_flank(vals, half):
+    """How many of the cracks run from the notch's flank: measured() notch-seeded, rooted more than
+    FLANK_MM above the notch tip, and running."""
+    return sum(1 for v in vals if (v.get("root_mm") or 0.0) > FLANK_MM and outcome(v, half) == "running")
+
+
 def _not_running(vals, half):
     """The fraction of cracks that do not run (below half the reference's speed or no speed), with
     a Wilson 95 % interval counted by runs (a run's two cracks one sample: effective n = runs)."""
@@ -507,7 +610,8 @@ def row(cell, cfg, vals, ref):
     speed = [v["window_speed"] if v["window_speed"] is not None else 0.0 for v in vals]
     m, mlo, mhi, _ = study_stats.mean_ci(speed, groups=[v["case"] for v in vals])
     r = {"cell": cell, "config": cfg, "n_runs": runs,
-         "runs": f"{runs}", "outcomes": f"{o['running']} / {o['arrested']} / {o['jump_joined']} / {o['no_speed']}",
+         "runs": f"{runs}", "outcomes": f"{o['running']} / {o['arrested']} / {o['jump_joined']} / {o['no_speed']}"
+         + (f" ({from_flank(vals, half)} from a flank)" if from_flank(vals, half) else ""),
          "not_running": f"{k}/{n} [{100 * lo:.0f}, {100 * hi:.0f} %]",
          "window_speed": f"{m:.0f}" + (f" [{mlo:.0f}, {mhi:.0f}]" if runs >= CI_MIN_RUNS and mlo is not None else ""),
          "t_max": _ci(vals, "t_max_us", 1), "edge": edge_txt,
@@ -537,10 +641,11 @@ def report_rows(results, seeds=20, dx=0.001, n_jitter=study_design.REF_RUNS, pla
     plan = cells(dx) if plan is None else plan
     ref = reference_values(results, n_jitter, dx)
     rows = [row("reference (jittered)", "-", ref, ref)] if ref else []
+    half = half_speed(ref) if ref else None
     vals = {}
     for cell, _, configs in plan:
         for cfg in configs:
-            vals[cell, cfg] = cell_values(results, cell, cfg, seeds, plan, dx)
+            vals[cell, cfg] = (measured_values(results, cell, cfg, seeds, plan, dx, half) if ref else [])
             if vals[cell, cfg] and ref:
                 rows.append(row(cell, cfg, vals[cell, cfg], ref))
     # the orientation contrast, in these rows "reference" meaning the second cell: across against
@@ -652,17 +757,22 @@ def study_cost(results):
 
 
 def outcome_totals(results, seeds=20, dx=0.001, n_jitter=study_design.REF_RUNS, plan=None):
-    """outcomes() summed over the plan's runs (a shared run once), and the runs holding a crack
-    without a speed."""
+    """outcomes() of the study's measurement summed over the plan's runs (a shared run once); the
+    runs holding a crack without a speed; the cracks measured notch-seeded (measured()), those of
+    them running from a flank, and those whose rerun is missing."""
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
     half = half_speed(reference_values(results, n_jitter, dx))
-    tot = {"cracks": 0, "running": 0, "arrested": 0, "jump_joined": 0, "no_speed": 0}
+    tot = {"cracks": 0, "running": 0, "arrested": 0, "jump_joined": 0, "no_speed": 0, "notch_seeded": 0,
+           "from_flank": 0, "rerun_missing": 0}
     runs = set()
-    for cell, _, vals in owned_values(results, plan, dx, seeds):
+    for cell, _, vals in owned_values(results, plan, dx, seeds, half):
         for k, v in outcomes(vals, half).items():
             tot[k] += v
         tot["cracks"] += len(vals)
+        tot["notch_seeded"] += sum("tip_outcome" in v and not v.get("rerun_missing") for v in vals)
+        tot["rerun_missing"] += sum(bool(v.get("rerun_missing")) for v in vals)
+        tot["from_flank"] += from_flank(vals, half)
         runs |= {(cell, v["case"]) for v in vals if v["window_speed"] is None}
     tot["no_speed_runs"] = len(runs)
     return tot
@@ -672,9 +782,12 @@ def report_table(rows, cost=None, spread=None, totals=None):
     lines = verdict_table(verdict_rows(rows)) + [""]
     if totals is not None:
         t = totals
-        lines += [f"Cracks of the configurations (a shared run once): {t['cracks']}; running {t['running']}, "
-                  f"arrested {t['arrested']}, jump-joined {t['jump_joined']} (below half the reference's speed: "
-                  f"{t['arrested'] + t['jump_joined']}), no speed {t['no_speed']} (in {t['no_speed_runs']} runs).", ""]
+        lines += [f"Cracks of the configurations (a shared run once): {t['cracks']}; running {t['running']} "
+                  f"({t['from_flank']} of them from a flank), arrested {t['arrested']}, jump-joined {t['jump_joined']} "
+                  f"(below half the reference's speed: {t['arrested'] + t['jump_joined']}), no speed {t['no_speed']} "
+                  f"(in {t['no_speed_runs']} runs). Measured with the tracker along the whole notch: "
+                  f"{t['notch_seeded']} (every crack that does not run from the tip seed)"
+                  + (f"; {t['rerun_missing']} still wait for that rerun" if t["rerun_missing"] else "") + ".", ""]
     if spread is not None:
         lines += [f"Reference ({spread['n']} runs): window speed mean {spread['mean']:.1f} m/s, "
                   f"sd {spread['sd']:.1f} m/s; "
@@ -779,29 +892,35 @@ def effect_map(rows, out):
     return out
 
 
-def owned_values(results, plan, dx, seeds=20):
-    """(cell, config, crack_values) of every configuration that runs (a shared one once, at its
-    owner), seeds 1..seeds."""
+def owned_values(results, plan, dx, seeds=20, half=None):
+    """(cell, config, crack values) of every configuration that runs (a shared one once, at its
+    owner), seeds 1..seeds: the study's measurement (measured()) with half, the reference's half
+    speed; without it the tip-seeded values (cell_values)."""
     for cell, _, configs in plan:
         for cfg in configs:
             if owner(cell, cfg, plan, dx)[::2] == (cell, cfg):
-                yield cell, cfg, cell_values(results, cell, cfg, seeds, plan, dx)
+                vals = cell_values(results, cell, cfg, seeds, plan, dx)
+                yield cell, cfg, vals if half is None else measured(results, cell, vals, half)
 
 
 def still_needed(results, dx=0.001, n_jitter=study_design.REF_RUNS, plan=None):
     """Per configuration that runs (the owner of shared runs): (cell, config, seeds finished, the
-    design's state, the seeds the next look needs, the seeds at most)."""
+    design's state (with the cracks still waiting for their notch-seeded rerun: `run` makes them
+    before the design decides), the seeds the next look needs, the seeds at most)."""
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
-    y = run_speeds(reference_values(results, n_jitter, dx))
+    ref = reference_values(results, n_jitter, dx)
+    y = run_speeds(ref)
     out = []
-    for cell, cfg, vals in owned_values(results, plan, dx, study_design.LOOKS[-1]):
+    for cell, cfg, vals in owned_values(results, plan, dx, study_design.LOOKS[-1], half_speed(ref)):
         done = sorted(int(c.rsplit("_s", 1)[1]) for c in {v["case"] for v in vals})
         e = study_design.evaluate(list(run_speeds(vals)), y) if len(done) > 1 else {
             "pending": True, "n": len(done), "next": study_design.LOOKS[0]}
         todo = [k for k in range(1, study_design.LOOKS[-1] + 1) if k not in done]
         nxt = [k for k in todo if k <= e["next"]] if e["pending"] else []
         state = f"pending ({len(done)} of {study_design.LOOKS[-1]})" if e["pending"] else f"stopped at {e['n']} seeds"
+        wait = sum(bool(v.get("rerun_missing")) for v in vals)
+        state += f", provisionally: {wait} crack(s) wait for the notch-seeded rerun" if wait else ""
         out.append((cell, cfg, len(done), state, nxt, todo if e["pending"] else []))
     return out
 
@@ -844,7 +963,7 @@ def measured_spreads(results, dx=0.001, n_jitter=study_design.REF_RUNS, plan=Non
     ref = reference_values(results, n_jitter, dx)
     half = half_speed(ref)
     clean, allsd = [], []
-    for _, _, vals in owned_values(results, plan, dx, study_design.LOOKS[-1]):
+    for _, _, vals in owned_values(results, plan, dx, study_design.LOOKS[-1], half):
         x = run_speeds(vals)
         if len(x) < 2:
             continue

@@ -1,26 +1,26 @@
-"""Where do the micro-crack study's slow cracks start? The study tracks each notch's crack from a
-seed at the notch tip (kw.in `tracker tip`). A crack that does not run under it (arrested below
-half the reference's speed, jump-joined, or without a speed: the tip's crack never grew past one
-horizon) may be a shielded stub at the tip while the notch's macro-crack started on a flank. Their
-runs are rerun here with `tracker notch` (compute crack/tip seeded along the whole slot: tip and
-both flanks), the same deck, seed and build otherwise, and each such crack is reported as what the
-notch-seeded tracker finds: where its root lies on the slot, and its window speed. The report
-then sets the design's verdicts beside the design applied with each rerun crack's notch-seeded
-values in place of its tip-seeded ones (the cracks that run under the tip seed keep theirs: there
-the notch seed follows the same crack from the same root, which `check` measures on runs whose
-cracks both run).
+"""Where do the micro-crack study's slow cracks start? Every run of the study tracks each notch's
+crack from a seed at the notch tip (kw.in `tracker tip`). A crack that does not run under it
+(arrested below half the reference's speed, jump-joined, or without a speed: the tip's crack never
+grew past one horizon) may be a shielded stub at the tip while the notch's macro-crack started on
+a flank. Its run is rerun with `tracker notch` (compute crack/tip seeded along the whole slot: tip
+and both flanks), the same deck, seed and build otherwise, and the study measures such a crack by
+its rerun (pericrack.studies.microcrack.measured: the cracks that run under the tip seed keep
+theirs; there the notch seed follows the same crack from the same root, which the check measures
+on runs whose cracks both run). `study microcrack run` makes these reruns round by round, before
+the design decides; this module reports them: each such crack, where its root lies on the slot,
+its outcome and window speed under both seeds; the check; and the design's verdicts from the tip
+seed only beside the study's.
 
     /usr/bin/python3 -m pericrack study tracker run    [--results DIR] [--np 2]
     /usr/bin/python3 -m pericrack study tracker report [--results DIR] [--page PAGE]
 
 Selection: every run of the study's configurations (a shared run once, 20 seeds at most) with a
-crack whose tip-seeded outcome is not "running" (pericrack.studies.microcrack.outcomes). Reruns: DIR/tracker-notch/<cell>/<case>, each with its
-root.txt (the root's height above the notch tip, compute crack/tip value 22, every 4.35 us).
+crack whose tip-seeded outcome is not "running" (pericrack.studies.microcrack.slow_runs). Reruns:
+DIR/tracker-notch/<cell>/<case>, each with its root.txt (the root's height above the notch tip,
+compute crack/tip value 22, every 4.35 us).
 """
 import argparse
 import pathlib
-
-import numpy as np
 
 from . import microcrack as ms
 from ..output import tables
@@ -29,12 +29,6 @@ from ..output.tables import publish
 SUB = ms.TRACKER_SUB
 BEGIN = "<!-- begin: tracker (/usr/bin/python3 -m pericrack study tracker report --page docs/microcracks.md) -->"
 END = "<!-- end: tracker -->"
-SELECTED = ("arrested", "jump_joined", "no_speed")
-
-
-def outcome(v, half):
-    """The outcome of one crack (ms.outcomes' classes): running, arrested, jump_joined, no_speed."""
-    return next(k for k, n in ms.outcomes([v], half).items() if n)
 
 
 def half_speed(results, dx):
@@ -42,27 +36,10 @@ def half_speed(results, dx):
     return ms.half_speed(ms.reference_values(results, ms.study_design.REF_RUNS, dx))
 
 
-def by_run(vals):
-    """{case: {side: crack value}} of a configuration's crack values, in seed order."""
-    out = {}
-    for v in vals:
-        out.setdefault(v["case"], {})[v["side"]] = v
-    return out
-
-
 def selected(results, dx=0.001, seeds=20, plan=None):
-    """[(cell, config, case, deck vars, {side: tip-seeded crack value})] of the runs holding a
-    crack of a SELECTED outcome, in the plan's order."""
-    results = pathlib.Path(results)
+    """ms.slow_runs of the study: the runs holding a crack that does not run under the tip seed."""
     plan = ms.cells(dx) if plan is None else plan
-    half = half_speed(results, dx)
-    out = []
-    for cell, cfg, vals in ms.owned_values(results, plan, dx, seeds):
-        dvars = ms.plan_vars(plan, cell)
-        for case, sides in by_run(dict(v, outcome=outcome(v, half)) for v in vals).items():
-            if any(s["outcome"] in SELECTED for s in sides.values()):
-                out.append((cell, cfg, case, dvars, sides))
-    return out
+    return ms.slow_runs(pathlib.Path(results), plan, dx, seeds, half_speed(results, dx))
 
 
 CHECK_CELLS = 3   # the check: one run of each of the first three cells whose cracks both run
@@ -79,96 +56,71 @@ def check_runs(results, dx=0.001, seeds=20, plan=None):
     for cell, cfg, vals in ms.owned_values(results, plan, dx, seeds):
         if len(out) == CHECK_CELLS or any(o[0] == cell for o in out):
             continue
-        for case, sides in by_run(vals).items():
-            if len(sides) == 2 and all(outcome(v, half) == "running" for v in sides.values()):
-                out.append((cell, cfg, case, ms.plan_vars(plan, cell), sides))
+        sides = {}
+        for v in vals:
+            sides.setdefault(v["case"], {})[v["side"]] = v
+        for case, s in sides.items():
+            if len(s) == 2 and all(ms.outcome(v, half) == "running" for v in s.values()):
+                out.append((cell, cfg, case, ms.plan_vars(plan, cell), s))
                 break
     return out
 
 
 def run(results, dx=0.001, np_=2, echo=print, engine=None):
-    """Rerun the selected runs with tracker notch (resumable); engine: pericrack.run.engines."""
+    """Rerun the selected runs and the check's with tracker notch (resumable); engine:
+    pericrack.run.engines. (`study microcrack run` makes the selected ones itself, round by round.)"""
     results = pathlib.Path(results)
-    # the study's equivalences of plugin sources (builds.json) hold for its reruns too; their deck
-    # is the current one (tracker notch is not a variable of the archive's earlier decks)
+    # the study's equivalences of plugin sources (builds.json) hold for its reruns too
     same = ms.study_builds.load(results)
-    batch = [c for cell, _, case, dvars, _ in selected(results, dx) + check_runs(results, dx)
-             for c in ms.kw_worker.case_list([case], dx, results / SUB / cell, np_, pair="peri/pmb/fast",
-                                             deck_vars=dict(dvars, tracker="notch"), prefix=f"{cell}/")]
+    batch = ms.notch_cases(results, selected(results, dx) + check_runs(results, dx), dx, np_)
     return ms.kw_worker.run_case_list(
         batch, np_, 1 if engine in (None, "local") else None, echo=echo, engine=engine,
         build=lambda: ms.study_builds.canonical_build(ms.kw_worker.build_id(), same),
         canon=ms.study_builds.recorded_canon(same))
 
 
-def root_height(folder, side):
-    """The root's height above the notch tip [mm] at the run's end (root.txt), or None."""
-    f = pathlib.Path(folder) / "root.txt"
-    if not f.exists():
-        return None
-    rows = np.loadtxt(f, comments="#", ndmin=2)
-    return float(1e3 * rows[-1, 2 if side == "L" else 3])
-
-
-def rows(results, dx=0.001):
-    """One row per selected crack: its tip-seeded outcome and speed, and what the notch-seeded
-    rerun finds (None where the rerun is not finished)."""
+def rows(results, dx=0.001, seeds=20, plan=None):
+    """One row per crack that does not run under the tip seed: its tip-seeded outcome and speed,
+    and what the notch-seeded rerun finds (None where the rerun is not finished)."""
     results = pathlib.Path(results)
+    plan = ms.cells(dx) if plan is None else plan
     half = half_speed(results, dx)
     out = []
-    for cell, cfg, case, _, sides in selected(results, dx):
-        folder = results / SUB / cell
-        notch = {v["side"]: v for v in ms.crack_values(folder, [case])}
-        for s, tip in sorted(sides.items()):
-            if tip["outcome"] not in SELECTED:
+    for cell, cfg, tips in ms.owned_values(results, plan, dx, seeds):
+        for tip, n in zip(tips, ms.measured(results, cell, tips, half)):
+            if "tip_outcome" not in n:
                 continue
-            n = notch.get(s)
-            out.append({"cell": cell, "config": cfg, "case": case, "side": s, "tip_outcome": tip["outcome"],
-                        "tip_speed": tip["window_speed"], "notch_outcome": None if n is None else outcome(n, half),
-                        "notch_speed": None if n is None else n["window_speed"],
-                        "root_mm": None if n is None else root_height(folder / case, s),
-                        "notch_edge_us": None if n is None else n["edge_us"]})
+            done = not n.get("rerun_missing")
+            out.append({"cell": cell, "config": cfg, "case": tip["case"], "side": tip["side"],
+                        "tip_outcome": n["tip_outcome"], "tip_speed": tip["window_speed"],
+                        "notch_outcome": ms.outcome(n, half) if done else None,
+                        "notch_speed": n["window_speed"] if done else None,
+                        "root_mm": n.get("root_mm"), "notch_edge_us": n["edge_us"] if done else None})
     return out
 
 
-def corrected(results, cell, vals, half):
-    """A configuration's crack values with each crack that does not run under the tip seed
-    replaced by its notch-seeded rerun's (where the rerun is finished); and how many were
-    replaced and how many are still missing."""
-    folder = pathlib.Path(results) / SUB / cell
-    reruns, out, done, missing = {}, [], 0, 0
-    for v in vals:
-        if outcome(v, half) not in SELECTED:
-            out.append(v)
-            continue
-        if v["case"] not in reruns:
-            reruns[v["case"]] = {n["side"]: n for n in ms.crack_values(folder, [v["case"]])}
-        n = reruns[v["case"]].get(v["side"])
-        out.append(v if n is None else dict(n, case=v["case"]))
-        done, missing = done + (n is not None), missing + (n is None)
-    return out, done, missing
-
-
 def verdict_rows(results, dx=0.001, seeds=20, plan=None):
-    """Per configuration (a shared one at its owner): the design applied to its window speeds under
-    the tip seed, and applied to them with the rerun cracks' notch-seeded values (its own looks:
-    where the design would have stopped with those values)."""
+    """Per configuration (a shared one at its owner): the design applied to its window speeds
+    tracked from the tip seed only, and to the study's measurement (ms.measured: the rerun cracks'
+    notch-seeded values), each at its own looks."""
     results = pathlib.Path(results)
     plan = ms.cells(dx) if plan is None else plan
     ref = ms.reference_values(results, ms.study_design.REF_RUNS, dx)
     y, half = ms.run_speeds(ref), ms.half_speed(ref)
     out = []
     for cell, cfg, vals in ms.owned_values(results, plan, dx, seeds):
-        cv, done, missing = corrected(results, cell, vals, half)
-        out.append({"cell": cell, "config": cfg, "replaced": done, "missing": missing,
-                    "tip": ms.design_test(ms.run_speeds(vals), y), "notch": ms.design_test(ms.run_speeds(cv), y)})
+        cv = ms.measured(results, cell, vals, half)
+        missing = sum(bool(v.get("rerun_missing")) for v in cv)
+        out.append({"cell": cell, "config": cfg, "replaced": sum("tip_outcome" in v for v in cv) - missing,
+                    "missing": missing, "tip": ms.design_test(ms.run_speeds(vals), y),
+                    "notch": ms.design_test(ms.run_speeds(cv), y)})
     return out
 
 
 def verdict_table(vrows):
     m = ms.study_design.MARGINS
-    head = ["configuration", "cracks rerun (missing)", "tip seed: effect [m/s]", f"verdict +-{m[0]:g}",
-            f"verdict +-{m[1]:g}", "rerun cracks notch-seeded: effect [m/s]", f"verdict +-{m[0]:g}",
+    head = ["configuration", "cracks notch-seeded (missing)", "tip seed only: effect [m/s]", f"verdict +-{m[0]:g}",
+            f"verdict +-{m[1]:g}", "the study's measurement: effect [m/s]", f"verdict +-{m[0]:g}",
             f"verdict +-{m[1]:g}"]
     body = [[f"{r['cell']} {ms.SHORT[r['config']]}", f"{r['replaced']} ({r['missing']})"]
             + [x for k in ("tip", "notch") for x in (ms._interval_text(r[k]), *(ms.study_design.label(r[k], mm)
@@ -176,7 +128,7 @@ def verdict_table(vrows):
             for r in vrows]
     changed = [r for r in vrows if any(ms.study_design.label(r["tip"], mm) != ms.study_design.label(r["notch"], mm)
                                        for mm in m)]
-    note = (f"{len(changed)} of {len(vrows)} configurations change a verdict"
+    note = (f"{len(changed)} of {len(vrows)} configurations would have another verdict from the tip seed only"
             + (": " + ", ".join(f"{r['cell']} {ms.SHORT[r['config']]}" for r in changed) if changed else "") + ".")
     return tables.markdown(head, body) + ["", note]
 
@@ -221,7 +173,8 @@ def table(rs):
 
 
 def report_text(results=ms.ARCHIVE, dx=0.001):
-    """The tracker block: the rerun cracks, the check, the verdicts with their notch-seeded values."""
+    """The tracker block: the rerun cracks, the check, the verdicts from the tip seed only and the
+    study's."""
     return (table(rows(results, dx)) + "\n" + check_text(check_rows(results, dx)) + "\n\n"
             + "\n".join(verdict_table(verdict_rows(results, dx))) + "\n")
 

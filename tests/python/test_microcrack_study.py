@@ -247,7 +247,7 @@ def test_the_plan_counts_the_seeds_each_configuration_still_needs(monkeypatch):
     11-20 at most; one that stopped needs none."""
     rng = np.random.default_rng(8)
     ref = _runs(rng.normal(1100.0, 10.0, 20))
-    by = {"L5_R15": lambda n: _runs(rng.normal(600.0, 30.0, 2 * n)),
+    by = {"L5_R15": lambda n: _runs(rng.normal(700.0, 30.0, 2 * n)),
           "L2_R15": lambda n: _runs(rng.normal(1100.0, 200.0, 2 * n))}
     monkeypatch.setattr(ms, "reference_values", lambda *a: ref)
 

@@ -23,7 +23,8 @@ def _fake_study(monkeypatch):
             + [_crack("density_1.00_s4", "L", 90.0, late=3.0), _crack("density_1.00_s4", "R", 1000.0)])
     monkeypatch.setattr(ms, "cells", lambda dx: PLAN)
     monkeypatch.setattr(ms, "reference_values", lambda *a: ref)
-    monkeypatch.setattr(ms, "owned_values", lambda results, plan, dx, seeds=20: iter([("C", "density_1.00", vals)]))
+    monkeypatch.setattr(ms, "cell_values", lambda results, cell, cfg, seeds, plan, dx: vals[:2 * seeds])
+    return ref, vals
 
 
 def test_the_runs_of_cracks_without_a_speed_or_jump_joined_are_rerun_with_the_notch_seed(monkeypatch, tmp_path):
@@ -83,17 +84,48 @@ def test_the_check_compares_running_cracks_under_both_seeds(monkeypatch, tmp_pat
     assert "2 rerun with the notch seed, window speeds differ by at most 0.5 m/s" in text
 
 
-def test_the_corrected_values_replace_only_the_cracks_that_do_not_run(monkeypatch, tmp_path):
+def test_the_measurement_takes_the_notch_seeded_values_of_the_cracks_that_do_not_run(monkeypatch, tmp_path):
     _fake_study(monkeypatch)
     monkeypatch.setattr(ms, "crack_values", lambda folder, names: [_crack(names[0], "L", 1100.0),
                                                                    _crack(names[0], "R", 5.0)]
-                        if names == ["density_1.00_s2"] else [])
-    vals = next(iter(ms.owned_values(tmp_path, PLAN, 0.001)))[2]
-    cv, done, missing = tracker.corrected(tmp_path, "C", vals, 550.0)
-    # s2 L (no speed) takes its rerun's 1100 m/s; s2 R runs under the tip seed and keeps 1000;
-    # s3 L and s4 L have no rerun yet and keep theirs
-    assert (done, missing) == (1, 2)
-    assert [v["window_speed"] for v in cv] == [1050.0, 1050.0, 1100.0, 1000.0, 90.0, 1000.0, 90.0, 1000.0]
+                        if names == ["density_1.00_s2"] and ms.TRACKER_SUB in str(folder) else [])
+    run = tmp_path / ms.TRACKER_SUB / "C" / "density_1.00_s2"
+    run.mkdir(parents=True)
+    np.savetxt(run / "root.txt", [[50, 4.35e-6, 0.0025, 0.0]], header="fix roots")
+    vals = ms.cell_values(tmp_path, "C", "density_1.00", 20, PLAN, 0.001)
+    mv = ms.measured(tmp_path, "C", vals, 550.0)
+    # s2 L (no speed) takes its rerun's 1100 m/s, rooted 2.5 mm up the flank; s2 R runs under the
+    # tip seed and keeps 1000 (not the rerun's 5); s3 L and s4 L have no rerun yet: kept, marked
+    assert [v["window_speed"] for v in mv] == [1050.0, 1050.0, 1100.0, 1000.0, 90.0, 1000.0, 90.0, 1000.0]
+    assert mv[2]["tip_outcome"] == "no_speed" and mv[2]["root_mm"] == 2.5 and not mv[2].get("rerun_missing")
+    assert [bool(v.get("rerun_missing")) for v in mv] == [False] * 4 + [True, False, True, False]
+    assert ms.from_flank(mv, 550.0) == 1
+    # the design decides nothing while a crack waits for its rerun, however clear the rest
+    ref = [_crack(f"reference/j{k}", s, 1100.0 + k) for k in range(20) for s in "LR"]
+    slow = [_crack(f"k_s{k}", s, 300.0 + k) for k in range(10) for s in "LR"]
+    assert ms.decided(slow, ref, 10)
+    assert not ms.decided(slow[:-1] + [dict(slow[-1], rerun_missing=True)], ref, 10)
     (r,) = tracker.verdict_rows(tmp_path, plan=PLAN)
-    assert r["replaced"] == 1 and r["tip"]["pending"] and r["notch"]["pending"]
+    assert (r["replaced"], r["missing"]) == (1, 2) and r["tip"]["pending"] and r["notch"]["pending"]
     assert r["notch"]["diff"] > r["tip"]["diff"]
+
+
+def test_run_makes_the_notch_seeded_reruns_before_the_design_decides(monkeypatch, tmp_path):
+    """`study microcrack run`: before each round's decision (and after the last round) the runs
+    holding a crack that does not run are rerun notch-seeded, so the design decides on the
+    study's measurement."""
+    ref, vals = _fake_study(monkeypatch)
+    monkeypatch.setattr(ms, "reference_values", lambda *a: ref)
+    batches = []
+    monkeypatch.setattr(ms.kw_worker, "run_case_list", lambda cases, *a, **kw: cases and batches.append(
+        (ms.TRACKER_SUB in str(cases[0].folder), [c.name for c in cases])))
+    monkeypatch.setattr(ms.kw_worker, "build_id", lambda: "b")
+    monkeypatch.setattr(ms.kw_cases, "deck_hash", lambda **kw: "d")
+    ms.run(tmp_path, seeds=4, rnd=2, n_jitter=0, plan=PLAN, echo=lambda *a: None)
+    # the study's rounds (seeds 1-2, 3-4); the reruns: before the second round's decision those of
+    # seeds 1-2 (s2: no speed), after the last round those of seeds 1-4 (s2, s3 jump-joined, s4
+    # arrested), each batch into the reruns' folder
+    assert batches == [(False, ["C/density_1.00_s1", "C/density_1.00_s2"]),
+                       (True, ["C/density_1.00_s2"]),
+                       (False, ["C/density_1.00_s3", "C/density_1.00_s4"]),
+                       (True, ["C/density_1.00_s2", "C/density_1.00_s3", "C/density_1.00_s4"])]
