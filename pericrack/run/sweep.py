@@ -194,12 +194,14 @@ def params_difference(recorded, current, prefix=""):
     return diff
 
 
-def state_of(folder, params, build=None, canon=None):
+def state_of(folder, params, build=None, canon=None, canon_params=None):
     """'running' (its writer holds the lock), 'done', 'failed', 'partial', 'new', 'mismatch'
     (other parameters) or 'rebuilt' (a result of another build than build: a dict, or a function
     returning it, asked only for a result to reuse; not checked when None) of a case folder.
     canon: applied to the result's recorded build before the comparison (a study's equivalences
-    of builds, pericrack.studies.builds.canonical_build, as build applies them to the current)."""
+    of builds, pericrack.studies.builds.canonical_build, as build applies them to the current);
+    canon_params: applied to the result's recorded parameters before they are compared with params
+    (a study's equivalences of decks, pericrack.studies.builds.recorded_deck_canon)."""
     d = pathlib.Path(folder)
     if lock_holder(d):
         return "running"
@@ -210,7 +212,8 @@ def state_of(folder, params, build=None, canon=None):
         except ValueError:
             return "failed"
         if res.get("status") == "ok":
-            if res.get("params") != params:
+            recorded = res.get("params")
+            if (canon_params(recorded) if canon_params and recorded else recorded) != params:
                 return "mismatch"
             if build is None:
                 return "done"
@@ -276,7 +279,7 @@ class Progress:
 
 
 def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=print, poll=1.0, tag="[sweep]",
-              rerun_hint="another results folder", engine=None, canon=None):
+              rerun_hint="another results folder", engine=None, canon=None, canon_params=None):
     """Run the cases not finished yet, jobs side by side; returns {name: 'done' | 'ran' | 'failed'}.
 
     engine: where the cases run (pericrack.run.engines: None or 'local' this machine's processes,
@@ -284,7 +287,8 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
     and result.json are the runner's whatever the engine.
 
     build: the current build (dict, or a function returning it, asked once and only to reuse a
-    result); None: not checked; canon: applied to a result's recorded build first (state_of). A finished result with other parameters or of another build
+    result); None: not checked; canon, canon_params: applied to a result's recorded build and
+    parameters first (state_of). A finished result with other parameters or of another build
     raises RuntimeError naming what differs, unless force (moved aside, run again); accept_build
     keeps a result of another build as done. A folder whose writer still runs raises RuntimeError.
     A failed case gets a result.json with status 'failed', its exit code and the tail of its
@@ -301,7 +305,7 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
     todo, states = [], {}
     for c in cases:
         d = c.folder
-        st = state_of(d, c.params, current_build if build is not None else None, canon)
+        st = state_of(d, c.params, current_build if build is not None else None, canon, canon_params)
         if st == "running":
             raise RuntimeError(f"{d}: a worker (pid {lock_holder(d)}) still writes into it (it holds "
                                f"{d / LOCK}): not touched; stop that worker or let it finish first")
@@ -321,7 +325,9 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
                                    f"or --accept-build (accept_build=True) to keep it as it is")
             echo(f"{tag} {c.name}: finished result of another build ({why}) moved to {move_aside(d)}")
         elif st == "mismatch":
-            why = "; ".join(params_difference(json.loads((d / RESULT).read_text()).get("params"), c.params))
+            recorded = json.loads((d / RESULT).read_text()).get("params")
+            why = "; ".join(params_difference(canon_params(recorded) if canon_params and recorded else recorded,
+                                              c.params))
             if not force:
                 raise RuntimeError(f"{d} holds a finished result with other parameters ({why}): not overwritten; "
                                    f"use --force (force=True) to move it aside and run again, or {rerun_hint}")

@@ -252,13 +252,15 @@ def case_list(names, dx, results, np_=1, nsample=27, s0_rule="energy", pair="per
 
 
 def run_case_list(cases, np_=1, jobs=None, force=False, accept_build=False, build=None, echo=print, poll=2.0,
-                  engine=None, canon=None):
-    """run_cases for a list of case_list Cases (of one or more folders); canon: applied to a
-    finished result's recorded build before it is compared with build (a study's equivalences)."""
+                  engine=None, canon=None, canon_params=None):
+    """run_cases for a list of case_list Cases (of one or more folders); canon, canon_params:
+    applied to a finished result's recorded build and parameters before they are compared (a
+    study's equivalences)."""
     local = engine in (None, "local")
     jobs = jobs or (max(1, (os.cpu_count() or 1) // max(1, np_)) if local else None)
     return sweep.run_cases(cases, jobs, force, accept_build, build or build_id, echo, poll, tag="[driver]",
-                           rerun_hint="another --results folder", engine=engine, canon=canon)
+                           rerun_hint="another --results folder", engine=engine, canon=canon,
+                           canon_params=canon_params)
 
 
 def default_results(dx, pair="peri/pmb"):

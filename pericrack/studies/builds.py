@@ -81,6 +81,13 @@ def recorded_canon(same):
     return lambda build: canonical_build(build, same)
 
 
+def recorded_deck_canon(same_decks):
+    """The canon_params for run_cases: a finished result's recorded parameters with their deck
+    hash canonical, so that a run recorded under a deck shown to give the same results as the
+    study's is the study's deck."""
+    return lambda params: dict(params, deck=canonical_deck(params["deck"], same_decks)) if "deck" in params else params
+
+
 def canonical_build(build, same):
     """build (kw_worker.build_id) with its plugin sources replaced by their canonical ones: a run
     of those sources is then the same build (sweep.build_difference compares the sources, not

@@ -278,7 +278,8 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
         reruns = notch_cases(results, slow_runs(results, plan, dx, upto, half), dx, np_, deck)
         if reruns:
             kw_worker.run_case_list(reruns, np_, jobs, accept_build=accept_build, build=build, echo=echo,
-                                    engine=engine, canon=canon)
+                                    engine=engine, canon=canon,
+                                    canon_params=study_builds.recorded_deck_canon(study_builds.load_decks(results)))
     for start in range(1, seeds + 1, rnd):
         rerun(start - 1)     # before the design decides on the seeds so far
         todo = []

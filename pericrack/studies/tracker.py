@@ -76,7 +76,8 @@ def run(results, dx=0.001, np_=2, echo=print, engine=None):
     return ms.kw_worker.run_case_list(
         batch, np_, 1 if engine in (None, "local") else None, echo=echo, engine=engine,
         build=lambda: ms.study_builds.canonical_build(ms.kw_worker.build_id(), same),
-        canon=ms.study_builds.recorded_canon(same))
+        canon=ms.study_builds.recorded_canon(same),
+        canon_params=ms.study_builds.recorded_deck_canon(ms.study_builds.load_decks(results)))
 
 
 def rows(results, dx=0.001, seeds=20, plan=None):

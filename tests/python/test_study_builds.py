@@ -47,6 +47,22 @@ def test_a_run_made_by_equated_sources_is_finished_on_resume(tmp_path):
     assert sweep.state_of(tmp_path / "new", params, current) == "rebuilt"
 
 
+def test_a_run_recorded_under_an_equated_deck_is_finished_on_resume(tmp_path):
+    """A rerun that recorded the current deck D, which check-build equated with the study's deck
+    E: resumed under E it is finished, not a run with other parameters; a deck not equated is."""
+    import json
+    same_decks = {"d" * 16: "e" * 16}
+    for name, deck in (("equated", "d" * 16), ("other", "f" * 16)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "result.json").write_text(json.dumps(
+            {"status": "ok", "params": {"case": "reference", "deck": deck}}))
+    params = {"case": "reference", "deck": "e" * 16}
+    canon = sb.recorded_deck_canon(same_decks)
+    assert sweep.state_of(tmp_path / "equated", params, canon_params=canon) == "done"
+    assert sweep.state_of(tmp_path / "equated", params) == "mismatch"
+    assert sweep.state_of(tmp_path / "other", params, canon_params=canon) == "mismatch"
+
+
 def test_a_cycle_or_a_broken_file_is_an_error(tmp_path):
     with pytest.raises(RuntimeError, match="cycle"):
         sb.canonical_sources(A, {A: B, B: A})
