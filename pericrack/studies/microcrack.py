@@ -802,17 +802,22 @@ def report_table(rows, cost=None, spread=None, totals=None):
     return "\n".join(lines) + "\n"
 
 
-def _runs(results, cell, cfg, seeds, plan, dx):
-    """[(crack_speed.load_path series, dx)] of both cracks of every finished seed."""
-    oc, _, ocfg = owner(cell, cfg, plan, dx)
-    folders = [pathlib.Path(results) / oc / n for n in case_names(ocfg, range(1, seeds + 1))]
-    return [c for d in folders if (d / "result.json").exists() for c in crack_paths(d, dx)]
+def _runs(results, cell, cfg, seeds, plan, dx, half):
+    """[(crack_speed.load_path series, dx)] of both cracks of every finished seed, as the study
+    measures them (measured(): a slow crack's path from its notch-seeded rerun)."""
+    oc = owner(cell, cfg, plan, dx)[0]
+    out = []
+    for v in measured_values(results, cell, cfg, seeds, plan, dx, half):
+        sub = TRACKER_SUB if "tip_outcome" in v and not v.get("rerun_missing") else ""
+        out.append(crack_paths(pathlib.Path(results) / sub / oc / v["case"], dx)["LR".index(v["side"])])
+    return out
 
 
 def figures(results, out, seeds=20, dx=0.001, n_jitter=study_design.REF_RUNS, plan=None, rows=None):
     """Per cell: <cell>_speed.png (the density and zone-area series as the paper's Figs. 9 and
     12, median and 25-75 % band of the continuous speed over both cracks of every seed, the
-    jittered references as the reference), <cell>_damage_91.4us.png (seed 1 of each
+    jittered references as the reference; a slow crack's path from its notch-seeded rerun),
+    <cell>_damage_91.4us.png (seed 1 of each
     configuration, reference j1); over the cells: effect_map.png (change of the mean window
     speed and delay of the Kaplan-Meier median edge time against the references, over
     micro-crack length x count, one column per zone). Returns the paths."""
@@ -821,10 +826,11 @@ def figures(results, out, seeds=20, dx=0.001, n_jitter=study_design.REF_RUNS, pl
     plan = cells(dx) if plan is None else plan
     ref_dirs = [results / "reference" / f"j{k}" / "reference" for k in range(1, n_jitter + 1)]
     ref = [c for d in ref_dirs for c in crack_paths(d, dx)]
+    half = half_speed(reference_values(results, n_jitter, dx))
     paths = []
     for cell, _, configs in plan:
         runs = {"reference": ref}
-        runs.update({cfg: r for cfg in configs for r in [_runs(results, cell, cfg, seeds, plan, dx)] if r})
+        runs.update({cfg: r for cfg in configs for r in [_runs(results, cell, cfg, seeds, plan, dx, half)] if r})
         if len(runs) < 2:
             continue
         series = {f"{cell}: {title}": [(kw_cases.paper_label(g, title), runs[g]) for g in gs]

@@ -1,6 +1,7 @@
 """pericrack.studies.tracker: which of the micro-crack study's runs are rerun with the tracker
 seeded along the whole notch, where the reruns go, and what the report makes of them."""
 import json
+import pathlib
 
 import numpy as np
 
@@ -129,3 +130,14 @@ def test_run_makes_the_notch_seeded_reruns_before_the_design_decides(monkeypatch
                        (True, ["C/density_1.00_s2"]),
                        (False, ["C/density_1.00_s3", "C/density_1.00_s4"]),
                        (True, ["C/density_1.00_s2", "C/density_1.00_s3", "C/density_1.00_s4"])]
+
+
+def test_the_speed_figures_draw_a_slow_crack_from_its_notch_seeded_rerun(monkeypatch, tmp_path):
+    monkeypatch.setattr(ms, "cells", lambda dx: PLAN)
+    monkeypatch.setattr(ms, "measured_values", lambda *a: [
+        {"case": "density_1.00_s1", "side": "L", "tip_outcome": "no_speed"},
+        {"case": "density_1.00_s1", "side": "R"},
+        {"case": "density_1.00_s2", "side": "L", "tip_outcome": "arrested", "rerun_missing": True}])
+    monkeypatch.setattr(ms, "crack_paths", lambda d, dx: [(pathlib.Path(d) / s, dx) for s in "LR"])
+    got = [p.relative_to(tmp_path).as_posix() for p, _ in ms._runs(tmp_path, "C", "density_1.00", 2, PLAN, 0.001, 550.0)]
+    assert got == [f"{ms.TRACKER_SUB}/C/density_1.00_s1/L", "C/density_1.00_s1/R", "C/density_1.00_s2/L"]
