@@ -15,8 +15,10 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 PAGE = ROOT / "docs" / "microcracks.md"
 ROW_ID = r"[123]/L\d_R\d\d(?:/[\w.]+)?"
-REF = re.compile(r"\(((?:" + ROW_ID + r"(?:, " + ROW_ID + r")*: [^;()]+)(?:; " + ROW_ID + r"(?:, " + ROW_ID
-                 + r")*: [^;()]+)*)\)")
+# a verdict may hold its margin in parentheses: "equivalent (+-25 m/s)"
+PHRASE = r"(?:[^;()]|\([^()]*\))+"
+REF = re.compile(r"\(((?:" + ROW_ID + r"(?:, " + ROW_ID + r")*: " + PHRASE + r")(?:; " + ROW_ID + r"(?:, " + ROW_ID
+                 + r")*: " + PHRASE + r")*)\)")
 INTERVAL = re.compile(r"[-+]?\d+(?:\.\d+)? \[[-+]?\d+(?:\.\d+)?, [-+]?\d+(?:\.\d+)?\]")
 
 
@@ -100,14 +102,15 @@ def test_the_opening_agrees_with_the_verdict_table():
 
 @pytest.mark.parametrize("change, complaint", [
     # a verdict the table does not give
-    (("(1/L5_R15, 1/L5_R30: slower by more than 50 m/s)", "(1/L5_R15, 1/L5_R30: equivalent (+-50 m/s))"),
-     "not"),
+    (("(1/L3_R30, 1/L5_R30: slower by more than 50 m/s;", "(1/L3_R30, 1/L5_R30: equivalent (+-50 m/s);"), "not"),
     # a sentence that names no row
-    (("(1/L3_R30: pending)", ""), "names no row"),
+    (("exceed 25 m/s (1/L3_R15: slower).", "exceed 25 m/s."), "names no row"),
     # an interval that is not the named row's
-    (("lies below zero, -136 [-258, -14]", "lies below zero, -136 [-258, -140]"), "no interval of"),
+    (("the slowing, -79 [-158, -1]", "the slowing, -79 [-158, -10]"), "no interval of"),
     # a row that does not exist
     (("(3/L5_R15: not resolved)", "(3/L6_R15: not resolved)"), "no row"),
+    # a margin the row's verdict does not name
+    (("(1/L2_R30: equivalent (+-50 m/s))", "(1/L2_R30: equivalent (+-25 m/s))"), "not"),
 ])
 def test_the_check_catches_a_text_that_disagrees(change, complaint):
     text = PAGE.read_text(encoding="utf-8")
