@@ -5,7 +5,7 @@ and the paper, with the convergence study's definitions (pericrack.studies.conve
 3.015 mm, the paper's at 1 mm).
 
     /usr/bin/python3 -m pericrack study lps run    [--results DIR] [--np 2]
-    /usr/bin/python3 -m pericrack study lps report [--results DIR] [--page PAGE]
+    /usr/bin/python3 -m pericrack study lps report [--results DIR] [--page PAGE] [--figure PNG]
 
 (DIR: default studies/lps; a run is DIR/nu<NU>/reference, as `python3 -m pericrack run reference
 --dx 0.001 --np 2 --pair peri/lps --var model lps --var nu NU --var energy yes --results DIR/nu<NU>`
@@ -22,6 +22,8 @@ from ..cases import kw as kw_cases
 from ..output.tables import markdown, publish
 from ..run.worker import run_cases
 from . import convergence
+from .microcrack import damage_map, keep_layer
+from ..output import figures as kw_figures
 
 ARCHIVE = ROOT / "studies" / "lps"
 PMB = convergence.ARCHIVE / "dx0.001" / "reference"
@@ -45,6 +47,7 @@ def run(results=ARCHIVE, np_=2, echo=print):
     for nu in POISSON:
         run_cases(["reference"], dx=0.001, results=results / f"nu{nu}", np_=np_, jobs=1, pair="peri/lps",
                   deck_vars=deck_vars(nu), echo=echo)
+        keep_layer(results / f"nu{nu}" / "reference")    # the figure's damage map, kept in the repository
 
 
 def rows(results=ARCHIVE):
@@ -54,6 +57,23 @@ def rows(results=ARCHIVE):
         f = pathlib.Path(results) / f"nu{nu}" / "reference"
         if (f / "result.json").exists():
             out.append((f"LPS nu = {nu} (peri/lps)", convergence.level(f)))
+    return out
+
+
+def figure(out, results=ARCHIVE):
+    """The damage maps at 91.35 us (mid-thickness layer) of the PMB reference and each LPS run
+    whose map is there (the full one where it ran, else the layer the repository keeps); the path
+    written, or None without any LPS map."""
+    keep_layer(PMB)     # the PMB run's layer too, for a clone without its full map
+    panels = [(f"{label}, 91.35 us", damage_map(f)) for label, f in
+              [("PMB (peri/pmb/fast)", PMB)] + [(f"LPS nu = {nu} (peri/lps)", pathlib.Path(results) / f"nu{nu}" / "reference")
+                                                for nu in POISSON]]
+    panels = [x for x in panels if x[1] is not None]
+    if not any(label.startswith("LPS") for label, _ in panels):
+        return None
+    out = pathlib.Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    kw_figures.damage_maps(panels, out)
     return out
 
 
@@ -90,9 +110,12 @@ def main(argv=None):
     p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks (default 2)")
     p = sub.add_parser("report", parents=[common], help="the comparison table")
     p.add_argument("--page", help="also write it into this page, between its markers")
+    p.add_argument("--figure", help="also draw the damage maps at 91.35 us into this PNG")
     a = ap.parse_args(argv)
     if a.cmd == "run":
         run(a.results, a.np_)
         return 0
     publish(table(rows(a.results)), a.page, BEGIN, END, ap.error)
+    if a.figure:
+        print("wrote", figure(a.figure, a.results) or "no figure: no LPS damage map")
     return 0

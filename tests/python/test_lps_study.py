@@ -22,3 +22,9 @@ def test_the_table_sets_each_finished_lps_run_beside_pmb_and_the_paper(tmp_path)
     assert "init-edge speed +0.0 %" in text
     # without LPS runs: PMB and the paper only
     assert len(lps.table(lps.rows(tmp_path / "none")).splitlines()) == 5
+
+
+def test_the_figure_needs_an_lps_damage_map(tmp_path):
+    # no LPS run in the folder: nothing drawn, nothing written
+    assert lps.figure(tmp_path / "fig.png", tmp_path / "none") is None
+    assert not (tmp_path / "fig.png").exists()
