@@ -251,6 +251,21 @@ def case_list(names, dx, results, np_=1, nsample=27, s0_rule="energy", pair="per
     return cases
 
 
+def layout(n_cases, np_=None, jobs=None, engine=None):
+    """(MPI ranks per case, cases side by side) for a batch of n_cases. np_ given: it, with jobs
+    (None: run_case_list's default, cores // np_). np_ None, the layout with more runs per hour:
+    on this machine serial cases side by side, as many as its cores, when the batch holds at least
+    that many, else one case on all the cores (at 1 mm two serial cases side by side make 1.18-1.19
+    times the runs per hour of one case on 2 ranks after the other: bench/bench_throughput.py,
+    docs/performance.md); on a cluster (engine dask:...) serial cases, its workers side by side."""
+    if np_ is not None:
+        return np_, jobs
+    if engine not in (None, "local"):
+        return 1, jobs
+    cores = os.cpu_count() or 1
+    return (1, jobs or cores) if n_cases >= cores else (cores, 1)
+
+
 def run_case_list(cases, np_=1, jobs=None, force=False, accept_build=False, build=None, echo=print, poll=2.0,
                   engine=None, canon=None, canon_params=None):
     """run_cases for a list of case_list Cases (of one or more folders); canon, canon_params:

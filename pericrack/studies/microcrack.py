@@ -248,14 +248,13 @@ def damage_map(folder):
     return None
 
 
-def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RUNS, rnd=5, min_seeds=10, nsample=27,
-        pair="peri/pmb/fast", echo=print, plan=None, accept_build=False, engine=None):
-    """Run what is not finished; plan: the cells (default cells(dx)); accept_build: keep results
-    of another build of the plugin as finished (kw_worker.run_cases); engine: where the runs go
+def run(results, seeds=20, dx=0.001, np_=None, jobs=None, n_jitter=study_design.REF_RUNS, rnd=5, min_seeds=10,
+        nsample=27, pair="peri/pmb/fast", echo=print, plan=None, accept_build=False, engine=None):
+    """Run what is not finished; plan: the cells (default cells(dx)); np_, jobs: ranks per run
+    and runs side by side (np_ None: kw_worker.layout, per batch); accept_build: keep results of
+    another build of the plugin as finished (kw_worker.run_cases); engine: where the runs go
     (pericrack.run.engines; on a dask cluster each round's runs go out together, jobs None: as many
     as its threads)."""
-    if engine not in (None, "local") and jobs == 1:
-        jobs = None
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
     same = study_builds.load(results)
@@ -264,10 +263,11 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
     def build():
         return study_builds.canonical_build(kw_worker.build_id(), same)
     canon = study_builds.recorded_canon(same)
+    n, j = kw_worker.layout(n_jitter, np_, jobs, engine)
     refs = [c for k, v in enumerate(jitters(n_jitter), 1) for c in kw_worker.case_list(
-        ["reference"], dx, results / "reference" / f"j{k}", np_, nsample, pair=pair, deck_vars={"vimp": v},
+        ["reference"], dx, results / "reference" / f"j{k}", n, nsample, pair=pair, deck_vars={"vimp": v},
         deck=deck, prefix=f"j{k}/")]
-    kw_worker.run_case_list(refs, np_, jobs, accept_build=accept_build, build=build, echo=echo, engine=engine,
+    kw_worker.run_case_list(refs, n, j, accept_build=accept_build, build=build, echo=echo, engine=engine,
                             canon=canon)
     keep_layer(results / "reference" / "j1" / "reference")
     ref = reference_values(results, n_jitter, dx)
@@ -275,9 +275,11 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
 
     def rerun(upto):
         """The notch-seeded reruns of the slow cracks of seeds 1..upto (the study's measurement)."""
-        reruns = notch_cases(results, slow_runs(results, plan, dx, upto, half), dx, np_, deck)
+        runs = slow_runs(results, plan, dx, upto, half)
+        n, j = kw_worker.layout(len(runs), np_, jobs, engine)
+        reruns = notch_cases(results, runs, dx, n, deck)
         if reruns:
-            kw_worker.run_case_list(reruns, np_, jobs, accept_build=accept_build, build=build, echo=echo,
+            kw_worker.run_case_list(reruns, n, j, accept_build=accept_build, build=build, echo=echo,
                                     engine=engine, canon=canon,
                                     canon_params=study_builds.recorded_deck_canon(study_builds.load_decks(results)))
     for start in range(1, seeds + 1, rnd):
@@ -292,12 +294,14 @@ def run(results, seeds=20, dx=0.001, np_=2, jobs=1, n_jitter=study_design.REF_RU
                 if o not in todo:
                     todo.append(o)
         # the round's runs together (one after another here with jobs 1; all at once on a cluster)
+        seeds_now = range(start, min(start + rnd, seeds + 1))
+        n, j = kw_worker.layout(len(todo) * len(seeds_now), np_, jobs, engine)
         batch = [c for cell, dvars, cfg in todo for c in kw_worker.case_list(
-            case_names(cfg, range(start, min(start + rnd, seeds + 1))), dx, results / cell, np_, nsample,
+            case_names(cfg, seeds_now), dx, results / cell, n, nsample,
             pair=pair, deck_vars=dvars, deck=deck, prefix=f"{cell}/")]
         if batch:
             echo(f"[driver] round of seeds {start}-{min(start + rnd - 1, seeds)}: {len(todo)} configuration(s)")
-            kw_worker.run_case_list(batch, np_, jobs, accept_build=accept_build, build=build, echo=echo, engine=engine,
+            kw_worker.run_case_list(batch, n, j, accept_build=accept_build, build=build, echo=echo, engine=engine,
                                     canon=canon)
         for cell, _, cfg in todo:
             keep_layer(results / cell / f"{cfg}_s1")
@@ -1011,7 +1015,10 @@ def main(argv=None):
                         help=f"perturbed reference runs (default {study_design.REF_RUNS})")
     common.add_argument("--cells", help="comma-separated cells to run or report, in this order (default: all)")
     p = sub.add_parser("run", parents=[common], help="run what is not finished (resumable)")
-    p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per case (default 2)")
+    p.add_argument("--np", dest="np_", type=int,
+                   help="MPI ranks per case (default: serial runs side by side, as many as the cores, where a batch "
+                        "holds that many, else one run on all the cores: the layout with more runs per hour, "
+                        "pericrack.run.worker.layout); the study's archive was run with --np 2")
     p.add_argument("--round", type=int, default=5, help="seeds per round; the design looks at 10, 15, 20 (default 5)")
     p.add_argument("--min-seeds", type=int, default=10, help="seeds before a configuration may stop (default 10)")
     p.add_argument("--nsample", type=int, default=27, help="4.35 us samples per run (default 27)")

@@ -66,15 +66,16 @@ def check_runs(results, dx=0.001, seeds=20, plan=None):
     return out
 
 
-def run(results, dx=0.001, np_=2, echo=print, engine=None):
+def run(results, dx=0.001, np_=None, echo=print, engine=None):
     """Rerun the selected runs and the check's with tracker notch (resumable); engine:
     pericrack.run.engines. (`study microcrack run` makes the selected ones itself, round by round.)"""
     results = pathlib.Path(results)
     # the study's equivalences of plugin sources (builds.json) hold for its reruns too
     same = ms.study_builds.load(results)
-    batch = ms.notch_cases(results, selected(results, dx) + check_runs(results, dx), dx, np_)
+    runs = selected(results, dx) + check_runs(results, dx)
+    n, j = ms.kw_worker.layout(len(runs), np_, None, engine)     # np_ None: the faster layout
     return ms.kw_worker.run_case_list(
-        batch, np_, 1 if engine in (None, "local") else None, echo=echo, engine=engine,
+        ms.notch_cases(results, runs, dx, n), n, j, echo=echo, engine=engine,
         build=lambda: ms.study_builds.canonical_build(ms.kw_worker.build_id(), same),
         canon=ms.study_builds.recorded_canon(same),
         canon_params=ms.study_builds.recorded_deck_canon(ms.study_builds.load_decks(results)))
@@ -187,7 +188,8 @@ def main(argv=None):
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--results", default=str(ms.ARCHIVE), help="the micro-crack study's folder")
     p = sub.add_parser("run", parents=[common], help="rerun the selected runs with tracker notch (resumable)")
-    p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks per run (default 2)")
+    p.add_argument("--np", dest="np_", type=int,
+                   help="MPI ranks per run (default: pericrack.run.worker.layout; the archive's were run with --np 2)")
     p.add_argument("--engine", help="where the runs go: local (default) or dask:ADDRESS (pericrack.run.engines)")
     p = sub.add_parser("report", parents=[common], help="the table of the selected cracks, and the verdicts "
                                                         "with their notch-seeded values")

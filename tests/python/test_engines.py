@@ -76,3 +76,15 @@ def test_engine_names_are_checked():
             engines.from_spec(bad)
     with pytest.raises(RuntimeError, match="engine dask: no scheduler at tcp://127.0.0.1:9"):
         engines.Dask("tcp://127.0.0.1:9", timeout="2s")
+
+
+def test_the_default_layout_runs_serial_cases_side_by_side_where_a_batch_fills_the_cores(monkeypatch):
+    """bench/bench_throughput.py: two serial cases side by side make more runs per hour than one
+    case on both cores, so that is the default layout for a batch of at least as many cases as
+    cores; a smaller batch gets all the cores; --np (np_) overrides; a cluster gets serial cases."""
+    from pericrack.run import worker
+    monkeypatch.setattr(worker.os, "cpu_count", lambda: 2)
+    assert worker.layout(5) == (1, 2) and worker.layout(2) == (1, 2)
+    assert worker.layout(1) == (2, 1)
+    assert worker.layout(5, np_=2) == (2, None) and worker.layout(5, np_=2, jobs=1) == (2, 1)
+    assert worker.layout(5, engine="dask:tcp://x:1") == (1, None)
