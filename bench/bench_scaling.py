@@ -1,0 +1,102 @@
+#!/usr/bin/env python3
+"""Cost and memory per point as the plate grows: stock peri/pmb against peri/pmb/fast on the
+Kalthoff-Winkler plate (0.2 x 0.1 x 0.009 m) at several spacings.
+
+At each spacing dx the plate holds (0.2/dx + 1) x (0.1/dx + 1) x 0.009/dx points, horizon
+3.015 dx, time step 8.7e-8 s x dx / 1 mm, the velocity field of bench_pair.py (bonds stretch, none
+break). Each case runs `run 1` (bond families, the fast style's grid), then `run STEPS`; from the
+second run's log: s/step, ns per point-step of the whole loop and of each of LAMMPS' timing
+sections (the ranks' average), and the peak memory per rank, also per 1000 points. Cases are
+interleaved over the repeats (stock, fast, stock, ...); medians.
+
+    . ~/.cache/pericrack/lammps-*/env.sh
+    /usr/bin/python3 bench/bench_scaling.py [--dx 1 0.75 0.5 0.4] [--np 2] [--repeats 1] [--steps 10]
+"""
+import argparse
+import re
+import shlex
+import statistics
+import sys
+
+from plate import plate_deck, run_lmp
+
+STYLES = {"stock": "peri/pmb", "fast": "peri/pmb/fast"}     # the fast pair's default path auto
+SECTIONS = ("Pair", "Neigh", "Comm", "Modify", "Other")
+SIZE = (0.2, 0.1, 0.009)
+
+
+def points(dx):
+    """Points along x, y, z: as the Kalthoff-Winkler deck lays them (201 x 101 x 9 at 1 mm)."""
+    return [round(SIZE[0] / dx) + 1, round(SIZE[1] / dx) + 1, round(SIZE[2] / dx)]
+
+
+def deck(style, dx, steps):
+    nx, ny, nz = points(dx)
+    return plate_deck(style, nx, ny, nz, dx) + f"""variable vx atom 32.0+0.5*sin(x*2000.0)
+variable vy atom 0.5*cos(y*3000.0)
+velocity all set v_vx v_vy 0.0
+fix 1 all nve
+timestep {8.7e-8 * dx / 0.001:.6e}
+thermo 1000
+thermo_style custom step time
+run 1
+run {steps}
+"""
+
+
+def one(style, dx, steps, nprocs):
+    log, _ = run_lmp(deck(style, dx, steps), nprocs)
+    # path auto takes the lattice grid, or the bond cache on a rank whose bonds the grid cannot hold
+    path = "-" if style == "peri/pmb" else ("cache (the grid does not fit)" if "lattice grid does not fit" in log
+                                            else "grid")
+    last = log[log.rindex("Loop time of"):]
+    loop, n = re.search(r"Loop time of (\S+) on \d+ procs for (\d+) steps", last).groups()
+    sec = {s: float(re.search(rf"^{s}\s*\|[^|]*\|\s*(\S+)", last, re.M).group(1)) for s in SECTIONS}
+    mem = max(float(m) for m in re.findall(r"Per MPI rank memory allocation \(min/avg/max\) = \S+ \| \S+ \| (\S+)", log))
+    return dict(step=float(loop) / int(n), sections={k: v / int(n) for k, v in sec.items()}, mem=mem, path=path)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dx", type=float, nargs="+", default=[1.0, 0.75, 0.5, 0.4], help="spacings [mm]")
+    ap.add_argument("--np", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--steps", type=int, default=10)
+    a = ap.parse_args()
+    command = "/usr/bin/python3 bench/bench_scaling.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])
+    head = ["dx [mm]", "points", "style", "path", "s/step", "ns per point-step"] + [f"{s} [ns]" for s in SECTIONS] + [
+        "peak MB/rank", "MB per 1000 points", "fast / stock"]
+    lines = [f"Kalthoff-Winkler plate, {a.np} ranks, {a.steps} steps after a 1-step warm-up run, median of "
+             f"{a.repeats} interleaved repeat(s); ns per point-step = s/step x ranks / points (core time).", "",
+             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    first = {}
+    for dxmm in a.dx:
+        dx = dxmm * 1e-3
+        n = 1
+        for p in points(dx):
+            n *= p
+        runs = {k: [] for k in STYLES}
+        for _ in range(a.repeats):
+            for k, style in STYLES.items():
+                runs[k].append(one(style, dx, a.steps, a.np))
+        med = {k: dict(step=statistics.median(r["step"] for r in v), mem=statistics.median(r["mem"] for r in v),
+                       sections={s: statistics.median(r["sections"][s] for r in v) for s in SECTIONS},
+                       path=v[0]["path"])
+               for k, v in runs.items()}
+        for k in STYLES:
+            m = med[k]
+            ns = 1e9 * m["step"] * a.np / n
+            first.setdefault(k, ns)
+            lines.append(f"| {dxmm:g} | {n:,} | {STYLES[k]} | {m['path']} | {m['step']:.4f} | {ns:.1f} | "
+                         + " | ".join(f"{1e9 * m['sections'][s] * a.np / n:.1f}" for s in SECTIONS)
+                         + f" | {m['mem']:.1f} | {1000 * m['mem'] * a.np / n:.2f} | "
+                         + (f"{m['step'] / med['stock']['step']:.3f}" if k == "fast" else "-") + " |")
+            print(lines[-1], flush=True)
+    lines += ["", "Per point-step against the first spacing: " + "; ".join(
+        f"{STYLES[k]} " + ", ".join(f"{float(l.split('|')[6]) / first[k]:.2f}" for l in lines[4:] if f"| {STYLES[k]} |" in l)
+        for k in STYLES) + ".", "", f"Command: `{command}`"]
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
