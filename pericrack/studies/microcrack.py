@@ -578,17 +578,30 @@ def design_test(x, y, margins=study_design.MARGINS):
     return e
 
 
+FIXED = (0.05, 0.05)   # a fixed-sample test's levels: two-sided 5 %, each one-sided test of equivalence 5 %
+
+
+def fixed_test(x, y, margins=study_design.MARGINS):
+    """The design's tests of run values x against y at a fixed sample, every run of both at the
+    levels FIXED: for a contrast of two arms the design has finished (outside its looks)."""
+    n = len(x)
+    return dict(study_design.test_at(np.asarray(x, float), y, n, margins, lv={n: FIXED}), pending=False, n=n, N=n,
+                fixed=True)
+
+
 def secondary_test(primary, vals, sub, y, key, margins=study_design.MARGINS):
     """A metric other than the design's (the running cracks' speed, the time of the largest
     speed), tested at the look where the window speed stopped (its level, its first runs; the
-    runs without a value left out), or pending with the primary."""
+    runs without a value left out; a fixed_test's levels for a fixed primary), or pending with
+    the primary."""
     if primary["pending"]:
         x = run_speeds(sub, key, None)
         d, lo, hi = study_stats.welch_interval(x, y, 0.95)
         return dict(primary, diff=d, lo=lo, hi=hi)
     first = set(list(dict.fromkeys(v["case"] for v in vals))[:primary["n"]])
     x = run_speeds([v for v in sub if v["case"] in first], key, None)
-    return dict(study_design.test_at(x, y, primary["look"], margins), pending=False, n=len(x), N=primary["N"])
+    lv = {primary["look"]: FIXED} if primary.get("fixed") else None
+    return dict(study_design.test_at(x, y, primary["look"], margins, lv=lv), pending=False, n=len(x), N=primary["N"])
 
 
 def _interval_text(e, nd=0):
@@ -603,10 +616,10 @@ def _interval_text(e, nd=0):
 SAMPLES = (kw_cases.SAMPLE_US, 2 * kw_cases.SAMPLE_US)   # claim 3's margins: one and two samples [us]
 
 
-def row(cell, cfg, vals, ref):
+def row(cell, cfg, vals, ref, fixed=False):
     """One table row (formatted columns, and the numbers the figures and the verdict table take:
     window-speed change [m/s], edge delay of the Kaplan-Meier median [us], the design's
-    evaluations)."""
+    evaluations; fixed: a contrast of two finished arms, fixed_test at all their runs)."""
     runs = len({v["case"] for v in vals})
     half = half_speed(ref)
     o = outcomes(vals, half)
@@ -625,7 +638,7 @@ def row(cell, cfg, vals, ref):
     if vals is ref:
         return r
     x, y = run_speeds(vals), run_speeds(ref)
-    e = design_test(x, y)
+    e = fixed_test(x, y) if fixed else design_test(x, y)
     # the running cracks (conditional on running: at least half the reference's mean speed)
     run_vals, run_ref = ([v for v in z if v["window_speed"] is not None and v["window_speed"] >= half]
                          for z in (vals, ref))
@@ -655,7 +668,8 @@ def report_rows(results, seeds=20, dx=0.001, n_jitter=study_design.REF_RUNS, pla
                 rows.append(row(cell, cfg, vals[cell, cfg], ref))
     # the orientation contrast, in these rows "reference" meaning the second cell: across against
     # along the reference path, then each orientation against the same micro-cracks randomly
-    # oriented where the plan holds that cell (tells their length apart from their orientation)
+    # oriented where the plan holds that cell (tells their length apart from their orientation);
+    # each arm stopped by the design, so the contrast is a fixed-sample test of all their runs
     names = [c[0] for c in plan]
     pairs = ([("orient_perpendicular", "orient_aligned", "")]
              if "orient_aligned" in names and "orient_perpendicular" in names else [])
@@ -666,7 +680,7 @@ def report_rows(results, seeds=20, dx=0.001, n_jitter=study_design.REF_RUNS, pla
     for a, b, tag in pairs:
         x, y = vals[a, "density_1.00"], vals[b, "density_1.00"]
         if x and y:
-            rows.append(row(f"{a} against {b}{tag}", "density_1.00", x, y))
+            rows.append(row(f"{a} against {b}{tag}", "density_1.00", x, y, fixed=True))
     return rows
 
 

@@ -334,3 +334,15 @@ def test_reference_anatomy_tells_a_jump_in_the_window_from_a_slower_crack(tmp_pa
     assert b["window_speed"] < 1100.0 - 40.0
     assert b["with_jumps"] == pytest.approx(1100.0, rel=1e-9) and b["jumps"] == [pytest.approx((60.9, 2.44))]
     assert a["arc_mm"] == b["arc_mm"]
+
+
+def test_a_contrast_of_two_finished_arms_is_tested_at_all_their_runs():
+    """The orientation contrast sets two arms the design has stopped (10 and 15 seeds) against
+    each other: not 'pending' for a look neither will reach, but a fixed-sample test of all their
+    runs at 95 %, as the running cracks' speed beside it."""
+    rng = np.random.default_rng(3)
+    across, along = _runs(rng.normal(800.0, 40.0, 20)), _runs(rng.normal(950.0, 40.0, 30))
+    r = ms.row("orient_perpendicular against orient_aligned", "density_1.00", across, along, fixed=True)
+    assert r["design"]["n"] == 10 and not r["design"]["pending"] and r["design"]["level"] == pytest.approx(0.95)
+    assert r["v25"] == "slower by more than 25 m/s" and "(95.0 %, 10 runs)" in r["diff"]
+    assert "pending" not in r["running"] and "(95.0 %, 10 runs)" in r["running"]
