@@ -194,6 +194,11 @@ def params_difference(recorded, current, prefix=""):
     return diff
 
 
+def _canonical(canon, recorded):
+    """recorded (a result's build or parameters) through canon, where both are there."""
+    return canon(recorded) if canon and recorded else recorded
+
+
 def state_of(folder, params, build=None, canon=None, canon_params=None):
     """'running' (its writer holds the lock), 'done', 'failed', 'partial', 'new', 'mismatch'
     (other parameters) or 'rebuilt' (a result of another build than build: a dict, or a function
@@ -212,14 +217,11 @@ def state_of(folder, params, build=None, canon=None, canon_params=None):
         except ValueError:
             return "failed"
         if res.get("status") == "ok":
-            recorded = res.get("params")
-            if (canon_params(recorded) if canon_params and recorded else recorded) != params:
+            if _canonical(canon_params, res.get("params")) != params:
                 return "mismatch"
             if build is None:
                 return "done"
-            recorded = res.get("build")
-            if canon is not None and recorded:
-                recorded = canon(recorded)
+            recorded = _canonical(canon, res.get("build"))
             return "rebuilt" if build_difference(recorded, build() if callable(build) else build) else "done"
         return "failed"
     return "partial" if d.exists() else "new"
@@ -313,8 +315,8 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
             states[c.name] = "done"
             continue
         if st == "rebuilt":
-            recorded = json.loads((d / RESULT).read_text()).get("build")
-            why = build_difference(canon(recorded) if canon and recorded else recorded, current_build())
+            why = build_difference(_canonical(canon, json.loads((d / RESULT).read_text()).get("build")),
+                                   current_build())
             if accept_build:
                 echo(f"{tag} {c.name}: finished result of another build ({why}) kept, as accepted")
                 states[c.name] = "done"
@@ -325,8 +327,7 @@ def run_cases(cases, jobs=1, force=False, accept_build=False, build=None, echo=p
                                    f"or --accept-build (accept_build=True) to keep it as it is")
             echo(f"{tag} {c.name}: finished result of another build ({why}) moved to {move_aside(d)}")
         elif st == "mismatch":
-            recorded = json.loads((d / RESULT).read_text()).get("params")
-            why = "; ".join(params_difference(canon_params(recorded) if canon_params and recorded else recorded,
+            why = "; ".join(params_difference(_canonical(canon_params, json.loads((d / RESULT).read_text()).get("params")),
                                               c.params))
             if not force:
                 raise RuntimeError(f"{d} holds a finished result with other parameters ({why}): not overwritten; "

@@ -257,18 +257,14 @@ def run(results, seeds=20, dx=0.001, np_=None, jobs=None, n_jitter=study_design.
     as its threads)."""
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
-    same = study_builds.load(results)
     deck = study_deck(results)
-
-    def build():
-        return study_builds.canonical_build(kw_worker.build_id(), same)
-    canon = study_builds.recorded_canon(same)
+    checks = dict(study_checks(results), accept_build=accept_build, echo=echo, engine=engine)
+    rerun_checks = dict(checks, **study_checks(results, reruns=True))
     n, j = kw_worker.layout(n_jitter, np_, jobs, engine)
     refs = [c for k, v in enumerate(jitters(n_jitter), 1) for c in kw_worker.case_list(
         ["reference"], dx, results / "reference" / f"j{k}", n, nsample, pair=pair, deck_vars={"vimp": v},
         deck=deck, prefix=f"j{k}/")]
-    kw_worker.run_case_list(refs, n, j, accept_build=accept_build, build=build, echo=echo, engine=engine,
-                            canon=canon)
+    kw_worker.run_case_list(refs, n, j, **checks)
     keep_layer(results / "reference" / "j1" / "reference")
     ref = reference_values(results, n_jitter, dx)
     half = half_speed(ref)
@@ -279,9 +275,7 @@ def run(results, seeds=20, dx=0.001, np_=None, jobs=None, n_jitter=study_design.
         n, j = kw_worker.layout(len(runs), np_, jobs, engine)
         reruns = notch_cases(results, runs, dx, n, deck)
         if reruns:
-            kw_worker.run_case_list(reruns, n, j, accept_build=accept_build, build=build, echo=echo,
-                                    engine=engine, canon=canon,
-                                    canon_params=study_builds.recorded_deck_canon(study_builds.load_decks(results)))
+            kw_worker.run_case_list(reruns, n, j, **rerun_checks)
     for start in range(1, seeds + 1, rnd):
         rerun(start - 1)     # before the design decides on the seeds so far
         todo = []
@@ -301,8 +295,7 @@ def run(results, seeds=20, dx=0.001, np_=None, jobs=None, n_jitter=study_design.
             pair=pair, deck_vars=dvars, deck=deck, prefix=f"{cell}/")]
         if batch:
             echo(f"[driver] round of seeds {start}-{min(start + rnd - 1, seeds)}: {len(todo)} configuration(s)")
-            kw_worker.run_case_list(batch, n, j, accept_build=accept_build, build=build, echo=echo, engine=engine,
-                                    canon=canon)
+            kw_worker.run_case_list(batch, n, j, **checks)
         for cell, _, cfg in todo:
             keep_layer(results / cell / f"{cfg}_s1")
     rerun(seeds)
@@ -513,17 +506,41 @@ def measured(results, cell, vals, half):
     return out
 
 
+def notch_seeded(v):
+    """True for a crack measured() took from its notch-seeded rerun."""
+    return "tip_outcome" in v and not v.get("rerun_missing")
+
+
 def slow_runs(results, plan, dx, seeds, half):
     """[(cell, config, case, deck vars, {side: tip-seeded crack value with its "outcome"})] of the
     runs of the plan's configurations (a shared run once, at its owner), seeds 1..seeds, holding
     a crack of a SLOW outcome: the runs measured() takes notch-seeded values from."""
     out = []
     for cell, cfg, vals in owned_values(results, plan, dx, seeds):
-        sides = {}
-        for v in vals:
-            sides.setdefault(v["case"], {})[v["side"]] = dict(v, outcome=outcome(v, half))
-        out += [(cell, cfg, case, plan_vars(plan, cell), s) for case, s in sides.items()
+        out += [(cell, cfg, case, plan_vars(plan, cell), s)
+                for case, s in by_run(dict(v, outcome=outcome(v, half)) for v in vals).items()
                 if any(x["outcome"] in SLOW for x in s.values())]
+    return out
+
+
+def by_run(vals):
+    """{case: {side: crack value}} of a configuration's crack values, in seed order."""
+    out = {}
+    for v in vals:
+        out.setdefault(v["case"], {})[v["side"]] = v
+    return out
+
+
+def study_checks(results, reruns=False):
+    """The resume checks of the study's runs (kw_worker.run_case_list's build and canon): the
+    current build with its sources canonical under builds.json, each finished result's recorded
+    build canonicalized alike; for the notch-seeded reruns (reruns) also its recorded deck
+    (canon_params: reruns made before they recorded the study's deck recorded the current one)."""
+    same = study_builds.load(results)
+    out = {"build": lambda: study_builds.canonical_build(kw_worker.build_id(), same),
+           "canon": study_builds.recorded_canon(same)}
+    if reruns:
+        out["canon_params"] = study_builds.recorded_deck_canon(study_builds.load_decks(results))
     return out
 
 
@@ -625,11 +642,12 @@ def row(cell, cfg, vals, ref, fixed=False):
     o = outcomes(vals, half)
     k, n, lo, hi = _not_running(vals, half)
     edge, edge_txt = _km(vals)
+    flank = from_flank(vals, half)
     speed = [v["window_speed"] if v["window_speed"] is not None else 0.0 for v in vals]
     m, mlo, mhi, _ = study_stats.mean_ci(speed, groups=[v["case"] for v in vals])
     r = {"cell": cell, "config": cfg, "n_runs": runs,
          "runs": f"{runs}", "outcomes": f"{o['running']} / {o['arrested']} / {o['jump_joined']} / {o['no_speed']}"
-         + (f" ({from_flank(vals, half)} from a flank)" if from_flank(vals, half) else ""),
+         + (f" ({flank} from a flank)" if flank else ""),
          "not_running": f"{k}/{n} [{100 * lo:.0f}, {100 * hi:.0f} %]",
          "window_speed": f"{m:.0f}" + (f" [{mlo:.0f}, {mhi:.0f}]" if runs >= CI_MIN_RUNS and mlo is not None else ""),
          "t_max": _ci(vals, "t_max_us", 1), "edge": edge_txt,
@@ -789,7 +807,7 @@ def outcome_totals(results, seeds=20, dx=0.001, n_jitter=study_design.REF_RUNS, 
         for k, v in outcomes(vals, half).items():
             tot[k] += v
         tot["cracks"] += len(vals)
-        tot["notch_seeded"] += sum("tip_outcome" in v and not v.get("rerun_missing") for v in vals)
+        tot["notch_seeded"] += sum(map(notch_seeded, vals))
         tot["rerun_missing"] += sum(bool(v.get("rerun_missing")) for v in vals)
         tot["from_flank"] += from_flank(vals, half)
         runs |= {(cell, v["case"]) for v in vals if v["window_speed"] is None}
@@ -826,7 +844,7 @@ def _runs(results, cell, cfg, seeds, plan, dx, half):
     oc = owner(cell, cfg, plan, dx)[0]
     out = []
     for v in measured_values(results, cell, cfg, seeds, plan, dx, half):
-        sub = TRACKER_SUB if "tip_outcome" in v and not v.get("rerun_missing") else ""
+        sub = TRACKER_SUB if notch_seeded(v) else ""
         out.append(crack_paths(pathlib.Path(results) / sub / oc / v["case"], dx)["LR".index(v["side"])])
     return out
 

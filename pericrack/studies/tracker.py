@@ -56,10 +56,7 @@ def check_runs(results, dx=0.001, seeds=20, plan=None):
     for cell, cfg, vals in ms.owned_values(results, plan, dx, seeds):
         if len(out) == CHECK_CELLS or any(o[0] == cell for o in out):
             continue
-        sides = {}
-        for v in vals:
-            sides.setdefault(v["case"], {})[v["side"]] = v
-        for case, s in sides.items():
+        for case, s in ms.by_run(vals).items():
             if len(s) == 2 and all(ms.outcome(v, half) == "running" for v in s.values()):
                 out.append((cell, cfg, case, ms.plan_vars(plan, cell), s))
                 break
@@ -70,15 +67,11 @@ def run(results, dx=0.001, np_=None, echo=print, engine=None):
     """Rerun the selected runs and the check's with tracker notch (resumable); engine:
     pericrack.run.engines. (`study microcrack run` makes the selected ones itself, round by round.)"""
     results = pathlib.Path(results)
-    # the study's equivalences of plugin sources (builds.json) hold for its reruns too
-    same = ms.study_builds.load(results)
     runs = selected(results, dx) + check_runs(results, dx)
     n, j = ms.kw_worker.layout(len(runs), np_, None, engine)     # np_ None: the faster layout
-    return ms.kw_worker.run_case_list(
-        ms.notch_cases(results, runs, dx, n), n, j, echo=echo, engine=engine,
-        build=lambda: ms.study_builds.canonical_build(ms.kw_worker.build_id(), same),
-        canon=ms.study_builds.recorded_canon(same),
-        canon_params=ms.study_builds.recorded_deck_canon(ms.study_builds.load_decks(results)))
+    # the study's equivalences of builds and decks (builds.json) hold for its reruns too
+    return ms.kw_worker.run_case_list(ms.notch_cases(results, runs, dx, n), n, j, echo=echo, engine=engine,
+                                      **ms.study_checks(results, reruns=True))
 
 
 def rows(results, dx=0.001, seeds=20, plan=None):
@@ -92,7 +85,7 @@ def rows(results, dx=0.001, seeds=20, plan=None):
         for tip, n in zip(tips, ms.measured(results, cell, tips, half)):
             if "tip_outcome" not in n:
                 continue
-            done = not n.get("rerun_missing")
+            done = ms.notch_seeded(n)
             out.append({"cell": cell, "config": cfg, "case": tip["case"], "side": tip["side"],
                         "tip_outcome": n["tip_outcome"], "tip_speed": tip["window_speed"],
                         "notch_outcome": ms.outcome(n, half) if done else None,
@@ -113,7 +106,7 @@ def verdict_rows(results, dx=0.001, seeds=20, plan=None):
     for cell, cfg, vals in ms.owned_values(results, plan, dx, seeds):
         cv = ms.measured(results, cell, vals, half)
         missing = sum(bool(v.get("rerun_missing")) for v in cv)
-        out.append({"cell": cell, "config": cfg, "replaced": sum("tip_outcome" in v for v in cv) - missing,
+        out.append({"cell": cell, "config": cfg, "replaced": sum(map(ms.notch_seeded, cv)),
                     "missing": missing, "tip": ms.design_test(ms.run_speeds(vals), y),
                     "notch": ms.design_test(ms.run_speeds(cv), y)})
     return out
