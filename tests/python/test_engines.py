@@ -40,10 +40,13 @@ def test_a_deck_sweep_on_two_workers_equals_the_local_one_and_resumes(cluster, t
     assert len({t["worker"] for t in ts.data}) == 2          # both workers ran cases
     for a, b in zip(local.rows(), far.rows()):
         assert a == b                                      # the same outputs, case for case
-    # resumed: every case finished, nothing submitted
-    with distributed.get_task_stream(cluster) as ts2:
-        again = far.run(echo=quiet, poll=0.05, engine=eng)
-    assert set(again.values()) == {"done"} and not ts2.data
+    # resumed: every case finished, nothing handed to the engine (counted at the engine: the
+    # scheduler's task stream may still deliver the first run's last records, clock-corrected)
+    submitted = []
+    start = eng.start
+    eng.start = lambda case, *a, **k: submitted.append(case.name) or start(case, *a, **k)
+    again = far.run(echo=quiet, poll=0.05, engine=eng)
+    assert set(again.values()) == {"done"} and submitted == []
 
 
 def test_the_kalthoff_winkler_driver_on_the_cluster(cluster, tmp_path, plugin):
