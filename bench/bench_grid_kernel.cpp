@@ -6,7 +6,8 @@
 // energy and virial sums of a thermo step;
 // the per-site arrays as the pair style keeps them (site_vector: on cache lines, each at another
 // place in its 4 KiB page), one element off (unaligned), and all at one place in their pages
-// (unstaggered).
+// (unstaggered); and the double kernel looking r0 up by gathers, as it does in a block whose table
+// of a direction holds more than 32 lengths.
 //
 //     build/bench_grid_kernel [repeats]
 #include "fastpair/grid_kernel.h"
@@ -109,12 +110,14 @@ int main(int argc, char **argv)
     int block, shift;
     bool uniform;
     bool ev = false;    // the energy and virial sums (a thermo step's double kernel)
+    bool gather = false;    // r0 looked up by gathers (as where a table has more than 32 values)
   };
   const Case cases[] = {{"double, unblocked", false, 1 << 24, 0}, {"double, block 4096", false, 4096, 0},
                         {"double, block 4096, one threshold", false, 4096, 0, true},
                         {"double, block 4096, one threshold, energy and virial", false, 4096, 0, true, true},
                         {"double, block 4096, unaligned", false, 4096, 1},
                         {"double, block 4096, unstaggered", false, 4096, 2},
+                        {"double, block 4096, lookup gather", false, 4096, 0, false, false, true},
                         {"mixed, unblocked", true, 1 << 24, 0}, {"mixed, block 4096", true, 4096, 0},
                         {"mixed, block 4096, unaligned", true, 4096, 1},
                         {"mixed, block 4096, unstaggered", true, 4096, 2}};
@@ -126,6 +129,7 @@ int main(int argc, char **argv)
       a.block = cases[c].block;
       a.s0_uniform = cases[c].uniform;
       a.eng = a.vir = cases[c].ev;
+      a.gather = cases[c].gather;
       a.s0_value = 1e30;    // the threshold of every site (s0 above)
       place(cases[c].shift);
       const auto t0 = std::chrono::steady_clock::now();

@@ -244,7 +244,7 @@ void PairPeriPMBFast::rebuild()
   } else if (grid_allowed_ && grid_.build(atoms)) {
     if (timing_)
       utils::logmesg(lmp, "peri/pmb/fast cache: lattice grid of {} sites, {} directions, at most {} r0 per "
-                     "direction\n", grid_.sites(), grid_.directions(), grid_.most_classes());
+                     "direction in a block of sites\n", grid_.sites(), grid_.directions(), grid_.most_classes());
     cache_.release_for(atoms.nlocal);    // the bond cache of the other paths is not needed
     laid_out = true;
   }
@@ -253,13 +253,13 @@ void PairPeriPMBFast::rebuild()
       warned_fallback_ = true;
       error->warning(FLERR, "Pair style peri/pmb/fast: the lattice grid does not fit the atoms of rank {} "
                      "(not on the sites of one simple cubic lattice, or more than {} bond lengths in a "
-                     "direction): its bonds take the bond cache", comm->me, grid_set_.max_classes);
+                     "direction within a block of sites): its bonds take the bond cache", comm->me, grid_set_.max_classes);
     }
     // (before the bond family exists, at the setup of the first run, there are no bonds to lay out)
     if (path_ == PATH_GRID && bonds_.built() && atoms.nlocal > 0)
       error->one(FLERR, "Pair style peri/pmb/fast: path grid: the atoms of this rank are not on the sites of one "
-                 "simple cubic lattice, or a direction has more than {} bond lengths (path auto falls back "
-                 "to the bond cache)", grid_set_.max_classes);
+                 "simple cubic lattice, or a direction has more than {} bond lengths within a block of sites "
+                 "(path auto falls back to the bond cache)", grid_set_.max_classes);
     cache_.build(atoms);
     if (timing_)
       utils::logmesg(lmp, "peri/pmb/fast cache: {} rows reordered, {} asymmetric builds\n", cache_.reordered(),

@@ -70,6 +70,20 @@ class Hits {
   std::vector<uint64_t> h_;
 };
 
+// The r0 table of direction d for the kernel block starting at site g0: its values, its classes in
+// use, and whether they fit the permute registers (at most 32, and no gathers asked for).
+struct Table {
+  const double *t;
+  int ncls;
+  bool small;
+};
+inline Table table_of(const GridArgs &a, int d, int g0)
+{
+  const size_t tb = static_cast<size_t>(d) * a.tab_blocks + (a.tab_block > 0 ? static_cast<size_t>(g0 / a.tab_block) : 0);
+  const int n = a.ncls ? a.ncls[tb] : G_NCLS;
+  return {a.tab + 2 * G_NCLS * tb, n, !a.gather && n <= 32};
+}
+
 // Double precision, 8 sites at a time: the bond between site g and g + off in the floating-point
 // operations of peri/pmb (pmb/pmb.h: the two halves of a bond see negated differences,
 // so the same r, stretch and force factor bit for bit), applied with masked vector updates. Sites
@@ -77,13 +91,18 @@ class Hits {
 // load-modify-store in program order, so that only changes the order of a sum. The sites are
 // taken in blocks (all directions of a block, then the next): a block and its upper ends stay in
 // the core's cache while the directions pass over it.
-// SMALL: every direction has at most 32 classes, looked up by permutes of four registers
-// instead of gathers from the table; EV: the energy and virial sums are wanted; UNI: one
-// threshold for every site (GridArgs::s0_uniform)
+//
+// One direction d over the sites g0 .. gend of a block, its r0 table t: the bonds' forces and
+// statistic into the site arrays, the energy and virial into sums (EV), the break candidates
+// after hp; returns the end of the candidates. SMALL: the table's classes are looked up by
+// permutes of four registers (at most 32 of them), else by gathers. EV: the energy and virial
+// sums are wanted; UNI: one threshold for every site (GridArgs::s0_uniform).
 template <bool SMALL, bool EV, bool UNI>
-__attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std::vector<long> &breaks)
+__attribute__((target("avx512f,avx512vl"))) uint64_t *double_row(const GridArgs &a, int g0, int gend, int d,
+                                                                 const double *t, __m512d (&sums)[7],
+                                                                 uint64_t *__restrict hp)
 {
-  const int gn = a.gn;
+  const int off = a.goff[d];
   const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5);
   const __m512i signbit = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ULL));
   const __m512i absmask = _mm512_set1_epi64(0x7FFFFFFFFFFFFFFFLL);
@@ -92,109 +111,121 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std:
   const __m512d vs00 = _mm512_set1_pd(a.s00), valpha = _mm512_set1_pd(a.alpha), vvf = _mm512_set1_pd(a.vf);
   const __m512i bit16 = _mm512_set1_epi64(16);
   const __m512d vuni = _mm512_set1_pd(a.s0_value);
-  __m512d esum = zero, v0 = zero, v1 = zero, v2 = zero, v3 = zero, v4 = zero, v5 = zero;
+  __m512d esum = sums[0], v0 = sums[1], v1 = sums[2], v2 = sums[3], v3 = sums[4], v4 = sums[5], v5 = sums[6];
   double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz, *__restrict sm = a.smax;
   const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z, *__restrict s0 = a.s0;
+  const uint8_t *sl = a.slot + static_cast<size_t>(d) * a.gn;
+  __m512d tr[4], tk[4];
+  if (SMALL)
+    for (int q = 0; q < 4; q++) {
+      tr[q] = _mm512_loadu_pd(t + 8 * q);
+      tk[q] = _mm512_loadu_pd(t + G_NCLS + 8 * q);
+    }
+  for (int g = g0; g < gend; g += 8) {
+    const uint64_t bytes = slot_bytes8(sl, g, gend);
+    if (bytes == 0) continue;
+    const __m512i s = _mm512_cvtepu8_epi64(_mm_cvtsi64_si128(static_cast<long long>(bytes)));
+    const __mmask8 mlo = _mm512_test_epi64_mask(s, vlo), mhi = _mm512_test_epi64_mask(s, vhi);
+    const __mmask8 m = mlo | mhi;
+    if (!m) continue;
+    const __m512i cls = _mm512_and_si512(s, vcls);
+    __m512d r0, ks;
+    if (SMALL) {
+      const __mmask8 upper = _mm512_test_epi64_mask(cls, bit16);
+      r0 = _mm512_mask_mov_pd(_mm512_permutex2var_pd(tr[0], cls, tr[1]), upper,
+                              _mm512_permutex2var_pd(tr[2], cls, tr[3]));
+      ks = _mm512_mask_mov_pd(_mm512_permutex2var_pd(tk[0], cls, tk[1]), upper,
+                              _mm512_permutex2var_pd(tk[2], cls, tk[3]));
+    } else {
+      r0 = _mm512_mask_i64gather_pd(one, m, cls, t, 8);
+      ks = _mm512_mask_i64gather_pd(zero, m, cls, t + G_NCLS, 8);
+    }
+    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off));
+    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off));
+    const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off));
+    const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                      _mm512_mul_pd(dz, dz));
+    // pmb::bond: r, the guarded extension, stretch, rk and -(rk / r) (0 at r = 0)
+    const __m512d r = _mm512_sqrt_pd(rsq);
+    __m512d dr = _mm512_sub_pd(r, r0);
+    const __m512d adr = _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(dr), absmask));
+    dr = _mm512_mask_mov_pd(dr, _mm512_cmp_pd_mask(adr, eps, _CMP_LT_OQ), zero);
+    const __m512d stretch = _mm512_div_pd(dr, r0);
+    const __m512d rk = _mm512_mul_pd(ks, stretch);
+    const __mmask8 rpos = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
+    const __m512d q = _mm512_div_pd(rk, _mm512_mask_mov_pd(one, rpos, r));
+    const __m512d fb = _mm512_castsi512_pd(_mm512_maskz_xor_epi64(rpos, _mm512_castpd_si512(q), signbit));
+    const __m512d ddx = _mm512_mul_pd(dx, fb), ddy = _mm512_mul_pd(dy, fb), ddz = _mm512_mul_pd(dz, fb);
+    // the lower end: + (x_lo - x_hi) fbond; the upper end: + (x_hi - x_lo) fbond = - ddx
+    __m512d o = _mm512_loadu_pd(fx + g);
+    _mm512_storeu_pd(fx + g, _mm512_mask_add_pd(o, mlo, o, ddx));
+    o = _mm512_loadu_pd(fy + g);
+    _mm512_storeu_pd(fy + g, _mm512_mask_add_pd(o, mlo, o, ddy));
+    o = _mm512_loadu_pd(fz + g);
+    _mm512_storeu_pd(fz + g, _mm512_mask_add_pd(o, mlo, o, ddz));
+    o = _mm512_loadu_pd(fx + g + off);
+    _mm512_storeu_pd(fx + g + off, _mm512_mask_sub_pd(o, mhi, o, ddx));
+    o = _mm512_loadu_pd(fy + g + off);
+    _mm512_storeu_pd(fy + g + off, _mm512_mask_sub_pd(o, mhi, o, ddy));
+    o = _mm512_loadu_pd(fz + g + off);
+    _mm512_storeu_pd(fz + g + off, _mm512_mask_sub_pd(o, mhi, o, ddz));
+    // the threshold statistic of the next step: max over the bonds intact now, at each local end
+    // (alpha = 0: s00 - 0 * stretch = s00, the stretch of a bond being finite)
+    const __m512d cand = _mm512_sub_pd(vs00, _mm512_mul_pd(valpha, stretch));
+    o = _mm512_loadu_pd(sm + g);
+    _mm512_storeu_pd(sm + g, _mm512_mask_max_pd(o, mlo, o, cand));
+    o = _mm512_loadu_pd(sm + g + off);
+    _mm512_storeu_pd(sm + g + off, _mm512_mask_max_pd(o, mhi, o, cand));
+    // breaking against the thresholds of this step at both ends
+    const __m512d mn = UNI ? vuni : _mm512_min_pd(_mm512_loadu_pd(s0 + g), _mm512_loadu_pd(s0 + g + off));
+    const unsigned mk = _mm512_mask_cmp_pd_mask(m, stretch, mn, _CMP_GT_OQ);
+    *hp = (static_cast<uint64_t>(g) << 16) | mk;
+    hp += mk != 0;
+    if (EV) {
+      // per local half, as peri/pmb tallies it: energy pmb::half_bond_energy, virial with
+      // fpair = 0.5 fbond vfrac (both halves alike: the products of two differences agree)
+      const __m512d e = _mm512_mul_pd(half, _mm512_mul_pd(_mm512_mul_pd(half, rk), dr));
+      esum = _mm512_mask_add_pd(esum, mlo, esum, e);
+      esum = _mm512_mask_add_pd(esum, mhi, esum, e);
+      const __m512d fp = _mm512_mul_pd(_mm512_mul_pd(half, fb), vvf);
+      const __m512d w[6] = {_mm512_mul_pd(_mm512_mul_pd(dx, dx), fp), _mm512_mul_pd(_mm512_mul_pd(dy, dy), fp),
+                            _mm512_mul_pd(_mm512_mul_pd(dz, dz), fp), _mm512_mul_pd(_mm512_mul_pd(dx, dy), fp),
+                            _mm512_mul_pd(_mm512_mul_pd(dx, dz), fp), _mm512_mul_pd(_mm512_mul_pd(dy, dz), fp)};
+      __m512d *acc[6] = {&v0, &v1, &v2, &v3, &v4, &v5};
+      for (int c = 0; c < 6; c++) {
+        *acc[c] = _mm512_mask_add_pd(*acc[c], mlo, *acc[c], w[c]);
+        *acc[c] = _mm512_mask_add_pd(*acc[c], mhi, *acc[c], w[c]);
+      }
+    }
+  }
+  if (EV) {
+    sums[0] = esum, sums[1] = v0, sums[2] = v1, sums[3] = v2, sums[4] = v3, sums[5] = v4, sums[6] = v5;
+  }
+  return hp;
+}
+
+// The double kernel: the blocks of sites, and in each every direction (double_row), with the
+// permute lookup where the direction's table in the block allows it (table_of).
+template <bool EV, bool UNI>
+__attribute__((target("avx512f,avx512vl"))) void kernel_double(GridArgs &a, std::vector<long> &breaks)
+{
+  const int gn = a.gn;
+  __m512d acc[7];
+  for (__m512d &v : acc) v = _mm512_setzero_pd();
   const int B = std::max(8, a.block / 8 * 8);
   Hits hits((std::min(B, gn) + 7) / 8);
-
   for (int g0 = 0; g0 < gn; g0 += B) {
     for (int d = 0; d < a.ndir; d++) {
-      const int off = a.goff[d];
-      const int gend = std::min(g0 + B, gn - off);    // no bond starts at or after gn - off
+      const int gend = std::min(g0 + B, gn - a.goff[d]);    // no bond starts at or after gn - off
       if (gend <= g0) continue;
-      const uint8_t *sl = a.slot + static_cast<size_t>(d) * gn;
-      const double *t = a.tab + 2 * G_NCLS * d;
-      __m512d tr[4], tk[4];
-      if (SMALL)
-        for (int q = 0; q < 4; q++) {
-          tr[q] = _mm512_loadu_pd(t + 8 * q);
-          tk[q] = _mm512_loadu_pd(t + G_NCLS + 8 * q);
-        }
-      uint64_t *__restrict hp = hits.begin();
-      for (int g = g0; g < gend; g += 8) {
-        const uint64_t bytes = slot_bytes8(sl, g, gend);
-        if (bytes == 0) continue;
-        const __m512i s = _mm512_cvtepu8_epi64(_mm_cvtsi64_si128(static_cast<long long>(bytes)));
-        const __mmask8 mlo = _mm512_test_epi64_mask(s, vlo), mhi = _mm512_test_epi64_mask(s, vhi);
-        const __mmask8 m = mlo | mhi;
-        if (!m) continue;
-        const __m512i cls = _mm512_and_si512(s, vcls);
-        __m512d r0, ks;
-        if (SMALL) {
-          const __mmask8 upper = _mm512_test_epi64_mask(cls, bit16);
-          r0 = _mm512_mask_mov_pd(_mm512_permutex2var_pd(tr[0], cls, tr[1]), upper,
-                                  _mm512_permutex2var_pd(tr[2], cls, tr[3]));
-          ks = _mm512_mask_mov_pd(_mm512_permutex2var_pd(tk[0], cls, tk[1]), upper,
-                                  _mm512_permutex2var_pd(tk[2], cls, tk[3]));
-        } else {
-          r0 = _mm512_mask_i64gather_pd(one, m, cls, t, 8);
-          ks = _mm512_mask_i64gather_pd(zero, m, cls, t + G_NCLS, 8);
-        }
-        const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off));
-        const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off));
-        const __m512d dz = _mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off));
-        const __m512d rsq = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                          _mm512_mul_pd(dz, dz));
-        // pmb::bond: r, the guarded extension, stretch, rk and -(rk / r) (0 at r = 0)
-        const __m512d r = _mm512_sqrt_pd(rsq);
-        __m512d dr = _mm512_sub_pd(r, r0);
-        const __m512d adr = _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(dr), absmask));
-        dr = _mm512_mask_mov_pd(dr, _mm512_cmp_pd_mask(adr, eps, _CMP_LT_OQ), zero);
-        const __m512d stretch = _mm512_div_pd(dr, r0);
-        const __m512d rk = _mm512_mul_pd(ks, stretch);
-        const __mmask8 rpos = _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
-        const __m512d q = _mm512_div_pd(rk, _mm512_mask_mov_pd(one, rpos, r));
-        const __m512d fb = _mm512_castsi512_pd(_mm512_maskz_xor_epi64(rpos, _mm512_castpd_si512(q), signbit));
-        const __m512d ddx = _mm512_mul_pd(dx, fb), ddy = _mm512_mul_pd(dy, fb), ddz = _mm512_mul_pd(dz, fb);
-        // the lower end: + (x_lo - x_hi) fbond; the upper end: + (x_hi - x_lo) fbond = - ddx
-        __m512d o = _mm512_loadu_pd(fx + g);
-        _mm512_storeu_pd(fx + g, _mm512_mask_add_pd(o, mlo, o, ddx));
-        o = _mm512_loadu_pd(fy + g);
-        _mm512_storeu_pd(fy + g, _mm512_mask_add_pd(o, mlo, o, ddy));
-        o = _mm512_loadu_pd(fz + g);
-        _mm512_storeu_pd(fz + g, _mm512_mask_add_pd(o, mlo, o, ddz));
-        o = _mm512_loadu_pd(fx + g + off);
-        _mm512_storeu_pd(fx + g + off, _mm512_mask_sub_pd(o, mhi, o, ddx));
-        o = _mm512_loadu_pd(fy + g + off);
-        _mm512_storeu_pd(fy + g + off, _mm512_mask_sub_pd(o, mhi, o, ddy));
-        o = _mm512_loadu_pd(fz + g + off);
-        _mm512_storeu_pd(fz + g + off, _mm512_mask_sub_pd(o, mhi, o, ddz));
-        // the threshold statistic of the next step: max over the bonds intact now, at each local end
-        // (alpha = 0: s00 - 0 * stretch = s00, the stretch of a bond being finite)
-        const __m512d cand = _mm512_sub_pd(vs00, _mm512_mul_pd(valpha, stretch));
-        o = _mm512_loadu_pd(sm + g);
-        _mm512_storeu_pd(sm + g, _mm512_mask_max_pd(o, mlo, o, cand));
-        o = _mm512_loadu_pd(sm + g + off);
-        _mm512_storeu_pd(sm + g + off, _mm512_mask_max_pd(o, mhi, o, cand));
-        // breaking against the thresholds of this step at both ends
-        const __m512d mn = UNI ? vuni : _mm512_min_pd(_mm512_loadu_pd(s0 + g), _mm512_loadu_pd(s0 + g + off));
-        const unsigned mk = _mm512_mask_cmp_pd_mask(m, stretch, mn, _CMP_GT_OQ);
-        *hp = (static_cast<uint64_t>(g) << 16) | mk;
-        hp += mk != 0;
-        if (EV) {
-          // per local half, as peri/pmb tallies it: energy pmb::half_bond_energy, virial with
-          // fpair = 0.5 fbond vfrac (both halves alike: the products of two differences agree)
-          const __m512d e = _mm512_mul_pd(half, _mm512_mul_pd(_mm512_mul_pd(half, rk), dr));
-          esum = _mm512_mask_add_pd(esum, mlo, esum, e);
-          esum = _mm512_mask_add_pd(esum, mhi, esum, e);
-          const __m512d fp = _mm512_mul_pd(_mm512_mul_pd(half, fb), vvf);
-          const __m512d w[6] = {_mm512_mul_pd(_mm512_mul_pd(dx, dx), fp), _mm512_mul_pd(_mm512_mul_pd(dy, dy), fp),
-                                _mm512_mul_pd(_mm512_mul_pd(dz, dz), fp), _mm512_mul_pd(_mm512_mul_pd(dx, dy), fp),
-                                _mm512_mul_pd(_mm512_mul_pd(dx, dz), fp), _mm512_mul_pd(_mm512_mul_pd(dy, dz), fp)};
-          __m512d *acc[6] = {&v0, &v1, &v2, &v3, &v4, &v5};
-          for (int c = 0; c < 6; c++) {
-            *acc[c] = _mm512_mask_add_pd(*acc[c], mlo, *acc[c], w[c]);
-            *acc[c] = _mm512_mask_add_pd(*acc[c], mhi, *acc[c], w[c]);
-          }
-        }
-      }
+      const Table tab = table_of(a, d, g0);
+      uint64_t *hp = (tab.small ? double_row<true, EV, UNI> : double_row<false, EV, UNI>)(a, g0, gend, d, tab.t, acc,
+                                                                                           hits.begin());
       hits.push(static_cast<long>(d) * gn, hp, breaks);
     }
   }
-  a.esum = a.eng ? _mm512_reduce_add_pd(esum) : 0.0;
-  const __m512d vv[6] = {v0, v1, v2, v3, v4, v5};
-  for (int c = 0; c < 6; c++) a.vsum[c] = a.vir ? _mm512_reduce_add_pd(vv[c]) : 0.0;
+  a.esum = a.eng ? _mm512_reduce_add_pd(acc[0]) : 0.0;
+  for (int c = 0; c < 6; c++) a.vsum[c] = a.vir ? _mm512_reduce_add_pd(acc[1 + c]) : 0.0;
 }
 
 // 16 doubles (two vectors) into 16 floats
@@ -227,25 +258,16 @@ __attribute__((target("avx512f"))) inline void add16(double *p, __mmask16 m, __m
 }
 
 // Mixed precision (see grid_kernel.h), 16 sites at a time, in blocks as the double kernel: the
-// bond from site g to g + off once, its force added at the local ends (in double).
-// SMALL: at most 32 classes per direction (permutes of two registers per table).
-template <bool SMALL>
+// bond from site g to g + off once, its force added at the local ends (in double). A direction's
+// classes in a block are looked up by permutes of two registers per table where they are at most
+// 32 (table_of), else by gathers.
 __attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::vector<long> &breaks)
 {
   const int gn = a.gn, nd = a.ndir;
-  // per direction and class, in single precision: r0, ks, r0^2 and |xi|^2 - r0^2 (in double first)
-  std::vector<float> ft(static_cast<size_t>(nd) * 4 * G_NCLS, 1.0f);
-  for (int d = 0; d < nd; d++) {
-    const double *t = a.tab + 2 * G_NCLS * d, *xi = a.xi_d + 3 * d;
-    const double xx = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
-    float *f = &ft[static_cast<size_t>(d) * 4 * G_NCLS];
-    for (int c = 0; c < G_NCLS; c++) {
-      f[c] = static_cast<float>(t[c]);
-      f[G_NCLS + c] = static_cast<float>(t[G_NCLS + c]);
-      f[2 * G_NCLS + c] = static_cast<float>(t[c] * t[c]);
-      f[3 * G_NCLS + c] = static_cast<float>(xx - t[c] * t[c]);
-    }
-  }
+  // per class of the direction and block at hand, in single precision: r0, ks, r0^2 and
+  // |xi|^2 - r0^2 (in double first)
+  float ftab[4 * G_NCLS];
+  std::fill(ftab, ftab + 4 * G_NCLS, 1.0f);
   const __m512i vlo = _mm512_set1_epi32(G_LO), vhi = _mm512_set1_epi32(G_HI), vcls = _mm512_set1_epi32(G_CLS);
   const __m512 zero = _mm512_setzero_ps(), onehalf = _mm512_set1_ps(1.5f), half = _mm512_set1_ps(0.5f),
                two = _mm512_set1_ps(2.0f), onef = _mm512_set1_ps(1.0f);
@@ -262,9 +284,19 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::
       const int gend = std::min(g0 + B, gn - off);
       if (gend <= g0) continue;
       const uint8_t *sl = a.slot + static_cast<size_t>(d) * gn;
-      const float *f = &ft[static_cast<size_t>(d) * 4 * G_NCLS];
+      const Table tab = table_of(a, d, g0);
+      const double *t = tab.t, *xi = a.xi_d + 3 * d;
+      const bool small = tab.small;
+      const double xx = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
+      float *f = ftab;
+      for (int c = 0; c < tab.ncls; c++) {
+        f[c] = static_cast<float>(t[c]);
+        f[G_NCLS + c] = static_cast<float>(t[G_NCLS + c]);
+        f[2 * G_NCLS + c] = static_cast<float>(t[c] * t[c]);
+        f[3 * G_NCLS + c] = static_cast<float>(xx - t[c] * t[c]);
+      }
       __m512 tb[4][2];
-      if (SMALL)
+      if (small)
         for (int q = 0; q < 4; q++) {
           tb[q][0] = _mm512_loadu_ps(f + q * G_NCLS);
           tb[q][1] = _mm512_loadu_ps(f + q * G_NCLS + 16);
@@ -286,7 +318,7 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::
         if (!m) continue;
         const __m512i cls = _mm512_and_si512(s, vcls);
         __m512 r0, ks, r0sq, c0;
-        if (SMALL) {
+        if (small) {
           r0 = _mm512_permutex2var_ps(tb[0][0], cls, tb[0][1]);
           ks = _mm512_permutex2var_ps(tb[1][0], cls, tb[1][1]);
           r0sq = _mm512_permutex2var_ps(tb[2][0], cls, tb[2][1]);
@@ -383,29 +415,14 @@ void grid_contact_sites(const double *x, const double *y, const double *z, int g
   }
 }
 
-#if PERICRACK_X86
-namespace {
-// every direction's r0 classes fit the permute tables (at most 32), and no gathers were asked for
-bool small_tables(const GridArgs &a)
-{
-  int most = 0;
-  for (int d = 0; d < a.ndir; d++) most = std::max(most, a.ncls ? a.ncls[d] : G_NCLS);
-  return most <= 32 && !a.gather;
-}
-}    // namespace
-#endif
-
 void grid_forces_double(GridArgs &a, std::vector<long> &breaks)
 {
 #if PERICRACK_X86
   using Kernel = void (*)(GridArgs &, std::vector<long> &);
-  // [SMALL][EV][UNI]
-  static const Kernel k[2][2][2] = {
-      {{kernel_double<false, false, false>, kernel_double<false, false, true>},
-       {kernel_double<false, true, false>, kernel_double<false, true, true>}},
-      {{kernel_double<true, false, false>, kernel_double<true, false, true>},
-       {kernel_double<true, true, false>, kernel_double<true, true, true>}}};
-  k[small_tables(a)][a.eng || a.vir][a.s0_uniform](a, breaks);
+  // [EV][UNI]
+  static const Kernel k[2][2] = {{kernel_double<false, false>, kernel_double<false, true>},
+                                 {kernel_double<true, false>, kernel_double<true, true>}};
+  k[a.eng || a.vir][a.s0_uniform](a, breaks);
 #else
   (void) a;
   (void) breaks;
@@ -415,7 +432,7 @@ void grid_forces_double(GridArgs &a, std::vector<long> &breaks)
 void grid_forces_mixed(GridArgs &a, std::vector<long> &breaks)
 {
 #if PERICRACK_X86
-  (small_tables(a) ? kernel_mixed<true> : kernel_mixed<false>)(a, breaks);
+  kernel_mixed(a, breaks);
 #else
   (void) a;
   (void) breaks;

@@ -73,11 +73,15 @@ struct GridArgs {
   int gn = 0;                      // sites
   int ndir = 0;                    // directions
   const int *goff = nullptr;       // per direction: site offset of the upper end (> 0)
-  const int *ncls = nullptr;       // per direction: r0 classes in use (null: up to G_NCLS)
   const uint8_t *slot = nullptr;   // ndir x gn slot bytes (+ G_PAD)
-  // per direction, 2 * G_NCLS doubles: r0 of each class, then its stiffness factor
-  // ks = c V lambda(r0) (force density per unit stretch)
+  // The r0 tables, per direction and block of tab_block sites (a bond's table is that of its lower
+  // end's block; tab_block = 0: one table per direction), at index d * tab_blocks + block:
+  // 2 * G_NCLS doubles, r0 of each class, then its stiffness factor ks = c V lambda(r0) (force
+  // density per unit stretch), and (ncls) the classes in use (null: up to G_NCLS). tab_block is a
+  // multiple of block, so that each of the kernels' blocks has one table per direction.
   const double *tab = nullptr;
+  const int *ncls = nullptr;
+  int tab_block = 0, tab_blocks = 1;
   const double *x = nullptr, *y = nullptr, *z = nullptr;    // per site: current position
   const double *s0 = nullptr;      // per site: breaking threshold of this step (double path)
   // double path: every site's threshold is s0_value (one breaking rule for all, e.g. alpha = 0):
@@ -93,6 +97,8 @@ struct GridArgs {
   bool eng = false, vir = false;   // double path: global energy / virial sums wanted
   int block = 4096;                // sites per block (all directions of a block, then the next)
   bool gather = false;             // look r0 classes up by gathers even where permutes would do
+  // (a direction's classes in a block are looked up by permutes of registers where they are at
+  // most 32, else by gathers)
   // mixed path only: per direction its reference vector x0_lo - x0_hi (3 doubles), per site the
   // threshold split into two floats (s0 = hi + lo to 48 bits, split_threshold)
   const double *xi_d = nullptr;

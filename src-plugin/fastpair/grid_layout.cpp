@@ -11,7 +11,7 @@ namespace pericrack {
 namespace fastpair {
 
 namespace {
-constexpr int HASH = 128;    // per direction: slots of the r0 table (at most G_NCLS used)
+constexpr int HASH = 128;    // per direction and block: slots of the r0 table (at most G_NCLS used)
 }
 
 bool lattice_coords(const double *x0, const double *xref, double lc, int *l)
@@ -41,12 +41,14 @@ GridShape grid_shape(const int *lo, const int *hi, const int *top, int margin)
   return s;
 }
 
-void GridDirections::reset(int R, const long *stride, double lc)
+void GridDirections::reset(int R, const long *stride, double lc, long sites, int block)
 {
   R_ = R;
   W_ = 2 * R + 1;
   std::copy(stride, stride + 3, stride_);
   lc_ = lc;
+  block_ = std::max(1, block);
+  nblk_ = static_cast<int>(std::max(1L, (sites + block_ - 1) / block_));
   off_.clear();
   ncls_.clear();
   xi_.clear();
@@ -54,6 +56,12 @@ void GridDirections::reset(int R, const long *stride, double lc)
   keys_.clear();
   kcls_.clear();
   map_.assign(static_cast<size_t>(W_) * W_ * W_, -1);
+}
+
+void GridDirections::clear_classes()
+{
+  std::fill(ncls_.begin(), ncls_.end(), 0);
+  std::fill(keys_.begin(), keys_.end(), 0);
 }
 
 int GridDirections::find(const int *li, const int *lj, bool &lower, bool &added)
@@ -75,27 +83,31 @@ int GridDirections::find(const int *li, const int *lj, bool &lower, bool &added)
   d = map_[key] = size();
   off_.push_back(static_cast<int>(std::labs(o)));
   for (int c = 0; c < 3; c++) xi_.push_back(-sgn * dl[c] * lc_);    // x0_lo - x0_hi
-  tab_.resize(tab_.size() + 2 * G_NCLS, 1.0);
-  keys_.resize(keys_.size() + HASH, 0);
-  kcls_.resize(kcls_.size() + HASH, 0);
-  ncls_.push_back(0);
+  tab_.resize(tab_.size() + 2 * G_NCLS * static_cast<size_t>(nblk_), 1.0);
+  keys_.resize(keys_.size() + HASH * static_cast<size_t>(nblk_), 0);
+  kcls_.resize(kcls_.size() + HASH * static_cast<size_t>(nblk_), 0);
+  ncls_.resize(ncls_.size() + nblk_, 0);
   added = true;
   return d;
 }
 
-int GridDirections::r0_class(int d, double r0, int maxcls)
+int GridDirections::r0_class(int d, long g, double r0, double ks, int maxcls)
 {
   uint64_t bits;
   std::memcpy(&bits, &r0, sizeof bits);
-  uint64_t *keys = &keys_[static_cast<size_t>(d) * HASH];
-  uint8_t *kcls = &kcls_[static_cast<size_t>(d) * HASH];
+  const size_t tb = static_cast<size_t>(d) * nblk_ + static_cast<size_t>(g / block_);
+  uint64_t *keys = &keys_[tb * HASH];
+  uint8_t *kcls = &kcls_[tb * HASH];
   unsigned h = static_cast<unsigned>((bits * 0x9E3779B97F4A7C15ULL) >> 57);
   while (keys[h] != 0 && keys[h] != bits) h = (h + 1) & (HASH - 1);
   if (keys[h] == 0) {
-    if (ncls_[d] >= std::min(maxcls, G_NCLS)) return -1;
-    tab_[2 * G_NCLS * static_cast<size_t>(d) + ncls_[d]] = r0;
+    int &n = ncls_[tb];
+    if (n >= std::min(maxcls, G_NCLS)) return -1;
+    double *t = &tab_[2 * G_NCLS * tb];
+    t[n] = r0;
+    t[G_NCLS + n] = ks;
     keys[h] = bits;    // r0 > 0: never the empty mark 0
-    kcls[h] = static_cast<uint8_t>(ncls_[d]++);
+    kcls[h] = static_cast<uint8_t>(n++);
   }
   return kcls[h];
 }
@@ -104,8 +116,6 @@ int GridDirections::most_classes() const
 {
   return ncls_.empty() ? 0 : *std::max_element(ncls_.begin(), ncls_.end());
 }
-
-double *GridDirections::table(int d) { return &tab_[2 * G_NCLS * static_cast<size_t>(d)]; }
 
 size_t GridDirections::bytes() const
 {
@@ -116,6 +126,7 @@ size_t GridDirections::bytes() const
 void GridDirections::release()
 {
   R_ = -1;
+  nblk_ = block_ = 1;
   for (auto *v : {&off_, &ncls_, &map_}) std::vector<int>().swap(*v);
   for (auto *v : {&xi_, &tab_}) std::vector<double>().swap(*v);
   std::vector<uint64_t>().swap(keys_);

@@ -5,6 +5,8 @@
 #ifndef PERICRACK_FASTPAIR_GRID_LAYOUT_H
 #define PERICRACK_FASTPAIR_GRID_LAYOUT_H
 
+#include "fastpair/grid_kernel.h"
+
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -28,38 +30,54 @@ struct GridShape {
 GridShape grid_shape(const int *lo, const int *hi, const int *top, int margin);
 
 // Bond directions on a grid: a lattice offset and its negative are one direction, oriented so
-// that the site offset of the upper end is positive. Per direction its site offset, its reference
-// vector (x0 of the lower end minus x0 of the upper), and a table of up to G_NCLS exact r0 values
-// (bit patterns) followed by as many stiffness factors (filled by the caller).
+// that the site offset of the upper end is positive. Per direction its site offset and its
+// reference vector (x0 of the lower end minus x0 of the upper). The exact r0 values (bit patterns)
+// are kept per direction and block of sites (the block of a bond's lower end, as the kernels
+// take the sites): a table of up to G_NCLS r0 values followed by as many stiffness factors, each
+// given with its r0 when the class is made. Per block, few bit patterns occur (the rounding of the
+// positions varies across a large plate, not within a block), so that the kernels can look them up
+// in registers (at most 32) instead of by gathers.
 class GridDirections {
  public:
-  // forget all directions; bonds reach at most R lattice spacings per axis
-  void reset(int R, const long *stride, double lc);
+  // forget all directions; bonds reach at most R lattice spacings per axis; tables per block of
+  // `block` sites of a grid of `sites` sites
+  void reset(int R, const long *stride, double lc, long sites, int block);
+  // forget the r0 classes of every direction and block (the directions stay)
+  void clear_classes();
   int size() const { return static_cast<int>(off_.size()); }
+  int blocks() const { return nblk_; }
+  int block() const { return block_; }
   // The direction of the bond from lattice coordinates li to lj, added if new (added = true):
   // -1 when an axis differs by more than R or both are one site. lower: li is the lower end.
   int find(const int *li, const int *lj, bool &lower, bool &added);
-  // the class of r0 in direction d (its index in the table), added if new; -1 when the
-  // direction already holds maxcls values
-  int r0_class(int d, double r0, int maxcls);
+  // the class of r0 in direction d for a bond whose lower end is site g (its index in the table of
+  // g's block), added with stiffness factor ks if new; -1 when that table already holds maxcls
+  // values
+  int r0_class(int d, long g, double r0, double ks, int maxcls);
 
   const int *offsets() const { return off_.data(); }
   int offset(int d) const { return off_[d]; }
+  // per direction and block (index d * blocks() + block): classes in use
   const int *classes() const { return ncls_.data(); }
   int most_classes() const;
   const double *xi() const { return xi_.data(); }
-  double *table(int d);    // 2 * G_NCLS values: r0 of each class, then its stiffness factor
+  // per direction and block, 2 * G_NCLS values: r0 of each class, then its stiffness factor
+  const double *table(int d, long g) const { return &tab_[tab_index(d, g)]; }
   const double *tables() const { return tab_.data(); }
   size_t bytes() const;
   void release();
 
  private:
-  int R_ = -1, W_ = 0;
+  size_t tab_index(int d, long g) const
+  {
+    return 2 * static_cast<size_t>(G_NCLS) * (static_cast<size_t>(d) * nblk_ + static_cast<size_t>(g / block_));
+  }
+  int R_ = -1, W_ = 0, nblk_ = 1, block_ = 1;
   long stride_[3] = {0, 0, 0};
   double lc_ = 0.0;
   std::vector<int> off_, ncls_, map_;    // map_: packed lattice offset -> direction, -1 none
   std::vector<double> xi_, tab_;
-  std::vector<uint64_t> keys_;           // per direction: open-addressed table of r0 bit patterns
+  std::vector<uint64_t> keys_;           // per direction and block: open-addressed table of r0 bit patterns
   std::vector<uint8_t> kcls_;            // ... and their classes
 };
 

@@ -101,10 +101,12 @@ int GridPath::scan_atom(const AtomView &a, int i, bool fill)
     if (d < 0) return -1;
     added += fresh;
     if (!fill || added) continue;
-    // the class of r0 in direction d: its exact bit pattern
-    const int c = slots_.dirs.r0_class(d, rows.length(i, s), set_.max_classes);
+    // the class of r0 in direction d and the block of the lower end: its exact bit pattern
+    const int g = lower ? grid_.site_of[i] : grid_.site_of[j];
+    const double r0 = rows.length(i, s);
+    const int c = slots_.dirs.r0_class(d, g, r0, stiffness(a, r0), set_.max_classes);
     if (c < 0) return -1;
-    uint8_t &slot = slots_.slot[static_cast<size_t>(d) * grid_.sites + (lower ? grid_.site_of[i] : grid_.site_of[j])];
+    uint8_t &slot = slots_.slot[static_cast<size_t>(d) * grid_.sites + g];
     if ((slot & (G_LO | G_HI)) && (slot & G_CLS) != c) return -1;
     const uint8_t bit = lower ? G_LO : G_HI;
     if (!(slot & bit)) slots_.halves++;
@@ -140,9 +142,17 @@ bool GridPath::place_atoms(const AtomView &a)
   return true;
 }
 
+// The stiffness factor of a bond of reference length r0: c V_j lambda(r0), V_j being one volume
+// for all atoms on this path.
+double GridPath::stiffness(const AtomView &a, double r0) const
+{
+  return coeffs_.kspring[1][1] * a.vfrac[0] * pmb::horizon_scale(r0, coeffs_.cut[1][1], 0.5 * lc_);
+}
+
 // Builds the grid from the partner rows; false (grid released) when the atoms are not on the
 // sites of one simple cubic lattice, the box grid would be much larger than the atom count, a
-// direction has more than max_classes distinct r0, or the two halves of a bond disagree on r0.
+// direction has more than max_classes distinct r0 in a block, or the two halves of a bond disagree
+// on r0.
 // Along an axis where this rank does not hold the whole system the grid reaches GRID_MARGIN sites
 // further, so that it survives atoms migrating between ranks (update).
 bool GridPath::build(const AtomView &a)
@@ -167,7 +177,7 @@ bool GridPath::build(const AtomView &a)
   GridDirections &dirs = slots_.dirs;
   // directions are oriented by their site offset: a new shape of the grid starts them afresh
   if (gn != grid_.sites || R != grid_.reach || !std::equal(shape.stride, shape.stride + 3, grid_.stride)) {
-    dirs.reset(R, shape.stride, lc_);
+    dirs.reset(R, shape.stride, lc_, gn, set_.block);
     grid_.sites = gn;
     grid_.reach = R;
     std::copy(shape.stride, shape.stride + 3, grid_.stride);
@@ -183,6 +193,7 @@ bool GridPath::build(const AtomView &a)
   if (dirs.size() == 0) return release(), false;    // no bonds
   for (int tries = 0;; tries++) {
     slots_.slot.assign(static_cast<size_t>(dirs.size()) * gn + G_PAD, 0);
+    dirs.clear_classes();
     slots_.halves = 0;
     int added = 0;
     // in site order, so that the slots written move along each direction's row
@@ -192,11 +203,6 @@ bool GridPath::build(const AtomView &a)
     }
     if (added < 0 || tries > 1) return release(), false;
     if (added == 0) break;
-  }
-  const double kv = coeffs_.kspring[1][1] * a.vfrac[0];    // = kspring * vfrac[j] for every j
-  for (int d = 0; d < dirs.size(); d++) {
-    double *t = dirs.table(d);
-    for (int c = 0; c < dirs.classes()[d]; c++) t[G_NCLS + c] = kv * pmb::horizon_scale(t[c], delta, 0.5 * lc_);
   }
   for (auto *v : {&site_.x, &site_.y, &site_.z, &site_.s0, &site_.fx, &site_.fy, &site_.fz}) v->assign(gn + G_PAD, 0.0);
   site_.smax.assign(gn + G_PAD, -std::numeric_limits<double>::infinity());
@@ -209,9 +215,11 @@ bool GridPath::build(const AtomView &a)
 
 // On a re-neighbouring, updates the grid in place: atoms keep their sites (a site is a reference
 // position), so only the ends that stopped or started being local here, and partners that this
-// rank no longer sees, change slots. False (the caller builds afresh) if an atom falls outside the
-// grid, a bond needs a new direction or class, or a partner entry was zeroed by other code since
-// the last build or update (bonds only break: the count of intact halves would differ).
+// rank no longer sees, change slots; the bonds of an atom that became local here may bring r0
+// classes, made with their stiffness. False (the caller builds afresh) if an atom falls outside
+// the grid, a bond needs a new direction or more classes than a table holds, or a partner entry
+// was zeroed by other code since the last build or update (bonds only break: the count of intact
+// halves would differ).
 bool GridPath::update(const AtomView &a)
 {
   const int nlocal = a.nlocal;
@@ -305,9 +313,11 @@ void GridPath::forces(const AtomView &a, ThresholdState &thr, const Step &step)
   g.gn = gn;
   g.ndir = slots_.dirs.size();
   g.goff = slots_.dirs.offsets();
-  g.ncls = slots_.dirs.classes();
   g.slot = slots_.slot.data();
   g.tab = slots_.dirs.tables();
+  g.ncls = slots_.dirs.classes();
+  g.tab_block = slots_.dirs.block();
+  g.tab_blocks = slots_.dirs.blocks();
   g.x = site_.x.data();
   g.y = site_.y.data();
   g.z = site_.z.data();
@@ -387,10 +397,10 @@ void GridPath::tally_scalar(const AtomView &a, const Step &step)
   const double *gx = site_.x.data(), *gy = site_.y.data(), *gz = site_.z.data();
   for (int d = 0; d < slots_.dirs.size(); d++) {
     const int off = slots_.dirs.offset(d);
-    const double *t = slots_.dirs.tables() + 2 * G_NCLS * d;
     const uint8_t *sl = &slots_.slot[static_cast<size_t>(d) * gn];
     for (int g = 0; g + off < gn; g++) {
       if (!(sl[g] & (G_LO | G_HI))) continue;
+      const double *t = slots_.dirs.table(d, g);
       const double dx = gx[g] - gx[g + off], dy = gy[g] - gy[g + off], dz = gz[g] - gz[g + off];
       const pmb::Bond b = pmb::bond(dx * dx + dy * dy + dz * dz, t[sl[g] & G_CLS], t[G_NCLS + (sl[g] & G_CLS)]);
       const double ehalf = step.eflag ? pmb::half_bond_energy(b.rk, b.dr) : 0.0;

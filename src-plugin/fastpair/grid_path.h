@@ -23,8 +23,8 @@ class GridPath : public BondPath {
  public:
   struct Settings {
     bool gather = false;      // 'lookup gather': classes by gathers even when permutes would do
-    int max_classes = G_NCLS; // 'classes N': most r0 classes per direction (0: no grid)
-    int block = 4096;         // sites per block
+    int max_classes = G_NCLS; // 'classes N': most r0 classes per direction and block (0: no grid)
+    int block = 4096;         // sites per block (of the kernels and of the r0 tables)
   };
   // the bonds and coefficients of the pair (init_style)
   void configure(const PeriBonds &bonds, const PmbCoeffs &coeffs, double lc, const Settings &settings);
@@ -66,6 +66,7 @@ class GridPath : public BondPath {
  private:
   bool place_atoms(const AtomView &a);
   int scan_atom(const AtomView &a, int i, bool fill);
+  double stiffness(const AtomView &a, double r0) const;
   void tally_scalar(const AtomView &a, const Step &step);
 
   PeriBonds bonds_;

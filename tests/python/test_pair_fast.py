@@ -564,3 +564,34 @@ run 500
     assert thermo_rows(log_s)[-1][2] < 40.0    # the left block was slowed down by contact
     assert "Dangerous builds = 0" in log_f
     assert_close(a, b, rel=1e-9)
+
+
+@needs_avx512
+def test_an_atom_that_migrates_brings_bond_lengths_new_to_its_rank(run, plugin):
+    """Twelve atoms a billionth of a metre off their lattice points (so their bonds have reference
+    lengths no other bond has, as the rounding of the positions gives a large plate) cross the
+    boundary of the 2 ranks in a compression of the block. The grid is updated in place, and
+    their bonds to atoms that were local on neither rank must get the stiffness of their length:
+    the run as stock peri/pmb's on 2 ranks."""
+    body = """region p block 7.9 8.1 2.9 5.1 INF INF units lattice
+group p region p
+displace_atoms p random 1e-9 1e-9 1e-9 4711 units box
+velocity all ramp vx 0.0 -1000.0 x -0.004 0.034 units box
+compute dmg all damage/atom
+fix 1 all nve
+timestep 1.5e-7
+neigh_modify every 1 delay 0 check no
+dump d all custom 20 dump.txt id x y z vx vy vz fx fy fz c_dmg
+dump_modify d sort id format float %.17g
+run 20
+"""
+    def lmp_deck(style):
+        text = deck(plugin, style, boundary="f f f", s0=0.5, extra_box=2)
+        return text.replace("create_box", "processors 2 1 1\ncreate_box")
+
+    log_f, wd_f = run(lmp_deck("peri/pmb/fast timing yes") + body, nprocs=2)
+    log_s, wd_s = run(lmp_deck("peri/pmb") + body, nprocs=2)
+    assert "lattice grid updated" in log_f
+    a, b = last_snapshot(wd_s), last_snapshot(wd_f)
+    assert a[:, 10].max() == 0.0                     # nothing broken
+    assert_close(a, b, rel=1e-10)

@@ -75,8 +75,46 @@ struct Grid {
   std::vector<uint8_t> slot;
   std::vector<double> tab, xi, x, y, z, s0;
   double ks0 = 2.0e8;
+  int tab_block = 0, tab_blocks = 1;    // r0 tables per block of sites (0: one per direction)
 
   int site(int i, int j, int k) const { return (i * n[1] + j) * n[2] + k; }
+  // the r0 table of a bond in direction d whose lower end is site g
+  const double *table(int d, int g) const
+  {
+    return &tab[2 * G_NCLS * (static_cast<size_t>(d) * tab_blocks + (tab_block ? g / tab_block : 0))];
+  }
+
+  // Tables per block of tb sites, each its own: in even blocks the direction's two classes in the
+  // other order, in odd ones 38 other lengths first (more than the 32 of the permute registers),
+  // and in each block the stiffness scaled by 1 + 0.05 block; the slots renumbered to match.
+  void split_tables(int tb)
+  {
+    const int nd = static_cast<int>(goff.size());
+    tab_block = tb;
+    tab_blocks = (gn + tb - 1) / tb;
+    std::vector<double> per(static_cast<size_t>(nd) * tab_blocks * 2 * G_NCLS, 1.0);
+    ncls.assign(static_cast<size_t>(nd) * tab_blocks, 0);
+    for (int d = 0; d < nd; d++)
+      for (int b = 0; b < tab_blocks; b++) {
+        const double *t0 = &tab[2 * G_NCLS * d];
+        double *t = &per[2 * G_NCLS * (static_cast<size_t>(d) * tab_blocks + b)];
+        const int first = b % 2 ? 38 : 0;
+        for (int c = 0; c < first; c++) t[c] = t0[0] * (1.0 + 1e-3 * (c + 1)), t[G_NCLS + c] = -1.0;
+        for (int c = 0; c < 2; c++) {
+          const int k = b % 2 ? first + c : 1 - c;    // where class c of the direction goes
+          t[k] = t0[c];
+          t[G_NCLS + k] = t0[G_NCLS + c] * (1.0 + 0.05 * b);
+        }
+        ncls[static_cast<size_t>(d) * tab_blocks + b] = first + 2;
+        for (int g = b * tb; g < std::min(gn, (b + 1) * tb); g++) {
+          uint8_t &sl = slot[static_cast<size_t>(d) * gn + g];
+          if (!(sl & (G_LO | G_HI))) continue;
+          const int c = sl & G_CLS;
+          sl = static_cast<uint8_t>((sl & (G_LO | G_HI)) | (b % 2 ? first + c : 1 - c));
+        }
+      }
+    tab.swap(per);
+  }
 
   Grid(unsigned seed, double strain, double shift, bool isotropic = false)
   {
@@ -141,6 +179,8 @@ struct Grid {
     a.ncls = ncls.data();
     a.slot = slot.data();
     a.tab = tab.data();
+    a.tab_block = tab_block;
+    a.tab_blocks = tab_blocks;
     a.x = x.data(), a.y = y.data(), a.z = z.data(), a.s0 = s0.data();
     a.fx = f.data(), a.fy = f.data() + (gn + G_PAD), a.fz = f.data() + 2 * (gn + G_PAD);
     a.smax = smax.data();
@@ -172,7 +212,8 @@ struct Reference {
         const int h = g + G.goff[d];
         const long double b[3] = {(long double) G.x[g] - G.x[h], (long double) G.y[g] - G.y[h], (long double) G.z[g] - G.z[h]};
         const long double r = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-        const long double r0 = G.tab[2 * G_NCLS * d + (s & G_CLS)], ks = G.tab[2 * G_NCLS * d + G_NCLS + (s & G_CLS)];
+        const double *t = G.table(d, g);
+        const long double r0 = t[s & G_CLS], ks = t[G_NCLS + (s & G_CLS)];
         const long double stretch = (r - r0) / r0, fmag = ks * stretch;
         st[static_cast<size_t>(d) * gn + g] = stretch;
         thr[static_cast<size_t>(d) * gn + g] = std::min(G.s0[g], G.s0[h]);
@@ -233,6 +274,35 @@ TEST(GridKernel, DoubleKernelIsTheBruteForceSumInEveryBlocking)
   }
 }
 
+TEST(GridKernel, EachBlockLooksItsBondsUpInItsOwnTable)
+{
+  // r0 tables per block of 48 sites, each with its own class order and stiffness, every other one
+  // with more classes than the permute registers hold: both kernels, blocked as the tables, are
+  // the brute-force sum over the bonds with each block's values (a kernel reading another block's
+  // table would be off by 5 % of a force or more).
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  Grid G(23, 3e-3, 0.0);
+  G.split_tables(48);
+  ASSERT_GT(G.tab_blocks, 4);
+  const Reference R(G);
+  std::vector<long> want;
+  for (size_t b = 0; b < R.st.size(); b++)
+    if (!std::isnan((double) R.st[b]) && R.st[b] > R.thr[b]) want.push_back(static_cast<long>(b));
+  ASSERT_GT(want.size(), 10u);
+  for (bool mixed : {false, true}) {
+    std::vector<double> f, smax;
+    std::vector<float> smin, hi, lo;
+    GridArgs a = G.args(f, smax, smin, hi, lo);
+    a.block = 48;
+    std::vector<long> breaks;
+    if (mixed) grid_forces_mixed(a, breaks);
+    else grid_forces_double(a, breaks);
+    EXPECT_LT(worst_force_error(G, R, f), mixed ? 2e-6 : 1e-12) << (mixed ? "mixed" : "double");
+    std::sort(breaks.begin(), breaks.end());
+    if (!mixed) EXPECT_EQ(breaks, want);
+  }
+}
+
 TEST(GridKernel, BothKernelsAreTheModelBondByBond)
 {
   // The hand-vectorised kernels translate pmb/pmb.h: per bond the model's stretch, force and
@@ -251,7 +321,7 @@ TEST(GridKernel, BothKernelsAreTheModelBondByBond)
       if (!(sl & (G_LO | G_HI))) continue;
       const int h = g + G.goff[d];
       const double dx = G.x[g] - G.x[h], dy = G.y[g] - G.y[h], dz = G.z[g] - G.z[h];
-      const double r0 = G.tab[2 * G_NCLS * d + (sl & G_CLS)], ks = G.tab[2 * G_NCLS * d + G_NCLS + (sl & G_CLS)];
+      const double r0 = G.table(d, g)[sl & G_CLS], ks = G.table(d, g)[G_NCLS + (sl & G_CLS)];
       const pmb::Bond b = pmb::bond(dx * dx + dy * dy + dz * dz, r0, ks);
       const double del[3] = {dx, dy, dz};
       for (int c = 0; c < 3; c++) {
@@ -424,7 +494,7 @@ TEST(GridKernel, DoubleKernelEnergyAndVirialAreTheBondSumsAndLeaveTheForcesAlone
       const int h = g + G.goff[d];
       const long double b[3] = {(long double) G.x[g] - G.x[h], (long double) G.y[g] - G.y[h], (long double) G.z[g] - G.z[h]};
       const long double r = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-      const long double r0 = G.tab[2 * G_NCLS * d + (sl & G_CLS)], k = G.tab[2 * G_NCLS * d + G_NCLS + (sl & G_CLS)];
+      const long double r0 = G.table(d, g)[sl & G_CLS], k = G.table(d, g)[G_NCLS + (sl & G_CLS)];
       const long double st = (r - r0) / r0;
       e += 0.5L * halves * (0.5L * k * st * st * r0);
       for (int c = 0; c < 6; c++) w[c] += 0.5L * halves * vf * (-k * st / r) * b[pa[c]] * b[pb[c]];
@@ -561,7 +631,7 @@ TEST(GridLayout, DirectionsAreOrientedPairsWithExactR0Classes)
   GridDirections dirs;
   const long stride[3] = {9 * 77, 1, 9};
   const double lc = 1e-3;
-  dirs.reset(3, stride, lc);
+  dirs.reset(3, stride, lc, 9 * 77 * 101, 4096);
   const int a[3] = {5, 5, 5}, b[3] = {6, 4, 7};
   bool lower, added;
   const int d = dirs.find(a, b, lower, added);
@@ -582,16 +652,30 @@ TEST(GridLayout, DirectionsAreOrientedPairsWithExactR0Classes)
   const int far[3] = {9, 5, 5};
   EXPECT_EQ(dirs.find(a, far, lower, added), -1);
   EXPECT_EQ(dirs.find(a, a, lower, added), -1);
-  // r0 classes: one per bit pattern, up to the limit
+  // r0 classes: one per bit pattern and block of sites, up to the limit, each with the stiffness
+  // it was made with (also when made later, as a migrating atom's bonds are)
   const double r0 = std::sqrt(6.0) * lc;
-  EXPECT_EQ(dirs.r0_class(d, r0, 2), 0);
-  EXPECT_EQ(dirs.r0_class(d, r0, 2), 0);
-  EXPECT_EQ(dirs.r0_class(d, std::nextafter(r0, 1.0), 2), 1);
-  EXPECT_EQ(dirs.r0_class(d, std::nextafter(r0, 0.0), 2), -1);
-  EXPECT_EQ(dirs.table(d)[1], std::nextafter(r0, 1.0));
+  EXPECT_EQ(dirs.r0_class(d, 100, r0, 7.0, 2), 0);
+  EXPECT_EQ(dirs.r0_class(d, 4095, r0, 7.0, 2), 0);
+  EXPECT_EQ(dirs.r0_class(d, 7, std::nextafter(r0, 1.0), 8.0, 2), 1);
+  EXPECT_EQ(dirs.r0_class(d, 0, std::nextafter(r0, 0.0), 9.0, 2), -1);
+  EXPECT_EQ(dirs.table(d, 0)[1], std::nextafter(r0, 1.0));
+  EXPECT_EQ(dirs.table(d, 0)[G_NCLS + 1], 8.0);
+  // another block of sites has its own table
+  EXPECT_EQ(dirs.blocks(), (9 * 77 * 101 + 4095) / 4096);
+  EXPECT_EQ(dirs.r0_class(d, 4096, std::nextafter(r0, 0.0), 9.0, 2), 0);
+  EXPECT_EQ(dirs.table(d, 5000)[0], std::nextafter(r0, 0.0));
+  EXPECT_EQ(dirs.table(d, 5000)[G_NCLS], 9.0);
+  EXPECT_EQ(dirs.table(d, 100)[0], r0);
   EXPECT_EQ(dirs.most_classes(), 2);
+  EXPECT_EQ(dirs.classes()[d * dirs.blocks() + 1], 1);
+  // cleared classes are made afresh, the directions kept
+  dirs.clear_classes();
+  EXPECT_EQ(dirs.most_classes(), 0);
+  EXPECT_EQ(dirs.find(a, b, lower, added), d);
+  EXPECT_EQ(dirs.r0_class(d, 0, std::nextafter(r0, 0.0), 9.0, 2), 0);
   // every direction of a 3.015-spacing horizon: 122 neighbours, 61 directions
-  dirs.reset(3, stride, lc);
+  dirs.reset(3, stride, lc, 9 * 77 * 101, 4096);
   for (int i = -3; i <= 3; i++)
     for (int j = -3; j <= 3; j++)
       for (int k = -3; k <= 3; k++) {
