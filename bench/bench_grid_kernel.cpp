@@ -9,7 +9,7 @@
 // (unstaggered); and the double kernel looking r0 up by gathers, as it does in a block whose table
 // of a direction holds more than 32 lengths.
 //
-//     build/bench_grid_kernel [repeats]
+//     build/bench_grid_kernel [repeats [NX NY NZ]]
 #include "fastpair/grid_kernel.h"
 
 #include <algorithm>
@@ -30,7 +30,9 @@ int main(int argc, char **argv)
     return 0;
   }
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 9;
-  const int n[3] = {101, 101, 9};
+  // the grid: one rank's share of the full plate at 1 mm, or NX NY NZ sites (at 0.5 mm: 211 201 18)
+  const int n[3] = {argc > 4 ? std::atoi(argv[2]) : 101, argc > 4 ? std::atoi(argv[3]) : 101,
+                    argc > 4 ? std::atoi(argv[4]) : 9};
   const double lc = 1e-3;
   const int gn = n[0] * n[1] * n[2], np = gn + G_PAD;
   std::vector<int> goff, ncls;
@@ -113,6 +115,8 @@ int main(int argc, char **argv)
     bool gather = false;    // r0 looked up by gathers (as where a table has more than 32 values)
   };
   const Case cases[] = {{"double, unblocked", false, 1 << 24, 0}, {"double, block 4096", false, 4096, 0},
+                        {"double, block 2048", false, 2048, 0}, {"double, block 1024", false, 1024, 0},
+                        {"double, block 512", false, 512, 0},
                         {"double, block 4096, one threshold", false, 4096, 0, true},
                         {"double, block 4096, one threshold, energy and virial", false, 4096, 0, true, true},
                         {"double, block 4096, unaligned", false, 4096, 1},

@@ -10,7 +10,7 @@ sections (the ranks' average), and the peak memory per rank, also per 1000 point
 interleaved over the repeats (stock, fast, stock, ...); medians.
 
     . ~/.cache/pericrack/lammps-*/env.sh
-    /usr/bin/python3 bench/bench_scaling.py [--dx 1 0.75 0.5 0.4] [--np 2] [--repeats 1] [--steps 10]
+    /usr/bin/python3 bench/bench_scaling.py [--dx 1 0.75 0.5 0.4] [--np 2] [--repeats 3] [--steps 15]
 """
 import argparse
 import re
@@ -60,8 +60,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, nargs="+", default=[1.0, 0.75, 0.5, 0.4], help="spacings [mm]")
     ap.add_argument("--np", type=int, default=2)
-    ap.add_argument("--repeats", type=int, default=1)
-    ap.add_argument("--steps", type=int, default=10)
+    ap.add_argument("--repeats", type=int, default=3)
+    # 15 steps: no particle moves half the skin (0.1 mm) at any spacing, so no run re-neighbours
+    # (a re-neighbouring in some runs and not in others would weigh in the per point-step cost)
+    ap.add_argument("--steps", type=int, default=15)
     a = ap.parse_args()
     command = "/usr/bin/python3 bench/bench_scaling.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])
     head = ["dx [mm]", "points", "style", "path", "s/step", "ns per point-step"] + [f"{s} [ns]" for s in SECTIONS] + [

@@ -258,16 +258,17 @@ __attribute__((target("avx512f"))) inline void add16(double *p, __mmask16 m, __m
 }
 
 // Mixed precision (see grid_kernel.h), 16 sites at a time, in blocks as the double kernel: the
-// bond from site g to g + off once, its force added at the local ends (in double). A direction's
-// classes in a block are looked up by permutes of two registers per table where they are at most
-// 32 (table_of), else by gathers.
-__attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::vector<long> &breaks)
+// bond from site g to g + off once, its force added at the local ends (in double).
+//
+// One direction d over the sites g0 .. gend of a block, f its r0 table in single precision (r0,
+// ks, r0^2 and |xi|^2 - r0^2, G_NCLS each): forces and statistic into the site arrays, the break
+// candidates after hp; returns their end. SMALL: the classes are looked up by permutes of two
+// registers per table (at most 32 of them), else by gathers.
+template <bool SMALL>
+__attribute__((target("avx512f,avx512vl"))) uint64_t *mixed_row(const GridArgs &a, int g0, int gend, int d,
+                                                                const float *f, uint64_t *__restrict hp)
 {
-  const int gn = a.gn, nd = a.ndir;
-  // per class of the direction and block at hand, in single precision: r0, ks, r0^2 and
-  // |xi|^2 - r0^2 (in double first)
-  float ftab[4 * G_NCLS];
-  std::fill(ftab, ftab + 4 * G_NCLS, 1.0f);
+  const int off = a.goff[d];
   const __m512i vlo = _mm512_set1_epi32(G_LO), vhi = _mm512_set1_epi32(G_HI), vcls = _mm512_set1_epi32(G_CLS);
   const __m512 zero = _mm512_setzero_ps(), onehalf = _mm512_set1_ps(1.5f), half = _mm512_set1_ps(0.5f),
                two = _mm512_set1_ps(2.0f), onef = _mm512_set1_ps(1.0f);
@@ -275,104 +276,110 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::
   float *__restrict smn = a.smin;
   const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
   const float *__restrict th = a.thr_hi, *__restrict tl = a.thr_lo;
+  const uint8_t *sl = a.slot + static_cast<size_t>(d) * a.gn;
+  __m512 tb[4][2];
+  if (SMALL)
+    for (int q = 0; q < 4; q++) {
+      tb[q][0] = _mm512_loadu_ps(f + q * G_NCLS);
+      tb[q][1] = _mm512_loadu_ps(f + q * G_NCLS + 16);
+    }
+  const double *xid = a.xi_d + 3 * d;
+  const __m512d xi0 = _mm512_set1_pd(xid[0]), xi1 = _mm512_set1_pd(xid[1]), xi2 = _mm512_set1_pd(xid[2]);
+  const __m512 fxi0 = _mm512_set1_ps(static_cast<float>(xid[0])), fxi1 = _mm512_set1_ps(static_cast<float>(xid[1])),
+               fxi2 = _mm512_set1_ps(static_cast<float>(xid[2]));
+  for (int g = g0; g < gend; g += 16) {
+    uint64_t b0, b1;
+    std::memcpy(&b0, sl + g, 8);
+    std::memcpy(&b1, sl + g + 8, 8);
+    if ((b0 | b1) == 0) continue;
+    const __m512i s = _mm512_cvtepu8_epi32(_mm_set_epi64x(static_cast<long long>(b1), static_cast<long long>(b0)));
+    const __mmask16 tail = gend - g >= 16 ? 0xFFFF : static_cast<__mmask16>((1u << (gend - g)) - 1);
+    const __mmask16 mlo = _mm512_mask_test_epi32_mask(tail, s, vlo), mhi = _mm512_mask_test_epi32_mask(tail, s, vhi);
+    const __mmask16 m = mlo | mhi;
+    if (!m) continue;
+    const __m512i cls = _mm512_and_si512(s, vcls);
+    __m512 r0, ks, r0sq, c0;
+    if (SMALL) {
+      r0 = _mm512_permutex2var_ps(tb[0][0], cls, tb[0][1]);
+      ks = _mm512_permutex2var_ps(tb[1][0], cls, tb[1][1]);
+      r0sq = _mm512_permutex2var_ps(tb[2][0], cls, tb[2][1]);
+      c0 = _mm512_permutex2var_ps(tb[3][0], cls, tb[3][1]);
+    } else {
+      r0 = _mm512_mask_i32gather_ps(onef, m, cls, f, 4);
+      ks = _mm512_mask_i32gather_ps(zero, m, cls, f + G_NCLS, 4);
+      r0sq = _mm512_mask_i32gather_ps(onef, m, cls, f + 2 * G_NCLS, 4);
+      c0 = _mm512_mask_i32gather_ps(zero, m, cls, f + 3 * G_NCLS, 4);
+    }
+    // eta = (x_lo - x_hi) - xi, in double, then rounded
+    const __m512 ex = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off)), xi0),
+                                 _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(x + g + 8), _mm512_loadu_pd(x + g + off + 8)), xi0));
+    const __m512 ey = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off)), xi1),
+                                 _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(y + g + 8), _mm512_loadu_pd(y + g + off + 8)), xi1));
+    const __m512 ez = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off)), xi2),
+                                 _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(z + g + 8), _mm512_loadu_pd(z + g + off + 8)), xi2));
+    // r^2 - r0^2 = eta . (2 xi + eta) + |xi|^2 - r0^2, without cancellation
+    __m512 q = _mm512_fmadd_ps(ex, _mm512_fmadd_ps(two, fxi0, ex), c0);
+    q = _mm512_fmadd_ps(ey, _mm512_fmadd_ps(two, fxi1, ey), q);
+    q = _mm512_fmadd_ps(ez, _mm512_fmadd_ps(two, fxi2, ez), q);
+    const __m512 rsq = _mm512_add_ps(r0sq, q);
+    const __mmask16 rpos = _mm512_cmp_ps_mask(rsq, zero, _CMP_GT_OQ);
+    __m512 w = _mm512_rsqrt14_ps(rsq);    // 1/r, then one Newton step
+    w = _mm512_mul_ps(w, _mm512_fnmadd_ps(_mm512_mul_ps(half, rsq), _mm512_mul_ps(w, w), onehalf));
+    const __m512 r = _mm512_mul_ps(rsq, w);
+    const __m512 den = _mm512_mul_ps(_mm512_add_ps(r, r0), r0);
+    __m512 v = _mm512_rcp14_ps(den);    // 1/((r + r0) r0), then one Newton step
+    v = _mm512_mul_ps(v, _mm512_fnmadd_ps(den, v, two));
+    const __m512 st = _mm512_mul_ps(q, v);
+    // -(rk / r) with rk = ks * stretch; 0 at r = 0
+    const __m512 fb = _mm512_maskz_sub_ps(rpos, zero, _mm512_mul_ps(_mm512_mul_ps(ks, st), w));
+    const __m512 ddx = _mm512_mul_ps(_mm512_add_ps(fxi0, ex), fb), ddy = _mm512_mul_ps(_mm512_add_ps(fxi1, ey), fb),
+                 ddz = _mm512_mul_ps(_mm512_add_ps(fxi2, ez), fb);
+    // the lower end: + (x_lo - x_hi) fbond; the upper end: the negated force
+    add16(fx + g, mlo, ddx);
+    add16(fy + g, mlo, ddy);
+    add16(fz + g, mlo, ddz);
+    add16(fx + g + off, mhi, _mm512_sub_ps(zero, ddx));
+    add16(fy + g + off, mhi, _mm512_sub_ps(zero, ddy));
+    add16(fz + g + off, mhi, _mm512_sub_ps(zero, ddz));
+    __m512 o = _mm512_loadu_ps(smn + g);
+    _mm512_storeu_ps(smn + g, _mm512_mask_min_ps(o, mlo, o, st));
+    o = _mm512_loadu_ps(smn + g + off);
+    _mm512_storeu_ps(smn + g + off, _mm512_mask_min_ps(o, mhi, o, st));
+    // stretch > hi + lo at either end, exactly: st - hi is exact where it decides (Sterbenz)
+    const __mmask16 b_lo = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g)),
+                                                   _mm512_loadu_ps(tl + g), _CMP_GT_OQ);
+    const __mmask16 b_hi = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g + off)),
+                                                   _mm512_loadu_ps(tl + g + off), _CMP_GT_OQ);
+    const unsigned mk = b_lo | b_hi;
+    *hp = (static_cast<uint64_t>(g) << 16) | mk;
+    hp += mk != 0;
+  }
+  return hp;
+}
+
+// The mixed kernel: the blocks of sites, and in each every direction (mixed_row), its table
+// converted to single precision, looked up by permutes where it allows them (table_of).
+__attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::vector<long> &breaks)
+{
+  const int gn = a.gn;
+  float f[4 * G_NCLS];
+  std::fill(f, f + 4 * G_NCLS, 1.0f);
   const int B = std::max(16, a.block / 16 * 16);
   Hits hits((std::min(B, gn) + 15) / 16);
-
   for (int g0 = 0; g0 < gn; g0 += B) {
-    for (int d = 0; d < nd; d++) {
-      const int off = a.goff[d];
-      const int gend = std::min(g0 + B, gn - off);
+    for (int d = 0; d < a.ndir; d++) {
+      const int gend = std::min(g0 + B, gn - a.goff[d]);
       if (gend <= g0) continue;
-      const uint8_t *sl = a.slot + static_cast<size_t>(d) * gn;
       const Table tab = table_of(a, d, g0);
       const double *t = tab.t, *xi = a.xi_d + 3 * d;
-      const bool small = tab.small;
       const double xx = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
-      float *f = ftab;
       for (int c = 0; c < tab.ncls; c++) {
         f[c] = static_cast<float>(t[c]);
         f[G_NCLS + c] = static_cast<float>(t[G_NCLS + c]);
         f[2 * G_NCLS + c] = static_cast<float>(t[c] * t[c]);
         f[3 * G_NCLS + c] = static_cast<float>(xx - t[c] * t[c]);
       }
-      __m512 tb[4][2];
-      if (small)
-        for (int q = 0; q < 4; q++) {
-          tb[q][0] = _mm512_loadu_ps(f + q * G_NCLS);
-          tb[q][1] = _mm512_loadu_ps(f + q * G_NCLS + 16);
-        }
-      const double *xid = a.xi_d + 3 * d;
-      const __m512d xi0 = _mm512_set1_pd(xid[0]), xi1 = _mm512_set1_pd(xid[1]), xi2 = _mm512_set1_pd(xid[2]);
-      const __m512 fxi0 = _mm512_set1_ps(static_cast<float>(xid[0])), fxi1 = _mm512_set1_ps(static_cast<float>(xid[1])),
-                   fxi2 = _mm512_set1_ps(static_cast<float>(xid[2]));
-      uint64_t *__restrict hp = hits.begin();
-      for (int g = g0; g < gend; g += 16) {
-        uint64_t b0, b1;
-        std::memcpy(&b0, sl + g, 8);
-        std::memcpy(&b1, sl + g + 8, 8);
-        if ((b0 | b1) == 0) continue;
-        const __m512i s = _mm512_cvtepu8_epi32(_mm_set_epi64x(static_cast<long long>(b1), static_cast<long long>(b0)));
-        const __mmask16 tail = gend - g >= 16 ? 0xFFFF : static_cast<__mmask16>((1u << (gend - g)) - 1);
-        const __mmask16 mlo = _mm512_mask_test_epi32_mask(tail, s, vlo), mhi = _mm512_mask_test_epi32_mask(tail, s, vhi);
-        const __mmask16 m = mlo | mhi;
-        if (!m) continue;
-        const __m512i cls = _mm512_and_si512(s, vcls);
-        __m512 r0, ks, r0sq, c0;
-        if (small) {
-          r0 = _mm512_permutex2var_ps(tb[0][0], cls, tb[0][1]);
-          ks = _mm512_permutex2var_ps(tb[1][0], cls, tb[1][1]);
-          r0sq = _mm512_permutex2var_ps(tb[2][0], cls, tb[2][1]);
-          c0 = _mm512_permutex2var_ps(tb[3][0], cls, tb[3][1]);
-        } else {
-          r0 = _mm512_mask_i32gather_ps(onef, m, cls, f, 4);
-          ks = _mm512_mask_i32gather_ps(zero, m, cls, f + G_NCLS, 4);
-          r0sq = _mm512_mask_i32gather_ps(onef, m, cls, f + 2 * G_NCLS, 4);
-          c0 = _mm512_mask_i32gather_ps(zero, m, cls, f + 3 * G_NCLS, 4);
-        }
-        // eta = (x_lo - x_hi) - xi, in double, then rounded
-        const __m512 ex = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off)), xi0),
-                                     _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(x + g + 8), _mm512_loadu_pd(x + g + off + 8)), xi0));
-        const __m512 ey = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off)), xi1),
-                                     _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(y + g + 8), _mm512_loadu_pd(y + g + off + 8)), xi1));
-        const __m512 ez = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off)), xi2),
-                                     _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(z + g + 8), _mm512_loadu_pd(z + g + off + 8)), xi2));
-        // r^2 - r0^2 = eta . (2 xi + eta) + |xi|^2 - r0^2, without cancellation
-        __m512 q = _mm512_fmadd_ps(ex, _mm512_fmadd_ps(two, fxi0, ex), c0);
-        q = _mm512_fmadd_ps(ey, _mm512_fmadd_ps(two, fxi1, ey), q);
-        q = _mm512_fmadd_ps(ez, _mm512_fmadd_ps(two, fxi2, ez), q);
-        const __m512 rsq = _mm512_add_ps(r0sq, q);
-        const __mmask16 rpos = _mm512_cmp_ps_mask(rsq, zero, _CMP_GT_OQ);
-        __m512 w = _mm512_rsqrt14_ps(rsq);    // 1/r, then one Newton step
-        w = _mm512_mul_ps(w, _mm512_fnmadd_ps(_mm512_mul_ps(half, rsq), _mm512_mul_ps(w, w), onehalf));
-        const __m512 r = _mm512_mul_ps(rsq, w);
-        const __m512 den = _mm512_mul_ps(_mm512_add_ps(r, r0), r0);
-        __m512 v = _mm512_rcp14_ps(den);    // 1/((r + r0) r0), then one Newton step
-        v = _mm512_mul_ps(v, _mm512_fnmadd_ps(den, v, two));
-        const __m512 st = _mm512_mul_ps(q, v);
-        // -(rk / r) with rk = ks * stretch; 0 at r = 0
-        const __m512 fb = _mm512_maskz_sub_ps(rpos, zero, _mm512_mul_ps(_mm512_mul_ps(ks, st), w));
-        const __m512 ddx = _mm512_mul_ps(_mm512_add_ps(fxi0, ex), fb), ddy = _mm512_mul_ps(_mm512_add_ps(fxi1, ey), fb),
-                     ddz = _mm512_mul_ps(_mm512_add_ps(fxi2, ez), fb);
-        // the lower end: + (x_lo - x_hi) fbond; the upper end: the negated force
-        add16(fx + g, mlo, ddx);
-        add16(fy + g, mlo, ddy);
-        add16(fz + g, mlo, ddz);
-        add16(fx + g + off, mhi, _mm512_sub_ps(zero, ddx));
-        add16(fy + g + off, mhi, _mm512_sub_ps(zero, ddy));
-        add16(fz + g + off, mhi, _mm512_sub_ps(zero, ddz));
-        __m512 o = _mm512_loadu_ps(smn + g);
-        _mm512_storeu_ps(smn + g, _mm512_mask_min_ps(o, mlo, o, st));
-        o = _mm512_loadu_ps(smn + g + off);
-        _mm512_storeu_ps(smn + g + off, _mm512_mask_min_ps(o, mhi, o, st));
-        // stretch > hi + lo at either end, exactly: st - hi is exact where it decides (Sterbenz)
-        const __mmask16 b_lo = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g)),
-                                                       _mm512_loadu_ps(tl + g), _CMP_GT_OQ);
-        const __mmask16 b_hi = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g + off)),
-                                                       _mm512_loadu_ps(tl + g + off), _CMP_GT_OQ);
-        const unsigned mk = b_lo | b_hi;
-        *hp = (static_cast<uint64_t>(g) << 16) | mk;
-        hp += mk != 0;
-      }
+      uint64_t *hp = (tab.small ? mixed_row<true> : mixed_row<false>)(a, g0, gend, d, f, hits.begin());
       hits.push(static_cast<long>(d) * gn, hp, breaks);
     }
   }
