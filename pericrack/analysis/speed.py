@@ -68,10 +68,14 @@ def continuous_speed(t, lcont, dx, advance=0.005):
     """speed(t_i) and its lattice uncertainty at every sample (None where undefined)."""
     t, lcont = np.asarray(t, float), np.asarray(lcont, float)
     speed, unc = [], []
+    fits = {}     # the fit of each stretch once: samples on one plateau of Lc share their stretch
     for i in range(len(t)):
         # Lc only grows, so the samples within +-advance/2 of Lc(t_i) are one stretch around i
         idx = np.flatnonzero(np.abs(lcont - lcont[i]) <= 0.5 * advance + 1e-12)
-        v = _slope(t[idx], lcont[idx])
+        key = (idx[0], idx[-1], len(idx))
+        if key not in fits:
+            fits[key] = _slope(t[idx], lcont[idx])
+        v = fits[key]
         speed.append(v)
         unc.append(dx / (t[idx[-1]] - t[idx[0]]) if v is not None else None)
     return speed, unc

@@ -45,15 +45,21 @@ def selected(results, dx=0.001, seeds=20, plan=None):
 CHECK_CELLS = 3   # the check: one run of each of the first three cells whose cracks both run
 
 
-def check_runs(results, dx=0.001, seeds=20, plan=None):
+def owned(results, dx=0.001, seeds=20, plan=None):
+    """The study's values per owned configuration (ms.owned_values), read once for a report."""
+    plan = ms.cells(dx) if plan is None else plan
+    return list(ms.owned_values(pathlib.Path(results), plan, dx, seeds))
+
+
+def check_runs(results, dx=0.001, seeds=20, plan=None, values=None):
     """[(cell, config, case, deck vars, {side: crack value})]: for each of the first CHECK_CELLS
     cells of the plan, its first run (configuration order, then seed order) whose two cracks both
-    run under the tip seed."""
+    run under the tip seed. values: owned() of the same arguments, if already read."""
     results = pathlib.Path(results)
     plan = ms.cells(dx) if plan is None else plan
     half = half_speed(results, dx)
     out = []
-    for cell, cfg, vals in ms.owned_values(results, plan, dx, seeds):
+    for cell, cfg, vals in owned(results, dx, seeds, plan) if values is None else values:
         if len(out) == CHECK_CELLS or any(o[0] == cell for o in out):
             continue
         for case, s in ms.by_run(vals).items():
@@ -74,14 +80,15 @@ def run(results, dx=0.001, np_=None, echo=print, engine=None):
                                       **ms.study_checks(results, reruns=True))
 
 
-def rows(results, dx=0.001, seeds=20, plan=None):
+def rows(results, dx=0.001, seeds=20, plan=None, values=None):
     """One row per crack that does not run under the tip seed: its tip-seeded outcome and speed,
-    and what the notch-seeded rerun finds (None where the rerun is not finished)."""
+    and what the notch-seeded rerun finds (None where the rerun is not finished). values: owned()
+    of the same arguments, if already read."""
     results = pathlib.Path(results)
     plan = ms.cells(dx) if plan is None else plan
     half = half_speed(results, dx)
     out = []
-    for cell, cfg, tips in ms.owned_values(results, plan, dx, seeds):
+    for cell, cfg, tips in owned(results, dx, seeds, plan) if values is None else values:
         for tip, n in zip(tips, ms.measured(results, cell, tips, half)):
             if "tip_outcome" not in n:
                 continue
@@ -94,16 +101,17 @@ def rows(results, dx=0.001, seeds=20, plan=None):
     return out
 
 
-def verdict_rows(results, dx=0.001, seeds=20, plan=None):
+def verdict_rows(results, dx=0.001, seeds=20, plan=None, values=None):
     """Per configuration (a shared one at its owner): the design applied to its window speeds
     tracked from the tip seed only, and to the study's measurement (ms.measured: the rerun cracks'
-    notch-seeded values), each at its own looks."""
+    notch-seeded values), each at its own looks. values: owned() of the same arguments, if
+    already read."""
     results = pathlib.Path(results)
     plan = ms.cells(dx) if plan is None else plan
     ref = ms.reference_values(results, ms.study_design.REF_RUNS, dx)
     y, half = ms.run_speeds(ref), ms.half_speed(ref)
     out = []
-    for cell, cfg, vals in ms.owned_values(results, plan, dx, seeds):
+    for cell, cfg, vals in owned(results, dx, seeds, plan) if values is None else values:
         cv = ms.measured(results, cell, vals, half)
         missing = sum(bool(v.get("rerun_missing")) for v in cv)
         out.append({"cell": cell, "config": cfg, "replaced": sum(map(ms.notch_seeded, cv)),
@@ -128,11 +136,11 @@ def verdict_table(vrows):
     return tables.markdown(head, body) + ["", note]
 
 
-def check_rows(results, dx=0.001):
+def check_rows(results, dx=0.001, values=None):
     """The check: per crack of check_runs, its window speed under the tip seed and the notch seed
     (None: not rerun)."""
     out = []
-    for cell, _, case, _, sides in check_runs(results, dx):
+    for cell, _, case, _, sides in check_runs(results, dx, values=values):
         notch = {v["side"]: v for v in ms.crack_values(pathlib.Path(results) / SUB / cell, [case])}
         for side, v in sorted(sides.items()):
             out.append({"cell": cell, "case": case, "side": side, "tip": v["window_speed"],
@@ -170,8 +178,9 @@ def table(rs):
 def report_text(results=ms.ARCHIVE, dx=0.001):
     """The tracker block: the rerun cracks, the check, the verdicts from the tip seed only and the
     study's."""
-    return (table(rows(results, dx)) + "\n" + check_text(check_rows(results, dx)) + "\n\n"
-            + "\n".join(verdict_table(verdict_rows(results, dx))) + "\n")
+    values = owned(results, dx)     # the study's result files, read once
+    return (table(rows(results, dx, values=values)) + "\n" + check_text(check_rows(results, dx, values)) + "\n\n"
+            + "\n".join(verdict_table(verdict_rows(results, dx, values=values))) + "\n")
 
 
 def main(argv=None):
