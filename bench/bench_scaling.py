@@ -13,6 +13,7 @@ interleaved over the repeats (stock, fast, stock, ...); medians.
     /usr/bin/python3 bench/bench_scaling.py [--dx 1 0.75 0.5 0.4] [--np 2] [--repeats 3] [--steps 15]
 """
 import argparse
+import math
 import re
 import shlex
 import statistics
@@ -71,12 +72,10 @@ def main():
     lines = [f"Kalthoff-Winkler plate, {a.np} ranks, {a.steps} steps after a 1-step warm-up run, median of "
              f"{a.repeats} interleaved repeat(s); ns per point-step = s/step x ranks / points (core time).", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    first = {}
+    per_point = {k: [] for k in STYLES}     # ns per point-step at each spacing
     for dxmm in a.dx:
         dx = dxmm * 1e-3
-        n = 1
-        for p in points(dx):
-            n *= p
+        n = math.prod(points(dx))
         runs = {k: [] for k in STYLES}
         for _ in range(a.repeats):
             for k, style in STYLES.items():
@@ -88,15 +87,15 @@ def main():
         for k in STYLES:
             m = med[k]
             ns = 1e9 * m["step"] * a.np / n
-            first.setdefault(k, ns)
+            per_point[k].append(ns)
             lines.append(f"| {dxmm:g} | {n:,} | {STYLES[k]} | {m['path']} | {m['step']:.4f} | {ns:.1f} | "
                          + " | ".join(f"{1e9 * m['sections'][s] * a.np / n:.1f}" for s in SECTIONS)
                          + f" | {m['mem']:.1f} | {1000 * m['mem'] * a.np / n:.2f} | "
                          + (f"{m['step'] / med['stock']['step']:.3f}" if k == "fast" else "-") + " |")
             print(lines[-1], flush=True)
     lines += ["", "Per point-step against the first spacing: " + "; ".join(
-        f"{STYLES[k]} " + ", ".join(f"{float(l.split('|')[6]) / first[k]:.2f}" for l in lines[4:] if f"| {STYLES[k]} |" in l)
-        for k in STYLES) + ".", "", f"Command: `{command}`"]
+        f"{STYLES[k]} " + ", ".join(f"{v / per_point[k][0]:.2f}" for v in per_point[k]) for k in STYLES) + ".",
+        "", f"Command: `{command}`"]
     print("\n".join(lines))
 
 
