@@ -127,13 +127,14 @@ add_library(pericrack_core STATIC
   src-plugin/geometry/seed_line.cpp
   src-plugin/pmb/pmb.cpp
   src-plugin/fastpair/cache_kernel.cpp
+  src-plugin/fastpair/lps_kernel.cpp
   src-plugin/fastpair/grid_kernel.cpp
   src-plugin/fastpair/grid_layout.cpp)
 target_include_directories(pericrack_core PUBLIC src-plugin)
 # the fast pair's double kernels must round like the scalar stock code (no FMA contraction; the
 # mixed kernel asks for its FMAs explicitly); sqrt of a squared length never sets errno, so let it
 # vectorise
-set_source_files_properties(src-plugin/fastpair/cache_kernel.cpp src-plugin/fastpair/grid_kernel.cpp
+set_source_files_properties(src-plugin/fastpair/cache_kernel.cpp src-plugin/fastpair/lps_kernel.cpp src-plugin/fastpair/grid_kernel.cpp
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fopenmp-simd")
 set_target_properties(pericrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(pericrack_core PRIVATE -Wall -Wextra)
@@ -151,7 +152,9 @@ add_library(pericrackplugin MODULE
   src-plugin/fix_peri_energy.cpp
   src-plugin/compute_crack_tip.cpp
   src-plugin/pair_peri_pmb_fast.cpp
+  src-plugin/pair_peri_lps_fast.cpp
   src-plugin/fastpair/bond_path.cpp
+  src-plugin/fastpair/lps_path.cpp
   src-plugin/fastpair/cache_path.cpp
   src-plugin/fastpair/contact_scan.cpp
   src-plugin/fastpair/grid_path.cpp)
@@ -168,7 +171,8 @@ add_custom_command(TARGET pericrackplugin POST_BUILD
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/source_id.cmake
   VERBATIM)
 # the scalar tallies of the fast pair round like the stock code too
-set_source_files_properties(src-plugin/pair_peri_pmb_fast.cpp src-plugin/fastpair/bond_path.cpp
+set_source_files_properties(src-plugin/pair_peri_pmb_fast.cpp src-plugin/pair_peri_lps_fast.cpp
+  src-plugin/fastpair/lps_path.cpp src-plugin/fastpair/bond_path.cpp
   src-plugin/fastpair/cache_path.cpp src-plugin/fastpair/contact_scan.cpp src-plugin/fastpair/grid_path.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 
 # ---- benchmark of the lattice-grid kernels alone (bench/, not a test)
@@ -189,6 +193,7 @@ add_executable(unit_tests
   tests/unit/test_seed_line.cpp
   tests/unit/test_pmb_model.cpp
   tests/unit/test_lps_model.cpp
+  tests/unit/test_lps_kernel.cpp
   tests/unit/test_fastpair.cpp)
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
 include(GoogleTest)

@@ -33,8 +33,9 @@ VARIANTS = {"stock": "peri/pmb",
             "grid-unblocked": "peri/pmb/fast path grid block 1048576",
             "grid": "peri/pmb/fast path grid",
             "mixed": "peri/pmb/fast path grid precision mixed",
-            # stock state-based LPS, the steel at nu = 0.3 (opt-in: --variants stock lps grid)
-            "lps": "peri/lps"}
+            # state-based LPS, the steel at nu = 0.3, stock and fast (opt-in: --variants lps lps-fast)
+            "lps": "peri/lps",
+            "lps-fast": "peri/lps/fast"}
 # memory-traffic estimate of the issue: one pass over ~10 M bonds, "a few tens of ms per step
 # per core"; taken as 30 ms for the ~9.4 M bonds of this plate
 ESTIMATE_S_PER_STEP_CORE = 0.030
@@ -74,7 +75,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--steps", type=int, default=30)
     ap.add_argument("--out", default=None, help="also write the table to this markdown file")
-    ap.add_argument("--variants", nargs="+", default=[k for k in VARIANTS if k != "lps"], choices=list(VARIANTS),
+    ap.add_argument("--variants", nargs="+", default=[k for k in VARIANTS if not k.startswith("lps")], choices=list(VARIANTS),
                     help="pair styles to compare, the first is the base of the speed-up "
                          "(default: all: " + ", ".join(f"{k} = {v}" for k, v in VARIANTS.items()) + ")")
     ap.add_argument("--thermo", nargs="+", default=["step", "energy"], choices=["step", "energy"],

@@ -192,6 +192,9 @@ void PairPeriPMBFast::init_style()
   grid_.set_reference(atoms, world);
   grid_.release();
   cache_.configure(bonds_, coeffs(), lc_, prefetch_);
+  contact_coeffs_.fill(atom->ntypes, setflag, cut, [&](int, int, int a, int b) {
+    return pericrack::pmb::contact_stiffness(kspring[a][b]);
+  });
   // 'lookup gather' looks r0 classes up by gathers (as with more than 32 per direction);
   // 'classes N' gives up the grid beyond N per direction (tests of the fallback)
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
@@ -319,7 +322,7 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
   // the contact forces first (on the grid from this step's site arrays), then the bonds'
   if (grid_.ok()) grid_.copy_in(atoms, thr_, step.mixed);
   const double tc = MPI_Wtime();
-  contacts_.forces(atoms, list, coeffs(), lc_, step, &grid_);
+  contacts_.forces(atoms, list, contact_coeffs_, lc_, step, &grid_);
   const double tc2 = MPI_Wtime();
   time_[1] += tc2 - tc;
   path.forces(atoms, thr_, step);

@@ -63,6 +63,7 @@ class PairPeriPMBFast : public PairPeriPMB {
   pericrack::fastpair::GridPath grid_;         // the lattice grid, where it fits
   pericrack::fastpair::CachePath cache_;       // the bond cache, elsewhere
   pericrack::fastpair::ContactScan contacts_;
+  pericrack::fastpair::ContactCoeffs contact_coeffs_;
   pericrack::fastpair::ThresholdState thr_;    // the breaking rule of this step
 
   // state the paths were built for

@@ -7,6 +7,7 @@
 #include "fix_peri_impactor.h"
 #include "fix_peri_precut.h"
 #include "fix_peri_timestep.h"
+#include "pair_peri_lps_fast.h"
 #include "pair_peri_pmb_fast.h"
 
 using namespace LAMMPS_NS;
@@ -67,4 +68,7 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   add_pair(lmp, handle, regfunc, "peri/pmb/fast",
            "peri/pmb physics on a lattice grid of bond slots or from a bond cache",
            &create_pair<PairPeriPMBFast>);
+  add_pair(lmp, handle, regfunc, "peri/lps/fast",
+           "peri/lps physics with the partners and influences looked up once per re-neighbouring",
+           &create_pair<PairPeriLPSFast>);
 }

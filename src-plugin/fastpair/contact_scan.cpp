@@ -103,7 +103,7 @@ int ContactScan::find_candidate(int i, int j) const
   return -1;
 }
 
-void ContactScan::forces(const AtomView &a, const LAMMPS_NS::NeighList *list, const PmbCoeffs &coeffs, double lc,
+void ContactScan::forces(const AtomView &a, const LAMMPS_NS::NeighList *list, const ContactCoeffs &coeffs, double lc,
                          const Step &step, const GridPath *grid)
 {
   LAMMPS_NS::Pair &pair = *step.pair;
@@ -168,7 +168,8 @@ void ContactScan::forces(const AtomView &a, const LAMMPS_NS::NeighList *list, co
     if (!(r < d_ij)) continue;
     ncontacts_++;
     const double dr = r - d_ij;
-    const double rk = pmb::contact_force_density(coeffs.kspring[itype][jtype], vfrac[j], dr, coeffs.cut[itype][jtype]);
+    const int tp = itype * coeffs.nt1 + jtype;
+    const double rk = pmb::contact_force_density(coeffs.kshort[tp], vfrac[j], dr, coeffs.delta[tp]);
     const double fpair = pmb::force_factor(rk, r);
     f[i][0] += delx * fpair;
     f[i][1] += dely * fpair;

@@ -19,6 +19,28 @@ namespace fastpair {
 
 class GridPath;
 
+// Per type pair (flat, itype * nt1 + jtype, nt1 = ntypes + 1): the pair style's contact
+// stiffness (pmb::contact_stiffness, lps::contact_stiffness) and horizon.
+struct ContactCoeffs {
+  int nt1 = 0;
+  std::vector<double> kshort, delta;
+  // from the pair's setflag and cut and kshort_of(i, j, a, b) (a <= b: the type pair as set), for
+  // the type pairs that are set (before init_one, which mirrors the coefficients)
+  template <class K> void fill(int ntypes, int **setflag, double **cut, K kshort_of)
+  {
+    nt1 = ntypes + 1;
+    kshort.assign(nt1 * nt1, 0.0);
+    delta.assign(nt1 * nt1, 0.0);
+    for (int i = 1; i <= ntypes; i++)
+      for (int j = 1; j <= ntypes; j++) {
+        const int a = i < j ? i : j, b = i < j ? j : i;    // pair_coeff sets the upper triangle
+        if (!setflag[a][b]) continue;
+        kshort[i * nt1 + j] = kshort_of(i, j, a, b);
+        delta[i * nt1 + j] = cut[a][b];
+      }
+  }
+};
+
 class ContactScan {
  public:
   // The candidates from the list, in its orientation, with their reach from the reference
@@ -28,7 +50,7 @@ class ContactScan {
                double skin, bool copy, GridPath *grid);
   // One step: the contact forces (the coefficients of the pair), energy and virial into the pair.
   // grid: as given to rebuild, its site arrays holding this step's positions (GridPath::copy_in).
-  void forces(const AtomView &a, const LAMMPS_NS::NeighList *list, const PmbCoeffs &coeffs, double lc,
+  void forces(const AtomView &a, const LAMMPS_NS::NeighList *list, const ContactCoeffs &coeffs, double lc,
               const Step &step, const GridPath *grid);
   LAMMPS_NS::bigint contacts() const { return ncontacts_; }    // contact forces applied so far
   size_t candidates() const { return cand_.j.size(); }

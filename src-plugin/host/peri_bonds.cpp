@@ -36,6 +36,8 @@ struct Access : FixPeriNeigh {
   static double **FixPeriNeigh::*ptr_r0() { return &Access::r0; }
   static double *FixPeriNeigh::*ptr_vinter() { return &Access::vinter; }
   static double *FixPeriNeigh::*ptr_wvolume() { return &Access::wvolume; }
+  static int FixPeriNeigh::*ptr_is_pmb() { return &Access::isPMB; }
+  static int FixPeriNeigh::*ptr_is_lps() { return &Access::isLPS; }
 };
 
 // the coefficients live in PairPeriPMB (29Sep2021) or in its base PairPeri (newer hosts): named
@@ -159,6 +161,15 @@ void forward_comm(LAMMPS *lmp, Fix *fix)
 #endif
 }
 
+void forward_comm(LAMMPS *lmp, Pair *pair)
+{
+#if PERICRACK_HOST_NEW_API
+  lmp->comm->forward_comm(pair);
+#else
+  lmp->comm->forward_comm_pair(pair);
+#endif
+}
+
 Region *find_region(LAMMPS *lmp, const std::string &id)
 {
 #if PERICRACK_HOST_NEW_API
@@ -270,8 +281,17 @@ void PeriBonds::recompute_weighted_volume() const
     });
     wvolume[i] = m;
   }
-  forward_comm(lmp_, fix_);
+  send_weighted_volume();
 }
+
+void PeriBonds::sum_as_lps() const
+{
+  fix_->*Access::ptr_is_pmb() = 0;
+  fix_->*Access::ptr_is_lps() = 1;
+}
+
+const double *PeriBonds::weighted_volumes() const { return fix_->*Access::ptr_wvolume(); }
+void PeriBonds::send_weighted_volume() const { forward_comm(lmp_, fix_); }
 
 double PeriBonds::partner_volume(int i) const { return (fix_->*Access::ptr_vinter())[i]; }
 void PeriBonds::set_partner_volume(int i, double v) const { (fix_->*Access::ptr_vinter())[i] = v; }

@@ -140,6 +140,13 @@ class PeriBonds {
   // with the minimum image in periodic dimensions, and sends the new values to the ghosts.
   // Collective.
   void recompute_weighted_volume() const;
+  // PERI's bond fix sums m_i at the build for the pair styles it knows by name (peri/lps, ...):
+  // for a pair derived from peri/lps under another name, make it sum m_i as for peri/lps.
+  void sum_as_lps() const;
+  // The weighted volume of every local and ghost atom, for one pass (a pair style's step);
+  // send_weighted_volume() sends the local values to the ghosts (collective).
+  const double *weighted_volumes() const;
+  void send_weighted_volume() const;
   // Stops with an error naming `style` when an intact entry names an atom at another reference
   // distance than the bond's length: the atom IDs were renumbered after the families were built
   // (delete_atoms with compress yes, reset_atoms id), and every bond would join the wrong atoms.
@@ -195,8 +202,10 @@ void init_peri_neigh(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Pair *pmb);
 bool request_pair_list(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Pair *pair, int instance_me, double cutoff);
 inline bool keep_list(int id) { return id == 0; }
 
-// Sends a fix's per-atom values to the ghost atoms (its pack/unpack_forward_comm). Collective.
+// Sends a fix's (a pair's) per-atom values to the ghost atoms (its pack/unpack_forward_comm).
+// Collective.
 void forward_comm(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Fix *fix);
+void forward_comm(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Pair *pair);
 
 // The region of that ID, nullptr when none.
 LAMMPS_NS::Region *find_region(LAMMPS_NS::LAMMPS *lmp, const std::string &id);

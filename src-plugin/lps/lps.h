@@ -34,7 +34,7 @@ inline double dilatation_term(double omega, double r0, double e, double vfrac_j,
 {
   return omega * r0 * e * vfrac_j * lambda;
 }
-inline double dilatation(double sum, double m) { return m > 0.0 ? (3.0 / m) * sum : 0.0; }
+inline double dilatation(double sum, double m) { return m != 0.0 ? (3.0 / m) * sum : 0.0; }
 
 // The deviatoric extension e^d = e - theta r0 / 3.
 inline double deviatoric_extension(double e, double theta, double r0) { return e - theta * r0 / 3.0; }
@@ -44,11 +44,11 @@ inline double deviatoric_extension(double e, double theta, double r0) { return e
 // The strain energy density W_i = K theta_i^2 / 2 + (15 G / (2 m_i)) sum_j omega (e^d)^2 V_j lambda,
 // whose derivative is peri/lps's force. Its two parts: the volumetric one, and one bond's share of
 // the deviatoric one.
-inline double volumetric_energy(double bulk, double theta) { return 0.5 * bulk * theta * theta; }
+inline double volumetric_energy(double bulk, double theta) { return 0.5 * bulk * (theta * theta); }
 inline double deviatoric_energy_term(double shear, double m, double omega, double ed, double vfrac_j,
                                      double lambda)
 {
-  return m > 0.0 ? 7.5 * (shear / m) * omega * ed * ed * vfrac_j * lambda : 0.0;
+  return m > 0.0 ? 7.5 * (shear / m) * omega * (ed * ed) * vfrac_j * lambda : 0.0;
 }
 // What peri/lps tallies per atom (compute pe/atom) for one bond: half of its share of W's deviatoric
 // part (the pair halves it as if the bond's energy were shared by its two ends, which a state-based
@@ -58,6 +58,30 @@ inline double host_tally_deviatoric_term(double shear, double m, double omega, d
 {
   return 0.5 * deviatoric_energy_term(shear, m, omega, ed, vfrac_j, lambda);
 }
+
+// ---- force --------------------------------------------------------------------------------------
+//
+// peri/lps's force density on i along a bond (the force on i is -(t / r) (x_i - x_j)), in its
+// arithmetic operation for operation (the products grouped as it groups them, so that
+// pair_style peri/lps/fast rounds as it does):
+//   t = ((3K - 5G) V_j lambda) (omega theta_i / m_i + omega theta_j / m_j) r0
+//     + (15 G V_j lambda) (omega / m_i + omega / m_j) e,
+// zero unless both weighted volumes are positive. The two bracketed coefficients do not change
+// between steps.
+inline double dilatational_coefficient(double bulk, double shear, double vfrac_j, double lambda)
+{
+  return (((3.0 * bulk) - (5.0 * shear)) * vfrac_j) * lambda;
+}
+inline double deviatoric_coefficient(double shear, double vfrac_j, double lambda) { return 15.0 * ((shear * vfrac_j) * lambda); }
+inline double force_density(double p_dil, double p_dev, double omega, double r0, double e, double theta_i, double m_i,
+                            double theta_j, double m_j)
+{
+  if (!(m_i > 0.0 && m_j > 0.0)) return 0.0;
+  return p_dil * ((omega * theta_i / m_i) + (omega * theta_j / m_j)) * r0 + p_dev * ((omega / m_i) + (omega / m_j)) * e;
+}
+// peri/lps's short-range contact stiffness (pmb::contact_force_density): 15 times the PMB bond of
+// the same bulk modulus, 18 K / (pi delta^4), from the squared horizon
+inline double contact_stiffness(double bulk, double delta_sq) { return (15.0 * 18.0 * bulk) / (M_PI * delta_sq * delta_sq); }
 
 // ---- stability ----------------------------------------------------------------------------------
 //

@@ -130,12 +130,14 @@ inline float contact_reach_rsq(double rsq0, double lc)
   return static_cast<double>(f) >= b ? f : std::nextafter(f, INFINITY);
 }
 
-// the contact force density on i of a pair closer than its contact distance d by dr = r - d < 0:
-// a bond 15 times stiffer than the PMB bond, over the horizon (its energy: bond_energy(rk, dr))
-inline double contact_force_density(double c, double vfrac_j, double dr, double delta)
+// the contact force density on i of a pair closer than its contact distance d by dr = r - d < 0,
+// from the contact stiffness kshort of the pair style (its energy: bond_energy(rk, dr))
+inline double contact_force_density(double kshort, double vfrac_j, double dr, double delta)
 {
-  return (15.0 * c * vfrac_j) * (dr / delta);
+  return (kshort * vfrac_j) * (dr / delta);
 }
+// peri/pmb's contact stiffness: a bond 15 times stiffer than the PMB bond, over the horizon
+inline double contact_stiffness(double c) { return 15.0 * c; }
 
 // ---- stability ----------------------------------------------------------------------------------
 

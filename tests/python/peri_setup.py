@@ -50,7 +50,7 @@ def lps_block(nx, ny, nz, dx=0.002, plugin=None, poisson=0.3, style="peri/lps", 
     lambda_i 0.5, tau 1e-6 s) or peri/eps (and a yield stress far above the loads)."""
     k, g = lps_moduli(poisson)
     delta = kw.get("ratio", HORIZON_RATIO) * dx
-    extra = {"peri/lps": "", "peri/ves": " 0.5 1.0e-6", "peri/eps": " 1.0e12"}[style]
+    extra = {"peri/lps": "", "peri/lps/fast": "", "peri/ves": " 0.5 1.0e-6", "peri/eps": " 1.0e12"}[style]
     lines = block(nx, ny, nz, dx, plugin=plugin, s0=s0, alpha=alpha, **kw).splitlines()
     lines = [f"pair_style {style}" if l.startswith("pair_style") else
              f"pair_coeff * * {k:.10e} {g:.10e} {delta:.10e} {s0} {alpha}{extra}" if l.startswith("pair_coeff")

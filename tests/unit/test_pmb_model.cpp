@@ -207,7 +207,7 @@ TEST(PmbContact, ContactRepelsWithFifteenTimesTheBondStiffness)
   EXPECT_NEAR(d, 0.9e-3, 1e-18);
   EXPECT_NEAR(pmb::contact_distance(4 * rsq0, lc), 1.35e-3, 1e-18);    // bounded by 1.35 lc
   const double r = 0.9 * d, dr = r - d;
-  const double rk = pmb::contact_force_density(c, vj, dr, delta);
+  const double rk = pmb::contact_force_density(pmb::contact_stiffness(c), vj, dr, delta);
   const double f = pmb::force_factor(rk, r) * r;    // along the unit vector x_i - x_j
   EXPECT_GT(f, 0.0);
   EXPECT_NEAR(f / (15 * c * vj * (0.1 * d) / delta), 1.0, 1e-12);
