@@ -85,10 +85,10 @@ def main(argv=None):
     select.add_argument("--s0-rule", default="energy", choices=["energy", "fixed"],
                         help="critical stretch on coarse lattices: energy (default: s0 = 0.01 sqrt(3.015 mm / "
                              "delta), the paper's fracture energy at any dx) or fixed (0.01)")
-    select.add_argument("--pair", default="peri/pmb", choices=["peri/pmb", "peri/pmb/fast", "peri/lps", "peri/lps/omp"],
+    select.add_argument("--pair", default="peri/pmb", choices=["peri/pmb", "peri/pmb/fast", "peri/lps", "peri/lps/fast", "peri/lps/omp"],
                         help="pair style (default peri/pmb; peri/pmb/fast: the same physics, faster, see "
                              "docs/performance.md; peri/lps with --var model lps [--var nu NU]: the "
-                             "state-based model, docs/lps.md)")
+                             "state-based model, docs/lps.md; peri/lps/fast: the same run as peri/lps, faster)")
     select.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                         help="a further deck variable, e.g. --var dtfrac 0.25 (time step as a fraction of the "
                              "stable one); see the head of examples/kalthoff-winkler/kw.in; repeatable")

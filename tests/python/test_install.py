@@ -12,7 +12,7 @@ from conftest import PLUGIN, ROOT, host as host_facts
 
 # the tools that are not under test (cmake, venv, pip) run without tools/sanitize.sh's LD_PRELOAD
 NOT_UNDER_TEST = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
-STYLES = [("pair", "peri/pmb/fast"), ("fix", "peri/precut"), ("fix", "peri/impactor"), ("fix", "peri/timestep"),
+STYLES = [("pair", "peri/pmb/fast"), ("pair", "peri/lps/fast"), ("fix", "peri/precut"), ("fix", "peri/impactor"), ("fix", "peri/timestep"),
           ("fix", "peri/energy"), ("compute", "crack/tip")]
 
 

@@ -257,7 +257,7 @@ def test_the_tip_is_captured_beside_a_slot_wider_than_three_spacings(plugin, tmp
 
 def test_model_and_nu_bad_choices_stop_with_a_message(plugin, tmp_path):
     assert "model must be pmb or lps, not xyz" in deck_stops(plugin, tmp_path, model="xyz")
-    assert "model lps needs pair peri/lps or peri/lps/omp, not peri/pmb/fast" in \
+    assert "model lps needs pair peri/lps, peri/lps/fast or peri/lps/omp, not peri/pmb/fast" in \
         deck_stops(plugin, tmp_path, model="lps", pair="peri/pmb/fast")
     assert "nu 0.3 needs model lps" in deck_stops(plugin, tmp_path, nu=0.3)
 
