@@ -11,7 +11,7 @@ VERBS = {
     "list": ("pericrack.cli", "main", "the Kalthoff-Winkler cases of a sweep and their state"),
     "gen-crescent": ("pericrack.cli", "main", "rewrite examples/kalthoff-winkler/crescents/arcs.in"),
     "deck": ("pericrack.run.sweep", "main", "any LAMMPS deck over a grid of -var values and seeds"),
-    "study": (None, None, "a study: microcrack, accuracy, stability, precision, chains, crescent, convergence, lps, tracker"),
+    "study": (None, None, "a study: microcrack, accuracy, stability, precision, chains, crescent, convergence, lps, lps-contrasts, tracker"),
     "metrics": ("pericrack.analysis.metrics", "main", "crack metrics of a tips series"),
     "speed": ("pericrack.analysis.speed", "main", "continuous crack speed of a path series"),
     "tips": ("pericrack.analysis.tip_lengths", "main", "tip lengths of a tips series at given times"),
@@ -30,6 +30,7 @@ STUDIES = {
     "crescent": ("pericrack.studies.crescent", "which crescent pattern delays the crack as the paper says"),
     "convergence": ("pericrack.studies.convergence", "the reference to 0.4 mm, extrapolated (docs/convergence.md)"),
     "lps": ("pericrack.studies.lps", "the Kalthoff-Winkler reference under peri/lps at nu 0.25 and 0.3 (docs/lps.md)"),
+    "lps-contrasts": ("pericrack.studies.lps_contrasts", "the micro-crack study's two decisive contrasts under LPS at nu 0.3"),
     "tracker": ("pericrack.studies.tracker", "the micro-crack study's slow cracks tracked along the whole notch"),
 }
 

@@ -249,12 +249,14 @@ def damage_map(folder):
 
 
 def run(results, seeds=20, dx=0.001, np_=None, jobs=None, n_jitter=study_design.REF_RUNS, rnd=5, min_seeds=10,
-        nsample=27, pair="peri/pmb/fast", echo=print, plan=None, accept_build=False, engine=None):
+        nsample=27, pair="peri/pmb/fast", echo=print, plan=None, accept_build=False, engine=None, extra_vars=None):
     """Run what is not finished; plan: the cells (default cells(dx)); np_, jobs: ranks per run
     and runs side by side (np_ None: kw_worker.layout, per batch); accept_build: keep results of
     another build of the plugin as finished (kw_worker.run_cases); engine: where the runs go
     (pericrack.run.engines; on a dask cluster each round's runs go out together, jobs None: as many
-    as its threads)."""
+    as its threads); extra_vars: deck variables of every run (references, cells and reruns), e.g.
+    another material model."""
+    extra = dict(extra_vars or {})
     results = pathlib.Path(results)
     plan = cells(dx) if plan is None else plan
     deck = study_deck(results)
@@ -262,7 +264,7 @@ def run(results, seeds=20, dx=0.001, np_=None, jobs=None, n_jitter=study_design.
     rerun_checks = dict(checks, **study_checks(results, reruns=True))
     n, j = kw_worker.layout(n_jitter, np_, jobs, engine)
     refs = [c for k, v in enumerate(jitters(n_jitter), 1) for c in kw_worker.case_list(
-        ["reference"], dx, results / "reference" / f"j{k}", n, nsample, pair=pair, deck_vars={"vimp": v},
+        ["reference"], dx, results / "reference" / f"j{k}", n, nsample, pair=pair, deck_vars={"vimp": v, **extra},
         deck=deck, prefix=f"j{k}/")]
     kw_worker.run_case_list(refs, n, j, **checks)
     keep_layer(results / "reference" / "j1" / "reference")
@@ -273,7 +275,7 @@ def run(results, seeds=20, dx=0.001, np_=None, jobs=None, n_jitter=study_design.
         """The notch-seeded reruns of the slow cracks of seeds 1..upto (the study's measurement)."""
         runs = slow_runs(results, plan, dx, upto, half)
         n, j = kw_worker.layout(len(runs), np_, jobs, engine)
-        reruns = notch_cases(results, runs, dx, n, deck)
+        reruns = notch_cases(results, runs, dx, n, deck, pair=pair, extra_vars=extra)
         if reruns:
             kw_worker.run_case_list(reruns, n, j, **rerun_checks)
     for start in range(1, seeds + 1, rnd):
@@ -292,7 +294,7 @@ def run(results, seeds=20, dx=0.001, np_=None, jobs=None, n_jitter=study_design.
         n, j = kw_worker.layout(len(todo) * len(seeds_now), np_, jobs, engine)
         batch = [c for cell, dvars, cfg in todo for c in kw_worker.case_list(
             case_names(cfg, seeds_now), dx, results / cell, n, nsample,
-            pair=pair, deck_vars=dvars, deck=deck, prefix=f"{cell}/")]
+            pair=pair, deck_vars=dict(dvars, **extra), deck=deck, prefix=f"{cell}/")]
         if batch:
             echo(f"[driver] round of seeds {start}-{min(start + rnd - 1, seeds)}: {len(todo)} configuration(s)")
             kw_worker.run_case_list(batch, n, j, **checks)
@@ -550,14 +552,15 @@ def study_deck(results):
     return study_builds.canonical_deck(kw_cases.deck_hash(), study_builds.load_decks(results))
 
 
-def notch_cases(results, runs, dx, np_, deck=None):
+def notch_cases(results, runs, dx, np_, deck=None, pair="peri/pmb/fast", extra_vars=None):
     """The worker cases rerunning runs ((cell, config, case, deck vars, ...), as slow_runs gives
     them) with the tracker seeded along the whole notch, into TRACKER_SUB/<cell>/<case>; the same
-    deck, seed and pair otherwise (deck: the hash recorded, default study_deck)."""
+    deck, seed, pair and extra deck variables otherwise (deck: the hash recorded, default
+    study_deck)."""
     deck = study_deck(results) if deck is None else deck
     return [c for cell, _, case, dvars, *_ in runs
             for c in kw_worker.case_list([case], dx, pathlib.Path(results) / TRACKER_SUB / cell, np_,
-                                         pair="peri/pmb/fast", deck_vars=dict(dvars, tracker="notch"),
+                                         pair=pair, deck_vars=dict(dvars, **(extra_vars or {}), tracker="notch"),
                                          deck=deck, prefix=f"{cell}/")]
 
 
