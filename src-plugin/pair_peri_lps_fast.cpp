@@ -12,6 +12,8 @@
 #include "memory.h"
 #include "neighbor.h"
 
+#include <algorithm>
+#include <cfloat>
 #include <cmath>
 
 using namespace LAMMPS_NS;
@@ -52,7 +54,14 @@ void PairPeriLPSFast::init_style()
   bonds_.sum_as_lps();
   lc_ = domain->lattice->xlattice;
   const pericrack::LpsCoeffs c = pericrack::lps_coeffs(this);
-  bonds_path_.configure(bonds_, c, lc_);
+  // one type and one volume over all ranks (smallest and, as minus the smallest of -vfrac, largest)
+  double mine[2] = {DBL_MAX, DBL_MAX}, all[2];
+  for (int i = 0; i < atom->nlocal; i++) {
+    mine[0] = std::min(mine[0], atom->vfrac[i]);
+    mine[1] = std::min(mine[1], -atom->vfrac[i]);
+  }
+  MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MIN, world);
+  bonds_path_.configure(bonds_, c, lc_, atom->ntypes == 1 && all[0] == -all[1]);
   contact_coeffs_.fill(atom->ntypes, setflag, c.cut, [&](int i, int, int a, int b) {
     return pericrack::lps::contact_stiffness(c.bulk[i][i], c.cut[a][b] * c.cut[a][b]);
   });

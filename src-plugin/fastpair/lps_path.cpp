@@ -14,11 +14,12 @@
 namespace pericrack {
 namespace fastpair {
 
-void LpsPath::configure(const PeriBonds &bonds, const LpsCoeffs &coeffs, double lc)
+void LpsPath::configure(const PeriBonds &bonds, const LpsCoeffs &coeffs, double lc, bool uniform)
 {
   bonds_ = bonds;
   coeffs_ = coeffs;
   half_lc_ = 0.5 * lc;
+  uniform_ = uniform;
 }
 
 void LpsPath::build(const AtomView &a, LAMMPS_NS::Domain *domain, bool periodic)
@@ -55,7 +56,8 @@ void LpsPath::build(const AtomView &a, LAMMPS_NS::Domain *domain, bool periodic)
   for (std::vector<double> *v : {&k_.dx, &k_.dy, &k_.dz, &k_.out, &k_.stretch, &k_.e, &k_.lam}) v->resize(widest);
 }
 
-// atom i's row for the kernels, its bond vectors x_i - x_j filled in
+// atom i's row for the kernels: its bond vectors x_i - x_j gathered by them, or here with the
+// minimum image in a periodic box
 LpsRow LpsPath::row(const AtomView &a, int i, const Step &step) const
 {
   LpsRow b;
@@ -66,6 +68,9 @@ LpsRow LpsPath::row(const AtomView &a, int i, const Step &step) const
   b.vfrac = a.vfrac;
   b.type = a.type;
   b.delta_of_type = coeffs_.cut[a.type[i]];
+  b.uniform = uniform_;
+  b.vfrac1 = uniform_ ? a.vfrac[i] : 0.0;
+  b.delta1 = uniform_ ? coeffs_.cut[1][1] : 0.0;
   b.half_lc = half_lc_;
   b.dx = k_.dx.data();
   b.dy = k_.dy.data();
@@ -73,7 +78,8 @@ LpsRow LpsPath::row(const AtomView &a, int i, const Step &step) const
   const double *xf = a.x[0];    // LAMMPS' per-atom x is contiguous
   const double *xi = xf + 3 * static_cast<size_t>(i);
   if (!step.periodic) {
-    lps_bond_vectors(b.n, b.j, xf, xi, k_.dx.data(), k_.dy.data(), k_.dz.data());
+    b.xf = xf;
+    b.xi = xi;
     return b;
   }
   for (int s = 0; s < b.n; s++) {
@@ -125,7 +131,8 @@ void LpsPath::forces(const AtomView &a, const double *m, const double *theta, co
     b.m_i = m[i];
     b.bulk = coeffs_.bulk[it][it];
     b.shear = coeffs_.shear[it][it];
-    lps_force_terms(b, k_.out.data(), k_.stretch.data(), k_.e.data(), k_.lam.data());
+    lps_force_terms(b, k_.out.data(), k_.stretch.data(), k_.e.data(), k_.lam.data(), k_.dx.data(), k_.dy.data(),
+                    k_.dz.data());
 
     const LAMMPS_NS::tagint *tag = rows.tag_row(i);
     const double *r0 = b.r0;

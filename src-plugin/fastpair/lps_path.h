@@ -17,8 +17,9 @@ namespace fastpair {
 
 class LpsPath {
  public:
-  // the bonds and coefficients of the pair (init_style), lc the lattice spacing
-  void configure(const PeriBonds &bonds, const LpsCoeffs &coeffs, double lc);
+  // the bonds and coefficients of the pair (init_style), lc the lattice spacing; uniform: one
+  // atom type and one particle volume for every atom
+  void configure(const PeriBonds &bonds, const LpsCoeffs &coeffs, double lc, bool uniform);
   // At a re-neighbouring: each local atom's partners looked up; a partner this rank does not see
   // is a broken bond (as peri/lps breaks it).
   void build(const AtomView &a, LAMMPS_NS::Domain *domain, bool periodic);
@@ -34,6 +35,7 @@ class LpsPath {
   PeriBonds bonds_;
   LpsCoeffs coeffs_;
   double half_lc_ = 0.0;
+  bool uniform_ = false;
   // per local atom i its slots off[i] .. off[i + 1] - 1, one per entry of its partner row: the
   // other end's index (-1: broken at the build) and omega
   std::vector<int> off_, j_;

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 using namespace pericrack::fastpair;
@@ -45,78 +46,97 @@ Body body(int n, std::mt19937 &rng, double lc)
 
 TEST(LpsKernel, EachSlotIsPeriLpsArithmeticBitForBit)
 {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double lc = 1e-3, half_lc = 0.5 * lc, NEAR_ZERO = 2.2204e-16;
   const double delta_of_type[3] = {0.0, 3.015e-3, 2.6e-3};    // i (type 1) with types 1 and 2
   const double K = 1.59e11, G = 7.35e10;
-  for (int n : {1, 7, 8, 13, 121}) {
-    Body b = body(n, rng, lc);
-    std::vector<int> j(n);
-    std::vector<double> r0(n), omega(n), dx(n), dy(n), dz(n);
-    for (int s = 0; s < n; s++) {
-      j[s] = s + 1;
-      const double *p = &b.x[3 * j[s]];
-      const double len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-      r0[s] = len * (1.0 + 2e-3 * u(rng));    // stretched or compressed
-      omega[s] = 1.0 / len;
-    }
-    r0[0] = std::sqrt(b.x[3] * b.x[3] + b.x[4] * b.x[4] + b.x[5] * b.x[5]);    // e below NEAR_ZERO
-    lps_bond_vectors(n, j.data(), b.x.data(), b.x.data(), dx.data(), dy.data(), dz.data());
-    LpsRow row;
-    row.n = n;
-    row.j = j.data();
-    row.dx = dx.data();
-    row.dy = dy.data();
-    row.dz = dz.data();
-    row.r0 = r0.data();
-    row.omega = omega.data();
-    row.vfrac = b.vfrac.data();
-    row.delta_of_type = delta_of_type;
-    row.type = b.type.data();
-    row.theta = b.theta.data();
-    row.m = b.m.data();
-    row.half_lc = half_lc;
-    row.theta_i = b.theta[0];
-    row.m_i = b.m[0];
-    row.bulk = K;
-    row.shear = G;
-    std::vector<double> term(n), fb(n), st(n), e(n), lam(n);
-    lps_dilatation_terms(row, term.data());
-    lps_force_terms(row, fb.data(), st.data(), e.data(), lam.data());
-    int near_horizon = 0;
-    for (int s = 0; s < n; s++) {
-      const int jj = j[s];
-      // peri/lps (pair_peri_lps.cpp, compute; pair_peri.cpp, compute_dilatation), as written there
-      const double delx = b.x[0] - b.x[3 * jj], dely = b.x[1] - b.x[3 * jj + 1], delz = b.x[2] - b.x[3 * jj + 2];
-      const double r = sqrt(delx * delx + dely * dely + delz * delz);
-      double dr = r - r0[s];
-      if (fabs(dr) < NEAR_ZERO) dr = 0.0;
-      const double delta = delta_of_type[b.type[jj]];
-      double vfrac_scale = 1.0;
-      if ((fabs(r0[s] - delta)) <= half_lc) {
-        vfrac_scale = (-1.0 / (2 * half_lc)) * (r0[s]) + (1.0 + ((delta - half_lc) / (2 * half_lc)));
-        near_horizon++;
+  // bond vectors gathered by the kernels or given; several types and volumes, or one of each
+  for (const bool gather : {true, false})
+    for (const bool uniform : {false, true}) {
+      std::mt19937 rng(7);
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      for (int n : {1, 7, 8, 13, 121}) {
+        Body b = body(n, rng, lc);
+        if (uniform)
+          for (int k = 0; k <= n; k++) {
+            b.vfrac[k] = b.vfrac[0];
+            b.type[k] = 1;
+          }
+        std::vector<int> j(n);
+        std::vector<double> r0(n), omega(n), dx(n), dy(n), dz(n);
+        for (int s = 0; s < n; s++) {
+          j[s] = s + 1;
+          const double *p = &b.x[3 * j[s]];
+          const double len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+          r0[s] = len * (1.0 + 2e-3 * u(rng));    // stretched or compressed
+          omega[s] = 1.0 / len;
+          for (int c = 0; c < 3; c++) (c == 0 ? dx : c == 1 ? dy : dz)[s] = b.x[c] - p[c];
+        }
+        r0[0] = std::sqrt(b.x[3] * b.x[3] + b.x[4] * b.x[4] + b.x[5] * b.x[5]);    // e below NEAR_ZERO
+        LpsRow row;
+        row.n = n;
+        row.j = j.data();
+        if (gather) {
+          row.xf = b.x.data();
+          row.xi = b.x.data();
+        } else {
+          row.dx = dx.data();
+          row.dy = dy.data();
+          row.dz = dz.data();
+        }
+        row.r0 = r0.data();
+        row.omega = omega.data();
+        row.vfrac = uniform ? nullptr : b.vfrac.data();
+        row.delta_of_type = uniform ? nullptr : delta_of_type;
+        row.type = uniform ? nullptr : b.type.data();
+        row.uniform = uniform;
+        row.vfrac1 = b.vfrac[0];
+        row.delta1 = delta_of_type[1];
+        row.theta = b.theta.data();
+        row.m = b.m.data();
+        row.half_lc = half_lc;
+        row.theta_i = b.theta[0];
+        row.m_i = b.m[0];
+        row.bulk = K;
+        row.shear = G;
+        std::vector<double> term(n), fb(n), st(n), e(n), lam(n), ox(n), oy(n), oz(n);
+        lps_dilatation_terms(row, term.data());
+        lps_force_terms(row, fb.data(), st.data(), e.data(), lam.data(), ox.data(), oy.data(), oz.data());
+        int near_horizon = 0;
+        for (int s = 0; s < n; s++) {
+          const int jj = j[s];
+          // peri/lps (pair_peri_lps.cpp, compute; pair_peri.cpp, compute_dilatation), as written there
+          const double delx = b.x[0] - b.x[3 * jj], dely = b.x[1] - b.x[3 * jj + 1], delz = b.x[2] - b.x[3 * jj + 2];
+          const double r = sqrt(delx * delx + dely * dely + delz * delz);
+          double dr = r - r0[s];
+          if (fabs(dr) < NEAR_ZERO) dr = 0.0;
+          const double delta = delta_of_type[b.type[jj]];
+          double vfrac_scale = 1.0;
+          if ((fabs(r0[s] - delta)) <= half_lc) {
+            vfrac_scale = (-1.0 / (2 * half_lc)) * (r0[s]) + (1.0 + ((delta - half_lc) / (2 * half_lc)));
+            near_horizon++;
+          }
+          const double om = omega[s];
+          const double theta_term = om * r0[s] * dr * b.vfrac[jj] * vfrac_scale;
+          double rk;
+          if ((b.m[0] > 0.0) && (b.m[jj] > 0.0)) {
+            rk = ((3.0 * K) - (5.0 * G)) * b.vfrac[jj] * vfrac_scale *
+                ((om * b.theta[0] / b.m[0]) + (om * b.theta[jj] / b.m[jj])) * r0[s];
+            rk += 15.0 * (G * b.vfrac[jj] * vfrac_scale) * ((om / b.m[0]) + (om / b.m[jj])) * dr;
+          } else
+            rk = 0.0;
+          const double fbond = r > 0.0 ? -(rk / r) : 0.0;
+          const std::string at = "gather " + std::to_string(gather) + " uniform " + std::to_string(uniform) +
+              " n " + std::to_string(n) + " slot " + std::to_string(s);
+          EXPECT_EQ(term[s], theta_term) << at;
+          EXPECT_EQ(fb[s], fbond) << at;
+          EXPECT_EQ(st[s], dr / r0[s]) << at;
+          EXPECT_EQ(e[s], dr) << at;
+          EXPECT_EQ(lam[s], vfrac_scale) << at;
+          if (gather) EXPECT_TRUE(ox[s] == delx && oy[s] == dely && oz[s] == delz) << at;
+          if (s == 0) EXPECT_EQ(e[s], 0.0);
+          if (jj == 3) EXPECT_EQ(fb[s], 0.0);    // no weighted volume: no force
+        }
+        if (n == 121) EXPECT_GT(near_horizon, 0);
       }
-      const double om = omega[s];
-      const double theta_term = om * r0[s] * dr * b.vfrac[jj] * vfrac_scale;
-      double rk;
-      if ((b.m[0] > 0.0) && (b.m[jj] > 0.0)) {
-        rk = ((3.0 * K) - (5.0 * G)) * b.vfrac[jj] * vfrac_scale *
-            ((om * b.theta[0] / b.m[0]) + (om * b.theta[jj] / b.m[jj])) * r0[s];
-        rk += 15.0 * (G * b.vfrac[jj] * vfrac_scale) * ((om / b.m[0]) + (om / b.m[jj])) * dr;
-      } else
-        rk = 0.0;
-      const double fbond = r > 0.0 ? -(rk / r) : 0.0;
-      EXPECT_EQ(dx[s], delx);
-      EXPECT_EQ(term[s], theta_term) << "n " << n << " slot " << s;
-      EXPECT_EQ(fb[s], fbond) << "n " << n << " slot " << s;
-      EXPECT_EQ(st[s], dr / r0[s]);
-      EXPECT_EQ(e[s], dr);
-      EXPECT_EQ(lam[s], vfrac_scale);
-      if (s == 0) EXPECT_EQ(e[s], 0.0);
-      if (jj == 3) EXPECT_EQ(fb[s], 0.0);    // no weighted volume: no force
     }
-    if (n == 121) EXPECT_GT(near_horizon, 0);
-  }
 }
