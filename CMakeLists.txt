@@ -134,8 +134,12 @@ target_include_directories(pericrack_core PUBLIC src-plugin)
 # the fast pair's double kernels must round like the scalar stock code (no FMA contraction; the
 # mixed kernel asks for its FMAs explicitly); sqrt of a squared length never sets errno, so let it
 # vectorise
-set_source_files_properties(src-plugin/fastpair/cache_kernel.cpp src-plugin/fastpair/lps_kernel.cpp src-plugin/fastpair/grid_kernel.cpp
+set_source_files_properties(src-plugin/fastpair/cache_kernel.cpp src-plugin/fastpair/grid_kernel.cpp
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fopenmp-simd")
+# the LPS kernels divide by the weighted volumes in both branches of a select: without trapping
+# math the compiler may evaluate them unconditionally and vectorise (the values are the same)
+set_source_files_properties(src-plugin/fastpair/lps_kernel.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math;-fopenmp-simd")
 set_target_properties(pericrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(pericrack_core PRIVATE -Wall -Wextra)
 

@@ -30,14 +30,21 @@ void LpsPath::build(const AtomView &a, LAMMPS_NS::Domain *domain, bool periodic)
   size_t e = 0;
   int widest = 0;
   for (int i = 0; i < a.nlocal; i++) {
-    e += rows.size(i);
-    widest = std::max(widest, rows.size(i));
+    e += padded(rows.size(i));
+    widest = std::max(widest, padded(rows.size(i)));
   }
   j_.resize(e);
   omega_.resize(e);
+  r0_.resize(e);
   e = 0;
   for (int i = 0; i < a.nlocal; i++) {
     off_[i] = static_cast<int>(e);
+    // the row's slots, then padding slots (i itself) up to a multiple of LPS_ROW_PAD
+    for (int s = rows.size(i); s < padded(rows.size(i)); s++) {
+      j_[e + s] = i;
+      omega_[e + s] = 0.0;
+      r0_[e + s] = 1.0;
+    }
     for (int s = 0; s < rows.size(i); s++, e++) {
       const LAMMPS_NS::tagint t = rows.tag(i, s);
       const int j = t == 0 ? -1 : a.map(t);
@@ -45,25 +52,29 @@ void LpsPath::build(const AtomView &a, LAMMPS_NS::Domain *domain, bool periodic)
       // a broken slot names i itself, so that the kernels may evaluate every slot
       j_[e] = j < 0 ? i : j;
       omega_[e] = 0.0;
+      r0_[e] = rows.length(i, s);
       if (j < 0) continue;
       double d0[3] = {x0[i][0] - x0[j][0], x0[i][1] - x0[j][1], x0[i][2] - x0[j][2]};
       if (periodic) minimum_image(domain, d0[0], d0[1], d0[2]);
       omega_[e] = lps::influence(std::sqrt(d0[0] * d0[0] + d0[1] * d0[1] + d0[2] * d0[2]));
     }
+    e = off_[i] + padded(rows.size(i));
   }
   off_[a.nlocal] = static_cast<int>(e);
   smin_next_.resize(a.nlocal);
-  for (std::vector<double> *v : {&k_.dx, &k_.dy, &k_.dz, &k_.out, &k_.stretch, &k_.e, &k_.lam}) v->resize(widest);
+  for (std::vector<double> *v : {&k_.dx, &k_.dy, &k_.dz, &k_.out, &k_.stretch, &k_.e, &k_.lam, &k_.cand})
+    v->resize(widest);
+  k_.brk.resize(widest);
 }
 
-// atom i's row for the kernels: its bond vectors x_i - x_j gathered by them, or here with the
-// minimum image in a periodic box
+// atom i's row for the kernels, its bond vectors x_i - x_j filled in (with the minimum image in
+// a periodic box)
 LpsRow LpsPath::row(const AtomView &a, int i, const Step &step) const
 {
   LpsRow b;
   b.n = off_[i + 1] - off_[i];
   b.j = j_.data() + off_[i];
-  b.r0 = bonds_.rows().length_row(i);
+  b.r0 = r0_.data() + off_[i];
   b.omega = omega_.data() + off_[i];
   b.vfrac = a.vfrac;
   b.type = a.type;
@@ -78,8 +89,7 @@ LpsRow LpsPath::row(const AtomView &a, int i, const Step &step) const
   const double *xf = a.x[0];    // LAMMPS' per-atom x is contiguous
   const double *xi = xf + 3 * static_cast<size_t>(i);
   if (!step.periodic) {
-    b.xf = xf;
-    b.xi = xi;
+    lps_bond_vectors(b.n, b.j, xf, xi, k_.dx.data(), k_.dy.data(), k_.dz.data());
     return b;
   }
   for (int s = 0; s < b.n; s++) {
@@ -102,8 +112,9 @@ void LpsPath::dilatation(const AtomView &a, const double *m, double *theta, cons
     // summed in the row's order over the intact bonds, as peri/lps sums
     const LAMMPS_NS::tagint *tag = rows.tag_row(i);
     const double *term = k_.out.data();
+    const int n = rows.size(i);
     double sum = 0.0;
-    for (int s = 0; s < b.n; s++)
+    for (int s = 0; s < n; s++)
       if (tag[s] != 0) sum += term[s];
     theta[i] = lps::dilatation(sum, m[i]);
   }
@@ -131,20 +142,27 @@ void LpsPath::forces(const AtomView &a, const double *m, const double *theta, co
     b.m_i = m[i];
     b.bulk = coeffs_.bulk[it][it];
     b.shear = coeffs_.shear[it][it];
-    lps_force_terms(b, k_.out.data(), k_.stretch.data(), k_.e.data(), k_.lam.data(), k_.dx.data(), k_.dy.data(),
-                    k_.dz.data());
+    b.smin_rule = host_smin_rule;
+    b.state = host_smin_rule ? smin : s0;
+    b.state_i = b.state[i];
+    b.s00_of_type = coeffs_.s00[it];
+    b.alpha_of_type = coeffs_.alpha[it];
+    b.s00_1 = coeffs_.s00[1][1];
+    b.alpha_1 = coeffs_.alpha[1][1];
+    lps_force_terms(b, k_.out.data(), k_.stretch.data(), k_.e.data(), k_.lam.data(), k_.brk.data(), k_.cand.data());
 
     const LAMMPS_NS::tagint *tag = rows.tag_row(i);
     const double *r0 = b.r0;
-    const double *s00_i = coeffs_.s00[it], *alpha_i = coeffs_.alpha[it];
+    const unsigned char *brk = k_.brk.data();
+    const double *cand = k_.cand.data();
     // the force on i summed onto what it holds (the contact forces), bond after bond
     double fi[3] = {f[i][0], f[i][1], f[i][2]};
     double smin_i = DBL_MAX, s0_i = s0_next[i];
     bool first = true;
-    for (int s = 0; s < b.n; s++) {
+    const int n = rows.size(i);
+    for (int s = 0; s < n; s++) {
       if (tag[s] == 0) continue;
       const int j = b.j[s];
-      const int jt = type[j];
       fi[0] += dx[s] * fb[s];
       fi[1] += dy[s] * fb[s];
       fi[2] += dz[s] * fb[s];
@@ -155,13 +173,9 @@ void LpsPath::forces(const AtomView &a, const double *m, const double *theta, co
             step.eflag ? lps::deviatoric_energy_term(b.shear, b.m_i, b.omega[s], ed, vfrac[j], lam[s]) : 0.0;
         pair.ev_tally(i, i, nlocal, 0, 0.5 * evdwl, 0.0, 0.5 * fb[s] * vfrac[i], dx[s], dy[s], dz[s]);
       }
-      const double stretch = st[s];
-      const bool breaks = host_smin_rule ? pmb::breaks_smin(stretch, s00_i[jt], alpha_i[jt], smin[i], smin[j])
-                                         : pmb::breaks_min_s0(stretch, s0[i], s0[j]);
-      if (breaks) rows.break_entry(i, s);
-      smin_i = smin_i < stretch ? smin_i : stretch;
-      const double cand = pmb::threshold_candidate(s00_i[jt], alpha_i[jt], stretch);
-      s0_i = first ? cand : (s0_i > cand ? s0_i : cand);
+      if (brk[s]) rows.break_entry(i, s);
+      smin_i = smin_i < st[s] ? smin_i : st[s];
+      s0_i = first ? cand[s] : (s0_i > cand[s] ? s0_i : cand[s]);
       first = false;
     }
     f[i][0] = fi[0];
@@ -180,7 +194,7 @@ void LpsPath::forces(const AtomView &a, const double *m, const double *theta, co
 double LpsPath::memory_bytes() const
 {
   return (double) (off_.capacity() + j_.capacity()) * sizeof(int) +
-      (double) (omega_.capacity() + smin_next_.capacity() + 7 * k_.dx.capacity()) * sizeof(double);
+      (double) (omega_.capacity() + r0_.capacity() + smin_next_.capacity() + 8 * k_.dx.capacity()) * sizeof(double);
 }
 
 }    // namespace fastpair

@@ -36,16 +36,20 @@ class LpsPath {
   LpsCoeffs coeffs_;
   double half_lc_ = 0.0;
   bool uniform_ = false;
-  // per local atom i its slots off[i] .. off[i + 1] - 1, one per entry of its partner row: the
-  // other end's index (-1: broken at the build) and omega
+  // per local atom i its slots off[i] .. off[i + 1] - 1, one per entry of its partner row and
+  // padding to a multiple of LPS_ROW_PAD (the kernels' loops then have no scalar remainder): the
+  // other end's index (i itself for a padding slot or a bond broken at the build), omega and the
+  // reference length (1 in a padding slot)
   std::vector<int> off_, j_;
-  std::vector<double> omega_;
+  std::vector<double> omega_, r0_;
   std::vector<double> smin_next_;    // per local atom, hosts with the minimum-stretch rule
   // one row's scratch for the kernels (fastpair/lps_kernel.h): bond vectors and results
   mutable struct Scratch {
-    std::vector<double> dx, dy, dz, out, stretch, e, lam;
+    std::vector<double> dx, dy, dz, out, stretch, e, lam, cand;
+    std::vector<unsigned char> brk;
   } k_;
   LpsRow row(const AtomView &a, int i, const Step &step) const;
+  static int padded(int n) { return (n + LPS_ROW_PAD - 1) / LPS_ROW_PAD * LPS_ROW_PAD; }
 };
 
 }    // namespace fastpair

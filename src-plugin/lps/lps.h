@@ -73,11 +73,15 @@ inline double dilatational_coefficient(double bulk, double shear, double vfrac_j
   return (((3.0 * bulk) - (5.0 * shear)) * vfrac_j) * lambda;
 }
 inline double deviatoric_coefficient(double shear, double vfrac_j, double lambda) { return 15.0 * ((shear * vfrac_j) * lambda); }
+// (Without a branch in the arithmetic, so that the vectorised kernels evaluate it the same way:
+// the divisions take 1 for a weighted volume that is not positive, whose result is not used.)
 inline double force_density(double p_dil, double p_dev, double omega, double r0, double e, double theta_i, double m_i,
                             double theta_j, double m_j)
 {
-  if (!(m_i > 0.0 && m_j > 0.0)) return 0.0;
-  return p_dil * ((omega * theta_i / m_i) + (omega * theta_j / m_j)) * r0 + p_dev * ((omega / m_i) + (omega / m_j)) * e;
+  const bool both = (m_i > 0.0) & (m_j > 0.0);
+  const double mi = m_i > 0.0 ? m_i : 1.0, mj = m_j > 0.0 ? m_j : 1.0;
+  const double t = p_dil * ((omega * theta_i / mi) + (omega * theta_j / mj)) * r0 + p_dev * ((omega / mi) + (omega / mj)) * e;
+  return both ? t : 0.0;
 }
 // peri/lps's short-range contact stiffness (pmb::contact_force_density): 15 times the PMB bond of
 // the same bulk modulus, 18 K / (pi delta^4), from the squared horizon

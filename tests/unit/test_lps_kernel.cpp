@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -49,9 +50,12 @@ TEST(LpsKernel, EachSlotIsPeriLpsArithmeticBitForBit)
   const double lc = 1e-3, half_lc = 0.5 * lc, NEAR_ZERO = 2.2204e-16;
   const double delta_of_type[3] = {0.0, 3.015e-3, 2.6e-3};    // i (type 1) with types 1 and 2
   const double K = 1.59e11, G = 7.35e10;
-  // bond vectors gathered by the kernels or given; several types and volumes, or one of each
+  // bond vectors gathered (lps_bond_vectors) or given; several types and volumes, or one of each
+  const double s00_of_type[3] = {0.0, 2e-3, 3e-3}, alpha_of_type[3] = {0.0, 0.25, 0.5};
+  int broken = 0, kept = 0;
   for (const bool gather : {true, false})
-    for (const bool uniform : {false, true}) {
+    for (const bool uniform : {false, true})
+      for (const bool smin_rule : {false, true}) {
       std::mt19937 rng(7);
       std::uniform_real_distribution<double> u(-1.0, 1.0);
       for (int n : {1, 7, 8, 13, 121}) {
@@ -72,17 +76,20 @@ TEST(LpsKernel, EachSlotIsPeriLpsArithmeticBitForBit)
           for (int c = 0; c < 3; c++) (c == 0 ? dx : c == 1 ? dy : dz)[s] = b.x[c] - p[c];
         }
         r0[0] = std::sqrt(b.x[3] * b.x[3] + b.x[4] * b.x[4] + b.x[5] * b.x[5]);    // e below NEAR_ZERO
+        // the padding slots of a row: the atom itself, r0 1
+        const int np = (n + LPS_ROW_PAD - 1) / LPS_ROW_PAD * LPS_ROW_PAD;
+        j.resize(np, 0);
+        r0.resize(np, 1.0);
+        omega.resize(np, 0.0);
+        for (std::vector<double> *v : {&dx, &dy, &dz}) v->resize(np, 0.0);
         LpsRow row;
-        row.n = n;
+        row.n = np;
         row.j = j.data();
-        if (gather) {
-          row.xf = b.x.data();
-          row.xi = b.x.data();
-        } else {
-          row.dx = dx.data();
-          row.dy = dy.data();
-          row.dz = dz.data();
-        }
+        std::vector<double> gx(np), gy(np), gz(np);
+        lps_bond_vectors(np, j.data(), b.x.data(), b.x.data(), gx.data(), gy.data(), gz.data());
+        row.dx = gather ? gx.data() : dx.data();
+        row.dy = gather ? gy.data() : dy.data();
+        row.dz = gather ? gz.data() : dz.data();
         row.r0 = r0.data();
         row.omega = omega.data();
         row.vfrac = uniform ? nullptr : b.vfrac.data();
@@ -98,9 +105,20 @@ TEST(LpsKernel, EachSlotIsPeriLpsArithmeticBitForBit)
         row.m_i = b.m[0];
         row.bulk = K;
         row.shear = G;
-        std::vector<double> term(n), fb(n), st(n), e(n), lam(n), ox(n), oy(n), oz(n);
+        // the breaking state: a smallest stretch or a critical stretch per atom, near the bonds'
+        std::vector<double> state(n + 1);
+        for (double &v : state) v = smin_rule ? 1e-3 * u(rng) : 1e-3 * (1.0 + u(rng));
+        row.smin_rule = smin_rule;
+        row.state = state.data();
+        row.state_i = state[0];
+        row.s00_of_type = uniform ? nullptr : s00_of_type;
+        row.alpha_of_type = uniform ? nullptr : alpha_of_type;
+        row.s00_1 = s00_of_type[1];
+        row.alpha_1 = alpha_of_type[1];
+        std::vector<double> term(np), fb(np), st(np), e(np), lam(np), cand(np);
+        std::vector<unsigned char> brk(np);
         lps_dilatation_terms(row, term.data());
-        lps_force_terms(row, fb.data(), st.data(), e.data(), lam.data(), ox.data(), oy.data(), oz.data());
+        lps_force_terms(row, fb.data(), st.data(), e.data(), lam.data(), brk.data(), cand.data());
         int near_horizon = 0;
         for (int s = 0; s < n; s++) {
           const int jj = j[s];
@@ -132,11 +150,20 @@ TEST(LpsKernel, EachSlotIsPeriLpsArithmeticBitForBit)
           EXPECT_EQ(st[s], dr / r0[s]) << at;
           EXPECT_EQ(e[s], dr) << at;
           EXPECT_EQ(lam[s], vfrac_scale) << at;
-          if (gather) EXPECT_TRUE(ox[s] == delx && oy[s] == dely && oz[s] == delz) << at;
+          const double stretch = dr / r0[s];
+          const double s00 = s00_of_type[b.type[jj]], alpha = alpha_of_type[b.type[jj]];
+          const bool breaks = smin_rule ? stretch > s00 - alpha * std::max(state[0], state[jj])
+                                        : stretch > std::min(state[0], state[jj]);
+          EXPECT_EQ(brk[s] != 0, breaks) << at;
+          EXPECT_EQ(cand[s], s00 - (alpha * stretch)) << at;
+          (breaks ? broken : kept)++;
+          EXPECT_TRUE(gx[s] == delx && gy[s] == dely && gz[s] == delz) << at;
           if (s == 0) EXPECT_EQ(e[s], 0.0);
           if (jj == 3) EXPECT_EQ(fb[s], 0.0);    // no weighted volume: no force
         }
         if (n == 121) EXPECT_GT(near_horizon, 0);
       }
     }
+  EXPECT_GT(broken, 20);    // both outcomes are there
+  EXPECT_GT(kept, 20);
 }
