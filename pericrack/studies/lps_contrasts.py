@@ -8,9 +8,13 @@ measured by their notch-seeded reruns.
 
     /usr/bin/python3 -m pericrack study lps-contrasts run    [--results DIR] [--np N] [--seeds 20]
     /usr/bin/python3 -m pericrack study lps-contrasts report [--results DIR] [--page PAGE]
+    /usr/bin/python3 -m pericrack study lps-contrasts check-build [--results DIR]
 
 (DIR: default studies/lps-contrasts, laid out as the micro-crack study's folder. `run` is
-resumable: it runs what is not finished.) The report sets each verdict beside the PMB study's.
+resumable: it runs what is not finished. After a change of the plugin's sources `check-build`
+reruns the finished ones of CHECK_RUNS and, where they give the archived results, records the
+new sources in DIR/builds.json, so that `run` goes on with the runs made so far, as
+pericrack.studies.microcrack's does.) The report sets each verdict beside the PMB study's.
 """
 import argparse
 import pathlib
@@ -27,6 +31,8 @@ DX = 0.001
 SEEDS = 20
 # (cell, configuration) of the two contrasts
 CONTRASTS = [("L5_R15", "density_1.00"), ("L2_R15", "density_0.75")]
+# the runs check-build reruns, where finished: a reference and the first seed of each contrast
+CHECK_RUNS = ("reference/j1/reference", "L5_R15/density_1.00_s1", "L2_R15/density_0.75_s1")
 PAGE_BLOCK = "lps-contrasts"
 BEGIN = f"<!-- begin: {PAGE_BLOCK} (/usr/bin/python3 -m pericrack study lps-contrasts report --page docs/lps.md) -->"
 END = f"<!-- end: {PAGE_BLOCK} -->"
@@ -41,6 +47,14 @@ def plan(dx=DX):
 def run(results=ARCHIVE, seeds=SEEDS, np_=None, jobs=None, echo=print, engine=None):
     ms.run(results, seeds=seeds, dx=DX, np_=np_, jobs=jobs, min_seeds=seeds, pair=PAIR, echo=echo, plan=plan(),
            engine=engine, extra_vars=MODEL)
+
+
+def check_build(results=ARCHIVE, np_=2, echo=print):
+    results = pathlib.Path(results)
+    runs = [r for r in CHECK_RUNS if (results / r / "result.json").exists()]
+    if not runs:
+        raise SystemExit(f"{results}: no finished run of {', '.join(CHECK_RUNS)} to check the build with")
+    return ms.check_build(results, runs=tuple(runs), np_=np_, echo=echo)
 
 
 def verdicts(results, seeds=SEEDS):
@@ -82,9 +96,14 @@ def main(argv=None):
     p.add_argument("--engine", help="where the runs go: local (default) or dask:ADDRESS (pericrack.run.engines)")
     p = sub.add_parser("report", parents=[common], help="the verdicts beside the PMB study's")
     p.add_argument("--page", help="also write it into this page, between its markers")
+    p = sub.add_parser("check-build", parents=[common], help="rerun finished runs with this build; record it "
+                                                             "where they are the same")
+    p.add_argument("--np", dest="np_", type=int, default=2, help="MPI ranks (default 2, as the runs)")
     a = ap.parse_args(argv)
     if a.cmd == "run":
         run(pathlib.Path(a.results), a.seeds, np_=a.np_, engine=a.engine)
         return 0
+    if a.cmd == "check-build":
+        return 0 if check_build(pathlib.Path(a.results), a.np_) else 1
     publish(report_text(pathlib.Path(a.results), a.seeds), a.page, BEGIN, END, ap.error)
     return 0

@@ -31,3 +31,15 @@ def test_every_run_carries_the_lps_model(tmp_path, monkeypatch):
     for c in seen:
         assert c.params["pair"] == "peri/lps/fast"
         assert c.params["vars"]["model"] == "lps" and c.params["vars"]["nu"] == "0.3"
+
+
+def test_check_build_reruns_the_finished_check_runs_only(tmp_path, monkeypatch):
+    import pytest
+    with pytest.raises(SystemExit, match="no finished run"):
+        lc.check_build(tmp_path)
+    (tmp_path / "reference" / "j1" / "reference").mkdir(parents=True)
+    (tmp_path / "reference" / "j1" / "reference" / "result.json").write_text("{}")
+    seen = {}
+    monkeypatch.setattr(ms, "check_build", lambda results, runs, np_, echo: seen.setdefault("runs", runs) and True)
+    assert lc.check_build(tmp_path)
+    assert seen["runs"] == ("reference/j1/reference",)
