@@ -1,4 +1,4 @@
-// The lattice-grid kernels alone (fastpair/grid_kernel.h), double and mixed precision, on a
+// The lattice-grid kernels alone (fastpair/grid_kernel.h), double, mixed and single precision, on a
 // synthetic grid the size of the full Kalthoff-Winkler plate at 1 mm on one of 2 ranks
 // (101 x 101 x 9 sites, all 61 directions of a 3.015-spacing horizon, every slot filled, small
 // random displacements, nothing breaks): median of repeats per kernel and block size, interleaved;
@@ -56,6 +56,8 @@ int main(int argc, char **argv)
   }
   site_vector<double> x(np + 8), y(np + 8), z(np + 8), s0(np + 8, 1e30), fx(np + 8), fy(np + 8), fz(np + 8), sm(np + 8);
   site_vector<float> smin(np + 16), hi(np + 16, 1e30f), lo(np + 16, 0.0f);
+  // the single kernel's displacements from the sites and its force sums
+  site_vector<float> ux(np + 16), uy(np + 16), uz(np + 16), fxs(np + 16), fys(np + 16), fzs(np + 16);
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int i = 0; i < n[0]; i++)
@@ -65,10 +67,14 @@ int main(int argc, char **argv)
         x[g] = i * lc + 1e-6 * u(rng);
         y[g] = j * lc + 1e-6 * u(rng);
         z[g] = k * lc + 1e-6 * u(rng);
+        ux[g] = static_cast<float>(x[g] - i * lc);
+        uy[g] = static_cast<float>(y[g] - j * lc);
+        uz[g] = static_cast<float>(z[g] - k * lc);
       }
   GridArgs a;
   a.gn = gn, a.ndir = nd, a.goff = goff.data(), a.ncls = ncls.data(), a.slot = slot.data(), a.tab = tab.data();
   a.xi_d = xi.data();
+  a.ux = ux.data(), a.uy = uy.data(), a.uz = uz.data(), a.fxs = fxs.data(), a.fys = fys.data(), a.fzs = fzs.data();
   // the unstaggered arrays: copies of the inputs (and outputs) in one block each for the doubles
   // and the floats, 4 KiB apart times a whole number
   const size_t stride = (static_cast<size_t>(np + 8) + 511) / 512 * 512;
@@ -108,23 +114,28 @@ int main(int argc, char **argv)
   // uniform: one threshold for all sites (GridArgs::s0_uniform, as with alpha = 0)
   struct Case {
     const char *name;
-    bool mixed;
+    int kernel;    // 0 double, 1 mixed, 2 single
     int block, shift;
     bool uniform;
     bool ev = false;    // the energy and virial sums (a thermo step's double kernel)
     bool gather = false;    // r0 looked up by gathers (as where a table has more than 32 values)
   };
-  const Case cases[] = {{"double, unblocked", false, 1 << 24, 0}, {"double, block 4096", false, 4096, 0},
-                        {"double, block 2048", false, 2048, 0}, {"double, block 1024", false, 1024, 0},
-                        {"double, block 512", false, 512, 0},
-                        {"double, block 4096, one threshold", false, 4096, 0, true},
-                        {"double, block 4096, one threshold, energy and virial", false, 4096, 0, true, true},
-                        {"double, block 4096, unaligned", false, 4096, 1},
-                        {"double, block 4096, unstaggered", false, 4096, 2},
-                        {"double, block 4096, lookup gather", false, 4096, 0, false, false, true},
-                        {"mixed, unblocked", true, 1 << 24, 0}, {"mixed, block 4096", true, 4096, 0},
-                        {"mixed, block 4096, unaligned", true, 4096, 1},
-                        {"mixed, block 4096, unstaggered", true, 4096, 2}};
+  const Case cases[] = {{"double, unblocked", 0, 1 << 24, 0}, {"double, block 4096", 0, 4096, 0},
+                        {"double, block 2048", 0, 2048, 0}, {"double, block 1024", 0, 1024, 0},
+                        {"double, block 512", 0, 512, 0},
+                        {"double, block 4096, one threshold", 0, 4096, 0, true},
+                        {"double, block 4096, one threshold, energy and virial", 0, 4096, 0, true, true},
+                        {"double, block 4096, unaligned", 0, 4096, 1},
+                        {"double, block 4096, unstaggered", 0, 4096, 2},
+                        {"double, block 4096, lookup gather", 0, 4096, 0, false, false, true},
+                        {"mixed, unblocked", 1, 1 << 24, 0}, {"mixed, block 4096", 1, 4096, 0},
+                        {"mixed, block 4096, unaligned", 1, 4096, 1},
+                        {"mixed, block 4096, unstaggered", 1, 4096, 2},
+                        {"single, unblocked", 2, 1 << 24, 0}, {"single, block 4096", 2, 4096, 0},
+                        {"single, block 2048", 2, 2048, 0}, {"single, block 1024", 2, 1024, 0},
+                        {"single, block 512", 2, 512, 0}, {"single, block 256", 2, 256, 0},
+                        {"mixed, block 4096, one threshold", 1, 4096, 0, true},
+                        {"single, block 4096, one threshold", 2, 4096, 0, true}};
   const int nc = sizeof cases / sizeof cases[0];
   std::vector<std::vector<double>> t(nc);
   std::vector<long> breaks;
@@ -137,7 +148,7 @@ int main(int argc, char **argv)
       a.s0_value = 1e30;    // the threshold of every site (s0 above)
       place(cases[c].shift);
       const auto t0 = std::chrono::steady_clock::now();
-      (cases[c].mixed ? grid_forces_mixed : grid_forces_double)(a, breaks);
+      (cases[c].kernel == 2 ? grid_forces_single : cases[c].kernel == 1 ? grid_forces_mixed : grid_forces_double)(a, breaks);
       t[c].push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
   std::printf("%d sites x %d directions, %ld slots; median of %d interleaved repeats\n", gn, nd,

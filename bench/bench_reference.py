@@ -5,8 +5,8 @@ invocation: set-up and loop time separately, LAMMPS' timing breakdown of the loo
 metrics of each run (the same physics must give the same metrics).
 
 Each run is `mpirun -np NP lmp -in examples/kalthoff-winkler/kw.in` with the variant's pair style
-(the deck's own single `run`); runs are interleaved over the repeats (stock, double, mixed, stock,
-...; stock at most --stock-repeats times, it takes 4-5 minutes), and the median of the repeats is
+(the deck's own single `run`); runs are interleaved over the repeats (stock, double, mixed, single,
+stock, ...; stock at most --stock-repeats times, it takes 4-5 minutes), and the median of the repeats is
 reported per variant.
 
 Set-up = the wall time of the lmp process minus the loop time of the deck's run (start-up, lattice,
@@ -35,7 +35,8 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PLUGIN = os.environ.get("PERICRACK_PLUGIN", str(ROOT / "build" / "pericrackplugin.so"))
-VARIANTS = {"stock": ("peri/pmb", None), "double": ("peri/pmb/fast", "double"), "mixed": ("peri/pmb/fast", "mixed")}
+VARIANTS = {"stock": ("peri/pmb", None), "double": ("peri/pmb/fast", "double"), "mixed": ("peri/pmb/fast", "mixed"),
+            "single": ("peri/pmb/fast", "single")}
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
 
 

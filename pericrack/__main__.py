@@ -25,7 +25,7 @@ STUDIES = {
     "microcrack": ("pericrack.studies.microcrack", "do micro-cracks change the crack speed (docs/microcracks.md)"),
     "accuracy": ("pericrack.studies.accuracy", "metrics against the lattice spacing (docs/accuracy.md)"),
     "stability": ("pericrack.studies.stability", "time step and contact stability (docs/stability.md)"),
-    "precision": ("pericrack.studies.precision", "peri/pmb/fast mixed against double precision"),
+    "precision": ("pericrack.studies.precision", "peri/pmb/fast mixed or single against double precision"),
     "chains": ("pericrack.studies.chains", "do micro-cracks chain for compute crack/tip"),
     "crescent": ("pericrack.studies.crescent", "which crescent pattern delays the crack as the paper says"),
     "convergence": ("pericrack.studies.convergence", "the reference to 0.4 mm, extrapolated (docs/convergence.md)"),

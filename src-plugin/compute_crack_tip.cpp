@@ -294,12 +294,15 @@ void ComputeCrackTip::compute_vector()
     const int *mask = atom->mask;
     const tagint *tag = atom->tag;
     if (region_) region_->prematch();
+    // the intact counts of this step, shared with the precut fixes' run damage where there are any
+    const int *count = precut_ ? precut_->intact_counts() : nullptr;
+    const pericrack::BondRows rows = bonds_.rows();
     for (int i = 0; i < atom->nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
       if (region_ && !region_->match(x0[i][0], x0[i][1], x0[i][2])) continue;
       // every partner intact: zero damage, not cracked (threshold >= 0), and no volumes summed
       // (most atoms); else the intact volume once, for both kinds of damage
-      if (bonds_.intact_count(i) == bonds_.rows().size(i)) continue;
+      if ((count ? count[i] : rows.intact_count(i)) == rows.size(i)) continue;
       const double intact = bonds_.intact_volume(i);
       // joined: cracked by total damage (a pre-cut crack can carry the crack on), but only
       // particles cracked during the run can start it at the seed

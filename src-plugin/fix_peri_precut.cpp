@@ -17,6 +17,7 @@
 #include "force.h"
 #include "memory.h"
 #include "modify.h"
+#include "neighbor.h"
 #include "pair.h"
 #include "region.h"
 #include "update.h"
@@ -609,13 +610,29 @@ void FixPeriPrecut::refresh_run_damage()
 {
   refreshed_step = update->ntimestep;
   if (!ref_ready) return;
+  const int *count = intact_counts();
   for (int i = 0; i < atom->nlocal; i++) {
     double *s = work[i];
-    const int n = bonds.intact_count(i);
+    const int n = count[i];
     if (n == static_cast<int>(s[NINTACT])) continue;
     s[NINTACT] = n;
     out[i][RUN] = s[REF] > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - bonds.intact_volume(i) / s[REF])) : 0.0;
   }
+}
+
+// Within a step of a run bonds break only in the force evaluation, before any reader: a count
+// made later in the same step, with the same atoms (no re-neighbouring since), is current.
+const int *FixPeriPrecut::intact_counts()
+{
+  const int nlocal = atom->nlocal;
+  if (update->setupflag || counted_step_ != update->ntimestep || counted_builds_ != neighbor->ncalls ||
+      counts_.size() != static_cast<size_t>(nlocal)) {
+    counts_.resize(nlocal);
+    for (int i = 0; i < nlocal; i++) counts_[i] = bonds.intact_count(i);
+    counted_step_ = update->setupflag ? -1 : update->ntimestep;
+    counted_builds_ = neighbor->ncalls;
+  }
+  return counts_.data();
 }
 
 // Every fix's per-atom column 2 is the owner's run damage (computed once per step, by the owner).

@@ -42,6 +42,10 @@ class FixPeriPrecut : public Fix {
   // Partner volume of local atom i left after every fix's cuts: the reference of the run-only
   // damage (valid on the owner once the cuts are applied).
   double reference_volume(int i) const { return work[i][REF]; }
+  // The count of intact partners of every local atom now, on the owner: counted once per timestep
+  // of a run for every reader (this fix's run damage, compute crack/tip); recounted at each setup
+  // (its force evaluation may break bonds, its cuts remove some).
+  const int *intact_counts();
 
  private:
   std::vector<pericrack::CrackRect> cracks_;    // box units, given and generated
@@ -55,6 +59,8 @@ class FixPeriPrecut : public Fix {
   bigint refreshed_step = -1;                   // owner: step of the last run-damage refresh
   pericrack::PeriBonds bonds;                   // found again in every init()
   FixPeriPrecut *owner_ = nullptr;              // found again in every init()
+  std::vector<int> counts_;                     // owner: intact_counts() of ...
+  bigint counted_step_ = -1, counted_builds_ = -1;    // ... this step (-1: none) and neighbour build
   // per atom, the output (array_atom): [INIT] initial damage of this fix's cuts, [RUN] damage
   // from the run only; the work: [CUT] partner volume this fix cut, and on the owner only
   // [REF] partner volume left after all cuts, [NINTACT] intact partners at the last refresh

@@ -32,15 +32,9 @@ void PairPeriLPSFast::settings(int narg, char **arg)
 // non-positive modulus, horizon or s00 or a non-finite value gives a body without meaning.
 void PairPeriLPSFast::coeff(int narg, char **arg)
 {
-  if (narg == 7) {
-    const char *what[5] = {"bulk modulus K", "shear modulus G", "horizon delta", "critical stretch s00", "alpha"};
-    for (int k = 0; k < 5; k++) {
-      const double v = utils::numeric(FLERR, arg[2 + k], false, lmp);
-      if (!std::isfinite(v) || (k < 4 && !(v > 0.0)))
-        error->all(FLERR, "Pair style peri/lps/fast: {} must be {}, not {}", what[k],
-                   k < 4 ? "positive and finite" : "finite", arg[2 + k]);
-    }
-  }
+  if (narg == 7)
+    pericrack::check_coefficients(lmp, arg, {"bulk modulus K", "shear modulus G", "horizon delta", "critical stretch s00",
+                                  "alpha"}, 4, "Pair style peri/lps/fast");
   PairPeriLPS::coeff(narg, arg);
 }
 
@@ -54,14 +48,9 @@ void PairPeriLPSFast::init_style()
   bonds_.sum_as_lps();
   lc_ = domain->lattice->xlattice;
   const pericrack::LpsCoeffs c = pericrack::lps_coeffs(this);
-  // one type and one volume over all ranks (smallest and, as minus the smallest of -vfrac, largest)
-  double mine[2] = {DBL_MAX, DBL_MAX}, all[2];
-  for (int i = 0; i < atom->nlocal; i++) {
-    mine[0] = std::min(mine[0], atom->vfrac[i]);
-    mine[1] = std::min(mine[1], -atom->vfrac[i]);
-  }
-  MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MIN, world);
-  bonds_path_.configure(bonds_, c, lc_, atom->ntypes == 1 && all[0] == -all[1]);
+  // one type and one volume over all ranks
+  const pericrack::VolumeRange vol = pericrack::volume_range(lmp);
+  bonds_path_.configure(bonds_, c, lc_, atom->ntypes == 1 && vol.lo == vol.hi);
   contact_coeffs_.fill(atom->ntypes, setflag, c.cut, [&](int i, int, int a, int b) {
     return pericrack::lps::contact_stiffness(c.bulk[i][i], c.cut[a][b] * c.cut[a][b]);
   });

@@ -24,7 +24,7 @@ using namespace pericrack::fastpair;
 
 PairPeriPMBFast::PairPeriPMBFast(LAMMPS *lmp) : PairPeriPMB(lmp) {}
 
-// pair_style peri/pmb/fast [path auto|grid|cache|generic] [precision double|mixed]
+// pair_style peri/pmb/fast [path auto|grid|cache|generic] [precision double|mixed|single]
 //                          [timing yes|no] [prefetch yes|no] [lookup permute|gather]
 //                          [classes N] [block N]
 void PairPeriPMBFast::settings(int narg, char **arg)
@@ -45,7 +45,7 @@ void PairPeriPMBFast::settings(int narg, char **arg)
       return args.one_of(iarg + 1, key, words);
     };
     if (key == "path") path_ = choice({"auto", "grid", "cache", "generic"});
-    else if (key == "precision") precision_ = choice({"double", "mixed"});
+    else if (key == "precision") precision_ = choice({"double", "mixed", "single"});
     else if (key == "timing") timing_ = choice({"no", "yes"}) == 1;
     else if (key == "prefetch") prefetch_ = choice({"no", "yes"}) == 1;
     else if (key == "lookup") grid_set_.gather = choice({"permute", "gather"}) == 1;
@@ -61,8 +61,10 @@ void PairPeriPMBFast::settings(int narg, char **arg)
       error->all(FLERR, "Pair style peri/pmb/fast: unknown keyword {} (path, precision, timing, prefetch, "
                  "lookup, classes, block)", key);
   }
-  if (precision_ == PREC_MIXED && (path_ == PATH_CACHE || path_ == PATH_GENERIC))
-    error->all(FLERR, "Pair style peri/pmb/fast: precision mixed needs the lattice-grid path (path auto or grid)");
+  if (precision_ != PREC_DOUBLE && (path_ == PATH_CACHE || path_ == PATH_GENERIC))
+    error->all(FLERR, "Pair style peri/pmb/fast: precision {} needs the lattice-grid path (path auto or grid)",
+               precision_name());
+  grid_set_.single = precision_ == PREC_SINGLE;
   have_cache_ = false;
 }
 
@@ -91,6 +93,12 @@ void PairPeriPMBFast::read_restart(FILE *fp)
   grid_set_.gather = (v[5] & 1) != 0;
   grid_set_.max_classes = v[5] >> 1;
   grid_set_.block = v[6];
+  grid_set_.single = precision_ == PREC_SINGLE;
+}
+
+const char *PairPeriPMBFast::precision_name() const
+{
+  return precision_ == PREC_SINGLE ? "single" : precision_ == PREC_MIXED ? "mixed" : "double";
 }
 
 // the path and precision this run takes, in the log at init (before the run's thermo output)
@@ -99,8 +107,8 @@ void PairPeriPMBFast::log_path()
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   std::string what;
   if (grid_allowed_)
-    what = fmt::format("lattice grid{}, precision {}", path_ == PATH_AUTO ? " (bond cache on a rank where it does not fit)" : "",
-                       precision_ == PREC_MIXED ? "mixed (double on steps that sum energy or virial)" : "double");
+    what = fmt::format("lattice grid{}, precision {}{}", path_ == PATH_AUTO ? " (bond cache on a rank where it does not fit)" : "",
+                       precision_name(), precision_ != PREC_DOUBLE ? " (double on steps that sum energy or virial)" : "");
   else if (uniform_ok_ && !periodic)
     what = "bond cache (one type, one volume), precision double";
   else
@@ -112,15 +120,9 @@ void PairPeriPMBFast::log_path()
 // non-positive c, horizon or s00 or a non-finite value gives a body without meaning.
 void PairPeriPMBFast::coeff(int narg, char **arg)
 {
-  if (narg == 6) {
-    const char *what[4] = {"micromodulus c", "horizon delta", "critical stretch s00", "alpha"};
-    for (int k = 0; k < 4; k++) {
-      const double v = utils::numeric(FLERR, arg[2 + k], false, lmp);
-      if (!std::isfinite(v) || (k < 3 && !(v > 0.0)))
-        error->all(FLERR, "Pair style peri/pmb/fast: {} must be {}, not {}", what[k],
-                   k < 3 ? "positive and finite" : "finite", arg[2 + k]);
-    }
-  }
+  if (narg == 6)
+    pericrack::check_coefficients(lmp, arg, {"micromodulus c", "horizon delta", "critical stretch s00", "alpha"}, 3,
+                                  "Pair style peri/pmb/fast");
   PairPeriPMB::coeff(narg, arg);
 }
 
@@ -149,14 +151,8 @@ void PairPeriPMBFast::init_style()
   // orientation the neighbour list gives the pair. Only with one vfrac for all atoms can the list
   // be cut at the contact range (its own bins orient pairs differently); otherwise use the
   // full-horizon list of peri/pmb and copy the close pairs out of it.
-  // smallest and (as minus the smallest of -vfrac) largest vfrac, in one MPI_MIN reduction
-  double mine[2] = {DBL_MAX, DBL_MAX}, all[2];
-  for (int i = 0; i < atom->nlocal; i++) {
-    mine[0] = std::min(mine[0], atom->vfrac[i]);
-    mine[1] = std::min(mine[1], -atom->vfrac[i]);
-  }
-  MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MIN, world);
-  const double vlo = all[0], vhi = -all[1];
+  const pericrack::VolumeRange vol = pericrack::volume_range(lmp);
+  const double vlo = vol.lo, vhi = vol.hi;
   // two silent ways to a body without meaning: no particle within the horizon of another (no
   // bonds), and volumes that are not those of the lattice (atom_style peri starts every particle
   // at volume 1 until 'set ... volume')
@@ -206,15 +202,16 @@ void PairPeriPMBFast::init_style()
                : grid_set_.max_classes == 0 ? "classes above 0"
                : periodic ? "a box without periodic directions"
                : "one atom type, one particle volume and a bond-breaking rule with alpha >= 0");
-  if (precision_ == PREC_MIXED && !grid_allowed_ && comm->me == 0)
-    error->warning(FLERR, "Pair style peri/pmb/fast: precision mixed needs the lattice-grid path, which "
-                   "this run cannot take ({}): the bonds are evaluated in double precision",
+  if (precision_ != PREC_DOUBLE && !grid_allowed_ && comm->me == 0)
+    error->warning(FLERR, "Pair style peri/pmb/fast: precision {} needs the lattice-grid path, which "
+                   "this run cannot take ({}): the bonds are evaluated in double precision", precision_name(),
                    !grid_kernels_available() ? "no AVX-512" : periodic ? "periodic box" : "several types or volumes");
-  // the mixed kernel tracks the smallest stretch per atom: max(s00 - alpha s) = s00 - alpha min(s)
+  // the mixed and single kernels track the smallest stretch per atom: max(s00 - alpha s) = s00 - alpha min(s)
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++)
-      if (precision_ == PREC_MIXED && setflag[i][j] && !(alpha[i][j] >= 0.0))
-        error->all(FLERR, "Pair style peri/pmb/fast: precision mixed needs alpha >= 0, not {}", alpha[i][j]);
+      if (precision_ != PREC_DOUBLE && setflag[i][j] && !(alpha[i][j] >= 0.0))
+        error->all(FLERR, "Pair style peri/pmb/fast: precision {} needs alpha >= 0, not {}", precision_name(),
+                   alpha[i][j]);
   log_path();
 }
 
@@ -224,9 +221,9 @@ PairPeriPMBFast::~PairPeriPMBFast()
   if (timing_ && comm->me == 0)
     utils::logmesg(lmp, "peri/pmb/fast times: cache {:.4f} s ({} builds), contact {:.4f} s ({} contact forces), "
                    "bonds {:.4f} s (of which the lattice-grid kernels {:.4f} s); lattice-grid steps: {} double, {} "
-                   "mixed; {} of the double ones with one threshold for all\n",
+                   "mixed, {} single; {} of the double ones with one threshold for all\n",
                    time_[0], nbuilds_, time_[1], contacts_.contacts(), time_[2], g.kernel_s, g.double_steps,
-                   g.mixed_steps, g.one_threshold_steps);
+                   g.mixed_steps, g.single_steps, g.one_threshold_steps);
 }
 
 bool PairPeriPMBFast::cache_stale() const
@@ -314,13 +311,15 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
   step.periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   // the copy-in and the kernel must agree: a step that sums energy or virial takes the double
   // kernel, whose energy is peri/pmb's
-  step.mixed = precision_ == PREC_MIXED && !evflag;
+  step.kernel = evflag || precision_ == PREC_DOUBLE ? GridKernel::Double
+      : precision_ == PREC_MIXED                    ? GridKernel::Mixed
+                                                    : GridKernel::Single;
   step.generic = !grid_.ok() && (step.periodic || !uniform_ok_ || (evflag && step.tally_computes));
   BondPath &path = grid_.ok() ? static_cast<BondPath &>(grid_) : cache_;
 
   thr_.begin(atoms, s0_new, step.generic, s00[1][1], alpha[1][1]);
   // the contact forces first (on the grid from this step's site arrays), then the bonds'
-  if (grid_.ok()) grid_.copy_in(atoms, thr_, step.mixed);
+  if (grid_.ok()) grid_.copy_in(atoms, thr_, step.kernel);
   const double tc = MPI_Wtime();
   contacts_.forces(atoms, list, contact_coeffs_, lc_, step, &grid_);
   const double tc2 = MPI_Wtime();

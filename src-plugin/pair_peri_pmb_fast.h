@@ -41,11 +41,12 @@ class PairPeriPMBFast : public PairPeriPMB {
   bool cache_stale() const;
   void rebuild();
   void log_path();
+  const char *precision_name() const;
   pericrack::PmbCoeffs coeffs() const { return {kspring, cut, s00, alpha}; }
 
   // pair_style keywords (settings): path, precision, and diagnostics
   enum Path { PATH_AUTO = 0, PATH_GRID, PATH_CACHE, PATH_GENERIC };
-  enum Precision { PREC_DOUBLE = 0, PREC_MIXED };
+  enum Precision { PREC_DOUBLE = 0, PREC_MIXED, PREC_SINGLE };
   int path_ = PATH_AUTO;
   int precision_ = PREC_DOUBLE;
   bool timing_ = false;      // 'timing yes': cache builds and time per part in the log

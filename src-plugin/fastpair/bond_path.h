@@ -64,6 +64,9 @@ class ThresholdState {
   std::vector<double> thr_;          // the storage of s0_now when smin_lean_
 };
 
+// The lattice-grid kernel of a step (fastpair/grid_kernel.h: its three precisions).
+enum class GridKernel { Double, Mixed, Single };
+
 // What the pair style decided for this step, and where its energy and virial go.
 struct Step {
   LAMMPS_NS::Pair *pair = nullptr;    // ev_tally, its flags, eatom / vatom and the global sums
@@ -72,7 +75,7 @@ struct Step {
   int newton_pair = 0;
   bool tally_computes = false;   // the pair has tally computes (Pair::num_tally_compute > 0)
   bool periodic = false;         // the box has periodic directions
-  bool mixed = false;            // grid: this step's kernel is the mixed one
+  GridKernel kernel = GridKernel::Double;    // grid: this step's kernel
   bool generic = false;          // cache: the general loop (types, volumes, tally computes)
 };
 

@@ -1,15 +1,9 @@
 #include "fastpair/cache_kernel.h"
+#include "fastpair/clones.h"
 
 #include "pmb/pmb.h"
 
 #include <cmath>
-
-// cloned for AVX-512 and AVX2 next to the baseline, picked at load time (x86-64)
-#if defined(__x86_64__) || defined(_M_X64)
-#define PERICRACK_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define PERICRACK_CLONES
-#endif
 
 namespace pericrack {
 namespace fastpair {

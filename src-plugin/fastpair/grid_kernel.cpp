@@ -257,24 +257,31 @@ __attribute__((target("avx512f"))) inline void add16(double *p, __mmask16 m, __m
   }
 }
 
-// Mixed precision (see grid_kernel.h), 16 sites at a time, in blocks as the double kernel: the
-// bond from site g to g + off once, its force added at the local ends (in double).
+// Mixed and single precision (see grid_kernel.h), 16 sites at a time, in blocks as the double
+// kernel: the bond from site g to g + off once, its force added at the local ends (mixed: into the
+// double arrays, single: into the float ones).
 //
 // One direction d over the sites g0 .. gend of a block, f its r0 table in single precision (r0,
 // ks, r0^2 and |xi|^2 - r0^2, G_NCLS each): forces and statistic into the site arrays, the break
 // candidates after hp; returns their end. SMALL: the classes are looked up by permutes of two
-// registers per table (at most 32 of them), else by gathers.
-template <bool SMALL>
-__attribute__((target("avx512f,avx512vl"))) uint64_t *mixed_row(const GridArgs &a, int g0, int gend, int d,
-                                                                const float *f, uint64_t *__restrict hp)
+// registers per table (at most 32 of them), else by gathers. SINGLE: eta from the sites'
+// single-precision displacements (u_lo - u_hi: the sites' lattice positions differ by xi), else
+// from the double positions. UNI: one threshold for every site (GridArgs::s0_uniform), compared
+// as the float pair (uhi, ulo) instead of loading the pairs of both ends (the same decisions).
+template <bool SMALL, bool SINGLE, bool UNI>
+__attribute__((target("avx512f,avx512vl"))) uint64_t *f32_row(const GridArgs &a, int g0, int gend, int d,
+                                                              const float *f, float uhi, float ulo,
+                                                              uint64_t *__restrict hp)
 {
   const int off = a.goff[d];
   const __m512i vlo = _mm512_set1_epi32(G_LO), vhi = _mm512_set1_epi32(G_HI), vcls = _mm512_set1_epi32(G_CLS);
   const __m512 zero = _mm512_setzero_ps(), onehalf = _mm512_set1_ps(1.5f), half = _mm512_set1_ps(0.5f),
                two = _mm512_set1_ps(2.0f), onef = _mm512_set1_ps(1.0f);
   double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz;
+  float *__restrict sfx = a.fxs, *__restrict sfy = a.fys, *__restrict sfz = a.fzs;
   float *__restrict smn = a.smin;
   const double *__restrict x = a.x, *__restrict y = a.y, *__restrict z = a.z;
+  const float *__restrict ux = a.ux, *__restrict uy = a.uy, *__restrict uz = a.uz;
   const float *__restrict th = a.thr_hi, *__restrict tl = a.thr_lo;
   const uint8_t *sl = a.slot + static_cast<size_t>(d) * a.gn;
   __m512 tb[4][2];
@@ -310,13 +317,20 @@ __attribute__((target("avx512f,avx512vl"))) uint64_t *mixed_row(const GridArgs &
       r0sq = _mm512_mask_i32gather_ps(onef, m, cls, f + 2 * G_NCLS, 4);
       c0 = _mm512_mask_i32gather_ps(zero, m, cls, f + 3 * G_NCLS, 4);
     }
-    // eta = (x_lo - x_hi) - xi, in double, then rounded
-    const __m512 ex = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off)), xi0),
-                                 _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(x + g + 8), _mm512_loadu_pd(x + g + off + 8)), xi0));
-    const __m512 ey = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off)), xi1),
-                                 _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(y + g + 8), _mm512_loadu_pd(y + g + off + 8)), xi1));
-    const __m512 ez = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off)), xi2),
-                                 _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(z + g + 8), _mm512_loadu_pd(z + g + off + 8)), xi2));
+    // eta = (x_lo - x_hi) - xi: single, u_lo - u_hi; mixed, in double, then rounded
+    __m512 ex, ey, ez;
+    if constexpr (SINGLE) {
+      ex = _mm512_sub_ps(_mm512_loadu_ps(ux + g), _mm512_loadu_ps(ux + g + off));
+      ey = _mm512_sub_ps(_mm512_loadu_ps(uy + g), _mm512_loadu_ps(uy + g + off));
+      ez = _mm512_sub_ps(_mm512_loadu_ps(uz + g), _mm512_loadu_ps(uz + g + off));
+    } else {
+      ex = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(x + g), _mm512_loadu_pd(x + g + off)), xi0),
+                      _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(x + g + 8), _mm512_loadu_pd(x + g + off + 8)), xi0));
+      ey = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(y + g), _mm512_loadu_pd(y + g + off)), xi1),
+                      _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(y + g + 8), _mm512_loadu_pd(y + g + off + 8)), xi1));
+      ez = to_float16(_mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(z + g), _mm512_loadu_pd(z + g + off)), xi2),
+                      _mm512_sub_pd(_mm512_sub_pd(_mm512_loadu_pd(z + g + 8), _mm512_loadu_pd(z + g + off + 8)), xi2));
+    }
     // r^2 - r0^2 = eta . (2 xi + eta) + |xi|^2 - r0^2, without cancellation
     __m512 q = _mm512_fmadd_ps(ex, _mm512_fmadd_ps(two, fxi0, ex), c0);
     q = _mm512_fmadd_ps(ey, _mm512_fmadd_ps(two, fxi1, ey), q);
@@ -335,37 +349,56 @@ __attribute__((target("avx512f,avx512vl"))) uint64_t *mixed_row(const GridArgs &
     const __m512 ddx = _mm512_mul_ps(_mm512_add_ps(fxi0, ex), fb), ddy = _mm512_mul_ps(_mm512_add_ps(fxi1, ey), fb),
                  ddz = _mm512_mul_ps(_mm512_add_ps(fxi2, ez), fb);
     // the lower end: + (x_lo - x_hi) fbond; the upper end: the negated force
-    add16(fx + g, mlo, ddx);
-    add16(fy + g, mlo, ddy);
-    add16(fz + g, mlo, ddz);
-    add16(fx + g + off, mhi, _mm512_sub_ps(zero, ddx));
-    add16(fy + g + off, mhi, _mm512_sub_ps(zero, ddy));
-    add16(fz + g + off, mhi, _mm512_sub_ps(zero, ddz));
+    if constexpr (SINGLE) {
+      float *const to[3] = {sfx, sfy, sfz};
+      const __m512 dd[3] = {ddx, ddy, ddz};
+      for (int c = 0; c < 3; c++) {
+        __m512 o = _mm512_loadu_ps(to[c] + g);
+        _mm512_storeu_ps(to[c] + g, _mm512_mask_add_ps(o, mlo, o, dd[c]));
+        o = _mm512_loadu_ps(to[c] + g + off);
+        _mm512_storeu_ps(to[c] + g + off, _mm512_mask_sub_ps(o, mhi, o, dd[c]));
+      }
+    } else {
+      add16(fx + g, mlo, ddx);
+      add16(fy + g, mlo, ddy);
+      add16(fz + g, mlo, ddz);
+      add16(fx + g + off, mhi, _mm512_sub_ps(zero, ddx));
+      add16(fy + g + off, mhi, _mm512_sub_ps(zero, ddy));
+      add16(fz + g + off, mhi, _mm512_sub_ps(zero, ddz));
+    }
     __m512 o = _mm512_loadu_ps(smn + g);
     _mm512_storeu_ps(smn + g, _mm512_mask_min_ps(o, mlo, o, st));
     o = _mm512_loadu_ps(smn + g + off);
     _mm512_storeu_ps(smn + g + off, _mm512_mask_min_ps(o, mhi, o, st));
     // stretch > hi + lo at either end, exactly: st - hi is exact where it decides (Sterbenz)
-    const __mmask16 b_lo = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g)),
-                                                   _mm512_loadu_ps(tl + g), _CMP_GT_OQ);
-    const __mmask16 b_hi = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g + off)),
-                                                   _mm512_loadu_ps(tl + g + off), _CMP_GT_OQ);
-    const unsigned mk = b_lo | b_hi;
+    unsigned mk;
+    if constexpr (UNI) {
+      mk = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_set1_ps(uhi)), _mm512_set1_ps(ulo), _CMP_GT_OQ);
+    } else {
+      const __mmask16 b_lo = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g)),
+                                                     _mm512_loadu_ps(tl + g), _CMP_GT_OQ);
+      const __mmask16 b_hi = _mm512_mask_cmp_ps_mask(m, _mm512_sub_ps(st, _mm512_loadu_ps(th + g + off)),
+                                                     _mm512_loadu_ps(tl + g + off), _CMP_GT_OQ);
+      mk = b_lo | b_hi;
+    }
     *hp = (static_cast<uint64_t>(g) << 16) | mk;
     hp += mk != 0;
   }
   return hp;
 }
 
-// The mixed kernel: the blocks of sites, and in each every direction (mixed_row), its table
-// converted to single precision, looked up by permutes where it allows them (table_of).
-__attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::vector<long> &breaks)
+// The mixed and single kernels: the blocks of sites, and in each every direction (f32_row), its
+// table converted to single precision, looked up by permutes where it allows them (table_of).
+template <bool SINGLE, bool UNI>
+__attribute__((target("avx512f,avx512vl"))) void kernel_f32(GridArgs &a, std::vector<long> &breaks)
 {
   const int gn = a.gn;
   float f[4 * G_NCLS];
   std::fill(f, f + 4 * G_NCLS, 1.0f);
   const int B = std::max(16, a.block / 16 * 16);
   Hits hits((std::min(B, gn) + 15) / 16);
+  float uhi = 0.0f, ulo = 0.0f;
+  if (UNI) split_threshold(a.s0_value, uhi, ulo);
   for (int g0 = 0; g0 < gn; g0 += B) {
     for (int d = 0; d < a.ndir; d++) {
       const int gend = std::min(g0 + B, gn - a.goff[d]);
@@ -379,7 +412,8 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_mixed(GridArgs &a, std::
         f[2 * G_NCLS + c] = static_cast<float>(t[c] * t[c]);
         f[3 * G_NCLS + c] = static_cast<float>(xx - t[c] * t[c]);
       }
-      uint64_t *hp = (tab.small ? mixed_row<true> : mixed_row<false>)(a, g0, gend, d, f, hits.begin());
+      uint64_t *hp = (tab.small ? f32_row<true, SINGLE, UNI> : f32_row<false, SINGLE, UNI>)(a, g0, gend, d, f, uhi, ulo,
+                                                                                            hits.begin());
       hits.push(static_cast<long>(d) * gn, hp, breaks);
     }
   }
@@ -439,7 +473,17 @@ void grid_forces_double(GridArgs &a, std::vector<long> &breaks)
 void grid_forces_mixed(GridArgs &a, std::vector<long> &breaks)
 {
 #if PERICRACK_X86
-  kernel_mixed(a, breaks);
+  (a.s0_uniform ? kernel_f32<false, true> : kernel_f32<false, false>)(a, breaks);
+#else
+  (void) a;
+  (void) breaks;
+#endif
+}
+
+void grid_forces_single(GridArgs &a, std::vector<long> &breaks)
+{
+#if PERICRACK_X86
+  (a.s0_uniform ? kernel_f32<true, true> : kernel_f32<true, false>)(a, breaks);
 #else
   (void) a;
   (void) breaks;

@@ -8,7 +8,7 @@
 // the index of its r0 in the direction's table (bits 0-5) and which ends are local here (G_LO,
 // G_HI); an empty slot (neither) is a bond that is not there or broken.
 //
-// Two precisions:
+// Three precisions:
 // - double: peri/pmb's arithmetic and order of operations per bond (sqrt, two divisions), so each
 //   bond's force matches the stock pair's bit for bit; only the order of the per-site sums differs.
 // - mixed: the bond in single precision, 16 lanes, from a cancellation-free stretch
@@ -20,6 +20,13 @@
 //   bond breaks when its (single) stretch exceeds the (double) threshold of either end, compared
 //   exactly (the threshold as a sum of two floats): the only rounding in the decision is the
 //   stretch's own, which is unbiased (round to nearest).
+// - single: as mixed, but each site's position is its displacement from the site's lattice
+//   position, u = x - x_site (taken in double, rounded to single), so that eta = u_lo - u_hi in
+//   single precision (the lattice positions of the two ends differ by xi); and each site's bond
+//   forces are summed in single precision (one step's sum at one site), which the pair style adds
+//   to the atom's double force. The rounding of u is the only new error: about 6e-8 |u| in eta,
+//   i.e. an absolute error of the stretch of about 6e-8 |u| / r0 (1.8e-7 at |u| = 3 mm, r0 = 1 mm),
+//   unbiased (round to nearest); the breaking decision is compared as in mixed.
 #ifndef PERICRACK_FASTPAIR_GRID_KERNEL_H
 #define PERICRACK_FASTPAIR_GRID_KERNEL_H
 
@@ -84,13 +91,13 @@ struct GridArgs {
   int tab_block = 0, tab_blocks = 1;
   const double *x = nullptr, *y = nullptr, *z = nullptr;    // per site: current position
   const double *s0 = nullptr;      // per site: breaking threshold of this step (double path)
-  // double path: every site's threshold is s0_value (one breaking rule for all, e.g. alpha = 0):
-  // the kernel compares with it instead of loading s0 at both ends (same decisions)
+  // every site's threshold is s0_value (one breaking rule for all, e.g. alpha = 0): the kernels
+  // compare with it instead of loading the thresholds at both ends (same decisions)
   bool s0_uniform = false;
   double s0_value = 0.0;
   double *fx = nullptr, *fy = nullptr, *fz = nullptr;       // per site: force, accumulated
   // per site, accumulated: double path, the largest s00 - alpha * stretch over the intact bonds
-  // (start at -inf); mixed path, the smallest stretch (start at +inf)
+  // (start at -inf); mixed and single paths, the smallest stretch (start at +inf)
   double *smax = nullptr;
   float *smin = nullptr;
   double s00 = 0.0, alpha = 0.0, vf = 0.0;
@@ -99,10 +106,14 @@ struct GridArgs {
   bool gather = false;             // look r0 classes up by gathers even where permutes would do
   // (a direction's classes in a block are looked up by permutes of registers where they are at
   // most 32, else by gathers)
-  // mixed path only: per direction its reference vector x0_lo - x0_hi (3 doubles), per site the
+  // mixed and single paths: per direction its reference vector x0_lo - x0_hi (3 doubles), per site the
   // threshold split into two floats (s0 = hi + lo to 48 bits, split_threshold)
   const double *xi_d = nullptr;
   const float *thr_hi = nullptr, *thr_lo = nullptr;
+  // single path only: per site the displacement from its lattice position, and the force,
+  // accumulated in single precision (start at 0)
+  const float *ux = nullptr, *uy = nullptr, *uz = nullptr;
+  float *fxs = nullptr, *fys = nullptr, *fzs = nullptr;
   double esum = 0.0, vsum[6] = {0, 0, 0, 0, 0, 0};    // out (double path)
 };
 
@@ -114,6 +125,7 @@ bool grid_kernels_available();
 // whose stretch exceeds the smaller threshold of its two ends. The slots are not changed.
 void grid_forces_double(GridArgs &a, std::vector<long> &breaks);
 void grid_forces_mixed(GridArgs &a, std::vector<long> &breaks);
+void grid_forces_single(GridArgs &a, std::vector<long> &breaks);
 
 // Contact candidates along one lattice direction: appends to sites, in order, every site g below
 // gn - off whose pair (g, g + off) has r^2 = dx * dx + dy * dy + dz * dz (dx = x[g] - x[g + off], in

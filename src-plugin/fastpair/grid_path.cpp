@@ -53,7 +53,9 @@ void GridPath::release()
   std::vector<uint8_t>().swap(slots_.slot);
   for (auto *v : {&site_.x, &site_.y, &site_.z, &site_.s0, &site_.fx, &site_.fy, &site_.fz, &site_.smax})
     site_vector<double>().swap(*v);
-  for (auto *v : {&site_.thr_hi, &site_.thr_lo, &site_.smin}) site_vector<float>().swap(*v);
+  for (auto *v : {&site_.thr_hi, &site_.thr_lo, &site_.smin, &site_.ux, &site_.uy, &site_.uz, &site_.fxs, &site_.fys,
+                  &site_.fzs})
+    site_vector<float>().swap(*v);
 }
 
 double GridPath::memory_bytes() const
@@ -63,7 +65,9 @@ double GridPath::memory_bytes() const
   bytes += (double) slots_.slot.capacity() + (double) slots_.breaks.capacity() * sizeof(long);
   for (auto *v : {&site_.x, &site_.y, &site_.z, &site_.s0, &site_.fx, &site_.fy, &site_.fz, &site_.smax})
     bytes += (double) v->capacity() * sizeof(double);
-  for (auto *v : {&site_.thr_hi, &site_.thr_lo, &site_.smin}) bytes += (double) v->capacity() * sizeof(float);
+  for (auto *v : {&site_.thr_hi, &site_.thr_lo, &site_.smin, &site_.ux, &site_.uy, &site_.uz, &site_.fxs, &site_.fys,
+                  &site_.fzs})
+    bytes += (double) v->capacity() * sizeof(float);
   return bytes;
 }
 
@@ -207,6 +211,8 @@ bool GridPath::build(const AtomView &a)
   for (auto *v : {&site_.x, &site_.y, &site_.z, &site_.s0, &site_.fx, &site_.fy, &site_.fz}) v->assign(gn + G_PAD, 0.0);
   site_.smax.assign(gn + G_PAD, -std::numeric_limits<double>::infinity());
   for (auto *v : {&site_.thr_hi, &site_.thr_lo}) v->assign(gn + G_PAD, 0.0f);
+  if (set_.single)
+    for (auto *v : {&site_.ux, &site_.uy, &site_.uz, &site_.fxs, &site_.fys, &site_.fzs}) v->assign(gn + G_PAD, 0.0f);
   site_.smin.assign(gn + G_PAD, std::numeric_limits<float>::infinity());
   ok_ = true;
   grid_.nlocal = nlocal;
@@ -272,14 +278,18 @@ bool GridPath::update(const AtomView &a)
 // This step's positions and thresholds into the site arrays (in site order: the site arrays are
 // written in sequence and the atoms' rows read; the atoms' order is LAMMPS', by spatial bins, not
 // the grid's), and whether every threshold is the same (the breaking rule of alpha = 0), so that
-// the double kernel need not load them. mixed: the kernel of this step is the mixed one.
-void GridPath::copy_in(const AtomView &a, const ThresholdState &thr, bool mixed)
+// the kernels need not load them. The positions in double always (the contact scan reads
+// them); for the single kernel also each site's displacement from its lattice position, in
+// double, rounded to single.
+void GridPath::copy_in(const AtomView &a, const ThresholdState &thr, GridKernel kernel)
 {
   double **x = a.x;
   const double *s0 = thr.s0_now;
-  const int *aog = grid_.atom_of.data();
+  const int *aog = grid_.atom_of.data(), *lat = grid_.lattice.data();
   double *gx = site_.x.data(), *gy = site_.y.data(), *gz = site_.z.data(), *gs0 = site_.s0.data();
   float *th = site_.thr_hi.data(), *tl = site_.thr_lo.data();
+  float *u[3] = {site_.ux.data(), site_.uy.data(), site_.uz.data()};
+  const bool f32 = kernel != GridKernel::Double, single = kernel == GridKernel::Single;
   bool uniform = true;
   const double s0_first = a.nall() > 0 ? s0[0] : 0.0;
   for (int g = 0; g < grid_.sites; g++) {
@@ -288,10 +298,15 @@ void GridPath::copy_in(const AtomView &a, const ThresholdState &thr, bool mixed)
     gx[g] = x[p][0];
     gy[g] = x[p][1];
     gz[g] = x[p][2];
-    if (mixed) split_threshold(s0[p], th[g], tl[g]);
-    else gs0[g] = s0[p];
+    if (single)
+      for (int c = 0; c < 3; c++) u[c][g] = static_cast<float>(x[p][c] - (grid_.xref[c] + lat[3 * p + c] * lc_));
+    if (!f32) gs0[g] = s0[p];
     uniform &= s0[p] == s0_first;
   }
+  // the float kernels read the per-site float pairs only where the thresholds differ
+  if (f32 && !uniform)
+    for (int g = 0; g < grid_.sites; g++)
+      if (aog[g] >= 0) split_threshold(s0[aog[g]], th[g], tl[g]);
   site_.one_threshold = uniform;
   site_.threshold = s0_first;
 }
@@ -304,7 +319,8 @@ void GridPath::forces(const AtomView &a, ThresholdState &thr, const Step &step)
   const int *aog = grid_.atom_of.data();
   // per-atom tallies or tally computes: the force pass without, then a scalar tally pass
   const bool scalar_ev = pair.evflag && (pair.eflag_atom || pair.vflag_atom || step.tally_computes);
-  const bool mixed = step.mixed;
+  const GridKernel kernel = step.kernel;
+  const bool f32 = kernel != GridKernel::Double;
   const bool uniform = site_.one_threshold;
   // the force and statistic arrays hold 0 and -inf (+inf) at every site here: set so by the grid
   // build, written by the kernels at local sites only, and reset there by the copy-out below
@@ -332,6 +348,12 @@ void GridPath::forces(const AtomView &a, ThresholdState &thr, const Step &step)
   g.xi_d = slots_.dirs.xi();
   g.thr_hi = site_.thr_hi.data();
   g.thr_lo = site_.thr_lo.data();
+  g.ux = site_.ux.data();
+  g.uy = site_.uy.data();
+  g.uz = site_.uz.data();
+  g.fxs = site_.fxs.data();
+  g.fys = site_.fys.data();
+  g.fzs = site_.fzs.data();
   g.s00 = thr.s00;
   g.alpha = thr.alpha;
   g.vf = a.vfrac[0];
@@ -341,12 +363,12 @@ void GridPath::forces(const AtomView &a, ThresholdState &thr, const Step &step)
   g.gather = set_.gather;
   slots_.breaks.clear();
   const double tk = MPI_Wtime();
-  if (mixed) grid_forces_mixed(g, slots_.breaks);
+  if (kernel == GridKernel::Single) grid_forces_single(g, slots_.breaks);
+  else if (kernel == GridKernel::Mixed) grid_forces_mixed(g, slots_.breaks);
   else grid_forces_double(g, slots_.breaks);
   stats_.kernel_s += MPI_Wtime() - tk;
-  if (mixed) stats_.mixed_steps++;
-  else stats_.double_steps++;
-  if (!mixed && uniform) stats_.one_threshold_steps++;
+  (kernel == GridKernel::Single ? stats_.single_steps : f32 ? stats_.mixed_steps : stats_.double_steps)++;
+  if (!f32 && uniform) stats_.one_threshold_steps++;
   if (scalar_ev) tally_scalar(a, step);
   pair.eng_vdwl += g.esum;
   for (int c = 0; c < 6; c++) pair.virial[c] += g.vsum[c];
@@ -358,11 +380,18 @@ void GridPath::forces(const AtomView &a, ThresholdState &thr, const Step &step)
   for (int s = 0; s < gn; s++) {
     const int i = aog[s];
     if (i < 0 || i >= nlocal) continue;
-    f[i][0] += site_.fx[s];
-    f[i][1] += site_.fy[s];
-    f[i][2] += site_.fz[s];
-    site_.fx[s] = site_.fy[s] = site_.fz[s] = 0.0;
-    if (!mixed) {
+    if (kernel == GridKernel::Single) {
+      f[i][0] += static_cast<double>(site_.fxs[s]);
+      f[i][1] += static_cast<double>(site_.fys[s]);
+      f[i][2] += static_cast<double>(site_.fzs[s]);
+      site_.fxs[s] = site_.fys[s] = site_.fzs[s] = 0.0f;
+    } else {
+      f[i][0] += site_.fx[s];
+      f[i][1] += site_.fy[s];
+      f[i][2] += site_.fz[s];
+      site_.fx[s] = site_.fy[s] = site_.fz[s] = 0.0;
+    }
+    if (!f32) {
       s0_next[i] = site_.smax[s];
       site_.smax[s] = -inf;
     } else {

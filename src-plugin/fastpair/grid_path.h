@@ -25,6 +25,7 @@ class GridPath : public BondPath {
     bool gather = false;      // 'lookup gather': classes by gathers even when permutes would do
     int max_classes = G_NCLS; // 'classes N': most r0 classes per direction and block (0: no grid)
     int block = 4096;         // sites per block (of the kernels and of the r0 tables)
+    bool single = false;      // 'precision single': the single kernel's site arrays are kept
   };
   // the bonds and coefficients of the pair (init_style)
   void configure(const PeriBonds &bonds, const PmbCoeffs &coeffs, double lc, const Settings &settings);
@@ -35,7 +36,7 @@ class GridPath : public BondPath {
   bool update(const AtomView &a) override;
   bool build(const AtomView &a) override;
   // this step's positions and thresholds into the site arrays (before the contact scan reads them)
-  void copy_in(const AtomView &a, const ThresholdState &thr, bool mixed);
+  void copy_in(const AtomView &a, const ThresholdState &thr, GridKernel kernel);
   void forces(const AtomView &a, ThresholdState &thr, const Step &step) override;
   void release() override;
   double memory_bytes() const override;
@@ -59,7 +60,7 @@ class GridPath : public BondPath {
   // lattice-grid steps and the kernels' time
   struct Stats {
     double kernel_s = 0.0;                 // in the kernels (seconds, this rank)
-    LAMMPS_NS::bigint double_steps = 0, mixed_steps = 0, one_threshold_steps = 0;
+    LAMMPS_NS::bigint double_steps = 0, mixed_steps = 0, single_steps = 0, one_threshold_steps = 0;
   };
   const Stats &stats() const { return stats_; }
 
@@ -100,10 +101,12 @@ class GridPath : public BondPath {
   // per site, on cache lines (fastpair/grid_kernel.h): refilled each step, and accumulated
   struct SiteArrays {
     site_vector<double> x, y, z, s0;       // in: positions, thresholds (double kernel)
-    site_vector<float> thr_hi, thr_lo;     // in: thresholds as float pairs (mixed kernel)
-    site_vector<double> fx, fy, fz;        // out: forces
+    site_vector<float> thr_hi, thr_lo;     // in: thresholds as float pairs (mixed, single kernels)
+    site_vector<float> ux, uy, uz;         // in: displacements from the sites (single kernel)
+    site_vector<double> fx, fy, fz;        // out: forces (double, mixed kernels)
+    site_vector<float> fxs, fys, fzs;      // out: forces (single kernel)
     site_vector<double> smax;              // out: largest threshold candidate (double kernel)
-    site_vector<float> smin;               // out: smallest stretch (mixed kernel)
+    site_vector<float> smin;               // out: smallest stretch (mixed, single kernels)
     bool one_threshold = false;            // this step's thresholds are all `threshold` (copy_in)
     double threshold = 0.0;
   } site_;

@@ -2,6 +2,7 @@
 #include "host/peri_bonds.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -104,6 +105,32 @@ void require_verlet(LAMMPS_NS::LAMMPS *lmp, const char *style)
   if (LAMMPS_NS::utils::strmatch(lmp->update->integrate_style, "^respa"))
     lmp->error->all(FLERR, "{} does not support run_style respa (it does its set-up and per-step work "
                            "in the hooks of run_style verlet): use run_style verlet", style);
+}
+
+void check_coefficients(LAMMPS_NS::LAMMPS *lmp, char **arg, std::initializer_list<const char *> names,
+                        int npositive, const char *style)
+{
+  int k = 0;
+  for (const char *name : names) {
+    const double v = LAMMPS_NS::utils::numeric(FLERR, arg[2 + k], false, lmp);
+    if (!std::isfinite(v) || (k < npositive && !(v > 0.0)))
+      lmp->error->all(FLERR, "{}: {} must be {}, not {}", style, name,
+                      k < npositive ? "positive and finite" : "finite", arg[2 + k]);
+    k++;
+  }
+}
+
+VolumeRange volume_range(LAMMPS_NS::LAMMPS *lmp)
+{
+  // smallest and (as minus the smallest of -vfrac) largest, in one MPI_MIN reduction
+  const LAMMPS_NS::Atom *atom = lmp->atom;
+  double mine[2] = {DBL_MAX, DBL_MAX}, all[2];
+  for (int i = 0; i < atom->nlocal; i++) {
+    mine[0] = std::min(mine[0], atom->vfrac[i]);
+    mine[1] = std::min(mine[1], -atom->vfrac[i]);
+  }
+  MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MIN, lmp->world);
+  return {all[0], -all[1]};
 }
 
 double lattice_spacing(LAMMPS_NS::LAMMPS *lmp, const char *style)

@@ -59,6 +59,19 @@ void require_verlet(LAMMPS_NS::LAMMPS *lmp, const char *style);
 // The lattice spacing; an error "<style> requires <the problem>" when the lattice cannot give it.
 double lattice_spacing(LAMMPS_NS::LAMMPS *lmp, const char *style);
 
+// The coefficients of a pair_coeff line (arg[2] onwards, one per name), which the host's PERI
+// styles take as they come: the first npositive must be positive and finite, the others finite;
+// else an error "<style>: <name> must be ..., not <word>". Call before the host's coeff().
+void check_coefficients(LAMMPS_NS::LAMMPS *lmp, char **arg, std::initializer_list<const char *> names,
+                        int npositive, const char *style);
+
+// The smallest and largest particle volume over all ranks' local atoms (DBL_MAX and -DBL_MAX
+// without atoms). Collective.
+struct VolumeRange {
+  double lo, hi;
+};
+VolumeRange volume_range(LAMMPS_NS::LAMMPS *lmp);
+
 }    // namespace pericrack
 
 #endif

@@ -402,10 +402,12 @@ def pair_cases():
     add("control: as peri/pmb", must="accept", post="velocity all create 1.0 1 loop geom\nrun 10")
     add("a value where a keyword belongs", style="peri/pmb/fast 1.0", words="unknown keyword 1.0")
     add("keyword without its value", style="peri/pmb/fast precision", words="precision: needs 1 value(s)")
-    add("precision half", style="peri/pmb/fast precision half", words="precision: must be double or mixed")
+    add("precision half", style="peri/pmb/fast precision half", words="precision: must be double, mixed or single")
     add("path fastest", style="peri/pmb/fast path fastest", words="path: must be auto, grid, cache or generic")
     add("precision mixed on the bond cache", style="peri/pmb/fast path cache precision mixed",
         words="precision mixed needs the lattice-grid path")
+    add("precision single on the general path", style="peri/pmb/fast path generic precision single",
+        words="precision single needs the lattice-grid path")
     add("a keyword twice", style="peri/pmb/fast path grid path cache", words="path")
     add("block not a multiple of 16", style="peri/pmb/fast block 100", words="block: must be a positive multiple of 16")
     add("classes above 64", style="peri/pmb/fast classes 65", words="classes: must be 0 to 64")

@@ -222,6 +222,18 @@ def test_opening_crack_tip_length_speed(run, plugin):
         assert rws[2 * k + 1]["speed"] == 0.0
 
 
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_opening_with_a_precut_fix_sharing_its_counts(run, plugin, nprocs):
+    """With a peri/precut fix defined (its crack outside the block cuts nothing), the compute takes
+    each step's intact-partner counts from it instead of counting them again: the rows are the
+    oracle's still, also at each run's setup, where bonds break at the step of the previous run's
+    last row (a count of that row reused there would miss them), on 1 and 2 ranks."""
+    stages = [open_stage(k, b, OPEN_B[k - 1] if k else None) for k, b in enumerate(OPEN_B)]
+    stages[0] = "fix far all peri/precut segment 40.2 1.5 41.2 1.5 -1 3 units lattice\n" + stages[0]
+    _, wd = run(script(plugin, stages), nprocs=nprocs)
+    check_rows_against(rows(wd), opening_oracle())
+
+
 def test_rank_counts_agree(run, plugin):
     """1, 2 and 4 ranks print the same numbers (the crack crosses the rank boundaries in x)."""
     outs = []

@@ -275,14 +275,15 @@ def test_one_and_two_ranks_agree(run, plugin):
 
 
 @needs_avx512
+@pytest.mark.parametrize("precision", ["mixed", "single"])
 @pytest.mark.parametrize("nprocs", [2, 4])
-def test_mixed_precision_on_more_ranks(run, plugin, nprocs):
-    """precision mixed on 2 and 4 ranks against serial: the same crack and motion within single
-    precision (atoms matched by their starting lattice point)."""
+def test_mixed_precision_on_more_ranks(run, plugin, nprocs, precision):
+    """precision mixed and single on 2 and 4 ranks against serial: the same crack and motion
+    within single precision (atoms matched by their starting lattice point)."""
     body = impact(50, v=-150.0).replace(
         "fix 1 all nve", "fix start all store/state 0 x y z\nfix 1 all nve").replace(
         "c_dmg\ndump_modify", "c_dmg f_start[1] f_start[2] f_start[3]\ndump_modify")
-    style = "peri/pmb/fast precision mixed"
+    style = f"peri/pmb/fast precision {precision}"
     _, wd1 = run(deck(plugin, style, s0=0.0015) + body, nprocs=1)
     _, wdn = run(deck(plugin, style, s0=0.0015) + body, nprocs=nprocs)
     a, b = by_initial_position(last_snapshot(wd1)), by_initial_position(last_snapshot(wdn))
@@ -292,13 +293,15 @@ def test_mixed_precision_on_more_ranks(run, plugin, nprocs):
 
 
 @needs_avx512
-def test_restart_keeps_the_keywords(run, plugin):
-    """A restart written with precision mixed continues with it (the style's keywords are in the
-    restart file), onto another rank count."""
+@pytest.mark.parametrize("precision", ["mixed", "single"])
+def test_restart_keeps_the_keywords(run, plugin, precision):
+    """A restart written with precision mixed or single continues with it (the style's keywords
+    are in the restart file), onto another rank count."""
     pre = "velocity all set -20 0 0 units box\nfix 1 all nve\ntimestep 1.5e-7\n"
-    _, wd = run(deck(plugin, "peri/pmb/fast precision mixed path grid", s0=0.0015) + pre + "run 5\nwrite_restart r.bin\n")
+    _, wd = run(deck(plugin, f"peri/pmb/fast precision {precision} path grid timing yes", s0=0.0015) + pre +
+                "run 5\nwrite_restart r.bin\n")
     log, _ = run(f"plugin load {plugin}\nread_restart {wd / 'r.bin'}\nlattice sc {DX}\n" + pre + "run 5\n", nprocs=2)
-    assert "peri/pmb/fast: lattice grid, precision mixed" in log
+    assert f"peri/pmb/fast: lattice grid, precision {precision}" in log
 
 
 def test_reneighbouring_every_step(run, plugin):
@@ -403,17 +406,19 @@ def test_every_path_agrees_with_stock(run, plugin, path, keywords):
 
 
 @needs_avx512
-def test_mixed_precision_is_the_same_physics(run, plugin):
-    """precision mixed (single-precision bonds, double sums) against the double path on a hard
-    impact with breaking: positions and velocities within single precision of the motion, the same
-    bonds broken (up to a handful decided within rounding of the threshold), momentum and total
-    energy as the double path (energy steps run the double kernel: its energy is peri/pmb's)."""
+@pytest.mark.parametrize("precision", ["mixed", "single"])
+def test_mixed_precision_is_the_same_physics(run, plugin, precision):
+    """precision mixed (single-precision bonds, double sums) and single (single-precision
+    displacements and per-site sums) against the double path on a hard impact with breaking:
+    positions and velocities within single precision of the motion, the same bonds broken (up to a
+    handful decided within rounding of the threshold), momentum and total energy as the double
+    path (energy steps run the double kernel: its energy is peri/pmb's)."""
     body = impact(60, v=-150.0).replace("thermo 60", "thermo 10")
     log_d, wd_d = run(deck(plugin, "peri/pmb/fast", s0=0.0015) + body)
-    log_m, wd_m = run(deck(plugin, "peri/pmb/fast precision mixed timing yes", s0=0.0015) + body)
-    assert "precision mixed" in log_m
-    steps = re.search(r"lattice-grid steps: (\d+) double, (\d+) mixed", log_m)
-    assert steps and int(steps.group(2)) >= 50, log_m[-2000:]
+    log_m, wd_m = run(deck(plugin, f"peri/pmb/fast precision {precision} timing yes", s0=0.0015) + body)
+    assert f"precision {precision}" in log_m
+    steps = re.search(r"lattice-grid steps: (\d+) double, (\d+) mixed, (\d+) single", log_m)
+    assert steps and int(steps.group(2 if precision == "mixed" else 3)) >= 50, log_m[-2000:]
     a, b = last_snapshot(wd_d), last_snapshot(wd_m)
     broken_d, broken_m = a[:, 10].sum(), b[:, 10].sum()
     assert broken_d > 1.0
@@ -432,9 +437,10 @@ def test_mixed_precision_is_the_same_physics(run, plugin):
 
 @pytest.mark.parametrize("change, message", [
     ("path fastest", "path: must be auto, grid, cache or generic, not 'fastest'"),
-    ("precision half", "precision: must be double or mixed, not 'half'"),
+    ("precision half", "precision: must be double, mixed or single, not 'half'"),
     ("precision", "precision: needs 1 value(s), got 0"),
     ("path cache precision mixed", "precision mixed needs the lattice-grid path"),
+    ("path generic precision single", "precision single needs the lattice-grid path"),
     ("block 100", "block: must be a positive multiple of 16, not 100"),
     ("classes 65", "classes: must be 0 to 64, not 65"),
     ("speed max", "unknown keyword speed"),
@@ -504,7 +510,7 @@ def test_one_threshold_for_all_is_found_and_the_run_stays_stock(run, plugin):
     for alpha in (0.0, 0.25):
         log_f, wd_f = run(deck(plugin, "peri/pmb/fast path grid timing yes", s0=0.0015, alpha=alpha) + body)
         _, wd_s = run(deck(plugin, "peri/pmb", s0=0.0015, alpha=alpha) + body)
-        m = re.search(r"lattice-grid steps: (\d+) double, (\d+) mixed; (\d+) of the double ones with one "
+        m = re.search(r"lattice-grid steps: (\d+) double, (\d+) mixed, \d+ single; (\d+) of the double ones with one "
                       r"threshold for all", log_f)
         assert m, log_f[-2000:]
         double, one = int(m.group(1)), int(m.group(3))

@@ -239,6 +239,50 @@ double worst_force_error(const Grid &G, const Reference &R, const std::vector<do
   return worst;
 }
 
+// The single kernel's inputs and outputs: each site's displacement from its lattice position
+// (i lc, j lc, k lc), taken in double and rounded, and float force arrays; after the kernel the
+// forces as doubles in the layout of Grid::args (3 x (gn + G_PAD)).
+struct SingleArrays {
+  std::vector<float> u[3], fs[3];
+  void attach(const Grid &G, GridArgs &a)
+  {
+    for (int c = 0; c < 3; c++) {
+      u[c].assign(G.gn + G_PAD, 0.0f);
+      fs[c].assign(G.gn + G_PAD, 0.0f);
+    }
+    for (int i = 0; i < G.n[0]; i++)
+      for (int j = 0; j < G.n[1]; j++)
+        for (int k = 0; k < G.n[2]; k++) {
+          const int g = G.site(i, j, k);
+          const double p[3] = {i * G.lc, j * G.lc, k * G.lc}, q[3] = {G.x[g], G.y[g], G.z[g]};
+          for (int c = 0; c < 3; c++) u[c][g] = static_cast<float>(q[c] - p[c]);
+        }
+    a.ux = u[0].data(), a.uy = u[1].data(), a.uz = u[2].data();
+    a.fxs = fs[0].data(), a.fys = fs[1].data(), a.fzs = fs[2].data();
+  }
+  std::vector<double> forces(const Grid &G) const
+  {
+    std::vector<double> f(3 * static_cast<size_t>(G.gn + G_PAD), 0.0);
+    for (int c = 0; c < 3; c++)
+      for (int g = 0; g < G.gn; g++) f[c * (G.gn + G_PAD) + g] = fs[c][g];
+    return f;
+  }
+};
+
+// Every breaking decision the kernel made that is not within tol of the threshold is the exact
+// one; returns how many were checked.
+int check_decisions(const Reference &R, const std::vector<long> &breaks, long double tol)
+{
+  const std::set<long> got(breaks.begin(), breaks.end());
+  int decided = 0;
+  for (size_t b = 0; b < R.st.size(); b++) {
+    if (std::isnan((double) R.st[b]) || std::fabs(R.st[b] - R.thr[b]) < tol) continue;
+    EXPECT_EQ(got.count(static_cast<long>(b)) == 1, R.st[b] > R.thr[b]) << "slot " << b;
+    decided++;
+  }
+  return decided;
+}
+
 }    // namespace
 
 TEST(GridKernel, DoubleKernelIsTheBruteForceSumInEveryBlocking)
@@ -386,17 +430,19 @@ TEST(GridKernel, MixedKernelKeepsSinglePrecisionRelativeToTheStretch)
   }
 }
 
-TEST(GridKernel, MixedKernelResolvesSmallStrainsUnderLargeRigidMotion)
+// An isotropic strain of 1e-7 (an elastic wave far from the crack) on a plate shifted by `shift`:
+// every bond's stretch is 1e-7 to 1e-5 of itself, nothing breaks, the forces are the brute-force
+// sum to 2e-5 of the site's bond-force scale. The mixed or the single kernel.
+static void expect_small_strain_resolved(double shift, bool single)
 {
-  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
-  // an isotropic strain of 1e-7 (an elastic wave far from the crack) on a plate shifted by 3 mm:
-  // every bond's stretch is 1e-7; a stretch from single-precision lengths would be off by ~100 %
-  Grid G(3, 1e-7, 3e-3, true);
+  Grid G(3, 1e-7, shift, true);
   std::vector<double> f, smax;
   std::vector<float> smin, hi, lo;
   GridArgs a = G.args(f, smax, smin, hi, lo);
+  SingleArrays S;
+  S.attach(G, a);
   std::vector<long> breaks;
-  grid_forces_mixed(a, breaks);
+  (single ? grid_forces_single : grid_forces_mixed)(a, breaks);
   EXPECT_TRUE(breaks.empty());
   int seen = 0;
   for (int g = 0; g < G.gn; g++)
@@ -406,31 +452,106 @@ TEST(GridKernel, MixedKernelResolvesSmallStrainsUnderLargeRigidMotion)
     }
   EXPECT_GT(seen, G.gn / 2);
   const Reference R(G);
-  EXPECT_LT(worst_force_error(G, R, f), 2e-5);
+  EXPECT_LT(worst_force_error(G, R, single ? S.forces(G) : f), 2e-5);
+}
+
+TEST(GridKernel, MixedKernelResolvesSmallStrainsUnderLargeRigidMotion)
+{
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  // under a rigid shift of 3 mm: a stretch from single-precision lengths would be off by ~100 %
+  expect_small_strain_resolved(3e-3, false);
 }
 
 TEST(GridKernel, EveryBondIsReportedWhenEveryThresholdIsBelowItsStretch)
 {
   if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
   // thresholds of -1: every bond with a local end breaks, so each vector of a pass has break
-  // candidates in all its lanes, in both kernels and every blocking (short passes and long ones)
+  // candidates in all its lanes, in every kernel and blocking (short passes and long ones)
   Grid G(13, 3e-3, 0.0);
   for (double &t : G.s0) t = -1.0;
   std::vector<long> want;
   for (size_t b = 0; b < G.goff.size() * G.gn; b++)
     if (G.slot[b] & (G_LO | G_HI)) want.push_back(static_cast<long>(b));
   ASSERT_GT(want.size(), 1000u);
-  for (bool mixed : {false, true})
+  for (int kernel : {0, 1, 2})
     for (int block : {16, 48, 4096}) {
       std::vector<double> f, smax;
       std::vector<float> smin, hi, lo;
       GridArgs a = G.args(f, smax, smin, hi, lo);
+      SingleArrays S;
+      S.attach(G, a);
       a.block = block;
       std::vector<long> breaks;
-      (mixed ? grid_forces_mixed : grid_forces_double)(a, breaks);
+      (kernel == 2 ? grid_forces_single : kernel == 1 ? grid_forces_mixed : grid_forces_double)(a, breaks);
       std::sort(breaks.begin(), breaks.end());
-      EXPECT_EQ(breaks, want) << (mixed ? "mixed" : "double") << ", block " << block;
+      EXPECT_EQ(breaks, want) << "kernel " << kernel << ", block " << block;
     }
+}
+
+TEST(GridKernel, SingleKernelIsTheBruteForceSumToSinglePrecision)
+{
+  // Strains of a few 1e-3 with and without a rigid shift of 3 mm (three bond lengths), every
+  // blocking and both lookups: forces to single precision of the site's bond forces, the smallest
+  // stretch to single precision plus the rounding of the displacements (6e-8 |u| / r0, |u| up to
+  // 3 mm here), and every decision outside that rounding the exact one.
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  for (double shift : {0.0, 3e-3}) {
+    Grid G(5, 3e-3, shift);
+    const Reference R(G);
+    const double ustretch = 6e-8 * (shift + 4e-3 * 8.0 * G.lc) / G.lc;    // |u| / r0 bound times 2^-24
+    for (int block : {16, 4096})
+      for (bool gather : {false, true}) {
+        std::vector<double> f, smax;
+        std::vector<float> smin, hi, lo;
+        GridArgs a = G.args(f, smax, smin, hi, lo);
+        SingleArrays S;
+        S.attach(G, a);
+        a.block = block;
+        a.gather = gather;
+        std::vector<long> breaks;
+        grid_forces_single(a, breaks);
+        for (double v : f) ASSERT_EQ(v, 0.0);    // the double force arrays are not touched
+        // single-precision sums, plus the displacements' rounding relative to the strain (3e-3)
+        EXPECT_LT(worst_force_error(G, R, S.forces(G)), 1e-6 + ustretch / 3e-3) << "shift " << shift;
+        for (int g = 0; g < G.gn; g++)
+          if (std::isfinite((double) R.smin[g]))
+            EXPECT_NEAR(smin[g], (double) R.smin[g], 1e-6 * std::fabs((double) R.smin[g]) + 2.0 * ustretch);
+        EXPECT_GT(check_decisions(R, breaks, 1e-6 * 3e-3 + 2.0 * ustretch), 1000);
+        EXPECT_GT(breaks.size(), 10u);
+      }
+  }
+}
+
+TEST(GridKernel, SingleKernelResolvesSmallStrainsOfAPlateAtRest)
+{
+  // at its reference place the displacements are 1e-10 m, so eta = u_lo - u_hi keeps single
+  // precision relative to the stretch itself, as in the mixed kernel
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  expect_small_strain_resolved(0.0, true);
+}
+
+TEST(GridKernel, SingleKernelStretchErrorUnderRigidMotionIsTheDisplacementsRounding)
+{
+  // The same strain of 1e-7 on the plate moved by 3 mm: each displacement carries the rounding
+  // of 3 mm to single precision (up to 2^-24 x 3 mm = 1.8e-10 m), so the stretch is off by up
+  // to 2 x 1.8e-10 m / r0 (3.6e-7 at r0 = 1 mm), about the size of this strain, but never more:
+  // the bound the kernel's documentation states, far below the critical stretch of steel (~1e-2).
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  Grid G(3, 1e-7, 3e-3, true);
+  std::vector<double> f, smax;
+  std::vector<float> smin, hi, lo;
+  GridArgs a = G.args(f, smax, smin, hi, lo);
+  SingleArrays S;
+  S.attach(G, a);
+  std::vector<long> breaks;
+  grid_forces_single(a, breaks);
+  EXPECT_TRUE(breaks.empty());
+  const double bound = 2.0 * std::ldexp(3.1e-3, -24) / G.lc;
+  double worst = 0.0;
+  for (int g = 0; g < G.gn; g++)
+    if (std::isfinite(smin[g])) worst = std::max(worst, std::fabs(smin[g] - 1e-7));
+  EXPECT_LT(worst, bound);
+  EXPECT_GT(worst, 1e-3 * bound);    // the rounding is there: the test sees the effect it bounds
 }
 
 // One threshold for all sites (s0_uniform, the per-site array not read): the bonds whose stretch
@@ -472,6 +593,42 @@ TEST(GridKernel, DoubleKernelWithOneThresholdBreaksByItWithoutReadingTheArray)
       EXPECT_EQ(a1.esum, a2.esum);
       std::sort(b2.begin(), b2.end());
       EXPECT_EQ(b2, want) << "block " << block << (ev ? ", energy and virial" : "");
+    }
+}
+
+// The same for the mixed and single kernels: with one threshold for all they compare with its
+// float pair instead of loading the pairs of both ends (poisoned here), and give the same forces,
+// statistic and breaks, bit for bit, as with the pairs loaded; the decisions away from rounding
+// of the threshold are the exact ones.
+TEST(GridKernel, FloatKernelsWithOneThresholdBreakByItWithoutReadingTheArrays)
+{
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  Grid G(17, 3e-3, 0.0);
+  const double t = 1.0e-3;
+  for (double &v : G.s0) v = t;
+  const Reference R(G);
+  for (bool single : {false, true})
+    for (int block : {16, 4096}) {
+      std::vector<double> f1, sm1, f2, sm2;
+      std::vector<float> smin1, hi1, lo1, smin2, hi2, lo2;
+      GridArgs a1 = G.args(f1, sm1, smin1, hi1, lo1), a2 = G.args(f2, sm2, smin2, hi2, lo2);
+      SingleArrays S1, S2;
+      S1.attach(G, a1);
+      S2.attach(G, a2);
+      a1.block = a2.block = block;
+      std::fill(hi2.begin(), hi2.end(), std::nanf(""));
+      std::fill(lo2.begin(), lo2.end(), std::nanf(""));
+      a2.s0_uniform = true;
+      a2.s0_value = t;
+      std::vector<long> b1, b2;
+      (single ? grid_forces_single : grid_forces_mixed)(a1, b1);
+      (single ? grid_forces_single : grid_forces_mixed)(a2, b2);
+      EXPECT_EQ(b1, b2) << (single ? "single" : "mixed") << ", block " << block;
+      EXPECT_EQ(0, std::memcmp(f1.data(), f2.data(), f1.size() * sizeof(double)));
+      EXPECT_EQ(0, std::memcmp(smin1.data(), smin2.data(), smin1.size() * sizeof(float)));
+      for (int c = 0; c < 3; c++) EXPECT_EQ(0, std::memcmp(S1.fs[c].data(), S2.fs[c].data(), S1.fs[c].size() * sizeof(float)));
+      EXPECT_GT(check_decisions(R, b2, 1e-6 * t), 1000);
+      EXPECT_GT(b2.size(), 50u);
     }
 }
 
