@@ -33,6 +33,7 @@ VARIANTS = {"stock": "peri/pmb",
             "grid-unblocked": "peri/pmb/fast path grid block 1048576",
             "grid": "peri/pmb/fast path grid",
             "mixed": "peri/pmb/fast path grid precision mixed",
+            "single": "peri/pmb/fast path grid precision single",
             # state-based LPS, the steel at nu = 0.3, stock and fast (opt-in: --variants lps lps-fast)
             "lps": "peri/lps",
             "lps-fast": "peri/lps/fast"}
