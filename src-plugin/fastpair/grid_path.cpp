@@ -24,6 +24,11 @@ void GridPath::configure(const PeriBonds &bonds, const PmbCoeffs &coeffs, double
   bonds_ = bonds;
   coeffs_ = coeffs;
   lc_ = lc;
+  // other settings (a pair_style command between runs): the grid, its tables per block and its
+  // site arrays are laid out afresh, never updated in place
+  if (settings.gather != set_.gather || settings.max_classes != set_.max_classes || settings.block != set_.block ||
+      settings.single != set_.single)
+    release();
   set_ = settings;
 }
 

@@ -304,6 +304,27 @@ def test_restart_keeps_the_keywords(run, plugin, precision):
     assert f"peri/pmb/fast: lattice grid, precision {precision}" in log
 
 
+@needs_avx512
+def test_keywords_changed_between_runs(run, plugin):
+    """pair_style again between runs with another block and precision: the grid is laid out
+    afresh for them (its tables are per block, the single kernel has site arrays of its own),
+    so the run goes on as a run with those keywords from the start would after the same first
+    part: double with block 64 for 10 steps, then single (same motion within single precision
+    of one made double then single with the default block)."""
+    body = impact(20, v=-150.0)
+    coeff = [line for line in deck(plugin, s0=0.0015).splitlines() if line.startswith("pair_coeff")][0]
+    first, second = body.replace("run 20", "run 10"), "run 10\n"
+    switch = lambda style: f"pair_style {style}\n{coeff}\n"
+    _, wd1 = run(deck(plugin, "peri/pmb/fast block 64", s0=0.0015) + first +
+                 switch("peri/pmb/fast precision single timing yes") + second)
+    _, wd2 = run(deck(plugin, "peri/pmb/fast", s0=0.0015) + first +
+                 switch("peri/pmb/fast precision single block 4096 timing yes") + second)
+    a, b = last_snapshot(wd1), last_snapshot(wd2)
+    assert a[:, 10].sum() > 1.0
+    assert np.abs(a[:, 10] - b[:, 10]).sum() <= 0.02 * a[:, 10].sum()
+    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() < 1e-6 * DX
+
+
 def test_reneighbouring_every_step(run, plugin):
     """The cache is rebuilt on every re-neighbouring; forcing one each step changes nothing."""
     body = impact(40, v=-150.0)
