@@ -31,7 +31,7 @@ void PairPeriPMBFast::settings(int narg, char **arg)
 {
   pericrack::Args args(lmp, narg, arg, "Pair style peri/pmb/fast");
   path_ = PATH_AUTO;
-  precision_ = PREC_DOUBLE;
+  precision_ = GridKernel::Double;
   timing_ = false;
   prefetch_ = true;
   grid_set_.gather = false;
@@ -45,7 +45,7 @@ void PairPeriPMBFast::settings(int narg, char **arg)
       return args.one_of(iarg + 1, key, words);
     };
     if (key == "path") path_ = choice({"auto", "grid", "cache", "generic"});
-    else if (key == "precision") precision_ = choice({"double", "mixed", "single"});
+    else if (key == "precision") precision_ = static_cast<GridKernel>(choice({"double", "mixed", "single"}));
     else if (key == "timing") timing_ = choice({"no", "yes"}) == 1;
     else if (key == "prefetch") prefetch_ = choice({"no", "yes"}) == 1;
     else if (key == "lookup") grid_set_.gather = choice({"permute", "gather"}) == 1;
@@ -61,10 +61,9 @@ void PairPeriPMBFast::settings(int narg, char **arg)
       error->all(FLERR, "Pair style peri/pmb/fast: unknown keyword {} (path, precision, timing, prefetch, "
                  "lookup, classes, block)", key);
   }
-  if (precision_ != PREC_DOUBLE && (path_ == PATH_CACHE || path_ == PATH_GENERIC))
+  if (precision_ != GridKernel::Double && (path_ == PATH_CACHE || path_ == PATH_GENERIC))
     error->all(FLERR, "Pair style peri/pmb/fast: precision {} needs the lattice-grid path (path auto or grid)",
                precision_name());
-  grid_set_.single = precision_ == PREC_SINGLE;
   have_cache_ = false;
 }
 
@@ -73,7 +72,7 @@ void PairPeriPMBFast::settings(int narg, char **arg)
 void PairPeriPMBFast::write_restart(FILE *fp)
 {
   PairPeriPMB::write_restart(fp);
-  const int v[7] = {0x70706d66, path_, precision_, timing_, prefetch_, grid_set_.gather | (grid_set_.max_classes << 1), grid_set_.block};
+  const int v[7] = {0x70706d66, path_, static_cast<int>(precision_), timing_, prefetch_, grid_set_.gather | (grid_set_.max_classes << 1), grid_set_.block};
   fwrite(v, sizeof(int), 7, fp);
 }
 
@@ -87,18 +86,18 @@ void PairPeriPMBFast::read_restart(FILE *fp)
     error->all(FLERR, "Pair style peri/pmb/fast: the restart file holds no settings of this style "
                "(written by an older pericrack?)");
   path_ = v[1];
-  precision_ = v[2];
+  if (v[2] < 0 || v[2] > 2) error->all(FLERR, "Pair style peri/pmb/fast: the restart file holds precision {}, not 0-2", v[2]);
+  precision_ = static_cast<GridKernel>(v[2]);
   timing_ = v[3] != 0;
   prefetch_ = v[4] != 0;
   grid_set_.gather = (v[5] & 1) != 0;
   grid_set_.max_classes = v[5] >> 1;
   grid_set_.block = v[6];
-  grid_set_.single = precision_ == PREC_SINGLE;
 }
 
 const char *PairPeriPMBFast::precision_name() const
 {
-  return precision_ == PREC_SINGLE ? "single" : precision_ == PREC_MIXED ? "mixed" : "double";
+  return precision_ == GridKernel::Single ? "single" : precision_ == GridKernel::Mixed ? "mixed" : "double";
 }
 
 // the path and precision this run takes, in the log at init (before the run's thermo output)
@@ -108,7 +107,7 @@ void PairPeriPMBFast::log_path()
   std::string what;
   if (grid_allowed_)
     what = fmt::format("lattice grid{}, precision {}{}", path_ == PATH_AUTO ? " (bond cache on a rank where it does not fit)" : "",
-                       precision_name(), precision_ != PREC_DOUBLE ? " (double on steps that sum energy or virial)" : "");
+                       precision_name(), precision_ != GridKernel::Double ? " (double on steps that sum energy or virial)" : "");
   else if (uniform_ok_ && !periodic)
     what = "bond cache (one type, one volume), precision double";
   else
@@ -184,6 +183,8 @@ void PairPeriPMBFast::init_style()
   uniform_ok_ = short_list_ && lean_rule && atom->ntypes == 1 && path_ != PATH_GENERIC;
   // the lattice path's common reference over all ranks; the paths' bonds and coefficients
   const pericrack::fastpair::AtomView atoms = pericrack::fastpair::atom_view(atom);
+  // the grid is laid out afresh at each run's first step (its settings may have changed)
+  grid_set_.single = precision_ == GridKernel::Single;
   grid_.configure(bonds_, coeffs(), lc_, grid_set_);
   grid_.set_reference(atoms, world);
   grid_.release();
@@ -202,14 +203,14 @@ void PairPeriPMBFast::init_style()
                : grid_set_.max_classes == 0 ? "classes above 0"
                : periodic ? "a box without periodic directions"
                : "one atom type, one particle volume and a bond-breaking rule with alpha >= 0");
-  if (precision_ != PREC_DOUBLE && !grid_allowed_ && comm->me == 0)
+  if (precision_ != GridKernel::Double && !grid_allowed_ && comm->me == 0)
     error->warning(FLERR, "Pair style peri/pmb/fast: precision {} needs the lattice-grid path, which "
                    "this run cannot take ({}): the bonds are evaluated in double precision", precision_name(),
                    !grid_kernels_available() ? "no AVX-512" : periodic ? "periodic box" : "several types or volumes");
   // the mixed and single kernels track the smallest stretch per atom: max(s00 - alpha s) = s00 - alpha min(s)
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++)
-      if (precision_ != PREC_DOUBLE && setflag[i][j] && !(alpha[i][j] >= 0.0))
+      if (precision_ != GridKernel::Double && setflag[i][j] && !(alpha[i][j] >= 0.0))
         error->all(FLERR, "Pair style peri/pmb/fast: precision {} needs alpha >= 0, not {}", precision_name(),
                    alpha[i][j]);
   log_path();
@@ -311,9 +312,7 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
   step.periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   // the copy-in and the kernel must agree: a step that sums energy or virial takes the double
   // kernel, whose energy is peri/pmb's
-  step.kernel = evflag || precision_ == PREC_DOUBLE ? GridKernel::Double
-      : precision_ == PREC_MIXED                    ? GridKernel::Mixed
-                                                    : GridKernel::Single;
+  step.kernel = evflag ? GridKernel::Double : precision_;
   step.generic = !grid_.ok() && (step.periodic || !uniform_ok_ || (evflag && step.tally_computes));
   BondPath &path = grid_.ok() ? static_cast<BondPath &>(grid_) : cache_;
 

@@ -46,9 +46,8 @@ class PairPeriPMBFast : public PairPeriPMB {
 
   // pair_style keywords (settings): path, precision, and diagnostics
   enum Path { PATH_AUTO = 0, PATH_GRID, PATH_CACHE, PATH_GENERIC };
-  enum Precision { PREC_DOUBLE = 0, PREC_MIXED, PREC_SINGLE };
   int path_ = PATH_AUTO;
-  int precision_ = PREC_DOUBLE;
+  pericrack::fastpair::GridKernel precision_ = pericrack::fastpair::GridKernel::Double;
   bool timing_ = false;      // 'timing yes': cache builds and time per part in the log
   bool prefetch_ = true;     // prefetch later atoms' bond rows ('prefetch no': off)
   pericrack::fastpair::GridPath::Settings grid_set_;    // lookup, classes, block

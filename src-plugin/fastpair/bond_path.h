@@ -65,7 +65,7 @@ class ThresholdState {
 };
 
 // The lattice-grid kernel of a step (fastpair/grid_kernel.h: its three precisions).
-enum class GridKernel { Double, Mixed, Single };
+enum class GridKernel { Double = 0, Mixed = 1, Single = 2 };    // the values of peri/pmb/fast's restart
 
 // What the pair style decided for this step, and where its energy and virial go.
 struct Step {

@@ -24,11 +24,8 @@ void GridPath::configure(const PeriBonds &bonds, const PmbCoeffs &coeffs, double
   bonds_ = bonds;
   coeffs_ = coeffs;
   lc_ = lc;
-  // other settings (a pair_style command between runs): the grid, its tables per block and its
-  // site arrays are laid out afresh, never updated in place
-  if (settings.gather != set_.gather || settings.max_classes != set_.max_classes || settings.block != set_.block ||
-      settings.single != set_.single)
-    release();
+  // the caller releases the grid after this (a new layout, tables and site arrays for the new
+  // settings; release() below), never updating it in place
   set_ = settings;
 }
 
