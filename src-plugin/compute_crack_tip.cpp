@@ -302,8 +302,9 @@ void ComputeCrackTip::compute_vector()
       if (region_ && !region_->match(x0[i][0], x0[i][1], x0[i][2])) continue;
       // every partner intact: zero damage, not cracked (threshold >= 0), and no volumes summed
       // (most atoms); else the intact volume once, for both kinds of damage
-      if ((count ? count[i] : rows.intact_count(i)) == rows.size(i)) continue;
-      const double intact = bonds_.intact_volume(i);
+      const int n = count ? count[i] : rows.intact_count(i);
+      if (n == rows.size(i)) continue;
+      const double intact = precut_ ? precut_->intact_volume(i, n) : bonds_.intact_volume(i);
       // joined: cracked by total damage (a pre-cut crack can carry the crack on), but only
       // particles cracked during the run can start it at the seed
       const bool total_cracked = damage_of(i, intact, damage_mode_ == RUN) > threshold_;

@@ -379,6 +379,7 @@ FixPeriPrecut *FixPeriPrecut::owner(LAMMPS *lmp) { return pericrack::first_fix_o
 void FixPeriPrecut::setup_pre_force(int vflag)
 {
   if (this == owner_) {
+    for (int i = 0; i < atom->nlocal; i++) work[i][VCOUNT] = -1.0;    // volumes may have been set
     for (auto *f : pericrack::fixes_of<FixPeriPrecut>(lmp))
       if (!f->applied) f->apply_cuts(vflag);
     settle_cuts();
@@ -581,7 +582,7 @@ void FixPeriPrecut::settle_cuts()
     double *s = work[i];
     if (!ref_ready) {
       // summed like the run damage will be, so the run damage is exactly 0 until a bond breaks
-      s[REF] = bonds.intact_volume(i);
+      s[REF] = intact_volume(i, bonds.intact_count(i));
       if (any_ignore) {
         double counted = 0.0;    // partner volume cut by `damage count` fixes
         for (auto *f : fixes)
@@ -616,8 +617,18 @@ void FixPeriPrecut::refresh_run_damage()
     const int n = count[i];
     if (n == static_cast<int>(s[NINTACT])) continue;
     s[NINTACT] = n;
-    out[i][RUN] = s[REF] > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - bonds.intact_volume(i) / s[REF])) : 0.0;
+    out[i][RUN] = s[REF] > 0.0 ? std::min(1.0, std::max(0.0, 1.0 - intact_volume(i, n) / s[REF])) : 0.0;
   }
+}
+
+double FixPeriPrecut::intact_volume(int i, int count)
+{
+  double *s = work[i];
+  if (static_cast<int>(s[VCOUNT]) != count) {
+    s[VINTACT] = bonds.intact_volume(i);
+    s[VCOUNT] = count;
+  }
+  return s[VINTACT];
 }
 
 // Within a step of a run bonds break only in the force evaluation, before any reader: a count
@@ -709,9 +720,10 @@ int FixPeriPrecut::unpack_exchange(int nlocal, double *buf)
 
 int FixPeriPrecut::pack_restart(int i, double *buf)
 {
-  buf[0] = NCOL + 1;    // LAMMPS convention: count of values including this one
-  pack_exchange(i, buf + 1);
-  return NCOL + 1;
+  buf[0] = NSTATE + 1;    // LAMMPS convention: count of values including this one
+  for (int k = 0; k < NOUT; k++) buf[1 + k] = out[i][k];
+  for (int k = 0; k < NSTATE - NOUT; k++) buf[1 + NOUT + k] = work[i][k];
+  return NSTATE + 1;
 }
 
 void FixPeriPrecut::unpack_restart(int nlocal, int nth)
@@ -719,5 +731,8 @@ void FixPeriPrecut::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  unpack_exchange(nlocal, &extra[nlocal][m + 1]);
+  const double *buf = &extra[nlocal][m + 1];
+  for (int k = 0; k < NOUT; k++) out[nlocal][k] = buf[k];
+  for (int k = 0; k < NSTATE - NOUT; k++) work[nlocal][k] = buf[NOUT + k];
+  work[nlocal][VCOUNT] = -1.0;
 }

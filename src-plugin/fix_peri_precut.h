@@ -33,8 +33,8 @@ class FixPeriPrecut : public Fix {
   int unpack_exchange(int, double *) override;
   int pack_restart(int, double *) override;
   void unpack_restart(int, int) override;
-  int size_restart(int) override { return NCOL + 1; }
-  int maxsize_restart() override { return NCOL + 1; }
+  int size_restart(int) override { return NSTATE + 1; }
+  int maxsize_restart() override { return NSTATE + 1; }
 
   // The peri/precut fix that owns the reference volume of the run-only damage: the first one
   // defined; nullptr without any. Every peri/precut fix and compute crack/tip read it from there.
@@ -46,6 +46,10 @@ class FixPeriPrecut : public Fix {
   // of a run for every reader (this fix's run damage, compute crack/tip); recounted at each setup
   // (its force evaluation may break bonds, its cuts remove some).
   const int *intact_counts();
+  // The intact partner volume of local atom i, which has `count` intact partners now
+  // (intact_counts()), on the owner: summed again only where the count changed since the last
+  // sum (bonds only break within a run; each run's set-up forgets every sum).
+  double intact_volume(int i, int count);
 
  private:
   std::vector<pericrack::CrackRect> cracks_;    // box units, given and generated
@@ -63,9 +67,12 @@ class FixPeriPrecut : public Fix {
   bigint counted_step_ = -1, counted_builds_ = -1;    // ... this step (-1: none) and neighbour build
   // per atom, the output (array_atom): [INIT] initial damage of this fix's cuts, [RUN] damage
   // from the run only; the work: [CUT] partner volume this fix cut, and on the owner only
-  // [REF] partner volume left after all cuts, [NINTACT] intact partners at the last refresh
+  // [REF] partner volume left after all cuts, [NINTACT] intact partners at the last refresh,
+  // and the sum of intact_volume(): [VINTACT] the intact volume at [VCOUNT] intact partners (-1:
+  // none), which restarts do not keep (NSTATE: the columns of a restart)
   enum { INIT = 0, RUN = 1, NOUT = 2 };
-  enum { CUT = 0, REF = 1, NINTACT = 2, NWORK = 3, NCOL = NOUT + NWORK };
+  enum { CUT = 0, REF = 1, NINTACT = 2, VCOUNT = 3, VINTACT = 4, NWORK = 5, NCOL = NOUT + NWORK };
+  enum { NSTATE = NOUT + NINTACT + 1 };
   double **out = nullptr, **work = nullptr;
 
   int parse_random(int iarg, int narg, char **arg, double scale);
