@@ -107,7 +107,8 @@ void PairPeriPMBFast::log_path()
   std::string what;
   if (grid_allowed_)
     what = fmt::format("lattice grid{}, precision {}{}", path_ == PATH_AUTO ? " (bond cache on a rank where it does not fit)" : "",
-                       precision_name(), precision_ != GridKernel::Double ? " (double on steps that sum energy or virial)" : "");
+                       precision_name(), precision_ == GridKernel::Mixed ? " (double on steps that sum energy or virial)"
+                       : precision_ == GridKernel::Single ? " (energy and virial in single precision)" : "");
   else if (uniform_ok_ && !periodic)
     what = "bond cache (one type, one volume), precision double";
   else
@@ -310,9 +311,9 @@ void PairPeriPMBFast::compute(int eflag, int vflag)
   step.newton_pair = force->newton_pair;
   step.tally_computes = num_tally_compute > 0;
   step.periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
-  // the copy-in and the kernel must agree: a step that sums energy or virial takes the double
-  // kernel, whose energy is peri/pmb's
-  step.kernel = evflag ? GridKernel::Double : precision_;
+  // the copy-in and the kernel must agree: under precision mixed a step that sums energy or
+  // virial takes the double kernel, whose energy is peri/pmb's; the single kernel sums them itself
+  step.kernel = evflag && precision_ == GridKernel::Mixed ? GridKernel::Double : precision_;
   step.generic = !grid_.ok() && (step.periodic || !uniform_ok_ || (evflag && step.tally_computes));
   BondPath &path = grid_.ok() ? static_cast<BondPath &>(grid_) : cache_;
 

@@ -268,11 +268,13 @@ __attribute__((target("avx512f"))) inline void add16(double *p, __mmask16 m, __m
 // single-precision displacements (u_lo - u_hi: the sites' lattice positions differ by xi), else
 // from the double positions. UNI: one threshold for every site (GridArgs::s0_uniform), compared
 // as the float pair (uhi, ulo) instead of loading the pairs of both ends (the same decisions).
-template <bool SMALL, bool SINGLE, bool UNI>
+template <bool SMALL, bool SINGLE, bool UNI, bool EV>
 __attribute__((target("avx512f,avx512vl"))) uint64_t *f32_row(const GridArgs &a, int g0, int gend, int d,
                                                               const float *f, float uhi, float ulo,
-                                                              uint64_t *__restrict hp)
+                                                              double (&ev)[7], uint64_t *__restrict hp)
 {
+  __m512 evs[7];    // EV: this row's energy and virial sums, per lane in single precision
+  for (__m512 &v : evs) v = _mm512_setzero_ps();
   const int off = a.goff[d];
   const __m512i vlo = _mm512_set1_epi32(G_LO), vhi = _mm512_set1_epi32(G_HI), vcls = _mm512_set1_epi32(G_CLS);
   const __m512 zero = _mm512_setzero_ps(), onehalf = _mm512_set1_ps(1.5f), half = _mm512_set1_ps(0.5f),
@@ -383,15 +385,37 @@ __attribute__((target("avx512f,avx512vl"))) uint64_t *f32_row(const GridArgs &a,
     }
     *hp = (static_cast<uint64_t>(g) << 16) | mk;
     hp += mk != 0;
+    if constexpr (EV) {
+      // per local half, as the double kernel: energy k s^2 r0 / 4, virial (xi + eta) (x) the
+      // force times vfrac / 2
+      const __m512 e = _mm512_mul_ps(_mm512_set1_ps(0.25f), _mm512_mul_ps(_mm512_mul_ps(ks, st), _mm512_mul_ps(st, r0)));
+      const __m512 hv = _mm512_set1_ps(static_cast<float>(0.5 * a.vf));
+      const __m512 bx = _mm512_add_ps(fxi0, ex), by = _mm512_add_ps(fxi1, ey), bz = _mm512_add_ps(fxi2, ez);
+      const __m512 w[7] = {e,
+                           _mm512_mul_ps(_mm512_mul_ps(bx, ddx), hv), _mm512_mul_ps(_mm512_mul_ps(by, ddy), hv),
+                           _mm512_mul_ps(_mm512_mul_ps(bz, ddz), hv), _mm512_mul_ps(_mm512_mul_ps(bx, ddy), hv),
+                           _mm512_mul_ps(_mm512_mul_ps(bx, ddz), hv), _mm512_mul_ps(_mm512_mul_ps(by, ddz), hv)};
+      for (int c = 0; c < 7; c++) {
+        evs[c] = _mm512_mask_add_ps(evs[c], mlo, evs[c], w[c]);
+        evs[c] = _mm512_mask_add_ps(evs[c], mhi, evs[c], w[c]);
+      }
+    }
   }
+  if constexpr (EV)
+    for (int c = 0; c < 7; c++) {
+      alignas(64) float lane[16];
+      _mm512_store_ps(lane, evs[c]);
+      for (float l : lane) ev[c] += static_cast<double>(l);
+    }
   return hp;
 }
 
 // The mixed and single kernels: the blocks of sites, and in each every direction (f32_row), its
 // table converted to single precision, looked up by permutes where it allows them (table_of).
-template <bool SINGLE, bool UNI>
+template <bool SINGLE, bool UNI, bool EV>
 __attribute__((target("avx512f,avx512vl"))) void kernel_f32(GridArgs &a, std::vector<long> &breaks)
 {
+  double ev[7] = {0, 0, 0, 0, 0, 0, 0};    // EV: energy and virial, the rows' sums in double
   const int gn = a.gn;
   float f[4 * G_NCLS];
   std::fill(f, f + 4 * G_NCLS, 1.0f);
@@ -412,13 +436,13 @@ __attribute__((target("avx512f,avx512vl"))) void kernel_f32(GridArgs &a, std::ve
         f[2 * G_NCLS + c] = static_cast<float>(t[c] * t[c]);
         f[3 * G_NCLS + c] = static_cast<float>(xx - t[c] * t[c]);
       }
-      uint64_t *hp = (tab.small ? f32_row<true, SINGLE, UNI> : f32_row<false, SINGLE, UNI>)(a, g0, gend, d, f, uhi, ulo,
-                                                                                            hits.begin());
+      uint64_t *hp = (tab.small ? f32_row<true, SINGLE, UNI, EV> : f32_row<false, SINGLE, UNI, EV>)(
+          a, g0, gend, d, f, uhi, ulo, ev, hits.begin());
       hits.push(static_cast<long>(d) * gn, hp, breaks);
     }
   }
-  a.esum = 0.0;
-  for (double &c : a.vsum) c = 0.0;
+  a.esum = EV && a.eng ? ev[0] : 0.0;
+  for (int c = 0; c < 6; c++) a.vsum[c] = EV && a.vir ? ev[1 + c] : 0.0;
 }
 
 // 8 site pairs at a time, the products and sums of the scalar test in double
@@ -473,7 +497,7 @@ void grid_forces_double(GridArgs &a, std::vector<long> &breaks)
 void grid_forces_mixed(GridArgs &a, std::vector<long> &breaks)
 {
 #if PERICRACK_X86
-  (a.s0_uniform ? kernel_f32<false, true> : kernel_f32<false, false>)(a, breaks);
+  (a.s0_uniform ? kernel_f32<false, true, false> : kernel_f32<false, false, false>)(a, breaks);
 #else
   (void) a;
   (void) breaks;
@@ -483,7 +507,11 @@ void grid_forces_mixed(GridArgs &a, std::vector<long> &breaks)
 void grid_forces_single(GridArgs &a, std::vector<long> &breaks)
 {
 #if PERICRACK_X86
-  (a.s0_uniform ? kernel_f32<true, true> : kernel_f32<true, false>)(a, breaks);
+  using Kernel = void (*)(GridArgs &, std::vector<long> &);
+  // [EV][UNI]
+  static const Kernel k[2][2] = {{kernel_f32<true, false, false>, kernel_f32<true, true, false>},
+                                 {kernel_f32<true, false, true>, kernel_f32<true, true, true>}};
+  k[a.eng || a.vir][a.s0_uniform](a, breaks);
 #else
   (void) a;
   (void) breaks;

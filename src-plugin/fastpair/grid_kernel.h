@@ -26,7 +26,11 @@
 //   forces are summed in single precision (one step's sum at one site), which the pair style adds
 //   to the atom's double force. The rounding of u is the only new error: about 6e-8 |u| in eta,
 //   i.e. an absolute error of the stretch of about 6e-8 |u| / r0 (1.8e-7 at |u| = 3 mm, r0 = 1 mm),
-//   unbiased (round to nearest); the breaking decision is compared as in mixed.
+//   unbiased (round to nearest); the breaking decision is compared as in mixed. Where the energy
+//   and virial are wanted (eng, vir) the single kernel sums them too: per bond in single
+//   precision, per lane over a row of a block (one direction, at most `block` sites) in single,
+//   over the rows in double. The mixed kernel has no sums: its steps that want them take the
+//   double kernel.
 #ifndef PERICRACK_FASTPAIR_GRID_KERNEL_H
 #define PERICRACK_FASTPAIR_GRID_KERNEL_H
 
@@ -101,7 +105,7 @@ struct GridArgs {
   double *smax = nullptr;
   float *smin = nullptr;
   double s00 = 0.0, alpha = 0.0, vf = 0.0;
-  bool eng = false, vir = false;   // double path: global energy / virial sums wanted
+  bool eng = false, vir = false;   // double and single: global energy / virial sums wanted
   int block = 4096;                // sites per block (all directions of a block, then the next)
   bool gather = false;             // look r0 classes up by gathers even where permutes would do
   // (a direction's classes in a block are looked up by permutes of registers where they are at
@@ -114,7 +118,7 @@ struct GridArgs {
   // accumulated in single precision (start at 0)
   const float *ux = nullptr, *uy = nullptr, *uz = nullptr;
   float *fxs = nullptr, *fys = nullptr, *fzs = nullptr;
-  double esum = 0.0, vsum[6] = {0, 0, 0, 0, 0, 0};    // out (double path)
+  double esum = 0.0, vsum[6] = {0, 0, 0, 0, 0, 0};    // out (double and single)
 };
 
 // true where the kernels can run (x86-64 with AVX-512F and VL at run time)

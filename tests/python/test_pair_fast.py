@@ -433,13 +433,16 @@ def test_mixed_precision_is_the_same_physics(run, plugin, precision):
     displacements and per-site sums) against the double path on a hard impact with breaking:
     positions and velocities within single precision of the motion, the same bonds broken (up to a
     handful decided within rounding of the threshold), momentum and total energy as the double
-    path (energy steps run the double kernel: its energy is peri/pmb's)."""
+    path. Under mixed the energy steps run the double kernel (its energy is peri/pmb's); under
+    single every step runs the single kernel, which sums energy and virial itself: the thermo pe
+    and press of the first rows (before the two runs' motions part) as the double path's."""
     body = impact(60, v=-150.0).replace("thermo 60", "thermo 10")
     log_d, wd_d = run(deck(plugin, "peri/pmb/fast", s0=0.0015) + body)
     log_m, wd_m = run(deck(plugin, f"peri/pmb/fast precision {precision} timing yes", s0=0.0015) + body)
     assert f"precision {precision}" in log_m
     steps = re.search(r"lattice-grid steps: (\d+) double, (\d+) mixed, (\d+) single", log_m)
     assert steps and int(steps.group(2 if precision == "mixed" else 3)) >= 50, log_m[-2000:]
+    assert (int(steps.group(1)) > 0) == (precision == "mixed")    # the thermo rows' energy steps
     a, b = last_snapshot(wd_d), last_snapshot(wd_m)
     broken_d, broken_m = a[:, 10].sum(), b[:, 10].sum()
     assert broken_d > 1.0
@@ -452,6 +455,10 @@ def test_mixed_precision_is_the_same_physics(run, plugin, precision):
     td, tm = thermo_rows(log_d), thermo_rows(log_m)
     for rd, rm in zip(td, tm):
         assert rm[0] + rm[1] == pytest.approx(rd[0] + rd[1], rel=1e-3)
+    assert td[1][0] > 0.0
+    for rd, rm in zip(td[1:3], tm[1:3]):    # steps 10 and 20: pe, press
+        assert rm[0] == pytest.approx(rd[0], rel=1e-4)
+        assert rm[3] == pytest.approx(rd[3], rel=1e-4)
     mom = lambda snap: snap[:, 4:7].sum(axis=0)
     assert np.abs(mom(b) - mom(a)).max() < 1e-6 * np.abs(a[:, 4:7]).sum()
 

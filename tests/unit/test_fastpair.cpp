@@ -632,16 +632,19 @@ TEST(GridKernel, FloatKernelsWithOneThresholdBreakByItWithoutReadingTheArrays)
     }
 }
 
-TEST(GridKernel, DoubleKernelEnergyAndVirialAreTheBondSumsAndLeaveTheForcesAlone)
-{
-  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
-  Grid G(17, 3e-3, 0.0);
-  const int gn = G.gn, nd = static_cast<int>(G.goff.size());
-  const double vf = 0.75;
-  // brute force: a bond of stiffness factor k and stretch s stores w = k s^2 r0 / 2 (the PMB
-  // micro-potential times the volume in k); its virial is f (x) b with the force f = -k s b / r on
-  // the lower end, scaled by the volume fraction. Each local end holds half of both.
+// Brute force in long double: a bond of stiffness factor k and stretch s stores w = k s^2 r0 / 2
+// (the PMB micro-potential times the volume in k); its virial is f (x) b with the force
+// f = -k s b / r on the lower end, scaled by the volume fraction vf. Each local end holds half of
+// both.
+struct BondSums {
   long double e = 0.0L, w[6] = {0, 0, 0, 0, 0, 0};
+  long double wscale() const { return std::fabs(w[0]) + std::fabs(w[1]) + std::fabs(w[2]); }
+};
+BondSums bond_sums(const Grid &G, double vf)
+{
+  const int gn = G.gn, nd = static_cast<int>(G.goff.size());
+  BondSums S;
+  long double &e = S.e, *w = S.w;
   const int pa[6] = {0, 1, 2, 0, 0, 1}, pb[6] = {0, 1, 2, 1, 2, 2};
   for (int d = 0; d < nd; d++)
     for (int g = 0; g + G.goff[d] < gn; g++) {
@@ -656,6 +659,15 @@ TEST(GridKernel, DoubleKernelEnergyAndVirialAreTheBondSumsAndLeaveTheForcesAlone
       e += 0.5L * halves * (0.5L * k * st * st * r0);
       for (int c = 0; c < 6; c++) w[c] += 0.5L * halves * vf * (-k * st / r) * b[pa[c]] * b[pb[c]];
     }
+  return S;
+}
+
+TEST(GridKernel, DoubleKernelEnergyAndVirialAreTheBondSumsAndLeaveTheForcesAlone)
+{
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  Grid G(17, 3e-3, 0.0);
+  const double vf = 0.75;
+  const BondSums S = bond_sums(G, vf);
   std::vector<double> f0, f1, smax0, smax1;
   std::vector<float> smin, hi, lo;
   std::vector<long> br0, br1;
@@ -667,15 +679,60 @@ TEST(GridKernel, DoubleKernelEnergyAndVirialAreTheBondSumsAndLeaveTheForcesAlone
   a1.eng = a1.vir = true;
   a1.vf = vf;
   grid_forces_double(a1, br1);
-  ASSERT_GT(e, 0.0L);
-  EXPECT_NEAR(a1.esum, (double) e, 1e-9 * (double) e);
-  const long double wscale = std::fabs(w[0]) + std::fabs(w[1]) + std::fabs(w[2]);
-  for (int c = 0; c < 6; c++) EXPECT_NEAR(a1.vsum[c], (double) w[c], 1e-9 * (double) wscale) << "virial " << c;
+  ASSERT_GT(S.e, 0.0L);
+  EXPECT_NEAR(a1.esum, (double) S.e, 1e-9 * (double) S.e);
+  for (int c = 0; c < 6; c++) EXPECT_NEAR(a1.vsum[c], (double) S.w[c], 1e-9 * (double) S.wscale()) << "virial " << c;
   // the sums do not change what the pass does otherwise
   EXPECT_EQ(f1, f0);
   EXPECT_EQ(smax1, smax0);
   EXPECT_EQ(br1, br0);
   EXPECT_GT(br0.size(), 10u);
+}
+
+TEST(GridKernel, SingleKernelEnergyAndVirialAreTheBondSumsToSinglePrecision)
+{
+  // Summed per bond and per row in single precision: within 1e-5 of the brute-force sums, plus
+  // the rounding of the displacements relative to the strain (a rigid shift of 3 mm moves each
+  // stretch by ~6e-8 |u| / r0, a virial by that over the strain of 3e-3, an energy twice that),
+  // in every blocking; the forces, statistic and breaks those of the pass without the sums, bit
+  // for bit.
+  if (!grid_kernels_available()) GTEST_SKIP() << "the lattice-grid kernels need AVX-512 (F, VL)";
+  for (double shift : {0.0, 3e-3}) {
+    Grid G(17, 3e-3, shift);
+    const double vf = 0.75;
+    const BondSums S = bond_sums(G, vf);
+    ASSERT_GT(S.e, 0.0L);
+    const double urel = 6e-8 * (shift + 4e-3 * 8.0 * G.lc) / G.lc / 3e-3;    // as SingleKernelIsTheBruteForceSum...
+    for (int block : {48, 4096}) {
+      std::vector<double> f0, f1, smax0, smax1;
+      std::vector<float> smin0, smin1, hi, lo;
+      SingleArrays A0, A1;
+      std::vector<long> br0, br1;
+      GridArgs a0 = G.args(f0, smax0, smin0, hi, lo);
+      A0.attach(G, a0);
+      a0.block = block;
+      a0.vf = vf;
+      grid_forces_single(a0, br0);
+      EXPECT_EQ(a0.esum, 0.0);    // not wanted, not summed
+      GridArgs a1 = G.args(f1, smax1, smin1, hi, lo);
+      A1.attach(G, a1);
+      a1.block = block;
+      a1.vf = vf;
+      a1.eng = a1.vir = true;
+      grid_forces_single(a1, br1);
+      EXPECT_NEAR(a1.esum, (double) S.e, (1e-5 + 2.0 * urel) * (double) S.e) << "shift " << shift << ", block " << block;
+      for (int c = 0; c < 6; c++)
+        EXPECT_NEAR(a1.vsum[c], (double) S.w[c], (1e-5 + urel) * (double) S.wscale())
+            << "virial " << c << ", shift " << shift;
+      // the energy is not that of the double kernel to the last bits (a test that would pass
+      // with the double sums copied could not tell)
+      EXPECT_NE(a1.esum, (double) S.e);
+      for (int c = 0; c < 3; c++) EXPECT_EQ(A1.fs[c], A0.fs[c]);
+      EXPECT_EQ(smin1, smin0);
+      EXPECT_EQ(br1, br0);
+      EXPECT_GT(br0.size(), 10u);
+    }
+  }
 }
 
 TEST(GridKernel, SiteArraysStartOnCacheLinesAtEightPlacesInTheirPages)
