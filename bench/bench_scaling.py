@@ -11,6 +11,10 @@ interleaved over the repeats (stock, fast, stock, ...); medians.
 
     . ~/.cache/pericrack/lammps-*/env.sh
     /usr/bin/python3 bench/bench_scaling.py [--dx 1 0.75 0.5 0.4] [--np 2] [--repeats 3] [--steps 15]
+                                            [--variants stock fast single]
+
+(variants: stock peri/pmb, the fast pair in its default double precision, and with `precision
+single`; default stock and fast.)
 """
 import argparse
 import math
@@ -21,7 +25,8 @@ import sys
 
 from plate import plate_deck, run_lmp
 
-STYLES = {"stock": "peri/pmb", "fast": "peri/pmb/fast"}     # the fast pair's default path auto
+# the fast pair's default path auto, in double and in single precision
+STYLES = {"stock": "peri/pmb", "fast": "peri/pmb/fast", "single": "peri/pmb/fast precision single"}
 SECTIONS = ("Pair", "Neigh", "Comm", "Modify", "Other")
 SIZE = (0.2, 0.1, 0.009)
 
@@ -48,7 +53,7 @@ run {steps}
 def one(style, dx, steps, nprocs):
     log, _ = run_lmp(deck(style, dx, steps), nprocs)
     # path auto takes the lattice grid, or the bond cache on a rank whose bonds the grid cannot hold
-    path = "-" if style == "peri/pmb" else ("cache (the grid does not fit)" if "lattice grid does not fit" in log
+    path = "-" if style == STYLES["stock"] else ("cache (the grid does not fit)" if "lattice grid does not fit" in log
                                             else "grid")
     last = log[log.rindex("Loop time of"):]
     loop, n = re.search(r"Loop time of (\S+) on \d+ procs for (\d+) steps", last).groups()
@@ -65,36 +70,38 @@ def main():
     # 15 steps: no particle moves half the skin (0.1 mm) at any spacing, so no run re-neighbours
     # (a re-neighbouring in some runs and not in others would weigh in the per point-step cost)
     ap.add_argument("--steps", type=int, default=15)
+    ap.add_argument("--variants", nargs="+", choices=list(STYLES), default=["stock", "fast"])
     a = ap.parse_args()
+    styles = {k: STYLES[k] for k in STYLES if k in a.variants}
     command = "/usr/bin/python3 bench/bench_scaling.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])
     head = ["dx [mm]", "points", "style", "path", "s/step", "ns per point-step"] + [f"{s} [ns]" for s in SECTIONS] + [
         "peak MB/rank", "MB per 1000 points", "fast / stock"]
     lines = [f"Kalthoff-Winkler plate, {a.np} ranks, {a.steps} steps after a 1-step warm-up run, median of "
              f"{a.repeats} interleaved repeat(s); ns per point-step = s/step x ranks / points (core time).", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    per_point = {k: [] for k in STYLES}     # ns per point-step at each spacing
+    per_point = {k: [] for k in styles}     # ns per point-step at each spacing
     for dxmm in a.dx:
         dx = dxmm * 1e-3
         n = math.prod(points(dx))
-        runs = {k: [] for k in STYLES}
+        runs = {k: [] for k in styles}
         for _ in range(a.repeats):
-            for k, style in STYLES.items():
+            for k, style in styles.items():
                 runs[k].append(one(style, dx, a.steps, a.np))
         med = {k: dict(step=statistics.median(r["step"] for r in v), mem=statistics.median(r["mem"] for r in v),
                        sections={s: statistics.median(r["sections"][s] for r in v) for s in SECTIONS},
                        path=v[0]["path"])
                for k, v in runs.items()}
-        for k in STYLES:
+        for k in styles:
             m = med[k]
             ns = 1e9 * m["step"] * a.np / n
             per_point[k].append(ns)
             lines.append(f"| {dxmm:g} | {n:,} | {STYLES[k]} | {m['path']} | {m['step']:.4f} | {ns:.1f} | "
                          + " | ".join(f"{1e9 * m['sections'][s] * a.np / n:.1f}" for s in SECTIONS)
                          + f" | {m['mem']:.1f} | {1000 * m['mem'] * a.np / n:.2f} | "
-                         + (f"{m['step'] / med['stock']['step']:.3f}" if k == "fast" else "-") + " |")
+                         + (f"{m['step'] / med['stock']['step']:.3f}" if k != "stock" and "stock" in med else "-") + " |")
             print(lines[-1], flush=True)
     lines += ["", "Per point-step against the first spacing: " + "; ".join(
-        f"{STYLES[k]} " + ", ".join(f"{v / per_point[k][0]:.2f}" for v in per_point[k]) for k in STYLES) + ".",
+        f"{styles[k]} " + ", ".join(f"{v / per_point[k][0]:.2f}" for v in per_point[k]) for k in styles) + ".",
         "", f"Command: `{command}`"]
     print("\n".join(lines))
 
