@@ -282,28 +282,43 @@ bool GridPath::update(const AtomView &a)
 // the grid's), and whether every threshold is the same (the breaking rule of alpha = 0), so that
 // the kernels need not load them. The positions in double always (the contact scan reads
 // them); for the single kernel also each site's displacement from its lattice position, in
-// double, rounded to single.
+// double, rounded to single: the sites' lattice coordinates are counted along the site order (a
+// site's index is the mixed-radix number of its coordinates, the fastest axis last in `ax`), so
+// that only the atoms' positions are read.
 void GridPath::copy_in(const AtomView &a, const ThresholdState &thr, GridKernel kernel)
 {
   double **x = a.x;
   const double *s0 = thr.s0_now;
-  const int *aog = grid_.atom_of.data(), *lat = grid_.lattice.data();
+  const int *aog = grid_.atom_of.data();
   double *gx = site_.x.data(), *gy = site_.y.data(), *gz = site_.z.data(), *gs0 = site_.s0.data();
   float *th = site_.thr_hi.data(), *tl = site_.thr_lo.data();
   float *u[3] = {site_.ux.data(), site_.uy.data(), site_.uz.data()};
   const bool f32 = kernel != GridKernel::Double, single = kernel == GridKernel::Single;
   bool uniform = true;
   const double s0_first = a.nall() > 0 ? s0[0] : 0.0;
+  int ax[3] = {0, 1, 2}, l[3], lend[3];
+  std::sort(ax, ax + 3, [&](int p, int q) { return grid_.stride[p] > grid_.stride[q]; });
+  for (int c = 0; c < 3; c++) {
+    l[c] = grid_.lo[c];
+    lend[c] = grid_.lo[c] + grid_.ext[c];
+  }
   for (int g = 0; g < grid_.sites; g++) {
     const int p = aog[g];
-    if (p < 0) continue;
-    gx[g] = x[p][0];
-    gy[g] = x[p][1];
-    gz[g] = x[p][2];
-    if (single)
-      for (int c = 0; c < 3; c++) u[c][g] = static_cast<float>(x[p][c] - (grid_.xref[c] + lat[3 * p + c] * lc_));
-    if (!f32) gs0[g] = s0[p];
-    uniform &= s0[p] == s0_first;
+    if (p >= 0) {
+      gx[g] = x[p][0];
+      gy[g] = x[p][1];
+      gz[g] = x[p][2];
+      if (single)
+        for (int c = 0; c < 3; c++) u[c][g] = static_cast<float>(x[p][c] - (grid_.xref[c] + l[c] * lc_));
+      if (!f32) gs0[g] = s0[p];
+      uniform &= s0[p] == s0_first;
+    }
+    if (single)    // the next site's coordinates (an axis of extent 1 carries at once)
+      for (int k = 2; k >= 0; k--) {
+        const int c = ax[k];
+        if (++l[c] < lend[c]) break;
+        l[c] = grid_.lo[c];
+      }
   }
   // the float kernels read the per-site float pairs only where the thresholds differ
   if (f32 && !uniform)
