@@ -33,6 +33,8 @@ import sys
 import tempfile
 import time
 
+from plate import plugins_of
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PLUGIN = os.environ.get("PERICRACK_PLUGIN", str(ROOT / "build" / "pericrackplugin.so"))
 VARIANTS = {"stock": ("peri/pmb", None), "double": ("peri/pmb/fast", "double"), "mixed": ("peri/pmb/fast", "mixed"),
@@ -84,12 +86,7 @@ def main():
     ap.add_argument("--plugin", action="append", metavar="LABEL=PATH",
                     help="a plugin to measure (repeat it to compare builds in one run)")
     a = ap.parse_args()
-    plugins = {}
-    for spec in a.plugin or [f"={PLUGIN}"]:
-        label, sep, path = spec.partition("=")
-        if not sep or not pathlib.Path(path).is_file():
-            ap.error(f"--plugin {spec}: expected LABEL=PATH of an existing plugin")
-        plugins[label] = str(pathlib.Path(path).resolve())
+    plugins = plugins_of(ap, a.plugin)
     first = next(iter(plugins))
     keys = [(k, lab) for k in a.variants for lab in (plugins if k != "stock" else [first])]
     command = "/usr/bin/python3 bench/bench_reference.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])

@@ -23,7 +23,7 @@ import shlex
 import statistics
 import sys
 
-from plate import plate_deck, run_lmp
+from plate import plate_deck, plugins_of, run_lmp
 
 # the fast pair's default path auto, in double and in single precision
 STYLES = {"stock": "peri/pmb", "fast": "peri/pmb/fast", "single": "peri/pmb/fast precision single"}
@@ -36,9 +36,9 @@ def points(dx):
     return [round(SIZE[0] / dx) + 1, round(SIZE[1] / dx) + 1, round(SIZE[2] / dx)]
 
 
-def deck(style, dx, steps):
+def deck(style, dx, steps, plugin):
     nx, ny, nz = points(dx)
-    return plate_deck(style, nx, ny, nz, dx) + f"""variable vx atom 32.0+0.5*sin(x*2000.0)
+    return plate_deck(style, nx, ny, nz, dx, plugin) + f"""variable vx atom 32.0+0.5*sin(x*2000.0)
 variable vy atom 0.5*cos(y*3000.0)
 velocity all set v_vx v_vy 0.0
 fix 1 all nve
@@ -50,8 +50,8 @@ run {steps}
 """
 
 
-def one(style, dx, steps, nprocs):
-    log, _ = run_lmp(deck(style, dx, steps), nprocs)
+def one(style, dx, steps, nprocs, plugin):
+    log, _ = run_lmp(deck(style, dx, steps, plugin), nprocs)
     # path auto takes the lattice grid, or the bond cache on a rank whose bonds the grid cannot hold
     path = "-" if style == STYLES["stock"] else ("cache (the grid does not fit)" if "lattice grid does not fit" in log
                                             else "grid")
@@ -71,14 +71,24 @@ def main():
     # (a re-neighbouring in some runs and not in others would weigh in the per point-step cost)
     ap.add_argument("--steps", type=int, default=15)
     ap.add_argument("--variants", nargs="+", choices=list(STYLES), default=["stock", "fast"])
+    ap.add_argument("--plugin", action="append", metavar="LABEL=PATH",
+                    help="a plugin to measure (repeat it to compare builds in one run: each fast variant with each "
+                         "plugin, interleaved; stock with the first)")
     a = ap.parse_args()
-    styles = {k: STYLES[k] for k in STYLES if k in a.variants}
+    plugins = plugins_of(ap, a.plugin)
+    first = next(iter(plugins))
+    # (variant, plugin label) -> style, in the order the repeats interleave them
+    styles = {(k, lab): STYLES[k] for k in STYLES if k in a.variants for lab in (plugins if k != "stock" else [first])}
+
+    def name(key):
+        return STYLES[key[0]] + (f" ({key[1]})" if len(plugins) > 1 and key[0] != "stock" else "")
     command = "/usr/bin/python3 bench/bench_scaling.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])
     head = ["dx [mm]", "points", "style", "path", "s/step", "ns per point-step"] + [f"{s} [ns]" for s in SECTIONS] + [
         "peak MB/rank", "MB per 1000 points", "fast / stock"]
     lines = [f"Kalthoff-Winkler plate, {a.np} ranks, {a.steps} steps after a 1-step warm-up run, median of "
              f"{a.repeats} interleaved repeat(s); ns per point-step = s/step x ranks / points (core time).", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    stock = ("stock", first)
     per_point = {k: [] for k in styles}     # ns per point-step at each spacing
     for dxmm in a.dx:
         dx = dxmm * 1e-3
@@ -86,7 +96,7 @@ def main():
         runs = {k: [] for k in styles}
         for _ in range(a.repeats):
             for k, style in styles.items():
-                runs[k].append(one(style, dx, a.steps, a.np))
+                runs[k].append(one(style, dx, a.steps, a.np, plugins[k[1]]))
         med = {k: dict(step=statistics.median(r["step"] for r in v), mem=statistics.median(r["mem"] for r in v),
                        sections={s: statistics.median(r["sections"][s] for r in v) for s in SECTIONS},
                        path=v[0]["path"])
@@ -95,14 +105,16 @@ def main():
             m = med[k]
             ns = 1e9 * m["step"] * a.np / n
             per_point[k].append(ns)
-            lines.append(f"| {dxmm:g} | {n:,} | {STYLES[k]} | {m['path']} | {m['step']:.4f} | {ns:.1f} | "
+            lines.append(f"| {dxmm:g} | {n:,} | {name(k)} | {m['path']} | {m['step']:.4f} | {ns:.1f} | "
                          + " | ".join(f"{1e9 * m['sections'][s] * a.np / n:.1f}" for s in SECTIONS)
                          + f" | {m['mem']:.1f} | {1000 * m['mem'] * a.np / n:.2f} | "
-                         + (f"{m['step'] / med['stock']['step']:.3f}" if k != "stock" and "stock" in med else "-") + " |")
+                         + (f"{m['step'] / med[stock]['step']:.3f}" if k != stock and stock in med else "-") + " |")
             print(lines[-1], flush=True)
     lines += ["", "Per point-step against the first spacing: " + "; ".join(
-        f"{styles[k]} " + ", ".join(f"{v / per_point[k][0]:.2f}" for v in per_point[k]) for k in styles) + ".",
-        "", f"Command: `{command}`"]
+        f"{name(k)} " + ", ".join(f"{v / per_point[k][0]:.2f}" for v in per_point[k]) for k in styles) + ".", ""]
+    if len(plugins) > 1:
+        lines += ["Plugins: " + ", ".join(f"{lab} = {p}" for lab, p in plugins.items()), ""]
+    lines += [f"Command: `{command}`"]
     print("\n".join(lines))
 
 

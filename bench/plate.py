@@ -17,14 +17,26 @@ def lps_coeff(e, delta, nu=0.3):
     return f"{e / (3 * (1 - 2 * nu)):.10e} {e / (2 * (1 + nu)):.10e} {delta:.10e} 0.01 0.0"
 
 
-def plate_deck(pair="peri/pmb", nx=201, ny=101, nz=9, dx=0.001):
+def plugins_of(ap, specs):
+    """The plugins named by --plugin LABEL=PATH (repeated to compare builds in one run), in
+    order; without any, the one plugin $PERICRACK_PLUGIN or build/'s, labelled ''."""
+    plugins = {}
+    for spec in specs or [f"={PLUGIN}"]:
+        label, sep, path = spec.partition("=")
+        if not sep or not pathlib.Path(path).is_file():
+            ap.error(f"--plugin {spec}: expected LABEL=PATH of an existing plugin")
+        plugins[label] = str(pathlib.Path(path).resolve())
+    return plugins
+
+
+def plate_deck(pair="peri/pmb", nx=201, ny=101, nz=9, dx=0.001, plugin=PLUGIN):
     """Commands for an nx x ny x nz maraging-steel plate (points on lattice integers), PMB or
     (pair peri/lps...) LPS at nu = 0.3, the plugin loaded; the caller appends fixes and the run."""
     e, rho = 191e9, 8000.0
     delta = 3.015 * dx
     c = 12 * e / (math.pi * delta ** 4)
     coeff = lps_coeff(e, delta) if pair.startswith("peri/lps") else f"{c:.10e} {delta:.10e} 0.01 0.0"
-    return f"""plugin load {PLUGIN}
+    return f"""plugin load {plugin}
 units si
 boundary s s s
 atom_style peri
