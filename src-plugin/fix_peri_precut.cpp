@@ -698,32 +698,40 @@ void FixPeriPrecut::grow_arrays(int nmax)
   array_atom = out;
 }
 
+// The first n per-atom columns of atom i (the output, then the work columns) into buf, and back:
+// all NCOL of them move with an atom, the first NSTATE go into a restart.
+int FixPeriPrecut::pack_columns(int i, double *buf, int n) const
+{
+  for (int k = 0; k < n; k++) buf[k] = k < NOUT ? out[i][k] : work[i][k - NOUT];
+  return n;
+}
+
+int FixPeriPrecut::unpack_columns(int i, const double *buf, int n)
+{
+  for (int k = 0; k < n; k++) (k < NOUT ? out[i][k] : work[i][k - NOUT]) = buf[k];
+  return n;
+}
+
 void FixPeriPrecut::copy_arrays(int i, int j, int)
 {
-  for (int k = 0; k < NOUT; k++) out[j][k] = out[i][k];
-  for (int k = 0; k < NWORK; k++) work[j][k] = work[i][k];
+  double row[NCOL];
+  unpack_columns(j, row, pack_columns(i, row, NCOL));
 }
 
 int FixPeriPrecut::pack_exchange(int i, double *buf)
 {
-  for (int k = 0; k < NOUT; k++) buf[k] = out[i][k];
-  for (int k = 0; k < NWORK; k++) buf[NOUT + k] = work[i][k];
-  return NCOL;
+  return pack_columns(i, buf, NCOL);
 }
 
 int FixPeriPrecut::unpack_exchange(int nlocal, double *buf)
 {
-  for (int k = 0; k < NOUT; k++) out[nlocal][k] = buf[k];
-  for (int k = 0; k < NWORK; k++) work[nlocal][k] = buf[NOUT + k];
-  return NCOL;
+  return unpack_columns(nlocal, buf, NCOL);
 }
 
 int FixPeriPrecut::pack_restart(int i, double *buf)
 {
   buf[0] = NSTATE + 1;    // LAMMPS convention: count of values including this one
-  for (int k = 0; k < NOUT; k++) buf[1 + k] = out[i][k];
-  for (int k = 0; k < NSTATE - NOUT; k++) buf[1 + NOUT + k] = work[i][k];
-  return NSTATE + 1;
+  return 1 + pack_columns(i, buf + 1, NSTATE);
 }
 
 void FixPeriPrecut::unpack_restart(int nlocal, int nth)
@@ -731,8 +739,6 @@ void FixPeriPrecut::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  const double *buf = &extra[nlocal][m + 1];
-  for (int k = 0; k < NOUT; k++) out[nlocal][k] = buf[k];
-  for (int k = 0; k < NSTATE - NOUT; k++) work[nlocal][k] = buf[NOUT + k];
-  work[nlocal][VCOUNT] = -1.0;
+  unpack_columns(nlocal, &extra[nlocal][m + 1], NSTATE);
+  work[nlocal][VCOUNT] = -1.0;    // the intact-volume cache is found again
 }

@@ -75,6 +75,8 @@ class FixPeriPrecut : public Fix {
   enum { NSTATE = NOUT + NINTACT + 1 };
   double **out = nullptr, **work = nullptr;
 
+  int pack_columns(int i, double *buf, int n) const;
+  int unpack_columns(int i, const double *buf, int n);
   int parse_random(int iarg, int narg, char **arg, double scale);
   void add_crack(const std::vector<std::string> &words, const std::string &where, double scale);
   void read_file(const std::string &name);

@@ -38,6 +38,7 @@ GridShape grid_shape(const int *lo, const int *hi, const int *top, int margin)
   s.stride[ord[1]] = s.ext[ord[0]];
   s.stride[ord[2]] = static_cast<long>(s.ext[ord[0]]) * s.ext[ord[1]];
   s.sites = static_cast<double>(s.stride[ord[2]]) * s.ext[ord[2]];
+  std::copy(ord, ord + 3, s.order);
   return s;
 }
 

@@ -19,10 +19,11 @@ namespace fastpair {
 bool lattice_coords(const double *x0, const double *xref, double lc, int *l);
 
 // A box of sites over lattice coordinates: site of l = sum_c (l[c] - lo[c]) * stride[c], the
-// thinnest extent fastest in memory.
+// thinnest extent fastest in memory (order: the axes from the fastest to the slowest).
 struct GridShape {
   int lo[3] = {0, 0, 0}, ext[3] = {0, 0, 0};
   long stride[3] = {0, 0, 0};
+  int order[3] = {0, 1, 2};
   double sites = 0.0;
 };
 // the box over the coordinates lo..hi of the atoms, widened by margin on each side but kept

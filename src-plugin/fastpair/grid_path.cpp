@@ -190,6 +190,7 @@ bool GridPath::build(const AtomView &a)
   }
   std::copy(shape.lo, shape.lo + 3, grid_.lo);
   std::copy(shape.ext, shape.ext + 3, grid_.ext);
+  std::copy(shape.order, shape.order + 3, grid_.order);
   if (!place_atoms(a)) return release(), false;
 
   if (dirs.size() == 0) {
@@ -283,7 +284,7 @@ bool GridPath::update(const AtomView &a)
 // the kernels need not load them. The positions in double always (the contact scan reads
 // them); for the single kernel also each site's displacement from its lattice position, in
 // double, rounded to single: the sites' lattice coordinates are counted along the site order (a
-// site's index is the mixed-radix number of its coordinates, the fastest axis last in `ax`), so
+// site's index is the mixed-radix number of its coordinates, grid_.order its digits from the fastest), so
 // that only the atoms' positions are read.
 void GridPath::copy_in(const AtomView &a, const ThresholdState &thr, GridKernel kernel)
 {
@@ -296,8 +297,7 @@ void GridPath::copy_in(const AtomView &a, const ThresholdState &thr, GridKernel 
   const bool f32 = kernel != GridKernel::Double, single = kernel == GridKernel::Single;
   bool uniform = true;
   const double s0_first = a.nall() > 0 ? s0[0] : 0.0;
-  int ax[3] = {0, 1, 2}, l[3], lend[3];
-  std::sort(ax, ax + 3, [&](int p, int q) { return grid_.stride[p] > grid_.stride[q]; });
+  int l[3], lend[3];
   for (int c = 0; c < 3; c++) {
     l[c] = grid_.lo[c];
     lend[c] = grid_.lo[c] + grid_.ext[c];
@@ -314,8 +314,7 @@ void GridPath::copy_in(const AtomView &a, const ThresholdState &thr, GridKernel 
       uniform &= s0[p] == s0_first;
     }
     if (single)    // the next site's coordinates (an axis of extent 1 carries at once)
-      for (int k = 2; k >= 0; k--) {
-        const int c = ax[k];
+      for (const int c : grid_.order) {
         if (++l[c] < lend[c]) break;
         l[c] = grid_.lo[c];
       }

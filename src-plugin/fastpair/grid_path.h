@@ -81,6 +81,7 @@ class GridPath : public BondPath {
     int sites = 0;
     int reach = -1;                    // largest lattice offset of a bond in each axis
     long stride[3] = {0, 0, 0};        // site strides of the lattice axes
+    int order[3] = {0, 1, 2};          // the axes from the fastest stride to the slowest
     int lo[3] = {0, 0, 0};             // lattice coordinates of site 0, relative to xref
     int ext[3] = {0, 0, 0};            // extent along each axis
     int top[3] = {0, 0, 0};            // highest lattice coordinate of any atom (all ranks)

@@ -725,8 +725,17 @@ TEST(GridKernel, SingleKernelEnergyAndVirialAreTheBondSumsToSinglePrecision)
         EXPECT_NEAR(a1.vsum[c], (double) S.w[c], (1e-5 + urel) * (double) S.wscale())
             << "virial " << c << ", shift " << shift;
       // the energy is not that of the double kernel to the last bits (a test that would pass
-      // with the double sums copied could not tell)
-      EXPECT_NE(a1.esum, (double) S.e);
+      // with the double kernel's sums copied could not tell)
+      std::vector<double> fd, smaxd;
+      std::vector<float> smind, hid, lod;
+      std::vector<long> brd;
+      GridArgs ad = G.args(fd, smaxd, smind, hid, lod);
+      ad.block = block;
+      ad.vf = vf;
+      ad.eng = ad.vir = true;
+      grid_forces_double(ad, brd);
+      EXPECT_NEAR(ad.esum, (double) S.e, 1e-9 * (double) S.e);
+      EXPECT_NE(a1.esum, ad.esum);
       for (int c = 0; c < 3; c++) EXPECT_EQ(A1.fs[c], A0.fs[c]);
       EXPECT_EQ(smin1, smin0);
       EXPECT_EQ(br1, br0);
@@ -838,6 +847,25 @@ TEST(GridLayout, ShapeKeepsTheThinnestExtentFastestAndTheMarginInsideTheSystem)
   EXPECT_EQ(s.stride[0], 9);
   EXPECT_EQ(s.stride[1], 9 * 77);
   EXPECT_EQ(s.sites, 9.0 * 77 * 101);
+  EXPECT_EQ(s.order[0], 2);
+  EXPECT_EQ(s.order[1], 0);
+  EXPECT_EQ(s.order[2], 1);
+  // a one-layer plate: the layer's axis (extent 1) ahead of the others, so that a count of the
+  // sites' coordinates in site order carries past it at once
+  const int hi1[3] = {150, 100, 0}, top1[3] = {200, 100, 0};
+  const GridShape t = grid_shape(lo, hi1, top1, 8);
+  EXPECT_EQ(t.order[0], 2);
+  long site = 0;
+  int l[3] = {t.lo[0], t.lo[1], t.lo[2]};
+  for (; site < 1000; site++) {    // count along the order, as GridPath::copy_in does
+    long at = 0;
+    for (int c = 0; c < 3; c++) at += (l[c] - t.lo[c]) * t.stride[c];
+    ASSERT_EQ(at, site);
+    for (const int c : t.order) {
+      if (++l[c] < t.lo[c] + t.ext[c]) break;
+      l[c] = t.lo[c];
+    }
+  }
 }
 
 TEST(GridLayout, DirectionsAreOrientedPairsWithExactR0Classes)
