@@ -33,10 +33,8 @@ import sys
 import tempfile
 import time
 
-from plate import plugins_of
+from plate import PLUGIN, ROOT, plugins_of
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-PLUGIN = os.environ.get("PERICRACK_PLUGIN", str(ROOT / "build" / "pericrackplugin.so"))
 VARIANTS = {"stock": ("peri/pmb", None), "double": ("peri/pmb/fast", "double"), "mixed": ("peri/pmb/fast", "mixed"),
             "single": ("peri/pmb/fast", "single")}
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
