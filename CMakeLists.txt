@@ -129,7 +129,8 @@ add_library(pericrack_core STATIC
   src-plugin/fastpair/cache_kernel.cpp
   src-plugin/fastpair/lps_kernel.cpp
   src-plugin/fastpair/grid_kernel.cpp
-  src-plugin/fastpair/grid_layout.cpp)
+  src-plugin/fastpair/grid_layout.cpp
+  src-plugin/guard/state_scan.cpp)
 target_include_directories(pericrack_core PUBLIC src-plugin)
 # the fast pair's double kernels must round like the scalar stock code (no FMA contraction; the
 # mixed kernel asks for its FMAs explicitly); sqrt of a squared length never sets errno, so let it
@@ -140,6 +141,8 @@ set_source_files_properties(src-plugin/fastpair/cache_kernel.cpp src-plugin/fast
 # math the compiler may evaluate them unconditionally and vectorise (the values are the same)
 set_source_files_properties(src-plugin/fastpair/lps_kernel.cpp
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno;-fno-trapping-math;-fopenmp-simd")
+# the run guard's scan: an OR and a maximum, exact in any order, so it may vectorise
+set_source_files_properties(src-plugin/guard/state_scan.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fopenmp-simd")
 set_target_properties(pericrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(pericrack_core PRIVATE -Wall -Wextra)
 
@@ -198,7 +201,8 @@ add_executable(unit_tests
   tests/unit/test_pmb_model.cpp
   tests/unit/test_lps_model.cpp
   tests/unit/test_lps_kernel.cpp
-  tests/unit/test_fastpair.cpp)
+  tests/unit/test_fastpair.cpp
+  tests/unit/test_state_scan.cpp)
 target_link_libraries(unit_tests PRIVATE pericrack_core GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(unit_tests)

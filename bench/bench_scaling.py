@@ -6,8 +6,10 @@ At each spacing dx the plate holds (0.2/dx + 1) x (0.1/dx + 1) x 0.009/dx points
 3.015 dx, time step 8.7e-8 s x dx / 1 mm, the velocity field of bench_pair.py (bonds stretch, none
 break). Each case runs `run 1` (bond families, the fast style's grid), then `run STEPS`; from the
 second run's log: s/step, ns per point-step of the whole loop and of each of LAMMPS' timing
-sections (the ranks' average), and the peak memory per rank, also per 1000 points. Cases are
-interleaved over the repeats (stock, fast, stock, ...); medians.
+sections (the ranks' average), the balance (the slowest rank's Pair time over the quickest's,
+and the most atoms on a rank over the fewest), and the peak memory per rank, also per 1000
+points. Each repeat runs every spacing and variant once (1 mm stock, 1 mm fast, ..., 0.4 mm
+fast), so that the cases interleave; medians.
 
     . ~/.cache/pericrack/lammps-*/env.sh
     /usr/bin/python3 bench/bench_scaling.py [--dx 1 0.75 0.5 0.4] [--np 2] [--repeats 3] [--steps 15]
@@ -58,8 +60,13 @@ def one(style, dx, steps, nprocs, plugin):
     last = log[log.rindex("Loop time of"):]
     loop, n = re.search(r"Loop time of (\S+) on \d+ procs for (\d+) steps", last).groups()
     sec = {s: float(re.search(rf"^{s}\s*\|[^|]*\|\s*(\S+)", last, re.M).group(1)) for s in SECTIONS}
+    # the ranks' balance: the slowest rank's Pair time over the quickest's (LAMMPS' min and max)
+    pmin, pmax = (float(v) for v in re.search(r"^Pair\s*\|\s*(\S+)\s*\|[^|]*\|\s*(\S+)", last, re.M).groups())
+    # and the work each rank holds: its atoms (LAMMPS' Nlocal statistics), the most over the fewest
+    amax, amin = (float(v) for v in re.search(r"^Nlocal:\s*\S+ ave\s*(\S+) max\s*(\S+) min", last, re.M).groups())
     mem = max(float(m) for m in re.findall(r"Per MPI rank memory allocation \(min/avg/max\) = \S+ \| \S+ \| (\S+)", log))
-    return dict(step=float(loop) / int(n), sections={k: v / int(n) for k, v in sec.items()}, mem=mem, path=path)
+    return dict(step=float(loop) / int(n), sections={k: v / int(n) for k, v in sec.items()}, mem=mem, path=path,
+                balance=pmax / pmin if pmin > 0 else float("nan"), atoms=amax / amin if amin > 0 else float("nan"))
 
 
 def main():
@@ -84,32 +91,36 @@ def main():
         return STYLES[key[0]] + (f" ({key[1]})" if len(plugins) > 1 and key[0] != "stock" else "")
     command = "/usr/bin/python3 bench/bench_scaling.py " + " ".join(shlex.quote(x) for x in sys.argv[1:])
     head = ["dx [mm]", "points", "style", "path", "s/step", "ns per point-step"] + [f"{s} [ns]" for s in SECTIONS] + [
-        "peak MB/rank", "MB per 1000 points", "fast / stock"]
+        "Pair, slowest / quickest rank", "atoms, most / fewest per rank", "peak MB/rank", "MB per 1000 points", "fast / stock"]
     lines = [f"Kalthoff-Winkler plate, {a.np} ranks, {a.steps} steps after a 1-step warm-up run, median of "
-             f"{a.repeats} interleaved repeat(s); ns per point-step = s/step x ranks / points (core time).", "",
+             f"{a.repeats} repeat(s), each of every spacing and variant; ns per point-step = s/step x ranks / points "
+             "(core time).", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     stock = ("stock", first)
     per_point = {k: [] for k in styles}     # ns per point-step at each spacing
-    for dxmm in a.dx:
-        dx = dxmm * 1e-3
-        n = math.prod(points(dx))
-        runs = {k: [] for k in styles}
-        for _ in range(a.repeats):
+    # every repeat runs every spacing and variant once, so that a drift of the machine's speed
+    # weighs in all of them alike (the cost at 0.5 mm against 1 mm is a ratio across spacings)
+    runs = {(dxmm, k): [] for dxmm in a.dx for k in styles}
+    for rep in range(a.repeats):
+        for dxmm in a.dx:
             for k, style in styles.items():
-                runs[k].append(one(style, dx, a.steps, a.np, plugins[k[1]]))
+                runs[dxmm, k].append(one(style, dxmm * 1e-3, a.steps, a.np, plugins[k[1]]))
+                print(f"repeat {rep + 1}: dx {dxmm:g} mm {name(k)}: {runs[dxmm, k][-1]['step']:.4f} s/step",
+                      file=sys.stderr, flush=True)
+    for dxmm in a.dx:
+        n = math.prod(points(dxmm * 1e-3))
         med = {k: dict(step=statistics.median(r["step"] for r in v), mem=statistics.median(r["mem"] for r in v),
                        sections={s: statistics.median(r["sections"][s] for r in v) for s in SECTIONS},
-                       path=v[0]["path"])
-               for k, v in runs.items()}
+                       balance=statistics.median(r["balance"] for r in v), atoms=v[0]["atoms"], path=v[0]["path"])
+               for (d, k), v in runs.items() if d == dxmm}
         for k in styles:
             m = med[k]
             ns = 1e9 * m["step"] * a.np / n
             per_point[k].append(ns)
             lines.append(f"| {dxmm:g} | {n:,} | {name(k)} | {m['path']} | {m['step']:.4f} | {ns:.1f} | "
                          + " | ".join(f"{1e9 * m['sections'][s] * a.np / n:.1f}" for s in SECTIONS)
-                         + f" | {m['mem']:.1f} | {1000 * m['mem'] * a.np / n:.2f} | "
+                         + f" | {m['balance']:.3f} | {m['atoms']:.4f} | {m['mem']:.1f} | {1000 * m['mem'] * a.np / n:.2f} | "
                          + (f"{m['step'] / med[stock]['step']:.3f}" if k != stock and stock in med else "-") + " |")
-            print(lines[-1], flush=True)
     lines += ["", "Per point-step against the first spacing: " + "; ".join(
         f"{name(k)} " + ", ".join(f"{v / per_point[k][0]:.2f}" for v in per_point[k]) for k in styles) + ".", ""]
     if len(plugins) > 1:

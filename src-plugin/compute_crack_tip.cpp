@@ -299,11 +299,11 @@ void ComputeCrackTip::compute_vector()
     const pericrack::BondRows rows = bonds_.rows();
     for (int i = 0; i < atom->nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      if (region_ && !region_->match(x0[i][0], x0[i][1], x0[i][2])) continue;
       // every partner intact: zero damage, not cracked (threshold >= 0), and no volumes summed
-      // (most atoms); else the intact volume once, for both kinds of damage
+      // (most atoms, tested before the region); else the intact volume once, for both kinds of damage
       const int n = count ? count[i] : rows.intact_count(i);
       if (n == rows.size(i)) continue;
+      if (region_ && !region_->match(x0[i][0], x0[i][1], x0[i][2])) continue;
       const double intact = precut_ ? precut_->intact_volume(i, n) : bonds_.intact_volume(i);
       // joined: cracked by total damage (a pre-cut crack can carry the crack on), but only
       // particles cracked during the run can start it at the seed

@@ -299,16 +299,25 @@ __attribute__((noinline)) pericrack::SurfaceHit FixPeriImpactor::hit_near(const 
   return pericrack::nearest_surface_rel(cyl, Vec3(d[0], d[1], d[2]));
 }
 
+FixPeriImpactor::Box FixPeriImpactor::box() const
+{
+  Box b;
+  b.cx = cyl.c.x, b.cy = cyl.c.y, b.cz = cyl.c.z;
+  double e[3] = {cyl.r, cyl.r, cyl.r};
+  e[cyl.axis] = cyl.h;
+  b.ex = e[0], b.ey = e[1], b.ez = e[2];
+  b.periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  return b;
+}
+
 // Nearest surface point of a particle relative to the impactor. The cheap per-axis rejection
 // (outside the bounding box) comes first, inline in the loops over the particles: far from the
 // impactor this is all the fix costs.
-inline pericrack::SurfaceHit FixPeriImpactor::hit(const double *x) const
+inline pericrack::SurfaceHit FixPeriImpactor::hit(const Box &b, const double *x) const
 {
-  double d[3] = {x[0] - cyl.c.x, x[1] - cyl.c.y, x[2] - cyl.c.z};
-  if (domain->xperiodic || domain->yperiodic || domain->zperiodic) pericrack::minimum_image(domain, d[0], d[1], d[2]);
-  const int a = cyl.axis;
-  if (!(std::fabs(d[a]) < cyl.h) || !(std::fabs(d[(a + 1) % 3]) < cyl.r) ||
-      !(std::fabs(d[(a + 2) % 3]) < cyl.r))
+  double d[3] = {x[0] - b.cx, x[1] - b.cy, x[2] - b.cz};
+  if (b.periodic) pericrack::minimum_image(domain, d[0], d[1], d[2]);
+  if (!(std::fabs(d[0]) < b.ex) || !(std::fabs(d[1]) < b.ey) || !(std::fabs(d[2]) < b.ez))
     return pericrack::SurfaceHit();
   return hit_near(d);
 }
@@ -330,9 +339,10 @@ void FixPeriImpactor::contact_kinematic()
   normals.clear();
   // sums over approaching particles: A = sum m n n^T (xx yy zz xy xz yz), b = sum m n (n.v), count
   double loc[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, all[10];
+  const Box b = box();
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const pericrack::SurfaceHit s = hit(x[i]);
+    const pericrack::SurfaceHit s = hit(b, x[i]);
     if (!(s.depth > 0.0)) continue;
     loc[9] += 1.0;
     const double n[3] = {s.normal.x, s.normal.y, s.normal.z};
@@ -397,9 +407,10 @@ void FixPeriImpactor::contact_penalty()
   // force density K*depth along the outward normal; energy 1/2 K depth^2 per unit volume
   double loc[5] = {0, 0, 0, 0, 0}, all[5];
   clear_fatom();
+  const Box b = box();
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const pericrack::SurfaceHit s = hit(x[i]);
+    const pericrack::SurfaceHit s = hit(b, x[i]);
     if (!(s.depth > 0.0)) continue;
     const double fd = kpenalty * s.depth;
     const double n[3] = {s.normal.x, s.normal.y, s.normal.z};
@@ -429,8 +440,9 @@ void FixPeriImpactor::check_finite(const char *where) const
 void FixPeriImpactor::check_overlap()
 {
   double loc = 0.0, all = 0.0;
+  const Box b = box();
   for (int i = 0; i < atom->nlocal; i++)
-    if (atom->mask[i] & groupbit) loc = std::max(loc, hit(atom->x[i]).depth);
+    if (atom->mask[i] & groupbit) loc = std::max(loc, hit(b, atom->x[i]).depth);
   MPI_Allreduce(&loc, &all, 1, MPI_DOUBLE, MPI_MAX, world);
   const double spacing = pericrack::lattice_problem(lmp).empty() ? domain->lattice->xlattice : 0.0;
   // any real overlap: the first contact step pushes those particles out at once (a shock no

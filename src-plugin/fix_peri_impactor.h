@@ -54,7 +54,14 @@ class FixPeriImpactor : public Fix {
   double **fatom = nullptr;     // per-atom contact force on each particle (force units)
   int grown_ = 0;               // rows of fatom
 
-  pericrack::SurfaceHit hit(const double *x) const;
+  // the impactor's bounding box (centre, half extents along x, y, z) copied out of the fix for a
+  // loop over the particles: no reloads after each store to their positions, no indexed axes
+  struct Box {
+    double cx, cy, cz, ex, ey, ez;
+    bool periodic;
+  };
+  Box box() const;
+  pericrack::SurfaceHit hit(const Box &b, const double *x) const;
   pericrack::SurfaceHit hit_near(const double *d) const;
   void clear_fatom();
   void contact_kinematic();

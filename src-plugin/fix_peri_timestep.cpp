@@ -13,6 +13,7 @@
 
 #include "lps/lps.h"
 #include "pmb/pmb.h"
+#include "guard/state_scan.h"
 #include "host/style_args.h"
 
 #include <cmath>
@@ -270,18 +271,10 @@ void FixPeriTimestep::check_finite()
   const int nlocal = atom->nlocal;
   const double *x = atom->x[0], *v = atom->v[0], *f = atom->f[0];
   const int *mask = atom->mask;
-  // passes without branches (vectorised): the largest speed in the group, and whether any value is
-  // not finite (a - a is +0 for a finite a and NaN else, so the sum is +0 in any order unless a
-  // value is not); the atom is looked for only then
-  double v2max = 0.0;
-  for (int i = 0; i < nlocal; i++) {
-    const double v2 = v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2];
-    v2max = std::max(v2max, (mask[i] & groupbit) ? v2 : 0.0);
-  }
-  double zeros = 0.0;
-  for (int k = 0; k < 3 * nlocal; k++) zeros += (x[k] - x[k]) + (v[k] - v[k]) + (f[k] - f[k]);
-  // one reduction for both (a NaN speed is a non-finite velocity, which the flag reports first)
-  double mine[2] = {zeros == 0.0 ? 0.0 : 1.0, v2max}, all[2];
+  // one pass over x, v and f, exact in any order (vectorised); the atom is looked for only when
+  // some value is not finite
+  const pericrack::StateScan scan = pericrack::scan_state(x, v, f, mask, groupbit, nlocal);
+  double mine[2] = {scan.finite ? 0.0 : 1.0, scan.v2max}, all[2];
   MPI_Allreduce(mine, all, 2, MPI_DOUBLE, MPI_MAX, world);
   if (all[0] == 0.0) {
     if (speed_limit > 0.0) check_speed(all[1]);
