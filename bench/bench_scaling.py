@@ -59,9 +59,11 @@ def one(style, dx, steps, nprocs, plugin):
                                             else "grid")
     last = log[log.rindex("Loop time of"):]
     loop, n = re.search(r"Loop time of (\S+) on \d+ procs for (\d+) steps", last).groups()
-    sec = {s: float(re.search(rf"^{s}\s*\|[^|]*\|\s*(\S+)", last, re.M).group(1)) for s in SECTIONS}
-    # the ranks' balance: the slowest rank's Pair time over the quickest's (LAMMPS' min and max)
-    pmin, pmax = (float(v) for v in re.search(r"^Pair\s*\|\s*(\S+)\s*\|[^|]*\|\s*(\S+)", last, re.M).groups())
+    # each section's row of LAMMPS' breakdown: min, avg, max over the ranks (Other has only avg)
+    rows = {s: re.search(rf"^{s}\s*\|\s*([^|\s]*)\s*\|\s*([^|\s]+)\s*\|\s*([^|\s]*)", last, re.M).groups() for s in SECTIONS}
+    sec = {s: float(avg) for s, (_, avg, _) in rows.items()}
+    # the ranks' balance: the slowest rank's Pair time over the quickest's
+    pmin, pmax = float(rows["Pair"][0]), float(rows["Pair"][2])
     # and the work each rank holds: its atoms (LAMMPS' Nlocal statistics), the most over the fewest
     amax, amin = (float(v) for v in re.search(r"^Nlocal:\s*\S+ ave\s*(\S+) max\s*(\S+) min", last, re.M).groups())
     mem = max(float(m) for m in re.findall(r"Per MPI rank memory allocation \(min/avg/max\) = \S+ \| \S+ \| (\S+)", log))
